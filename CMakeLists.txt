@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(semloc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SEMLOC_WERROR "Treat warnings as errors" OFF)
+option(SEMLOC_BUILD_BENCH "Build the benchmarks in tools/bench" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SEMLOC_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(GTest REQUIRED)
+pkg_check_modules(SERD REQUIRED IMPORTED_TARGET serd-0)
+
+enable_testing()
+include(GoogleTest)
+include(cmake/semloc.cmake)
+
+# Path of the repository, so that tests and the demo find bundled data.
+set(SEMLOC_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+
+# One folder per stage of the data flow (DESIGN.md); a stage links only to
+# the stages before it in this list.
+add_subdirectory(src/common)
+add_subdirectory(src/kb)
+add_subdirectory(src/rules)
+add_subdirectory(src/ontology)
+add_subdirectory(src/map)
+add_subdirectory(src/log)
+add_subdirectory(src/vision)
+add_subdirectory(src/context)
+add_subdirectory(src/localize)
+add_subdirectory(src/plan)
+add_subdirectory(src/sim)
+add_subdirectory(src/service)
+add_subdirectory(src/cli)
+
+add_subdirectory(tests)
+if(SEMLOC_BUILD_BENCH)
+  add_subdirectory(tools/bench)
+endif()

@@ -1,0 +1,55 @@
+// semloc: the command-line entry point. Exit codes: 0 ok, 1 runtime failure,
+// 2 bad usage or bad input, 3 a configured limit was exceeded.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+#include "common/error.h"
+
+#ifndef SEMLOC_VERSION
+#define SEMLOC_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "semloc: a reasoning service for active semantic localization.\n"
+      "Qualitative facts from camera detections, plausibility rules, a particle-filter\n"
+      "localizer on a metric-topological map, and an information-gain planner."};
+  app.set_version_flag("--version", std::string("semloc ") + SEMLOC_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough();
+
+  using namespace semloc::cli;
+  RegisterDemoCommands(app);
+  RegisterKbCommands(app);
+  RegisterQueryCommands(app);
+  RegisterRulesCommands(app);
+  RegisterRulesTestCommands(app);
+  RegisterMapCommands(app);
+  RegisterImportCommands(app);
+  RegisterVisionCommands(app);
+  RegisterLocalizeCommands(app);
+  RegisterPlanCommands(app);
+  RegisterServeCommands(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version are "errors" with exit code 0 in CLI11.
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const semloc::Error& e) {
+    std::string message = e.what();
+    if (message.empty() || message.back() != '\n') message += '\n';
+    std::cerr << "semloc: " << message;
+    return e.exit_code();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "semloc: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "semloc: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

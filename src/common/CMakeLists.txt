@@ -1,0 +1,6 @@
+semloc_library(common
+  SOURCES error.cc diagnostic.cc text.cc
+  DEPS)
+semloc_test(semloc_common_test
+  SOURCES diagnostic_test.cc text_test.cc
+  DEPS semloc_common)

@@ -1,0 +1,26 @@
+// Small text utilities shared by the stages: reading whole files with a clear
+// error, and the edit distance behind every "did you mean" suggestion.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace semloc {
+
+// Reads a whole file; throws Error(kInput) naming the path when it cannot.
+std::string ReadFile(const std::string& path);
+
+// Edit distance (insertions, deletions, substitutions, adjacent swaps).
+size_t EditDistance(std::string_view a, std::string_view b);
+
+// The candidate closest to `word` when it is close enough to be a plausible
+// typo (distance <= max(1, len/3)), else nothing.
+std::optional<std::string> ClosestMatch(std::string_view word,
+                                        const std::vector<std::string>& candidates);
+
+// " (did you mean 'x'?)" or "" when there is no close candidate.
+std::string DidYouMean(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace semloc

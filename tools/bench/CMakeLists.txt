@@ -1,0 +1,1 @@
+# Benchmarks: one executable or script per stage.
