@@ -19,6 +19,12 @@ target_compile_definitions(semloc PRIVATE
   SEMLOC_VERSION="${PROJECT_VERSION}"
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(semloc PRIVATE semloc_cli_output semloc_common)
+# The command line sits on top of every stage library that exists.
+foreach(_stage kb rules ontology map log vision context localize plan sim service)
+  if(TARGET semloc_${_stage})
+    target_link_libraries(semloc PRIVATE semloc_${_stage})
+  endif()
+endforeach()
 set_target_properties(semloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 semloc_test(semloc_cli_test SOURCES output_test.cc cli_test.cc DEPS semloc_cli_output semloc_test_support)
