@@ -20,7 +20,7 @@ target_compile_definitions(semloc PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(semloc PRIVATE semloc_cli_output semloc_common)
 # The command line sits on top of every stage library that exists.
-foreach(_stage kb rules ontology map log vision context localize plan sim service)
+foreach(_stage kb rules ontology map log vision filter context localize plan sim service)
   if(TARGET semloc_${_stage})
     target_link_libraries(semloc PRIVATE semloc_${_stage})
   endif()

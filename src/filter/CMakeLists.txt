@@ -1,0 +1,1 @@
+# Stage library: see DESIGN.md. Filled in as the stage is built.
