@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kb/relation.h"
@@ -34,6 +35,17 @@ class Database {
   // Names of all relations in declaration order.
   std::vector<std::string> RelationNames() const;
   void Drop(const std::string& name);
+
+  // A record of which relations exist and how many tuples each holds, so
+  // that a load can be undone (all or nothing): Rollback() truncates every
+  // recorded relation to its recorded size and drops relations declared
+  // since. Symbols interned since stay (they are harmless and ids are never
+  // reused).
+  struct Checkpoint {
+    std::vector<std::pair<std::string, size_t>> sizes;
+  };
+  Checkpoint MakeCheckpoint() const;
+  void Rollback(const Checkpoint& checkpoint);
 
   // Renders a cell for display: symbols as their text, numbers and floats
   // in their shortest round-trip decimal form.

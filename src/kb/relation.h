@@ -13,11 +13,19 @@
 //    to the rows removed: the frame-scoped evaluation of the rule engine
 //    appends a frame's facts and drops them again with it.
 //
-// Memory layout (see also docs in kb/README.md): payload arity x 8 bytes per
-// row in one std::vector<Word>; the dedup set is an open-addressing table of
-// 32-bit row ids (load <= 0.5 -> about 8 bytes per row); each index adds a
-// 32-bit chain link per row plus a head table. A binary tuple costs
-// 16 + ~8 = ~24 bytes before secondary indexes.
+// Memory layout (details and measurements in kb/README.md):
+//  - tuples: one array of arity x 8-byte words, row-major (16 bytes for a
+//    binary tuple);
+//  - dedup set: open-addressing table (linear probing, load <= 0.7, power
+//    of two) of 32-bit slots = 27-bit row id + 5-bit hash tag, so a probe
+//    rarely touches another tuple's words; 5.7..11.4 bytes per row, 8.4 at
+//    10^6 rows. A binary tuple costs 24.4 bytes when sized (Reserve), 25.2
+//    as grown by doubling, before secondary indexes. At most 2^27 - 1 rows
+//    per relation (Error(kLimit) beyond);
+//  - each index: an open-addressing table of 16-byte heads (first bound
+//    value, newest row, hash) keyed by the bound columns, plus a 32-bit
+//    `next` link per row to the next older row of the same key. Truncate
+//    pops rows newest first, restoring each head from `next`.
 //
 // Not thread-safe for writers; concurrent const access is safe once every
 // index used has been built (EnsureIndex is not const-safe).
@@ -26,8 +34,8 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "kb/value.h"
@@ -74,9 +82,13 @@ class Relation {
   template <typename Fn>
   void Lookup(ColumnMask mask, std::span<const Word> key, Fn&& fn) const;
 
-  // Bytes used by tuples + dedup set, and by secondary indexes.
+  // Bytes used by tuples + dedup set, and by secondary indexes (allocated
+  // capacity, so that the figures are what the process really holds).
   size_t PayloadBytes() const;
   size_t IndexBytes() const;
+
+  // Pre-sizes storage for `rows` tuples (an optimisation for bulk loads).
+  void Reserve(size_t rows);
 
  private:
   struct Index;
@@ -87,10 +99,15 @@ class Relation {
   // stays stable while the hash layout is tuned.
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  // Iteration primitive used by Lookup: first row of key's chain, next row.
+  // Iteration primitive used by Lookup: the index for a mask (throws
+  // Error(kRuntime) when EnsureIndex was not called), the newest row of key's
+  // chain, the next older row of the same key. Row ids are re-read on every
+  // step, so fn may insert into this relation while a lookup runs (the new
+  // rows are not visited).
   static constexpr uint32_t kNone = 0xffffffffu;
-  uint32_t FirstMatch(ColumnMask mask, std::span<const Word> key) const;
-  uint32_t NextMatch(ColumnMask mask, uint32_t row) const;
+  const Index* IndexFor(ColumnMask mask) const;
+  uint32_t FirstMatch(const Index* index, std::span<const Word> key) const;
+  static uint32_t NextMatch(const Index* index, uint32_t row);
 };
 
 template <typename Fn>
@@ -105,7 +122,8 @@ void Relation::Lookup(ColumnMask mask, std::span<const Word> key, Fn&& fn) const
     }
     return;
   }
-  for (uint32_t r = FirstMatch(mask, key); r != kNone; r = NextMatch(mask, r)) {
+  const Index* index = IndexFor(mask);
+  for (uint32_t r = FirstMatch(index, key); r != kNone; r = NextMatch(index, r)) {
     if constexpr (std::is_same_v<decltype(fn(r)), bool>) {
       if (!fn(r)) return;
     } else {

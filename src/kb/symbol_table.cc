@@ -1,0 +1,25 @@
+#include "kb/symbol_table.h"
+
+#include "common/error.h"
+
+namespace semloc::kb {
+
+uint32_t SymbolTable::Intern(std::string_view text) {
+  if (auto it = ids_.find(text); it != ids_.end()) return it->second;
+  if (texts_.size() >= 0xffffffffu) ThrowLimit("the symbol table is full (2^32 - 1 symbols)");
+  const auto id = static_cast<uint32_t>(texts_.size());
+  texts_.push_back(std::make_unique<std::string>(text));
+  ids_.emplace(std::string_view(*texts_.back()), id);
+  return id;
+}
+
+std::optional<uint32_t> SymbolTable::Find(std::string_view text) const {
+  if (auto it = ids_.find(text); it != ids_.end()) return it->second;
+  return std::nullopt;
+}
+
+std::string_view SymbolTable::Text(uint32_t id) const { return *texts_[id]; }
+
+size_t SymbolTable::size() const { return texts_.size(); }
+
+}  // namespace semloc::kb

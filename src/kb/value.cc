@@ -1,0 +1,24 @@
+#include "kb/value.h"
+
+namespace semloc::kb {
+
+std::string_view ColumnTypeName(ColumnType type) {
+  switch (type) {
+    case ColumnType::kSymbol:
+      return "symbol";
+    case ColumnType::kNumber:
+      return "number";
+    case ColumnType::kFloat:
+      return "float";
+  }
+  return "unknown";
+}
+
+std::optional<ColumnType> ParseColumnType(std::string_view name) {
+  if (name == "symbol") return ColumnType::kSymbol;
+  if (name == "number") return ColumnType::kNumber;
+  if (name == "float") return ColumnType::kFloat;
+  return std::nullopt;
+}
+
+}  // namespace semloc::kb
