@@ -1,1 +1,10 @@
-# Stage library: see DESIGN.md. Filled in as the stage is built.
+# The rule engine (rules/README in the headers): lexer -> parser -> AST ->
+# analysis -> plan -> engine (+ provenance), facts I/O, frame sessions.
+semloc_library(rules
+  SOURCES ast.cc diagnostics.cc lexer.cc parser.cc functors.cc analysis.cc plan.cc engine.cc
+          provenance.cc facts_io.cc runner.cc frame_session.cc query.cc
+  DEPS semloc_kb semloc_common nlohmann_json::nlohmann_json)
+semloc_test(semloc_rules_test
+  SOURCES lexer_test.cc parser_test.cc analysis_test.cc engine_test.cc frame_session_test.cc
+          query_test.cc rules_cli_test.cc
+  DEPS semloc_rules semloc_test_support)

@@ -1,0 +1,1160 @@
+#include "rules/analysis.h"
+
+#include <algorithm>
+#include <deque>
+#include <functional>
+#include <set>
+
+#include "common/error.h"
+#include "common/text.h"
+#include "rules/functors.h"
+#include "rules/parser.h"
+
+namespace semloc::rules {
+namespace {
+
+using kb::ColumnType;
+
+// A type during inference: the three column types, an integer literal that
+// may still become a float, or "unknown" (an error was already reported).
+enum class Type { kSymbol, kNumber, kFloat, kPoly, kUnknown };
+
+Type FromColumn(ColumnType t) {
+  switch (t) {
+    case ColumnType::kSymbol:
+      return Type::kSymbol;
+    case ColumnType::kNumber:
+      return Type::kNumber;
+    case ColumnType::kFloat:
+      return Type::kFloat;
+  }
+  return Type::kUnknown;
+}
+
+std::string TypeName(Type t) {
+  switch (t) {
+    case Type::kSymbol:
+      return "symbol";
+    case Type::kNumber:
+      return "number";
+    case Type::kFloat:
+      return "float";
+    case Type::kPoly:
+      return "number";
+    case Type::kUnknown:
+      return "unknown";
+  }
+  return "?";
+}
+
+bool Numeric(Type t) { return t == Type::kNumber || t == Type::kFloat || t == Type::kPoly; }
+
+// Unifies two types for an operator or comparison; kUnknown if incompatible.
+std::optional<Type> Unify(Type a, Type b) {
+  if (a == Type::kUnknown || b == Type::kUnknown) return Type::kUnknown;
+  if (a == b) return a;
+  if (a == Type::kPoly && (b == Type::kNumber || b == Type::kFloat)) return b;
+  if (b == Type::kPoly && (a == Type::kNumber || a == Type::kFloat)) return a;
+  return std::nullopt;
+}
+
+ColumnType Concrete(Type t) {
+  switch (t) {
+    case Type::kSymbol:
+      return ColumnType::kSymbol;
+    case Type::kFloat:
+      return ColumnType::kFloat;
+    default:
+      return ColumnType::kNumber;
+  }
+}
+
+// Calls fn(expr) for every variable occurrence in `e`, including aggregates.
+void ForEachVariable(const Expr& e, const std::function<void(const Expr&)>& fn);
+void ForEachVariable(const std::vector<Literal>& body, const std::function<void(const Expr&)>& fn);
+
+void ForEachVariable(const Expr& e, const std::function<void(const Expr&)>& fn) {
+  if (e.kind == Expr::Kind::kVariable) fn(e);
+  for (const ExprPtr& a : e.args) ForEachVariable(*a, fn);
+  if (e.kind == Expr::Kind::kAggregate) ForEachVariable(e.aggregate_body, fn);
+}
+
+void ForEachVariable(const std::vector<Literal>& body, const std::function<void(const Expr&)>& fn) {
+  for (const Literal& l : body) {
+    if (l.kind == Literal::Kind::kComparison) {
+      ForEachVariable(*l.lhs, fn);
+      ForEachVariable(*l.rhs, fn);
+    } else {
+      for (const ExprPtr& a : l.atom.args) ForEachVariable(*a, fn);
+    }
+  }
+}
+
+// Calls fn(atom, negated_or_aggregated) for every atom of a body, recursing
+// into aggregate bodies (whose atoms count as "aggregated").
+void ForEachAtom(const std::vector<Literal>& body, bool inside_aggregate,
+                 const std::function<void(const Atom&, bool)>& fn);
+
+void ForEachAtomInExpr(const Expr& e, const std::function<void(const Atom&, bool)>& fn) {
+  if (e.kind == Expr::Kind::kAggregate) ForEachAtom(e.aggregate_body, true, fn);
+  for (const ExprPtr& a : e.args) ForEachAtomInExpr(*a, fn);
+}
+
+void ForEachAtom(const std::vector<Literal>& body, bool inside_aggregate,
+                 const std::function<void(const Atom&, bool)>& fn) {
+  for (const Literal& l : body) {
+    if (l.kind == Literal::Kind::kComparison) {
+      ForEachAtomInExpr(*l.lhs, fn);
+      ForEachAtomInExpr(*l.rhs, fn);
+    } else {
+      fn(l.atom, inside_aggregate || l.kind == Literal::Kind::kNegatedAtom);
+      for (const ExprPtr& a : l.atom.args) ForEachAtomInExpr(*a, fn);
+    }
+  }
+}
+
+class ClauseChecker {
+ public:
+  ClauseChecker(const AnalyzedProgram& program, const Clause& clause, DiagnosticList& diagnostics,
+                bool head_inferred)
+      : program_(program),
+        clause_(clause),
+        diagnostics_(diagnostics),
+        head_inferred_(head_inferred) {}
+
+  ClauseTypes Run() {
+    CheckAtoms();
+    CountOccurrences();
+    InferVariableTypes(clause_.body);
+    CheckHead();
+    CheckBody(clause_.body);
+    std::set<std::string> bound;
+    Ground(clause_.body, bound);
+    for (const ExprPtr& a : clause_.head.args) RequireBound(*a, bound, "the rule head");
+    WarnSingletons();
+    for (const auto& [name, type] : var_types_) {
+      if (type != Type::kUnknown) types_.variables[name] = Concrete(type);
+    }
+    return std::move(types_);
+  }
+
+  bool failed() const { return failed_; }
+
+ private:
+  void Error(const SourceLocation& where, std::string message, std::string help) {
+    diagnostics_.AddError(where, std::move(message), std::move(help));
+    failed_ = true;
+  }
+
+  const RelationInfo* Relation(const Atom& atom) const {
+    int id = program_.RelationId(atom.relation);
+    return id < 0 ? nullptr : &program_.relations[id];
+  }
+
+  // Unknown relations and arity mismatches, for the head and every body atom.
+  void CheckAtoms() {
+    CheckAtom(clause_.head, true);
+    ForEachAtom(clause_.body, false, [&](const Atom& atom, bool) { CheckAtom(atom, false); });
+  }
+
+  void CheckAtom(const Atom& atom, bool is_head) {
+    const RelationInfo* rel = Relation(atom);
+    if (rel == nullptr) {
+      std::vector<std::string> names;
+      for (const RelationInfo& r : program_.relations) names.push_back(r.name);
+      Error(atom.location,
+            "relation '" + atom.relation + "' is not declared" + DidYouMean(atom.relation, names),
+            "declare it, e.g. .decl " + atom.relation + "(" +
+                std::string(atom.args.empty() ? "" : "x: symbol") + ")" +
+                (is_head ? "" : ", or fix the name"));
+      return;
+    }
+    if (rel->types.size() != atom.args.size() && !(is_head && head_inferred_)) {
+      Error(atom.location,
+            "arity mismatch: relation '" + atom.relation + "' has " +
+                std::to_string(rel->types.size()) + " attribute" +
+                (rel->types.size() == 1 ? "" : "s") + " but is used here with " +
+                std::to_string(atom.args.size()),
+            "match its declaration at " + rel->location.ToString());
+    }
+  }
+
+  void CountOccurrences() {
+    auto count = [&](const Expr& v) {
+      auto [it, inserted] = occurrences_.try_emplace(v.name, 0);
+      ++it->second;
+      if (inserted) first_location_[v.name] = v.location;
+    };
+    for (const ExprPtr& a : clause_.head.args) ForEachVariable(*a, count);
+    ForEachVariable(clause_.body, count);
+  }
+
+  void WarnSingletons() {
+    for (const auto& [name, n] : occurrences_) {
+      if (n != 1 || name.empty() || name[0] == '_' || reported_.count(name)) continue;
+      diagnostics_.AddWarning(first_location_[name],
+                              "variable '" + name + "' occurs only once in this rule",
+                              "replace it with '_' if any value will do, or check its spelling");
+    }
+  }
+
+  // ---- types ---------------------------------------------------------------
+
+  void SetVarType(const Expr& var, Type t, const std::string& where) {
+    auto it = var_types_.find(var.name);
+    if (it == var_types_.end()) {
+      var_types_[var.name] = t;
+      var_type_origin_[var.name] = where;
+      return;
+    }
+    std::optional<Type> u = Unify(it->second, t);
+    if (!u) {
+      Error(var.location,
+            "type mismatch: variable '" + var.name + "' is a " + TypeName(t) + " here but a " +
+                TypeName(it->second) + " in " + var_type_origin_[var.name],
+            "use one type for a variable; convert with to_string, to_number, itof or ftoi");
+      it->second = Type::kUnknown;
+      return;
+    }
+    it->second = *u;
+  }
+
+  // Variable types come from positive atoms first, then from assignments
+  // X = expr (iterated, since one assignment may type the next).
+  void InferVariableTypes(const std::vector<Literal>& body) {
+    for (const Literal& l : body) {
+      if (l.kind != Literal::Kind::kAtom) continue;
+      const RelationInfo* rel = Relation(l.atom);
+      if (rel == nullptr) continue;
+      for (size_t i = 0; i < l.atom.args.size() && i < rel->types.size(); ++i) {
+        const Expr& a = *l.atom.args[i];
+        if (a.kind == Expr::Kind::kVariable) {
+          SetVarType(a, FromColumn(rel->types[i]),
+                     "'" + l.atom.relation + "' attribute " + std::to_string(i + 1));
+        }
+      }
+    }
+    // Aggregate bodies type their own variables.
+    std::function<void(const Expr&)> visit = [&](const Expr& e) {
+      if (e.kind == Expr::Kind::kAggregate) InferVariableTypes(e.aggregate_body);
+      for (const ExprPtr& a : e.args) visit(*a);
+    };
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kComparison) {
+        visit(*l.lhs);
+        visit(*l.rhs);
+      }
+    }
+    for (int round = 0; round < 8; ++round) {
+      bool changed = false;
+      for (const Literal& l : body) {
+        if (l.kind != Literal::Kind::kComparison || l.op != "=") continue;
+        for (int side = 0; side < 2; ++side) {
+          const Expr& var = side == 0 ? *l.lhs : *l.rhs;
+          const Expr& value = side == 0 ? *l.rhs : *l.lhs;
+          if (var.kind != Expr::Kind::kVariable || var_types_.count(var.name)) continue;
+          std::optional<Type> t = Peek(value);
+          if (t && *t != Type::kUnknown) {
+            var_types_[var.name] = *t;
+            var_type_origin_[var.name] = "an assignment";
+            changed = true;
+          }
+        }
+      }
+      if (!changed) break;
+    }
+  }
+
+  // Type of an expression without reporting errors (nullopt if not yet known).
+  std::optional<Type> Peek(const Expr& e) {
+    switch (e.kind) {
+      case Expr::Kind::kVariable: {
+        auto it = var_types_.find(e.name);
+        if (it == var_types_.end()) return std::nullopt;
+        return it->second;
+      }
+      case Expr::Kind::kWildcard:
+        return std::nullopt;
+      case Expr::Kind::kNumber:
+        return Type::kPoly;
+      case Expr::Kind::kFloat:
+        return Type::kFloat;
+      case Expr::Kind::kString:
+        return Type::kSymbol;
+      case Expr::Kind::kUnary:
+        return Peek(*e.args[0]);
+      case Expr::Kind::kBinary: {
+        auto a = Peek(*e.args[0]);
+        auto b = Peek(*e.args[1]);
+        if (!a || !b) return std::nullopt;
+        auto u = Unify(*a, *b);
+        return u ? *u : Type::kUnknown;
+      }
+      case Expr::Kind::kFunctor: {
+        const BuiltinInfo* info = FindBuiltin(e.name);
+        if (info == nullptr) return Type::kUnknown;
+        if (info->result) return FromColumn(*info->result);
+        std::optional<Type> t;
+        for (const ExprPtr& a : e.args) {
+          auto at = Peek(*a);
+          if (!at) return std::nullopt;
+          t = t ? Unify(*t, *at).value_or(Type::kUnknown) : *at;
+        }
+        return t;
+      }
+      case Expr::Kind::kUserFunctor: {
+        auto it = program_.functors.find(e.name);
+        if (it == program_.functors.end()) return Type::kUnknown;
+        return FromColumn(it->second.result);
+      }
+      case Expr::Kind::kAggregate: {
+        if (e.aggregate_op == AggregateOp::kCount) return Type::kNumber;
+        if (e.aggregate_op == AggregateOp::kMean) return Type::kFloat;
+        return Peek(*e.args[0]);
+      }
+    }
+    return std::nullopt;
+  }
+
+  // Checks an expression bottom-up, reports errors, returns its type.
+  Type Check(const Expr& e) {
+    switch (e.kind) {
+      case Expr::Kind::kVariable: {
+        auto it = var_types_.find(e.name);
+        return it == var_types_.end() ? Type::kUnknown : it->second;
+      }
+      case Expr::Kind::kWildcard:
+        return Type::kUnknown;
+      case Expr::Kind::kNumber:
+        return Type::kPoly;
+      case Expr::Kind::kFloat:
+        return Type::kFloat;
+      case Expr::Kind::kString:
+        return Type::kSymbol;
+      case Expr::Kind::kUnary: {
+        Type t = Check(*e.args[0]);
+        if (t == Type::kSymbol) {
+          Error(e.location, "unary minus applied to a symbol", "negate numbers or floats only");
+          return Type::kUnknown;
+        }
+        return t;
+      }
+      case Expr::Kind::kBinary: {
+        Type a = Check(*e.args[0]);
+        Type b = Check(*e.args[1]);
+        if (a == Type::kUnknown || b == Type::kUnknown) return Type::kUnknown;
+        if (a == Type::kSymbol || b == Type::kSymbol) {
+          Error(e.location, "arithmetic '" + e.name + "' on a symbol",
+                e.name == "+" ? "join symbols with cat(a, b)"
+                              : "convert with to_number(S) before computing");
+          return Type::kUnknown;
+        }
+        std::optional<Type> u = Unify(a, b);
+        if (!u) {
+          Error(
+              e.location,
+              "type mismatch: '" + e.name + "' between a " + TypeName(a) + " and a " + TypeName(b),
+              "convert one side with itof(X) or ftoi(X)");
+          return Type::kUnknown;
+        }
+        if (e.name == "%" && *u == Type::kFloat) {
+          Error(e.location, "'%' is not defined on floats", "use numbers, or fmod-like arithmetic");
+          return Type::kUnknown;
+        }
+        return *u;
+      }
+      case Expr::Kind::kFunctor:
+        return CheckBuiltin(e);
+      case Expr::Kind::kUserFunctor:
+        return CheckUserFunctor(e);
+      case Expr::Kind::kAggregate: {
+        CheckBody(e.aggregate_body);
+        if (e.aggregate_op == AggregateOp::kCount) return Type::kNumber;
+        Type t = Check(*e.args[0]);
+        if (t == Type::kSymbol) {
+          Error(e.location,
+                std::string(AggregateOpName(e.aggregate_op)) + " over symbols is not supported",
+                "aggregate a number or float, or use count");
+          return Type::kUnknown;
+        }
+        if (e.aggregate_op == AggregateOp::kMean) return t == Type::kUnknown ? t : Type::kFloat;
+        return t;
+      }
+    }
+    return Type::kUnknown;
+  }
+
+  Type CheckBuiltin(const Expr& e) {
+    const BuiltinInfo* info = FindBuiltin(e.name);
+    if (info == nullptr) {
+      Error(e.location, "unknown functor '" + e.name + "'",
+            "call user-defined functors as @name(...) after declaring them with .functor");
+      return Type::kUnknown;
+    }
+    int n = static_cast<int>(e.args.size());
+    if (n < info->min_args || (info->max_args >= 0 && n > info->max_args)) {
+      std::string expected = info->min_args == info->max_args
+                                 ? std::to_string(info->min_args)
+                                 : "at least " + std::to_string(info->min_args);
+      Error(e.location,
+            "functor '" + e.name + "' takes " + expected + " argument" +
+                (expected == "1" ? "" : "s") + ", given " + std::to_string(n),
+            "check the functor's arguments");
+      return Type::kUnknown;
+    }
+    std::vector<Type> args;
+    for (const ExprPtr& a : e.args) args.push_back(Check(*a));
+    for (Type t : args) {
+      if (t == Type::kUnknown) return info->result ? FromColumn(*info->result) : Type::kUnknown;
+    }
+    auto mismatch = [&](size_t i, const std::string& want, const std::string& help) {
+      Error(e.args[i]->location,
+            "functor '" + e.name + "' expects a " + want + " as argument " + std::to_string(i + 1) +
+                ", given a " + TypeName(args[i]),
+            help);
+    };
+    switch (info->args) {
+      case BuiltinArgs::kSymbols:
+        for (size_t i = 0; i < args.size(); ++i) {
+          if (args[i] != Type::kSymbol) mismatch(i, "symbol", "convert with to_string(X)");
+        }
+        break;
+      case BuiltinArgs::kFloats:
+        for (size_t i = 0; i < args.size(); ++i) {
+          if (args[i] != Type::kFloat && args[i] != Type::kPoly) {
+            mismatch(i, "float", "convert numbers with itof(X)");
+          }
+        }
+        break;
+      case BuiltinArgs::kAnyNumeric:
+        if (!Numeric(args[0])) mismatch(0, "number or float", "");
+        break;
+      case BuiltinArgs::kFixed:
+        for (size_t i = 0; i < args.size(); ++i) {
+          if (!Unify(args[i], FromColumn(info->fixed[i]))) {
+            mismatch(i, std::string(kb::ColumnTypeName(info->fixed[i])), "");
+          }
+        }
+        break;
+      case BuiltinArgs::kNumeric: {
+        Type t = args[0];
+        for (size_t i = 0; i < args.size(); ++i) {
+          std::optional<Type> u = Numeric(args[i]) ? Unify(t, args[i]) : std::nullopt;
+          if (!u) {
+            mismatch(i, TypeName(t == Type::kSymbol ? Type::kNumber : t),
+                     "give every argument the same numeric type");
+            return Type::kUnknown;
+          }
+          t = *u;
+        }
+        return t;
+      }
+    }
+    return FromColumn(*info->result);
+  }
+
+  Type CheckUserFunctor(const Expr& e) {
+    auto it = program_.functors.find(e.name);
+    if (it == program_.functors.end()) {
+      std::vector<std::string> names;
+      for (const auto& [name, sig] : program_.functors) names.push_back(name);
+      Error(e.location, "functor '@" + e.name + "' is not declared" + DidYouMean(e.name, names),
+            "declare it, e.g. .functor " + e.name + "(a: float): float");
+      for (const ExprPtr& a : e.args) Check(*a);
+      return Type::kUnknown;
+    }
+    const FunctorSignature& sig = it->second;
+    if (sig.parameters.size() != e.args.size()) {
+      Error(e.location,
+            "functor '@" + e.name + "' takes " + std::to_string(sig.parameters.size()) +
+                " arguments, given " + std::to_string(e.args.size()),
+            "match its declaration at " + sig.location.ToString());
+      return FromColumn(sig.result);
+    }
+    for (size_t i = 0; i < e.args.size(); ++i) {
+      Type t = Check(*e.args[i]);
+      if (t != Type::kUnknown && !Unify(t, FromColumn(sig.parameters[i]))) {
+        Error(e.args[i]->location,
+              "functor '@" + e.name + "' expects a " +
+                  std::string(kb::ColumnTypeName(sig.parameters[i])) + " as argument " +
+                  std::to_string(i + 1) + ", given a " + TypeName(t),
+              "convert the argument or change the .functor declaration");
+      }
+    }
+    return FromColumn(sig.result);
+  }
+
+  // Records the concrete type of every term: integer literals take the type
+  // their context demands (1 in X + 1 with X a float is 1.0).
+  void Resolve(const Expr& e, Type context) {
+    Type own = Peek(e).value_or(Type::kUnknown);
+    if (own == Type::kUnknown) own = context;
+    if (own == Type::kPoly) own = (context == Type::kFloat) ? Type::kFloat : Type::kNumber;
+    if (e.kind != Expr::Kind::kWildcard && own != Type::kUnknown) {
+      types_.expressions[&e] = Concrete(own);
+    }
+    switch (e.kind) {
+      case Expr::Kind::kUnary:
+      case Expr::Kind::kBinary:
+        for (const ExprPtr& a : e.args) Resolve(*a, own);
+        break;
+      case Expr::Kind::kFunctor: {
+        const BuiltinInfo* info = FindBuiltin(e.name);
+        for (size_t i = 0; i < e.args.size(); ++i) {
+          Type want = Type::kUnknown;
+          if (info != nullptr) {
+            switch (info->args) {
+              case BuiltinArgs::kSymbols:
+                want = Type::kSymbol;
+                break;
+              case BuiltinArgs::kFloats:
+                want = Type::kFloat;
+                break;
+              case BuiltinArgs::kFixed:
+                want = FromColumn(info->fixed[i]);
+                break;
+              case BuiltinArgs::kNumeric:
+                want = own;
+                break;
+              case BuiltinArgs::kAnyNumeric:
+                want = Type::kNumber;
+                break;
+            }
+          }
+          Resolve(*e.args[i], want);
+        }
+        break;
+      }
+      case Expr::Kind::kUserFunctor: {
+        auto it = program_.functors.find(e.name);
+        for (size_t i = 0; i < e.args.size(); ++i) {
+          Type want = Type::kUnknown;
+          if (it != program_.functors.end() && i < it->second.parameters.size()) {
+            want = FromColumn(it->second.parameters[i]);
+          }
+          Resolve(*e.args[i], want);
+        }
+        break;
+      }
+      case Expr::Kind::kAggregate:
+        if (!e.args.empty()) {
+          Type t = Peek(*e.args[0]).value_or(Type::kUnknown);
+          Resolve(*e.args[0],
+                  e.aggregate_op == AggregateOp::kMean && t == Type::kPoly ? Type::kNumber : own);
+        }
+        ResolveBody(e.aggregate_body);
+        break;
+      default:
+        break;
+    }
+  }
+
+  void ResolveBody(const std::vector<Literal>& body) {
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kComparison) {
+        Type a = Peek(*l.lhs).value_or(Type::kUnknown);
+        Type b = Peek(*l.rhs).value_or(Type::kUnknown);
+        Type t = Unify(a, b).value_or(Type::kUnknown);
+        if (t == Type::kUnknown) t = a != Type::kUnknown ? a : b;
+        Resolve(*l.lhs, t);
+        Resolve(*l.rhs, t);
+      } else {
+        const RelationInfo* rel = Relation(l.atom);
+        for (size_t i = 0; i < l.atom.args.size(); ++i) {
+          Type want = rel && i < rel->types.size() ? FromColumn(rel->types[i]) : Type::kUnknown;
+          Resolve(*l.atom.args[i], want);
+        }
+      }
+    }
+  }
+
+  void CheckArgs(const Atom& atom, bool is_head) {
+    const RelationInfo* rel = Relation(atom);
+    for (size_t i = 0; i < atom.args.size(); ++i) {
+      const Expr& a = *atom.args[i];
+      if (a.kind == Expr::Kind::kWildcard) {
+        if (is_head) {
+          Error(a.location, "'_' in the head of a rule",
+                "every head argument needs a value: use a variable bound in the body or a "
+                "constant");
+        }
+        continue;
+      }
+      if (is_head && a.kind == Expr::Kind::kAggregate) {
+        Error(a.location, "aggregates in a rule head are not supported",
+              "bind the aggregate to a variable in the body: N = count : { ... }");
+        continue;
+      }
+      Type t = Check(a);
+      if (rel == nullptr || i >= rel->types.size() || (is_head && head_inferred_)) continue;
+      Type want = FromColumn(rel->types[i]);
+      if (t != Type::kUnknown && !Unify(t, want)) {
+        Error(a.location,
+              "type mismatch: attribute " + std::to_string(i + 1) + " ('" +
+                  rel->attribute_names[i] + "') of '" + atom.relation + "' is a " + TypeName(want) +
+                  ", given a " + TypeName(t),
+              want == Type::kSymbol ? "symbol constants are written in quotes: \"text\""
+                                    : "convert the value, e.g. with to_number or itof");
+      }
+    }
+  }
+
+  void CheckHead() {
+    CheckArgs(clause_.head, true);
+    for (const ExprPtr& a : clause_.head.args) {
+      if (a->kind != Expr::Kind::kWildcard) {
+        const RelationInfo* rel = Relation(clause_.head);
+        size_t i = &a - clause_.head.args.data();
+        Type want = rel && i < rel->types.size() && !head_inferred_ ? FromColumn(rel->types[i])
+                                                                    : Type::kUnknown;
+        Resolve(*a, want);
+      }
+    }
+  }
+
+  void CheckBody(const std::vector<Literal>& body) {
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kComparison) {
+        Type a = Check(*l.lhs);
+        Type b = Check(*l.rhs);
+        if (a != Type::kUnknown && b != Type::kUnknown && !Unify(a, b)) {
+          Error(l.location,
+                "type mismatch: comparison '" + l.op + "' between a " + TypeName(a) + " and a " +
+                    TypeName(b),
+                "compare values of one type; convert with to_string, to_number, itof or ftoi");
+        }
+        if (a == Type::kSymbol && b == Type::kSymbol && l.op != "=" && l.op != "!=") {
+          // Allowed: symbols compare by their text.
+        }
+      } else {
+        CheckArgs(l.atom, false);
+      }
+    }
+    if (&body == &clause_.body) ResolveBody(body);
+  }
+
+  // ---- grounding -----------------------------------------------------------
+
+  // Variables occurring in this clause outside every aggregate.
+  void CollectOutside(const Expr* agg, std::set<std::string>& out) {
+    std::function<void(const Expr&)> visit_expr;
+    std::function<void(const std::vector<Literal>&)> visit_body =
+        [&](const std::vector<Literal>& body) {
+          for (const Literal& l : body) {
+            if (l.kind == Literal::Kind::kComparison) {
+              visit_expr(*l.lhs);
+              visit_expr(*l.rhs);
+            } else {
+              for (const ExprPtr& a : l.atom.args) visit_expr(*a);
+            }
+          }
+        };
+    // Occurrences inside aggregates (this one or another) do not count:
+    // a variable used only inside aggregates is local to each of them, as in
+    // Soufflé (L = min T : {...}, H = max T : {...} share no T).
+    (void)agg;
+    visit_expr = [&](const Expr& e) {
+      if (e.kind == Expr::Kind::kAggregate) return;
+      if (e.kind == Expr::Kind::kVariable) out.insert(e.name);
+      for (const ExprPtr& a : e.args) visit_expr(*a);
+    };
+    for (const ExprPtr& a : clause_.head.args) visit_expr(*a);
+    visit_body(clause_.body);
+  }
+
+  // Variables an aggregate needs from outside (correlated variables).
+  std::set<std::string> Correlated(const Expr& agg) {
+    std::set<std::string> outside, inside, out;
+    CollectOutside(&agg, outside);
+    ForEachVariable(agg, [&](const Expr& v) { inside.insert(v.name); });
+    for (const std::string& v : inside) {
+      if (outside.count(v)) out.insert(v);
+    }
+    return out;
+  }
+
+  bool AllBound(const Expr& e, const std::set<std::string>& bound) {
+    if (e.kind == Expr::Kind::kVariable) return bound.count(e.name) > 0;
+    if (e.kind == Expr::Kind::kWildcard) return false;
+    if (e.kind == Expr::Kind::kAggregate) {
+      for (const std::string& v : Correlated(e)) {
+        if (!bound.count(v)) return false;
+      }
+      return true;
+    }
+    for (const ExprPtr& a : e.args) {
+      if (!AllBound(*a, bound)) return false;
+    }
+    return true;
+  }
+
+  void RequireBound(const Expr& e, const std::set<std::string>& bound, const std::string& where) {
+    if (e.kind == Expr::Kind::kVariable) {
+      if (!bound.count(e.name) && !reported_.count(e.name)) {
+        reported_.insert(e.name);
+        Error(e.location, "variable '" + e.name + "' is not grounded in " + where,
+              "bind '" + e.name + "' in a positive body atom, e.g. p(" + e.name +
+                  "), or assign it with " + e.name + " = <expression>");
+      }
+      return;
+    }
+    if (e.kind == Expr::Kind::kAggregate) {
+      for (const std::string& v : Correlated(e)) {
+        if (!bound.count(v) && !reported_.count(v)) {
+          reported_.insert(v);
+          Error(e.location,
+                "variable '" + v + "' used by this aggregate is not grounded outside it",
+                "bind '" + v + "' in a positive atom of the rule body outside the aggregate");
+        }
+      }
+      return;
+    }
+    for (const ExprPtr& a : e.args) RequireBound(*a, bound, where);
+  }
+
+  // Computes the variables a conjunction binds (given `bound` on entry) and
+  // reports every use of an unbound one.
+  void Ground(const std::vector<Literal>& body, std::set<std::string>& bound) {
+    for (const Literal& l : body) {
+      if (l.kind != Literal::Kind::kAtom) continue;
+      for (const ExprPtr& a : l.atom.args) {
+        if (a->kind == Expr::Kind::kVariable) bound.insert(a->name);
+      }
+    }
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const Literal& l : body) {
+        if (l.kind != Literal::Kind::kComparison || l.op != "=") continue;
+        for (int side = 0; side < 2; ++side) {
+          const Expr& var = side == 0 ? *l.lhs : *l.rhs;
+          const Expr& value = side == 0 ? *l.rhs : *l.lhs;
+          if (var.kind == Expr::Kind::kVariable && !bound.count(var.name) &&
+              AllBound(value, bound)) {
+            bound.insert(var.name);
+            changed = true;
+          }
+        }
+      }
+    }
+    for (const Literal& l : body) {
+      switch (l.kind) {
+        case Literal::Kind::kAtom:
+          for (const ExprPtr& a : l.atom.args) {
+            if (a->kind != Expr::Kind::kVariable && a->kind != Expr::Kind::kWildcard) {
+              RequireBound(*a, bound, "an argument of '" + l.atom.relation + "'");
+            }
+          }
+          break;
+        case Literal::Kind::kNegatedAtom:
+          for (const ExprPtr& a : l.atom.args) {
+            if (a->kind != Expr::Kind::kWildcard) {
+              RequireBound(*a, bound, "the negation of '" + l.atom.relation + "'");
+            }
+          }
+          break;
+        case Literal::Kind::kComparison:
+          if (l.lhs->kind == Expr::Kind::kWildcard || l.rhs->kind == Expr::Kind::kWildcard) {
+            Error(l.location, "'_' in a comparison", "compare variables or constants");
+            break;
+          }
+          RequireBound(*l.lhs, bound, "a comparison");
+          RequireBound(*l.rhs, bound, "a comparison");
+          break;
+      }
+    }
+    // Aggregate bodies: correlated variables come from outside.
+    std::function<void(const Expr&)> visit = [&](const Expr& e) {
+      if (e.kind == Expr::Kind::kAggregate) {
+        // Correlated variables count as bound inside: when one is unbound
+        // outside, that was reported there; no second error inside.
+        std::set<std::string> inner = Correlated(e);
+        Ground(e.aggregate_body, inner);
+        if (!e.args.empty()) RequireBound(*e.args[0], inner, "the aggregate's target");
+      }
+      for (const ExprPtr& a : e.args) visit(*a);
+    };
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kComparison) {
+        visit(*l.lhs);
+        visit(*l.rhs);
+      } else {
+        for (const ExprPtr& a : l.atom.args) visit(*a);
+      }
+    }
+  }
+
+  const AnalyzedProgram& program_;
+  const Clause& clause_;
+  DiagnosticList& diagnostics_;
+  bool head_inferred_;
+  bool failed_ = false;
+  ClauseTypes types_;
+  std::map<std::string, Type> var_types_;
+  std::map<std::string, std::string> var_type_origin_;
+  std::map<std::string, int> occurrences_;
+  std::map<std::string, SourceLocation> first_location_;
+  std::set<std::string> reported_;
+};
+
+class Analyzer {
+ public:
+  Analyzer(Program program, DiagnosticList& diagnostics, const AnalyzeOptions& options)
+      : diagnostics_(diagnostics), options_(options) {
+    out_.program = std::move(program);
+  }
+
+  AnalyzedProgram Run() {
+    ResolveTypes();
+    Declarations();
+    Functors();
+    Directives();
+    Clauses();
+    Stratify();
+    return std::move(out_);
+  }
+
+ private:
+  std::optional<ColumnType> ResolveType(const std::string& name, const SourceLocation& where) {
+    std::string current = name;
+    for (int depth = 0; depth < 64; ++depth) {
+      if (auto t = kb::ParseColumnType(current)) return t;
+      if (current == "unsigned") {
+        diagnostics_.AddError(where, "type 'unsigned' is not supported",
+                              "use number (64-bit signed)");
+        return std::nullopt;
+      }
+      auto it = type_bases_.find(current);
+      if (it == type_bases_.end()) {
+        std::vector<std::string> names = {"symbol", "number", "float"};
+        for (const auto& [n, b] : type_bases_) names.push_back(n);
+        diagnostics_.AddError(
+            where, "unknown type '" + current + "'" + DidYouMean(current, names),
+            "use symbol, number or float, or declare .type " + current + " <: symbol");
+        return std::nullopt;
+      }
+      current = it->second;
+    }
+    diagnostics_.AddError(where, "type '" + name + "' is defined in a cycle",
+                          "make every .type a subtype of symbol, number or float");
+    return std::nullopt;
+  }
+
+  void ResolveTypes() {
+    std::map<std::string, SourceLocation> seen;
+    for (const TypeDeclaration& t : out_.program.types) {
+      if (kb::ParseColumnType(t.name) || seen.count(t.name)) {
+        diagnostics_.AddError(t.location, "type '" + t.name + "' is declared twice",
+                              "remove one declaration or rename it");
+        continue;
+      }
+      seen[t.name] = t.location;
+      type_bases_[t.name] = t.base;
+    }
+  }
+
+  void Declarations() {
+    for (const Declaration& d : out_.program.declarations) {
+      auto it = out_.relation_ids.find(d.name);
+      if (it != out_.relation_ids.end()) {
+        diagnostics_.AddError(d.location,
+                              "relation '" + d.name + "' is declared twice (first at " +
+                                  out_.relations[it->second].location.ToString() + ")",
+                              "remove the second .decl or give the relation another name");
+        continue;
+      }
+      RelationInfo info;
+      info.name = d.name;
+      info.location = d.location;
+      std::set<std::string> names;
+      for (const Attribute& a : d.attributes) {
+        std::optional<ColumnType> t = ResolveType(a.type_name, a.location);
+        info.types.push_back(t.value_or(ColumnType::kSymbol));
+        info.attribute_names.push_back(a.name);
+        if (!names.insert(a.name).second) {
+          diagnostics_.AddError(a.location,
+                                "attribute '" + a.name + "' appears twice in '" + d.name + "'",
+                                "give each attribute its own name");
+        }
+      }
+      if (info.types.size() > 32) {
+        diagnostics_.AddError(d.location, "relation '" + d.name + "' has more than 32 attributes",
+                              "split it into several relations");
+      }
+      out_.relation_ids[d.name] = static_cast<int>(out_.relations.size());
+      out_.relations.push_back(std::move(info));
+    }
+    if (!options_.inferred_relation.empty() &&
+        !out_.relation_ids.count(options_.inferred_relation)) {
+      RelationInfo info;
+      info.name = options_.inferred_relation;
+      out_.relation_ids[info.name] = static_cast<int>(out_.relations.size());
+      out_.relations.push_back(std::move(info));
+    }
+  }
+
+  void Functors() {
+    for (const FunctorDeclaration& f : out_.program.functors) {
+      if (out_.functors.count(f.name)) {
+        diagnostics_.AddError(f.location, "functor '" + f.name + "' is declared twice",
+                              "remove one of the .functor declarations");
+        continue;
+      }
+      if (FindBuiltin(f.name)) {
+        diagnostics_.AddWarning(f.location,
+                                "functor '" + f.name + "' has the name of a built-in functor",
+                                "call it as @" + f.name + "(...) to use this one");
+      }
+      FunctorSignature sig;
+      sig.name = f.name;
+      sig.location = f.location;
+      for (const std::string& p : f.parameter_types) {
+        sig.parameters.push_back(ResolveType(p, f.location).value_or(ColumnType::kFloat));
+      }
+      sig.result = ResolveType(f.result_type, f.location).value_or(ColumnType::kFloat);
+      out_.functors[f.name] = std::move(sig);
+    }
+  }
+
+  void Directives() {
+    for (const IoDirective& io : out_.program.directives) {
+      int id = out_.RelationId(io.relation);
+      if (id < 0) {
+        std::vector<std::string> names;
+        for (const RelationInfo& r : out_.relations) names.push_back(r.name);
+        diagnostics_.AddError(
+            io.location,
+            "relation '" + io.relation + "' is not declared" + DidYouMean(io.relation, names),
+            "declare it with .decl before using it in a directive");
+        continue;
+      }
+      RelationInfo& rel = out_.relations[id];
+      for (const auto& [key, value] : io.parameters) {
+        static const std::set<std::string> kKnown = {"IO", "filename", "delimiter"};
+        if (!kKnown.count(key)) {
+          diagnostics_.AddWarning(io.location, "I/O parameter '" + key + "' is ignored",
+                                  "semloc reads IO, filename and delimiter");
+        }
+        if (key == "IO" && value != "file" && value != "stdout") {
+          diagnostics_.AddError(io.location, "I/O kind '" + value + "' is not supported",
+                                "use IO=file (the default) or IO=stdout");
+        }
+        if (key == "delimiter" && value.size() != 1) {
+          diagnostics_.AddError(io.location, "the delimiter must be a single character",
+                                "write delimiter=\",\" or delimiter=\"\\t\"");
+        }
+      }
+      switch (io.kind) {
+        case IoDirective::Kind::kInput:
+          rel.input = true;
+          rel.input_parameters = io.parameters;
+          break;
+        case IoDirective::Kind::kOutput:
+          rel.output = true;
+          rel.output_parameters = io.parameters;
+          break;
+        case IoDirective::Kind::kPrintSize:
+          rel.printsize = true;
+          break;
+      }
+    }
+  }
+
+  void Clauses() {
+    out_.clause_types.resize(out_.program.clauses.size());
+    out_.clause_heads.assign(out_.program.clauses.size(), -1);
+    bool inferred_done = false;
+    for (const Clause& c : out_.program.clauses) {
+      bool inferred = c.head.relation == options_.inferred_relation;
+      ClauseChecker checker(out_, c, diagnostics_, inferred);
+      out_.clause_types[c.id] = checker.Run();
+      out_.clause_heads[c.id] = out_.RelationId(c.head.relation);
+      if (inferred && !checker.failed()) {
+        RelationInfo& rel = out_.relations[out_.RelationId(c.head.relation)];
+        std::vector<ColumnType> types;
+        for (const ExprPtr& a : c.head.args) {
+          auto it = out_.clause_types[c.id].expressions.find(a.get());
+          types.push_back(it == out_.clause_types[c.id].expressions.end() ? ColumnType::kSymbol
+                                                                          : it->second);
+        }
+        if (!inferred_done) {
+          rel.types = types;
+          for (const ExprPtr& a : c.head.args) rel.attribute_names.push_back(ToString(*a));
+          inferred_done = true;
+        } else if (rel.types != types) {
+          diagnostics_.AddError(c.location,
+                                "the alternatives of the query give a variable different types",
+                                "use one type for each variable in every alternative");
+        }
+      }
+    }
+  }
+
+  struct Edge {
+    int to;
+    bool negative;  // negation or aggregation
+    SourceLocation location;
+    bool aggregate;
+  };
+
+  void Stratify() {
+    size_t n = out_.relations.size();
+    std::vector<std::vector<Edge>> edges(n);
+    for (const Clause& c : out_.program.clauses) {
+      int head = out_.clause_heads[c.id];
+      if (head < 0) continue;
+      // ForEachAtom marks negated and aggregated atoms alike; recompute which.
+      std::function<void(const std::vector<Literal>&, bool)> walk;
+      std::function<void(const Expr&)> walk_expr = [&](const Expr& e) {
+        if (e.kind == Expr::Kind::kAggregate) walk(e.aggregate_body, true);
+        for (const ExprPtr& a : e.args) walk_expr(*a);
+      };
+      walk = [&](const std::vector<Literal>& body, bool in_aggregate) {
+        for (const Literal& l : body) {
+          if (l.kind == Literal::Kind::kComparison) {
+            walk_expr(*l.lhs);
+            walk_expr(*l.rhs);
+            continue;
+          }
+          int to = out_.RelationId(l.atom.relation);
+          if (to >= 0) {
+            bool negated = l.kind == Literal::Kind::kNegatedAtom;
+            edges[head].push_back({to, negated || in_aggregate, l.atom.location, in_aggregate});
+          }
+          for (const ExprPtr& a : l.atom.args) walk_expr(*a);
+        }
+      };
+      walk(c.body, false);
+    }
+    // Tarjan's SCC algorithm (iterative); SCCs come out dependencies first.
+    std::vector<int> index(n, -1), low(n, 0), component(n, -1);
+    std::vector<bool> on_stack(n, false);
+    std::vector<int> stack;
+    int counter = 0;
+    std::vector<std::vector<int>> components;
+    for (size_t root = 0; root < n; ++root) {
+      if (index[root] >= 0) continue;
+      std::vector<std::pair<int, size_t>> work = {{static_cast<int>(root), 0}};
+      index[root] = low[root] = counter++;
+      stack.push_back(static_cast<int>(root));
+      on_stack[root] = true;
+      while (!work.empty()) {
+        auto& [v, next] = work.back();
+        if (next < edges[v].size()) {
+          int w = edges[v][next++].to;
+          if (index[w] < 0) {
+            index[w] = low[w] = counter++;
+            stack.push_back(w);
+            on_stack[w] = true;
+            work.push_back({w, 0});
+          } else if (on_stack[w]) {
+            low[v] = std::min(low[v], index[w]);
+          }
+          continue;
+        }
+        if (low[v] == index[v]) {
+          std::vector<int> comp;
+          while (true) {
+            int w = stack.back();
+            stack.pop_back();
+            on_stack[w] = false;
+            component[w] = static_cast<int>(components.size());
+            comp.push_back(w);
+            if (w == v) break;
+          }
+          std::sort(comp.begin(), comp.end());
+          components.push_back(std::move(comp));
+        }
+        int finished = v;
+        work.pop_back();
+        if (!work.empty()) low[work.back().first] = std::min(low[work.back().first], low[finished]);
+      }
+    }
+    // Negation or aggregation inside one SCC cannot be stratified.
+    for (size_t v = 0; v < n; ++v) {
+      for (const Edge& e : edges[v]) {
+        if (!e.negative || component[e.to] != component[v]) continue;
+        std::string cycle = CycleText(static_cast<int>(v), e, edges, component);
+        diagnostics_.AddError(
+            e.location,
+            std::string(e.aggregate ? "unstratifiable aggregation over '"
+                                    : "unstratifiable negation of '") +
+                out_.relations[e.to].name + "': it lies on the cycle " + cycle,
+            "a relation cannot depend on the negation or an aggregate of itself; break the "
+            "cycle, e.g. by computing the negated relation in an earlier layer");
+      }
+    }
+    out_.strata.resize(components.size());
+    for (size_t s = 0; s < components.size(); ++s) {
+      out_.strata[s].relations = components[s];
+      for (int r : components[s]) out_.relations[r].stratum = static_cast<int>(s);
+    }
+    for (const Clause& c : out_.program.clauses) {
+      int head = out_.clause_heads[c.id];
+      if (head < 0) continue;
+      Stratum& s = out_.strata[component[head]];
+      s.clauses.push_back(c.id);
+      for (const Literal& l : c.body) {
+        int to = out_.RelationId(l.atom.relation);
+        if (l.kind == Literal::Kind::kAtom && to >= 0 && component[to] == component[head]) {
+          s.recursive = true;
+        }
+      }
+    }
+  }
+
+  // "a -> !b -> c -> a": from v over edge e back to v inside the SCC.
+  std::string CycleText(int v, const Edge& e, const std::vector<std::vector<Edge>>& edges,
+                        const std::vector<int>& component) {
+    std::map<int, std::pair<int, const Edge*>> parent;
+    std::deque<int> queue = {e.to};
+    parent[e.to] = {-1, nullptr};
+    while (!queue.empty() && !parent.count(v)) {
+      int u = queue.front();
+      queue.pop_front();
+      for (const Edge& next : edges[u]) {
+        if (component[next.to] != component[v] || parent.count(next.to)) continue;
+        parent[next.to] = {u, &next};
+        queue.push_back(next.to);
+      }
+    }
+    std::vector<std::string> path;
+    if (e.to != v) {
+      for (int u = v; u != e.to && parent.count(u);) {
+        auto [p, edge] = parent[u];
+        path.push_back((edge && edge->negative ? "!" : "") + out_.relations[u].name);
+        u = p;
+        if (u < 0) break;
+      }
+    }
+    std::reverse(path.begin(), path.end());
+    std::string out = out_.relations[v].name + " -> !" + out_.relations[e.to].name;
+    for (const std::string& step : path) out += " -> " + step;
+    if (e.to == v) return out;
+    return out;
+  }
+
+  DiagnosticList& diagnostics_;
+  const AnalyzeOptions& options_;
+  AnalyzedProgram out_;
+  std::map<std::string, std::string> type_bases_;
+};
+
+}  // namespace
+
+AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
+                        const AnalyzeOptions& options) {
+  return Analyzer(std::move(program), diagnostics, options).Run();
+}
+
+AnalyzedProgram LoadProgram(const std::string& path, std::string* warnings) {
+  DiagnosticList diagnostics;
+  Program program = ParseProgramFile(path, diagnostics);
+  std::map<std::string, std::string> sources = program.sources;
+  AnalyzedProgram analyzed =
+      diagnostics.HasErrors() ? AnalyzedProgram{} : Analyze(std::move(program), diagnostics);
+  diagnostics.ThrowIfErrors(sources);
+  if (warnings != nullptr) *warnings += diagnostics.Render(sources);
+  return analyzed;
+}
+
+}  // namespace semloc::rules

@@ -1,0 +1,90 @@
+// Analysis: checks a parsed Program and computes what evaluation needs —
+// relation signatures, the type of every variable and expression, and the
+// strata (SCCs of the relation dependency graph in dependency order).
+//
+// Contract: Analyze() reports every problem it finds in `diagnostics`
+// (errors and warnings, each with file:line:col and a `help:` remedy):
+// syntax-level leftovers, unknown types, redeclaration, unknown relations
+// (with did-you-mean), arity and type mismatches, ungrounded variables in
+// heads, negations, comparisons and functor arguments, unknown functors,
+// negation or aggregation through recursion (naming the cycle of
+// relations), and singleton variables (warning). When diagnostics has no
+// errors afterwards, the returned AnalyzedProgram is well-formed and can be
+// evaluated: every clause is range-restricted and well-typed, and every
+// negated or aggregated relation lies in a strictly earlier stratum.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "kb/value.h"
+#include "rules/ast.h"
+#include "rules/diagnostics.h"
+
+namespace semloc::rules {
+
+struct RelationInfo {
+  std::string name;
+  std::vector<kb::ColumnType> types;
+  std::vector<std::string> attribute_names;
+  SourceLocation location;
+  bool input = false;
+  bool output = false;
+  bool printsize = false;
+  std::map<std::string, std::string> input_parameters;   // from .input r(...)
+  std::map<std::string, std::string> output_parameters;  // from .output r(...)
+  int stratum = -1;
+};
+
+struct Stratum {
+  std::vector<int> relations;  // relation ids, declaration order
+  std::vector<int> clauses;    // clause ids whose head is in this stratum
+  bool recursive = false;      // some clause reads a relation of this stratum
+};
+
+struct FunctorSignature {
+  std::string name;
+  std::vector<kb::ColumnType> parameters;
+  kb::ColumnType result = kb::ColumnType::kFloat;
+  SourceLocation location;
+};
+
+// Types the analysis resolved for one clause.
+struct ClauseTypes {
+  std::map<std::string, kb::ColumnType> variables;
+  std::unordered_map<const Expr*, kb::ColumnType> expressions;  // every non-wildcard term
+};
+
+struct AnalyzedProgram {
+  Program program;
+  std::vector<RelationInfo> relations;
+  std::map<std::string, int, std::less<>> relation_ids;
+  std::vector<Stratum> strata;  // dependency order: a stratum reads only itself and earlier
+  std::map<std::string, FunctorSignature, std::less<>> functors;  // user-defined (.functor)
+  std::vector<ClauseTypes> clause_types;                          // by clause id
+  std::vector<int> clause_heads;                                  // relation id by clause id
+
+  int RelationId(std::string_view name) const {
+    auto it = relation_ids.find(name);
+    return it == relation_ids.end() ? -1 : it->second;
+  }
+};
+
+struct AnalyzeOptions {
+  // Name of a relation that is not declared but whose signature is inferred
+  // from the types of its clauses' head variables (used for queries).
+  std::string inferred_relation;
+};
+
+AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
+                        const AnalyzeOptions& options = {});
+
+// Parses and analyses a file; throws Error(kInput) with every diagnostic
+// rendered when there is an error. Warnings are appended to `warnings`
+// (rendered) when it is given.
+AnalyzedProgram LoadProgram(const std::string& path, std::string* warnings = nullptr);
+
+}  // namespace semloc::rules

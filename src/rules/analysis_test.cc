@@ -1,0 +1,150 @@
+#include "rules/analysis.h"
+
+#include <gtest/gtest.h>
+
+#include "rules/parser.h"
+
+namespace semloc::rules {
+namespace {
+
+struct Checked {
+  AnalyzedProgram program;
+  DiagnosticList diagnostics;
+  std::string rendered;
+};
+
+Checked Check(const std::string& text) {
+  Checked c;
+  Program p = ParseProgramText(text, "t.dl", c.diagnostics);
+  std::map<std::string, std::string> sources = p.sources;
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.diagnostics.Render(sources);
+  c.program = Analyze(std::move(p), c.diagnostics);
+  c.rendered = c.diagnostics.Render(sources);
+  return c;
+}
+
+// The single error's message; fails unless there is exactly one error.
+const Diagnostic& OnlyError(const Checked& c) {
+  static const Diagnostic kNone;
+  const Diagnostic* found = nullptr;
+  int errors = 0;
+  for (const Diagnostic& d : c.diagnostics.diagnostics()) {
+    if (d.severity == Diagnostic::Severity::kError) {
+      found = &d;
+      ++errors;
+    }
+  }
+  EXPECT_EQ(errors, 1) << c.rendered;
+  return found ? *found : kNone;
+}
+
+TEST(AnalysisTest, WellFormedProgramHasStrataInDependencyOrder) {
+  Checked c = Check(
+      ".decl e(x: number, y: number)\n.decl p(x: number, y: number)\n.decl q(x: number)\n"
+      "p(x, y) :- e(x, y).\np(x, z) :- p(x, y), e(y, z).\nq(x) :- e(x, _), !p(x, x).\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  int e = c.program.RelationId("e"), p = c.program.RelationId("p"), q = c.program.RelationId("q");
+  EXPECT_LT(c.program.relations[e].stratum, c.program.relations[p].stratum);
+  EXPECT_LT(c.program.relations[p].stratum, c.program.relations[q].stratum);
+  EXPECT_TRUE(c.program.strata[c.program.relations[p].stratum].recursive);
+  EXPECT_FALSE(c.program.strata[c.program.relations[q].stratum].recursive);
+}
+
+TEST(AnalysisTest, UngroundedHeadVariable) {
+  Checked c = Check(".decl p(x: number)\n.decl q(x: number, y: number)\nq(x, y) :- p(x).\n");
+  const Diagnostic& d = OnlyError(c);
+  EXPECT_EQ(d.message, "variable 'y' is not grounded in the rule head");
+  EXPECT_EQ(d.location.line, 3);
+  EXPECT_EQ(d.location.column, 6);
+  EXPECT_NE(d.help.find("positive body atom"), std::string::npos);
+  EXPECT_NE(c.rendered.find(" 3 | q(x, y) :- p(x).\n   |      ^"), std::string::npos) << c.rendered;
+}
+
+TEST(AnalysisTest, UngroundedInNegationAndComparison) {
+  Checked neg = Check(".decl p(x: number)\n.decl q(x: number)\np(1).\nq(1) :- !p(y).\n");
+  const Diagnostic& d1 = OnlyError(neg);
+  EXPECT_NE(d1.message.find("'y' is not grounded in the negation of 'p'"), std::string::npos);
+  EXPECT_EQ(d1.location.line, 4);
+  EXPECT_EQ(d1.location.column, 12);
+  Checked cmp = Check(".decl p(x: number)\n.decl q(x: number)\nq(x) :- p(x), y > 2.\n");
+  const Diagnostic& d2 = OnlyError(cmp);
+  EXPECT_NE(d2.message.find("'y' is not grounded in a comparison"), std::string::npos);
+  EXPECT_EQ(d2.location.column, 15);
+}
+
+TEST(AnalysisTest, UnstratifiableNegationNamesTheCycle) {
+  Checked c = Check(
+      ".decl a(x: number)\n.decl b(x: number)\n.decl base(x: number)\n"
+      "a(x) :- base(x), !b(x).\nb(x) :- a(x).\n");
+  const Diagnostic& d = OnlyError(c);
+  EXPECT_NE(d.message.find("unstratifiable negation of 'b'"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("a -> !b -> a"), std::string::npos) << d.message;
+  EXPECT_EQ(d.location.line, 4);
+  EXPECT_EQ(d.location.column, 19);
+}
+
+TEST(AnalysisTest, AggregationThroughRecursionIsRejected) {
+  Checked c =
+      Check(".decl a(x: number)\na(n + 1) :- a(n), n < 3.\na(n) :- n = count : { a(_) }.\n");
+  const Diagnostic& d = OnlyError(c);
+  EXPECT_NE(d.message.find("unstratifiable aggregation over 'a'"), std::string::npos) << d.message;
+}
+
+TEST(AnalysisTest, ArityAndTypeMismatches) {
+  Checked arity = Check(".decl p(x: number, y: number)\n.decl q(x: number)\nq(x) :- p(x).\n");
+  const Diagnostic& d1 = OnlyError(arity);
+  EXPECT_EQ(d1.message, "arity mismatch: relation 'p' has 2 attributes but is used here with 1");
+  EXPECT_EQ(d1.location.column, 9);
+  Checked type = Check(".decl p(x: number)\n.decl s(x: symbol)\ns(x) :- p(x).\n");
+  const Diagnostic& d2 = OnlyError(type);
+  EXPECT_NE(d2.message.find("type mismatch"), std::string::npos) << d2.message;
+  EXPECT_EQ(d2.location.line, 3);
+  Checked constant = Check(".decl p(x: number)\np(\"a\").\n");
+  EXPECT_NE(OnlyError(constant).message.find("is a number, given a symbol"), std::string::npos);
+  Checked arith = Check(".decl s(x: symbol)\n.decl t(x: symbol)\nt(y) :- s(x), y = x + \"b\".\n");
+  EXPECT_NE(OnlyError(arith).help.find("cat("), std::string::npos);
+}
+
+TEST(AnalysisTest, UnknownRelationSuggestsTheClosestName) {
+  Checked c = Check(".decl edge(x: number, y: number)\n.decl p(x: number)\np(x) :- egde(x, _).\n");
+  const Diagnostic& d = OnlyError(c);
+  EXPECT_EQ(d.message, "relation 'egde' is not declared (did you mean 'edge'?)");
+  EXPECT_EQ(d.location.line, 3);
+  EXPECT_EQ(d.location.column, 9);
+}
+
+TEST(AnalysisTest, RedeclarationAndUnknownTypeAndFunctor) {
+  Checked re = Check(".decl p(x: number)\n.decl p(x: number)\n");
+  const Diagnostic& d = OnlyError(re);
+  EXPECT_NE(d.message.find("declared twice (first at t.dl:1:7)"), std::string::npos) << d.message;
+  EXPECT_EQ(d.location.line, 2);
+  Checked ty = Check(".decl p(x: nubmer)\n");
+  EXPECT_NE(OnlyError(ty).message.find("did you mean 'number'"), std::string::npos);
+  Checked fn = Check(".decl p(x: float)\np(y) :- p(x), y = @dist(x).\n");
+  EXPECT_NE(OnlyError(fn).message.find("functor '@dist' is not declared"), std::string::npos);
+}
+
+TEST(AnalysisTest, SingletonVariableIsAWarning) {
+  Checked c = Check(".decl p(x: number, y: number)\n.decl q(x: number)\nq(x) :- p(x, y).\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  ASSERT_EQ(c.diagnostics.diagnostics().size(), 1u);
+  const Diagnostic& w = c.diagnostics.diagnostics()[0];
+  EXPECT_EQ(w.severity, Diagnostic::Severity::kWarning);
+  EXPECT_EQ(w.message, "variable 'y' occurs only once in this rule");
+  EXPECT_EQ(w.location.column, 14);
+}
+
+TEST(AnalysisTest, CollectsSeveralErrorsInOneFile) {
+  Checked c = Check(
+      ".decl p(x: number)\n.decl q(x: number)\nq(y) :- p(x).\nq(x) :- r(x).\nq(x) :- p(x, x).\n");
+  EXPECT_EQ(c.diagnostics.error_count(), 3u) << c.rendered;
+}
+
+TEST(AnalysisTest, IntegerLiteralsAdaptToFloatContext) {
+  Checked c = Check(".decl f(x: float)\n.decl g(x: float)\ng(y) :- f(x), y = x * 2 + 1, x > 0.\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  EXPECT_EQ(c.program.clause_types[0].variables.at("y"), kb::ColumnType::kFloat);
+}
+
+}  // namespace
+}  // namespace semloc::rules

@@ -1,0 +1,106 @@
+#include "rules/ast.h"
+
+#include <charconv>
+
+namespace semloc::rules {
+namespace {
+
+std::string Quote(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string FloatText(double v) {
+  char buffer[64];
+  auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  std::string out(buffer, ec == std::errc() ? ptr : buffer);
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+std::string Join(const std::vector<ExprPtr>& args) {
+  std::string out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (i) out += ", ";
+    out += ToString(*args[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view AggregateOpName(AggregateOp op) {
+  switch (op) {
+    case AggregateOp::kCount:
+      return "count";
+    case AggregateOp::kSum:
+      return "sum";
+    case AggregateOp::kMin:
+      return "min";
+    case AggregateOp::kMax:
+      return "max";
+    case AggregateOp::kMean:
+      return "mean";
+  }
+  return "?";
+}
+
+std::string ToString(const Expr& e) {
+  switch (e.kind) {
+    case Expr::Kind::kVariable:
+    case Expr::Kind::kWildcard:
+      return e.name;
+    case Expr::Kind::kNumber:
+      return std::to_string(e.number);
+    case Expr::Kind::kFloat:
+      return FloatText(e.real);
+    case Expr::Kind::kString:
+      return Quote(e.name);
+    case Expr::Kind::kUnary:
+      return "-" + ToString(*e.args[0]);
+    case Expr::Kind::kBinary:
+      return "(" + ToString(*e.args[0]) + " " + e.name + " " + ToString(*e.args[1]) + ")";
+    case Expr::Kind::kFunctor:
+      return e.name + "(" + Join(e.args) + ")";
+    case Expr::Kind::kUserFunctor:
+      return "@" + e.name + "(" + Join(e.args) + ")";
+    case Expr::Kind::kAggregate: {
+      std::string out(AggregateOpName(e.aggregate_op));
+      if (!e.args.empty()) out += " " + ToString(*e.args[0]);
+      out += " : { ";
+      for (size_t i = 0; i < e.aggregate_body.size(); ++i) {
+        const Literal& l = e.aggregate_body[i];
+        if (i) out += ", ";
+        if (l.kind == Literal::Kind::kComparison) {
+          out += ToString(*l.lhs) + " " + l.op + " " + ToString(*l.rhs);
+        } else {
+          out += (l.kind == Literal::Kind::kNegatedAtom ? "!" : "") + ToString(l.atom);
+        }
+      }
+      return out + " }";
+    }
+  }
+  return "?";
+}
+
+std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
+
+}  // namespace semloc::rules

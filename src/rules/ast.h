@@ -1,0 +1,128 @@
+// AST of the rule language, a Soufflé-compatible Datalog subset (DESIGN.md,
+// "The rule language").
+//
+// Contract: the parser produces a Program whose clauses are already in
+// normal form — one head per clause (a rule with several heads becomes one
+// clause per head) and a conjunctive body (a body with `;` becomes one
+// clause per disjunct). Every node carries the SourceLocation of its first
+// token, so analysis can point at it. Expressions are immutable and shared
+// (std::shared_ptr<const Expr>) so that the disjunctive normal form can share
+// sub-trees between clauses. Nothing here knows about evaluation.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/diagnostic.h"
+
+namespace semloc::rules {
+
+struct Expr;
+using ExprPtr = std::shared_ptr<const Expr>;
+struct Literal;
+
+enum class AggregateOp { kCount, kSum, kMin, kMax, kMean };
+
+// A term or arithmetic expression.
+struct Expr {
+  enum class Kind {
+    kVariable,     // name
+    kWildcard,     // `_`
+    kNumber,       // number (int64)
+    kFloat,        // real
+    kString,       // text (a symbol constant)
+    kUnary,        // op "-", args[0]
+    kBinary,       // op one of + - * / % ^, args[0], args[1]
+    kFunctor,      // built-in functor: name(args)
+    kUserFunctor,  // @name(args)
+    kAggregate,    // aggregate_op, target (args[0] if any), aggregate_body
+  };
+  Kind kind = Kind::kVariable;
+  SourceLocation location;
+  std::string name;  // variable name, functor name, string text, or operator
+  int64_t number = 0;
+  double real = 0;
+  std::vector<ExprPtr> args;
+  AggregateOp aggregate_op = AggregateOp::kCount;
+  std::vector<Literal> aggregate_body;  // a conjunction
+};
+
+struct Atom {
+  std::string relation;
+  std::vector<ExprPtr> args;
+  SourceLocation location;
+};
+
+// One conjunct of a rule body.
+struct Literal {
+  enum class Kind { kAtom, kNegatedAtom, kComparison };
+  Kind kind = Kind::kAtom;
+  Atom atom;         // kAtom, kNegatedAtom
+  std::string op;    // kComparison: < <= > >= = !=
+  ExprPtr lhs, rhs;  // kComparison
+  SourceLocation location;
+};
+
+struct Clause {
+  Atom head;
+  std::vector<Literal> body;  // empty for a fact
+  SourceLocation location;    // of the head
+  std::string text;           // the source text of the whole rule, for explanations
+  int id = 0;                 // index in Program::clauses
+};
+
+struct Attribute {
+  std::string name;
+  std::string type_name;  // as written: symbol, number, float or a .type name
+  SourceLocation location;
+};
+
+struct Declaration {
+  std::string name;
+  std::vector<Attribute> attributes;
+  SourceLocation location;
+};
+
+struct TypeDeclaration {
+  std::string name;
+  std::string base;  // type name it is a subtype or alias of
+  SourceLocation location;
+};
+
+struct FunctorDeclaration {
+  std::string name;
+  std::vector<std::string> parameter_types;
+  std::string result_type;
+  SourceLocation location;
+};
+
+struct IoDirective {
+  enum class Kind { kInput, kOutput, kPrintSize };
+  Kind kind = Kind::kInput;
+  std::string relation;
+  std::map<std::string, std::string> parameters;  // e.g. filename, delimiter
+  SourceLocation location;
+};
+
+struct Program {
+  std::vector<TypeDeclaration> types;
+  std::vector<Declaration> declarations;
+  std::vector<FunctorDeclaration> functors;
+  std::vector<IoDirective> directives;
+  std::vector<Clause> clauses;
+  // Texts of every file read (the main file and its .include's), keyed by
+  // the path used in SourceLocation::file, for rendering diagnostics.
+  std::map<std::string, std::string> sources;
+};
+
+std::string_view AggregateOpName(AggregateOp op);
+
+// Renders an expression / atom in source syntax (used by explanations and
+// diagnostics).
+std::string ToString(const Expr& expr);
+std::string ToString(const Atom& atom);
+
+}  // namespace semloc::rules

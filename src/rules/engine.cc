@@ -1,0 +1,603 @@
+#include "rules/engine.h"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+
+namespace semloc::rules {
+namespace {
+
+using kb::ColumnType;
+using kb::Word;
+
+int64_t Wrap(uint64_t v) { return static_cast<int64_t>(v); }
+
+int64_t IntPow(int64_t base, int64_t exp) {
+  if (exp < 0) {
+    if (base == 1) return 1;
+    if (base == -1) return (exp % 2 == 0) ? 1 : -1;
+    return 0;
+  }
+  uint64_t result = 1, b = static_cast<uint64_t>(base);
+  for (uint64_t e = static_cast<uint64_t>(exp); e > 0; e >>= 1) {
+    if (e & 1) result *= b;
+    b *= b;
+  }
+  return Wrap(result);
+}
+
+std::string FloatToText(double v) {
+  char buffer[64];
+  auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, ec == std::errc() ? ptr : buffer);
+}
+
+template <typename T>
+bool CompareValues(CompareOp op, T a, T b) {
+  switch (op) {
+    case CompareOp::kEq:
+      return a == b;
+    case CompareOp::kNe:
+      return a != b;
+    case CompareOp::kLt:
+      return a < b;
+    case CompareOp::kLe:
+      return a <= b;
+    case CompareOp::kGt:
+      return a > b;
+    case CompareOp::kGe:
+      return a >= b;
+  }
+  return false;
+}
+
+}  // namespace
+
+Engine::Engine(const AnalyzedProgram& program, kb::Database& db, EngineOptions options,
+               const FunctorRegistry* functors)
+    : program_(program), db_(db), options_(options), functors_(functors) {
+  for (const RelationInfo& r : program_.relations) {
+    kb::Relation& rel = db_.Declare(r.name, r.types, r.attribute_names);
+    relations_.push_back(&rel);
+    const_relations_.push_back(&rel);
+  }
+  provenance_.Resize(relations_.size());
+  lo_.assign(relations_.size(), 0);
+  hi_.assign(relations_.size(), 0);
+  size_t registers = 0, aggregates = 0, positives = 0;
+  for (const Clause& c : program_.program.clauses) {
+    plans_.push_back(CompileClause(program_, c.id, functors_, db_.symbols()));
+    const ClausePlan& p = plans_.back();
+    registers = std::max(registers, static_cast<size_t>(p.registers));
+    aggregates = std::max(aggregates, static_cast<size_t>(p.aggregates));
+    positives = std::max(positives, p.atom_relations.size());
+    indexed_.emplace_back(p.versions.size(), false);
+  }
+  regs_.assign(registers + 1, 0);
+  rows_.assign(positives + 1, 0);
+  accumulators_.assign(aggregates + 1, {});
+  stratum_reads_.resize(program_.strata.size());
+  for (size_t s = 0; s < program_.strata.size(); ++s) {
+    std::vector<bool> seen(relations_.size(), false);
+    for (int c : program_.strata[s].clauses) {
+      for (int r : plans_[c].atom_relations) {
+        if (!seen[r]) stratum_reads_[s].push_back(r);
+        seen[r] = true;
+      }
+    }
+  }
+  ResetLimits();
+}
+
+void Engine::ResetLimits() {
+  start_ = std::chrono::steady_clock::now();
+  derived_since_reset_ = 0;
+  iterations_since_reset_ = 0;
+}
+
+void Engine::Run() {
+  std::vector<size_t> base(relations_.size(), 0);
+  for (size_t s = 0; s < program_.strata.size(); ++s) {
+    EvaluateStratum(static_cast<int>(s), base, true);
+  }
+}
+
+void Engine::LimitHit(const std::string& what) {
+  // Name the running rule, or between rules the stratum's first recursive one.
+  const ClausePlan* plan = plan_;
+  if (plan == nullptr && stratum_ >= 0) {
+    const Stratum& st = program_.strata[stratum_];
+    for (int c : st.clauses) {
+      for (int r : plans_[c].atom_relations) {
+        if (program_.relations[r].stratum == stratum_ && plan == nullptr) plan = &plans_[c];
+      }
+    }
+    if (plan == nullptr && !st.clauses.empty()) plan = &plans_[st.clauses.front()];
+  }
+  std::string rule;
+  if (plan != nullptr) {
+    const Clause& c = program_.program.clauses[plan->clause];
+    rule = " while evaluating the rule at " + c.location.ToString() + ": " + c.text;
+  }
+  plan_ = nullptr;
+  stratum_ = -1;
+  ThrowLimit("rule evaluation stopped: " + what + rule +
+             "\nhelp: the program may derive without end (e.g. n(x + 1) :- n(x).); fix the "
+             "rules or raise the limit");
+}
+
+void Engine::Tick() {
+  if ((++ticks_ & 0xfff) != 0) return;
+  std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
+  if (elapsed.count() > options_.timeout_seconds) {
+    LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s (--timeout)");
+  }
+}
+
+void Engine::Derived() {
+  ++stats_.derived;
+  if (++derived_since_reset_ > options_.max_tuples) {
+    LimitHit("more than " + std::to_string(options_.max_tuples) + " tuples derived (--max-tuples)");
+  }
+}
+
+void Engine::EvaluateStratum(int stratum, std::span<const size_t> base, bool run_unconditional) {
+  const Stratum& st = program_.strata[stratum];
+  const std::vector<int>& reads = stratum_reads_[stratum];
+  stratum_ = stratum;
+  std::vector<bool> own(relations_.size(), false);
+  for (int r : st.relations) own[r] = true;
+  for (int r : reads) {
+    lo_[r] = static_cast<uint32_t>(std::min(base[r], relations_[r]->size()));
+    hi_[r] = static_cast<uint32_t>(relations_[r]->size());
+  }
+  for (bool first = true;; first = false) {
+    for (int c : st.clauses) {
+      const ClausePlan& plan = plans_[c];
+      for (const PlanVersion& version : plan.versions) {
+        if (version.delta_position < 0) {
+          if (first && run_unconditional) RunVersion(plan, version);
+          continue;
+        }
+        int k = version.delta_position;
+        int rk = plan.atom_relations[k];
+        if (lo_[rk] >= hi_[rk]) continue;  // empty delta
+        bool old_empty = false;
+        for (int j = 0; j < k; ++j) old_empty |= lo_[plan.atom_relations[j]] == 0;
+        if (old_empty) continue;  // atoms before k read only old rows: none yet
+        RunVersion(plan, version);
+      }
+    }
+    ++stats_.iterations;
+    if (++iterations_since_reset_ > options_.max_iterations) {
+      LimitHit("more than " + std::to_string(options_.max_iterations) +
+               " iterations (--max-iterations)");
+    }
+    Tick();
+    bool more = false;
+    for (int r : reads) {
+      uint32_t size = static_cast<uint32_t>(relations_[r]->size());
+      lo_[r] = own[r] ? hi_[r] : size;
+      hi_[r] = size;
+      if (own[r] && lo_[r] < hi_[r]) more = true;
+    }
+    if (!st.recursive || !more) break;
+  }
+  stratum_ = -1;
+}
+
+void Engine::RunVersion(const ClausePlan& plan, const PlanVersion& version) {
+  size_t v = static_cast<size_t>(&version - plan.versions.data());
+  if (!indexed_[plan.clause][v]) {
+    for (const auto& [relation, mask] : version.indexes) relations_[relation]->EnsureIndex(mask);
+    indexed_[plan.clause][v] = true;
+  }
+  plan_ = &plan;
+  delta_position_ = version.delta_position;
+  Exec(version.ops, 0);
+  plan_ = nullptr;
+}
+
+void Engine::Emit(const PlanOp& op) {
+  kb::Relation& head = *relations_[op.relation];
+  Word tuple[32];
+  size_t arity = op.args.size();
+  for (size_t i = 0; i < arity; ++i) {
+    if (!Eval(op.args[i], tuple[i])) return;
+  }
+  std::span<const Word> t(tuple, arity);
+  size_t premises = plan_->atom_relations.size();
+  if (!head.Insert(t)) return;
+  if (options_.provenance) {
+    PremiseRef refs[33];
+    for (size_t j = 0; j < premises; ++j) {
+      refs[j] = {static_cast<uint32_t>(plan_->atom_relations[j]), rows_[j]};
+    }
+    provenance_.Record(static_cast<uint32_t>(op.relation), static_cast<uint32_t>(head.size() - 1),
+                       plan_->clause, std::span<const PremiseRef>(refs, premises));
+  }
+  Derived();
+}
+
+bool Engine::MatchRow(const PlanOp& op, const kb::Relation& rel, uint32_t row) {
+  Tick();
+  std::span<const Word> t = rel.Row(row);
+  for (const auto& [column, reg] : op.binds) regs_[reg] = t[column];
+  for (const auto& [column, expr] : op.checks) {
+    Word v;
+    if (!Eval(expr, v) || v != t[column]) return false;
+  }
+  if (op.row_slot >= 0) rows_[op.row_slot] = row;
+  return true;
+}
+
+void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
+  const PlanOp& op = ops[i];
+  switch (op.kind) {
+    case PlanOp::Kind::kScan: {
+      const kb::Relation& rel = *relations_[op.relation];
+      uint32_t lo = 0, hi = static_cast<uint32_t>(rel.size());
+      if (op.atom_position >= 0) {
+        if (op.atom_position == delta_position_) {
+          lo = lo_[op.relation];
+          hi = hi_[op.relation];
+        } else if (op.atom_position < delta_position_) {
+          hi = lo_[op.relation];
+        } else {
+          hi = hi_[op.relation];
+        }
+      }
+      if (op.mask == 0) {
+        for (uint32_t r = lo; r < hi; ++r) {
+          if (MatchRow(op, rel, r)) Exec(ops, i + 1);
+        }
+        return;
+      }
+      Word key[32];
+      for (size_t j = 0; j < op.key.size(); ++j) {
+        if (!Eval(op.key[j], key[j])) return;
+      }
+      rel.Lookup(op.mask, std::span<const Word>(key, op.key.size()), [&](uint32_t r) -> bool {
+        if (r >= hi) return true;  // newer than this iteration's snapshot
+        if (r < lo) return false;  // rows come newest first: the rest are older still
+        if (MatchRow(op, rel, r)) Exec(ops, i + 1);
+        return true;
+      });
+      return;
+    }
+    case PlanOp::Kind::kNegation: {
+      const kb::Relation& rel = *relations_[op.relation];
+      Word key[32];
+      for (size_t j = 0; j < op.key.size(); ++j) {
+        if (!Eval(op.key[j], key[j])) return;
+      }
+      std::span<const Word> k(key, op.key.size());
+      bool found = false;
+      if (op.key.size() == rel.arity()) {
+        found = rel.Contains(k);
+      } else if (op.mask == 0) {
+        found = !rel.empty();
+      } else {
+        rel.Lookup(op.mask, k, [&](uint32_t) -> bool {
+          found = true;
+          return false;
+        });
+      }
+      if (!found) Exec(ops, i + 1);
+      return;
+    }
+    case PlanOp::Kind::kFilter: {
+      Word a, b;
+      if (!Eval(op.lhs, a) || !Eval(op.rhs, b)) return;
+      bool pass = false;
+      switch (op.compare_type) {
+        case ColumnType::kNumber:
+          pass = CompareValues(op.compare, kb::ToNumber(a), kb::ToNumber(b));
+          break;
+        case ColumnType::kFloat:
+          pass = CompareValues(op.compare, kb::ToFloat(a), kb::ToFloat(b));
+          break;
+        case ColumnType::kSymbol:
+          if (op.compare == CompareOp::kEq || op.compare == CompareOp::kNe) {
+            pass = CompareValues(op.compare, a, b);
+          } else {
+            pass = CompareValues(op.compare, db_.symbols().Text(kb::ToSymbol(a)),
+                                 db_.symbols().Text(kb::ToSymbol(b)));
+          }
+          break;
+      }
+      if (pass) Exec(ops, i + 1);
+      return;
+    }
+    case PlanOp::Kind::kAssign: {
+      Word v;
+      if (!Eval(op.rhs, v)) return;
+      regs_[op.reg] = v;
+      Exec(ops, i + 1);
+      return;
+    }
+    case PlanOp::Kind::kAggregate: {
+      accumulators_[op.aggregate_id] = Accumulator{};
+      Exec(op.body, 0);
+      const Accumulator& acc = accumulators_[op.aggregate_id];
+      Word result = 0;
+      switch (op.aggregate) {
+        case AggregateOp::kCount:
+          result = kb::FromNumber(static_cast<int64_t>(acc.count));
+          break;
+        case AggregateOp::kSum:
+          result = op.aggregate_type == ColumnType::kFloat ? kb::FromFloat(acc.float_sum)
+                                                           : kb::FromNumber(acc.int_sum);
+          break;
+        case AggregateOp::kMin:
+        case AggregateOp::kMax:
+          if (!acc.any) return;  // min/max of nothing: no tuple
+          result = acc.best;
+          break;
+        case AggregateOp::kMean:
+          if (acc.count == 0) return;
+          result = kb::FromFloat(acc.float_sum / static_cast<double>(acc.count));
+          break;
+      }
+      regs_[op.reg] = result;
+      Exec(ops, i + 1);
+      return;
+    }
+    case PlanOp::Kind::kAccumulate: {
+      Accumulator& acc = accumulators_[op.aggregate_id];
+      if (op.target < 0) {
+        ++acc.count;
+        return;
+      }
+      Word v;
+      if (!Eval(op.target, v)) return;
+      ++acc.count;
+      bool is_float = op.aggregate_type == ColumnType::kFloat;
+      switch (op.aggregate) {
+        case AggregateOp::kCount:
+          break;
+        case AggregateOp::kSum:
+        case AggregateOp::kMean:
+          if (is_float) {
+            acc.float_sum += kb::ToFloat(v);
+          } else {
+            acc.int_sum = Wrap(static_cast<uint64_t>(acc.int_sum) + v);
+            acc.float_sum += static_cast<double>(kb::ToNumber(v));
+          }
+          break;
+        case AggregateOp::kMin:
+        case AggregateOp::kMax: {
+          bool better;
+          if (!acc.any) {
+            better = true;
+          } else if (is_float) {
+            better = op.aggregate == AggregateOp::kMin ? kb::ToFloat(v) < kb::ToFloat(acc.best)
+                                                       : kb::ToFloat(v) > kb::ToFloat(acc.best);
+          } else {
+            better = op.aggregate == AggregateOp::kMin ? kb::ToNumber(v) < kb::ToNumber(acc.best)
+                                                       : kb::ToNumber(v) > kb::ToNumber(acc.best);
+          }
+          if (better) acc.best = v;
+          acc.any = true;
+          break;
+        }
+      }
+      return;
+    }
+    case PlanOp::Kind::kInsert:
+      Emit(op);
+      return;
+  }
+}
+
+bool Engine::Eval(int index, Word& out) {
+  const CompiledExpr& e = plan_->exprs[index];
+  using Op = CompiledExpr::Op;
+  switch (e.op) {
+    case Op::kConst:
+      out = e.value;
+      return true;
+    case Op::kRegister:
+      out = regs_[e.reg];
+      return true;
+    case Op::kNeg: {
+      Word a;
+      if (!Eval(e.args[0], a)) return false;
+      out = e.type == ColumnType::kFloat ? kb::FromFloat(-kb::ToFloat(a)) : Word{0} - a;
+      return true;
+    }
+    case Op::kAdd:
+    case Op::kSub:
+    case Op::kMul:
+    case Op::kDiv:
+    case Op::kMod:
+    case Op::kPow: {
+      Word a, b;
+      if (!Eval(e.args[0], a) || !Eval(e.args[1], b)) return false;
+      if (e.type == ColumnType::kFloat) {
+        double x = kb::ToFloat(a), y = kb::ToFloat(b), r = 0;
+        switch (e.op) {
+          case Op::kAdd:
+            r = x + y;
+            break;
+          case Op::kSub:
+            r = x - y;
+            break;
+          case Op::kMul:
+            r = x * y;
+            break;
+          case Op::kDiv:
+            r = x / y;
+            break;
+          case Op::kPow:
+            r = std::pow(x, y);
+            break;
+          default:
+            return false;
+        }
+        out = kb::FromFloat(r);
+        return true;
+      }
+      int64_t x = kb::ToNumber(a), y = kb::ToNumber(b);
+      switch (e.op) {
+        case Op::kAdd:
+          out = a + b;
+          return true;
+        case Op::kSub:
+          out = a - b;
+          return true;
+        case Op::kMul:
+          out = a * b;
+          return true;
+        case Op::kDiv:
+          if (y == 0) return false;
+          if (y == -1) {
+            out = Word{0} - a;  // also INT64_MIN / -1, which wraps
+            return true;
+          }
+          out = kb::FromNumber(x / y);
+          return true;
+        case Op::kMod:
+          if (y == 0) return false;
+          out = y == -1 ? 0 : kb::FromNumber(x % y);
+          return true;
+        case Op::kPow:
+          out = kb::FromNumber(IntPow(x, y));
+          return true;
+        default:
+          return false;
+      }
+    }
+    case Op::kBuiltin:
+      return EvalBuiltin(e, out);
+    case Op::kUser: {
+      Word args[32] = {};
+      size_t n = e.args.size();
+      if (n > 32) return false;
+      for (size_t i = 0; i < n; ++i) {
+        if (!Eval(e.args[i], args[i])) return false;
+      }
+      std::optional<Word> r = e.user->function(std::span<const Word>(args, n), db_.symbols());
+      if (!r) return false;
+      out = *r;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
+  Word args[32] = {};
+  size_t n = std::min<size_t>(e.args.size(), 32);
+  for (size_t i = 0; i < n; ++i) {
+    if (!Eval(e.args[i], args[i])) return false;
+  }
+  kb::SymbolTable& symbols = db_.symbols();
+  auto text = [&](size_t i) { return symbols.Text(kb::ToSymbol(args[i])); };
+  auto arg_type = [&](size_t i) { return plan_->exprs[e.args[i]].type; };
+  auto f = [&](size_t i) { return kb::ToFloat(args[i]); };
+  auto set_float = [&](double v) {
+    out = kb::FromFloat(v);
+    return true;
+  };
+  switch (e.builtin) {
+    case BuiltinFunctor::kCat: {
+      std::string s;
+      for (size_t i = 0; i < n; ++i) s += text(i);
+      out = kb::FromSymbol(symbols.Intern(s));
+      return true;
+    }
+    case BuiltinFunctor::kStrlen:
+      out = kb::FromNumber(static_cast<int64_t>(text(0).size()));
+      return true;
+    case BuiltinFunctor::kSubstr: {
+      std::string_view s = text(0);
+      int64_t from = kb::ToNumber(args[1]), len = kb::ToNumber(args[2]);
+      if (from < 0 || len < 0 || static_cast<uint64_t>(from) > s.size()) return false;
+      std::string piece(s.substr(static_cast<size_t>(from), static_cast<size_t>(len)));
+      out = kb::FromSymbol(symbols.Intern(piece));
+      return true;
+    }
+    case BuiltinFunctor::kToString: {
+      std::string s = arg_type(0) == ColumnType::kFloat ? FloatToText(f(0))
+                                                        : std::to_string(kb::ToNumber(args[0]));
+      out = kb::FromSymbol(symbols.Intern(s));
+      return true;
+    }
+    case BuiltinFunctor::kToNumber: {
+      std::string_view s = text(0);
+      int64_t v = 0;
+      auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return false;
+      out = kb::FromNumber(v);
+      return true;
+    }
+    case BuiltinFunctor::kToFloat: {
+      std::string s(text(0));
+      if (s.empty()) return false;
+      char* end = nullptr;
+      double v = std::strtod(s.c_str(), &end);
+      if (end != s.c_str() + s.size()) return false;
+      return set_float(v);
+    }
+    case BuiltinFunctor::kItof:
+      return set_float(static_cast<double>(kb::ToNumber(args[0])));
+    case BuiltinFunctor::kFtoi: {
+      double v = f(0);
+      if (!std::isfinite(v) || v >= 9.2233720368547758e18 || v < -9.2233720368547758e18) {
+        return false;
+      }
+      out = kb::FromNumber(static_cast<int64_t>(v));
+      return true;
+    }
+    case BuiltinFunctor::kMin:
+    case BuiltinFunctor::kMax: {
+      bool is_min = e.builtin == BuiltinFunctor::kMin;
+      Word best = args[0];
+      for (size_t i = 1; i < n; ++i) {
+        bool better = e.type == ColumnType::kFloat
+                          ? (is_min ? f(i) < kb::ToFloat(best) : f(i) > kb::ToFloat(best))
+                          : (is_min ? kb::ToNumber(args[i]) < kb::ToNumber(best)
+                                    : kb::ToNumber(args[i]) > kb::ToNumber(best));
+        if (better) best = args[i];
+      }
+      out = best;
+      return true;
+    }
+    case BuiltinFunctor::kAbs:
+      if (e.type == ColumnType::kFloat) return set_float(std::fabs(f(0)));
+      out = kb::ToNumber(args[0]) < 0 ? Word{0} - args[0] : args[0];
+      return true;
+    case BuiltinFunctor::kSqrt:
+      return set_float(std::sqrt(f(0)));
+    case BuiltinFunctor::kSin:
+      return set_float(std::sin(f(0)));
+    case BuiltinFunctor::kCos:
+      return set_float(std::cos(f(0)));
+    case BuiltinFunctor::kTan:
+      return set_float(std::tan(f(0)));
+    case BuiltinFunctor::kAsin:
+      return set_float(std::asin(f(0)));
+    case BuiltinFunctor::kAcos:
+      return set_float(std::acos(f(0)));
+    case BuiltinFunctor::kAtan:
+      return set_float(std::atan(f(0)));
+    case BuiltinFunctor::kAtan2:
+      return set_float(std::atan2(f(0), f(1)));
+    case BuiltinFunctor::kExp:
+      return set_float(std::exp(f(0)));
+    case BuiltinFunctor::kLog:
+      return set_float(std::log(f(0)));
+    case BuiltinFunctor::kFloor:
+      return set_float(std::floor(f(0)));
+    case BuiltinFunctor::kCeil:
+      return set_float(std::ceil(f(0)));
+    case BuiltinFunctor::kRound:
+      return set_float(std::round(f(0)));
+  }
+  return false;
+}
+
+}  // namespace semloc::rules

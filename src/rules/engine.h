@@ -1,0 +1,127 @@
+// Engine: evaluates an analysed program bottom-up on a kb::Database.
+//
+// Contract:
+//  - The constructor declares every relation of the program in `db` (an
+//    existing relation must have the same types) and compiles every clause
+//    once into a ClausePlan; the indexes a plan version needs are built
+//    (Relation::EnsureIndex) just before it first runs.
+//  - Run() evaluates the strata in dependency order; rows already present
+//    in a relation (loaded facts) are input. Within a recursive stratum the
+//    evaluation is semi-naive: a relation's delta is the range of rows added
+//    in the previous iteration (kb::Relation rows are append-only and
+//    insertion-ordered, so no separate delta relations are needed).
+//  - Rules insert straight into their head relation while lookups on it run
+//    (kb::Relation allows this); a lookup only visits the rows of the
+//    iteration's snapshot, so new rows wait for the next iteration.
+//  - Set semantics and deterministic order: results are the rows of each
+//    relation in insertion order, the same on every run.
+//  - Limits: more than max_tuples derived tuples, more than max_iterations
+//    fixpoint iterations, or more than timeout_seconds of evaluation throw
+//    Error(kLimit) naming the limit and the rule that was running; memory is
+//    bounded through max_tuples.
+//  - Arithmetic on numbers wraps around (two's complement); division or
+//    modulo by zero, to_number of a non-number and out-of-range substr make
+//    the rule not fire for that binding.
+//  - With provenance on, each derived tuple records its clause and premise
+//    rows (rules/provenance.h).
+//  - Not thread-safe; one Engine per database at a time.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kb/database.h"
+#include "rules/analysis.h"
+#include "rules/functors.h"
+#include "rules/plan.h"
+#include "rules/provenance.h"
+
+namespace semloc::rules {
+
+struct EngineOptions {
+  bool provenance = false;
+  uint64_t max_tuples = 10'000'000;
+  uint64_t max_iterations = 1'000'000;
+  double timeout_seconds = 60;
+};
+
+struct EngineStats {
+  uint64_t derived = 0;     // tuples the rules added
+  uint64_t iterations = 0;  // fixpoint iterations over all strata
+};
+
+class Engine {
+ public:
+  Engine(const AnalyzedProgram& program, kb::Database& db, EngineOptions options = {},
+         const FunctorRegistry* functors = nullptr);
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  void Run();
+
+  const AnalyzedProgram& program() const { return program_; }
+  kb::Database& database() { return db_; }
+  kb::Relation& relation(int id) { return *relations_[id]; }
+  const std::vector<const kb::Relation*>& relations() const { return const_relations_; }
+  const Provenance& provenance() const { return provenance_; }
+  Provenance& mutable_provenance() { return provenance_; }
+  const EngineStats& stats() const { return stats_; }
+  const EngineOptions& options() const { return options_; }
+
+  // Evaluates stratum `stratum`, treating the rows >= base[r] of every
+  // relation r as new (the delta). Clauses without positive body atoms
+  // (facts, assignments) run only when `run_unconditional`. Used by Run()
+  // with base all zero and by FrameSession with the pre-frame sizes.
+  void EvaluateStratum(int stratum, std::span<const size_t> base, bool run_unconditional);
+  // Restarts the limit counters and the clock (FrameSession: per frame).
+  void ResetLimits();
+
+ private:
+  struct Accumulator {
+    uint64_t count = 0;
+    int64_t int_sum = 0;
+    double float_sum = 0;
+    kb::Word best = 0;
+    bool any = false;
+  };
+
+  void RunVersion(const ClausePlan& plan, const PlanVersion& version);
+  void Exec(const std::vector<PlanOp>& ops, size_t i);
+  bool MatchRow(const PlanOp& op, const kb::Relation& rel, uint32_t row);
+  bool Eval(int expr, kb::Word& out);
+  bool EvalBuiltin(const CompiledExpr& e, kb::Word& out);
+  void Emit(const PlanOp& op);
+  void Derived();
+  void Tick();
+  [[noreturn]] void LimitHit(const std::string& what);
+
+  const AnalyzedProgram& program_;
+  kb::Database& db_;
+  EngineOptions options_;
+  const FunctorRegistry* functors_;
+  std::vector<kb::Relation*> relations_;
+  std::vector<const kb::Relation*> const_relations_;
+  std::vector<ClausePlan> plans_;                // by clause id
+  std::vector<std::vector<bool>> indexed_;       // by clause id, version: its indexes are built
+  std::vector<std::vector<int>> stratum_reads_;  // relations read by positive atoms
+  Provenance provenance_;
+  EngineStats stats_;
+
+  // Evaluation state of the running version.
+  const ClausePlan* plan_ = nullptr;
+  int stratum_ = -1;  // the stratum being evaluated, for limit messages
+  int delta_position_ = -1;
+  std::vector<uint32_t> lo_, hi_;  // per relation: delta rows [lo, hi)
+  std::vector<kb::Word> regs_;
+  std::vector<uint32_t> rows_;  // premise rows by positive atom position
+  std::vector<Accumulator> accumulators_;
+  uint64_t ticks_ = 0;
+  uint64_t derived_since_reset_ = 0;
+  uint64_t iterations_since_reset_ = 0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace semloc::rules

@@ -1,0 +1,851 @@
+#include "rules/parser.h"
+
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "rules/lexer.h"
+
+namespace semloc::rules {
+namespace {
+
+constexpr std::string_view kBuiltinFunctors[] = {
+    "cat",  "strlen", "substr", "to_string", "to_number", "to_float", "itof", "ftoi",
+    "min",  "max",    "abs",    "sqrt",      "sin",       "cos",      "tan",  "atan2",
+    "asin", "acos",   "atan",   "exp",       "log",       "floor",    "ceil", "round"};
+
+// Thrown inside the parser and caught at statement level.
+struct SyntaxError {
+  SourceLocation location;
+  std::string message;
+  std::string help;
+};
+
+using Conjunction = std::vector<Literal>;
+using Disjunction = std::vector<Conjunction>;
+
+std::string NormalizeSpace(std::string_view text) {
+  std::string out;
+  bool space = false;
+  for (char c : text) {
+    if (c == '\n' || c == '\t' || c == '\r' || c == ' ') {
+      space = true;
+    } else {
+      if (space && !out.empty()) out += ' ';
+      space = false;
+      out += c;
+    }
+  }
+  return out;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string file, bool query_syntax, DiagnosticList& diagnostics)
+      : text_(text),
+        file_(std::move(file)),
+        query_syntax_(query_syntax),
+        diagnostics_(diagnostics),
+        tokens_(Tokenize(text)) {}
+
+  // Program mode: parses statements into `program`; includes are handled
+  // through `include` (path, location) callbacks.
+  template <typename IncludeFn>
+  void ParseProgram(Program& program, IncludeFn&& include) {
+    while (!AtEnd()) {
+      size_t start = pos_;
+      try {
+        Statement(program, include);
+      } catch (const SyntaxError& e) {
+        diagnostics_.AddError(e.location, e.message, e.help);
+        Recover(start);
+      }
+    }
+  }
+
+  Disjunction ParseQueryBody() {
+    try {
+      Disjunction body = Body();
+      if (!AtEnd() && !(IsPunct(".") && Peek(1).kind == TokenKind::kEnd)) {
+        Fail(Peek(), "unexpected " + Describe(Peek()) + " after the query",
+             "separate literals with ',' (and) or ';' (or)");
+      }
+      return body;
+    } catch (const SyntaxError& e) {
+      diagnostics_.AddError(e.location, e.message, e.help);
+      return {};
+    }
+  }
+
+  Atom ParseGoalAtom() {
+    try {
+      if (Peek().kind != TokenKind::kIdentifier) {
+        Fail(Peek(), "expected a relation name, found " + Describe(Peek()),
+             "write a goal such as path(1, 3)");
+      }
+      Atom atom = ParseAtom();
+      if (IsPunct(".")) Take();
+      if (!AtEnd())
+        Fail(Peek(), "unexpected " + Describe(Peek()) + " after the goal",
+             "give exactly one atom, e.g. path(1, 3)");
+      return atom;
+    } catch (const SyntaxError& e) {
+      diagnostics_.AddError(e.location, e.message, e.help);
+      return {};
+    }
+  }
+
+ private:
+  // ---- token helpers -------------------------------------------------------
+  const Token& Peek(size_t ahead = 0) const {
+    size_t i = std::min(pos_ + ahead, tokens_.size() - 1);
+    return tokens_[i];
+  }
+  bool AtEnd() const { return Peek().kind == TokenKind::kEnd; }
+  const Token& Take() {
+    const Token& t = tokens_[pos_];
+    if (pos_ + 1 < tokens_.size()) ++pos_;
+    return t;
+  }
+  bool IsPunct(std::string_view p, size_t ahead = 0) const {
+    const Token& t = Peek(ahead);
+    return t.kind == TokenKind::kPunct && t.text == p;
+  }
+  bool IsIdent(std::string_view word, size_t ahead = 0) const {
+    const Token& t = Peek(ahead);
+    return t.kind == TokenKind::kIdentifier && t.text == word;
+  }
+  SourceLocation Where(const Token& t) const { return {file_, t.line, t.column}; }
+
+  static std::string Describe(const Token& t) {
+    switch (t.kind) {
+      case TokenKind::kEnd:
+        return "end of input";
+      case TokenKind::kDirective:
+        return "'." + t.text + "'";
+      case TokenKind::kString:
+        return "string \"" + t.text + "\"";
+      case TokenKind::kError:
+        return t.text;
+      default:
+        return "'" + t.text + "'";
+    }
+  }
+
+  [[noreturn]] void Fail(const Token& t, std::string message, std::string help = "") const {
+    if (t.kind == TokenKind::kError) {
+      throw SyntaxError{Where(t), t.text, "remove or fix the character at the caret"};
+    }
+    throw SyntaxError{Where(t), std::move(message), std::move(help)};
+  }
+
+  const Token& Expect(std::string_view punct, std::string_view what_for) {
+    if (!IsPunct(punct)) {
+      Fail(Peek(),
+           "expected '" + std::string(punct) + "' " + std::string(what_for) + ", found " +
+               Describe(Peek()),
+           punct == "." ? "end every rule, fact and directive with '.'" : "");
+    }
+    return Take();
+  }
+
+  std::string ExpectIdentifier(std::string_view what) {
+    if (Peek().kind != TokenKind::kIdentifier || Peek().text == "_") {
+      Fail(Peek(), "expected " + std::string(what) + ", found " + Describe(Peek()));
+    }
+    return Take().text;
+  }
+
+  // Skips to just after the '.' ending the broken statement, or to the next
+  // directive, so that parsing resumes at a statement boundary.
+  void Recover(size_t start) {
+    if (pos_ == start) Take();
+    while (!AtEnd()) {
+      if (Peek().kind == TokenKind::kDirective && pos_ != start) return;
+      if (IsPunct(".")) {
+        Take();
+        return;
+      }
+      Take();
+    }
+  }
+
+  // ---- statements ----------------------------------------------------------
+  template <typename IncludeFn>
+  void Statement(Program& program, IncludeFn& include) {
+    const Token& t = Peek();
+    if (t.kind == TokenKind::kDirective) {
+      Directive(program, include);
+      return;
+    }
+    if (t.kind != TokenKind::kIdentifier) {
+      Fail(t, "expected a rule, a fact or a directive, found " + Describe(t),
+           "a statement starts with a relation name (path(x, y) :- ...) or a directive (.decl)");
+    }
+    ClauseStatement(program);
+  }
+
+  template <typename IncludeFn>
+  void Directive(Program& program, IncludeFn& include) {
+    const Token& d = Take();
+    SourceLocation where = Where(d);
+    const std::string& word = d.text;
+    if (word == "decl") {
+      DeclStatement(program, where);
+    } else if (word == "type" || word == "symbol_type" || word == "number_type") {
+      TypeStatement(program, where, word);
+    } else if (word == "input" || word == "output" || word == "printsize") {
+      IoDirective::Kind kind = word == "input"    ? IoDirective::Kind::kInput
+                               : word == "output" ? IoDirective::Kind::kOutput
+                                                  : IoDirective::Kind::kPrintSize;
+      IoStatement(program, where, kind);
+    } else if (word == "include") {
+      if (Peek().kind != TokenKind::kString) {
+        Fail(Peek(), "expected a quoted file name after .include, found " + Describe(Peek()),
+             "write .include \"other.dl\"");
+      }
+      std::string path = Take().text;
+      include(path, where);
+    } else if (word == "functor") {
+      FunctorStatement(program, where);
+    } else {
+      throw SyntaxError{where, "directive '." + word + "' is not supported",
+                        "semloc supports .decl, .type, .input, .output, .printsize, .include "
+                        "and .functor"};
+    }
+  }
+
+  void DeclStatement(Program& program, const SourceLocation& where) {
+    Declaration decl;
+    decl.location = Where(Peek());
+    decl.name = ExpectIdentifier("a relation name after .decl");
+    Expect("(", "after the relation name");
+    if (!IsPunct(")")) {
+      while (true) {
+        Attribute attr;
+        attr.location = Where(Peek());
+        attr.name = ExpectIdentifier("an attribute name");
+        Expect(":", "between attribute name and type");
+        attr.type_name = ExpectIdentifier("an attribute type (symbol, number, float)");
+        decl.attributes.push_back(std::move(attr));
+        if (IsPunct(",")) {
+          Take();
+          continue;
+        }
+        break;
+      }
+    }
+    Expect(")", "to close the attribute list");
+    // Storage qualifiers: btree and brie are accepted as hints and ignored.
+    while (Peek().kind == TokenKind::kIdentifier) {
+      const Token& q = Peek();
+      if (q.text == "btree" || q.text == "brie" || q.text == "inline" || q.text == "magic" ||
+          q.text == "overridable") {
+        Take();
+        continue;
+      }
+      if (q.text == "eqrel" || q.text == "btree_delete" || q.text == "choice") {
+        Fail(q, "relation qualifier '" + q.text + "' is not supported",
+             "declare a plain relation and write the closure rules explicitly");
+      }
+      break;
+    }
+    (void)where;
+    program.declarations.push_back(std::move(decl));
+  }
+
+  void TypeStatement(Program& program, const SourceLocation& where, const std::string& word) {
+    TypeDeclaration type;
+    type.location = Where(Peek());
+    type.name = ExpectIdentifier("a type name");
+    if (word == "symbol_type" || word == "number_type") {
+      type.base = word == "symbol_type" ? "symbol" : "number";
+    } else if (IsPunct("<:") || IsPunct("=")) {
+      bool alias = IsPunct("=");
+      Take();
+      const Token& base_token = Peek();
+      if (alias && base_token.kind == TokenKind::kPunct && base_token.text == "[") {
+        Fail(base_token, "record types are not supported");
+      }
+      type.base = ExpectIdentifier("a base type (symbol, number, float)");
+      if (IsPunct("|")) {
+        Fail(Peek(), "union types are not supported",
+             "declare the type as a subtype of one primitive type: .type T <: symbol");
+      }
+    } else {
+      Fail(Peek(), "expected '<:' or '=' after the type name, found " + Describe(Peek()),
+           "write .type Name <: symbol (or number, float)");
+    }
+    (void)where;
+    program.types.push_back(std::move(type));
+  }
+
+  void IoStatement(Program& program, const SourceLocation& where, IoDirective::Kind kind) {
+    while (true) {
+      IoDirective io;
+      io.kind = kind;
+      io.location = Where(Peek());
+      io.relation = ExpectIdentifier("a relation name");
+      if (IsPunct("(")) {
+        Take();
+        while (!IsPunct(")")) {
+          std::string key = ExpectIdentifier("a parameter name such as filename");
+          Expect("=", "after the parameter name");
+          const Token& v = Take();
+          if (v.kind != TokenKind::kString && v.kind != TokenKind::kIdentifier &&
+              v.kind != TokenKind::kNumber) {
+            Fail(v, "expected a parameter value, found " + Describe(v));
+          }
+          io.parameters[key] = v.text;
+          if (IsPunct(","))
+            Take();
+          else if (!IsPunct(")"))
+            Fail(Peek(), "expected ',' or ')', found " + Describe(Peek()));
+        }
+        Take();
+      }
+      program.directives.push_back(std::move(io));
+      if (IsPunct(",")) {
+        Take();
+        continue;
+      }
+      break;
+    }
+    (void)where;
+  }
+
+  void FunctorStatement(Program& program, const SourceLocation& where) {
+    FunctorDeclaration f;
+    f.location = Where(Peek());
+    f.name = ExpectIdentifier("a functor name after .functor");
+    Expect("(", "after the functor name");
+    while (!IsPunct(")")) {
+      // Either `name: type` or just `type` (older Soufflé syntax).
+      std::string first = ExpectIdentifier("a parameter");
+      if (IsPunct(":")) {
+        Take();
+        first = ExpectIdentifier("a parameter type");
+      }
+      f.parameter_types.push_back(first);
+      if (IsPunct(","))
+        Take();
+      else if (!IsPunct(")"))
+        Fail(Peek(), "expected ',' or ')', found " + Describe(Peek()));
+    }
+    Take();
+    Expect(":", "before the functor's result type");
+    f.result_type = ExpectIdentifier("the functor's result type");
+    if (IsIdent("stateful")) {
+      Fail(Peek(), "stateful functors are not supported",
+           "declare the functor without 'stateful'; it receives plain values");
+    }
+    (void)where;
+    program.functors.push_back(std::move(f));
+  }
+
+  void ClauseStatement(Program& program) {
+    const Token& first = Peek();
+    std::vector<Atom> heads;
+    heads.push_back(ParseAtom());
+    while (IsPunct(",")) {
+      Take();
+      heads.push_back(ParseAtom());
+    }
+    Disjunction body = {Conjunction{}};
+    if (IsPunct(":-")) {
+      Take();
+      body = Body();
+    }
+    const Token& dot = Expect(".", "at the end of the rule");
+    std::string text = NormalizeSpace(text_.substr(first.offset, dot.end - first.offset));
+    for (Atom& head : heads) {
+      for (Conjunction& conj : body) {
+        Clause c;
+        c.head = head;
+        c.body = conj;
+        c.location = head.location;
+        c.text = text;
+        c.id = static_cast<int>(program.clauses.size());
+        program.clauses.push_back(std::move(c));
+      }
+    }
+  }
+
+  Atom ParseAtom() {
+    Atom atom;
+    atom.location = Where(Peek());
+    if (Peek().kind != TokenKind::kIdentifier || Peek().text == "_") {
+      Fail(Peek(), "expected a relation name, found " + Describe(Peek()));
+    }
+    atom.relation = Take().text;
+    Expect("(", "after the relation name '" + atom.relation + "'");
+    if (!IsPunct(")")) {
+      while (true) {
+        atom.args.push_back(Expression());
+        if (IsPunct(",")) {
+          Take();
+          continue;
+        }
+        break;
+      }
+    }
+    if (!IsPunct(")")) {
+      Fail(Peek(),
+           "expected ',' or ')' in the arguments of '" + atom.relation + "', found " +
+               Describe(Peek()),
+           "separate arguments with ',' and close the list with ')'");
+    }
+    Take();
+    return atom;
+  }
+
+  // ---- bodies --------------------------------------------------------------
+  Disjunction Body() {
+    Disjunction out = ConjunctionAlternatives();
+    while (IsPunct(";")) {
+      Take();
+      Disjunction more = ConjunctionAlternatives();
+      for (Conjunction& c : more) out.push_back(std::move(c));
+    }
+    return out;
+  }
+
+  // One conjunction, possibly containing parenthesised disjunctions, as the
+  // list of its alternatives (distributing , over ;).
+  Disjunction ConjunctionAlternatives() {
+    Disjunction out = {Conjunction{}};
+    while (true) {
+      Disjunction lit = LiteralAlternatives();
+      Disjunction product;
+      for (const Conjunction& a : out) {
+        for (const Conjunction& b : lit) {
+          Conjunction c = a;
+          c.insert(c.end(), b.begin(), b.end());
+          product.push_back(std::move(c));
+        }
+      }
+      out = std::move(product);
+      if (out.size() > 4096) {
+        Fail(Peek(), "the rule body has too many alternatives (more than 4096)",
+             "split the rule into several rules");
+      }
+      if (IsPunct(",")) {
+        Take();
+        continue;
+      }
+      return out;
+    }
+  }
+
+  static bool IsComparison(const Token& t) {
+    if (t.kind != TokenKind::kPunct) return false;
+    return t.text == "<" || t.text == "<=" || t.text == ">" || t.text == ">=" || t.text == "=" ||
+           t.text == "!=";
+  }
+
+  Disjunction LiteralAlternatives() {
+    const Token& t = Peek();
+    if (IsPunct("!")) {
+      Take();
+      if (IsPunct("(")) {
+        Fail(Peek(), "negation of a parenthesised formula is not supported",
+             "negate single atoms: !a(X), or use != for comparisons");
+      }
+      Literal lit;
+      lit.kind = Literal::Kind::kNegatedAtom;
+      lit.location = Where(t);
+      if (Peek().kind != TokenKind::kIdentifier || IsBuiltinFunctor(Peek().text) ||
+          !IsPunct("(", 1)) {
+        Fail(Peek(), "expected an atom after '!', found " + Describe(Peek()),
+             "negation applies to atoms such as !edge(X, Y)");
+      }
+      lit.atom = ParseAtom();
+      return {{lit}};
+    }
+    if (IsPunct("(")) {
+      // Either a parenthesised disjunction or a comparison starting with a
+      // parenthesised expression: try the first, fall back to the second.
+      size_t save = pos_;
+      try {
+        Take();
+        Disjunction inner = Body();
+        if (IsPunct(")") && !IsComparison(Peek(1)) && !IsArithmetic(Peek(1))) {
+          Take();
+          return inner;
+        }
+      } catch (const SyntaxError&) {
+      }
+      pos_ = save;
+    }
+    if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text)) {
+      Literal lit;
+      lit.kind = Literal::Kind::kAtom;
+      lit.location = Where(t);
+      lit.atom = ParseAtom();
+      return {{lit}};
+    }
+    if (IsIdent("true") || IsIdent("false")) {
+      Fail(t, "'" + t.text + "' is not supported as a literal",
+           "use a comparison such as 1 = 1 or 0 = 1");
+    }
+    Literal lit;
+    lit.kind = Literal::Kind::kComparison;
+    lit.location = Where(t);
+    lit.lhs = Expression();
+    if (!IsComparison(Peek())) {
+      Fail(Peek(),
+           "expected a comparison operator (< <= > >= = !=) after the expression, found " +
+               Describe(Peek()),
+           "a body literal is an atom such as edge(X, Y) or a comparison such as X < Y");
+    }
+    lit.op = Take().text;
+    lit.rhs = Expression();
+    return {{lit}};
+  }
+
+  static bool IsArithmetic(const Token& t) {
+    return t.kind == TokenKind::kPunct && (t.text == "+" || t.text == "-" || t.text == "*" ||
+                                           t.text == "/" || t.text == "%" || t.text == "^");
+  }
+
+  // ---- expressions ---------------------------------------------------------
+  ExprPtr Make(Expr e) { return std::make_shared<const Expr>(std::move(e)); }
+
+  ExprPtr Binary(const Token& op, ExprPtr lhs, ExprPtr rhs) {
+    Expr e;
+    e.kind = Expr::Kind::kBinary;
+    e.location = lhs->location;
+    e.name = op.text;
+    e.args = {std::move(lhs), std::move(rhs)};
+    return Make(std::move(e));
+  }
+
+  ExprPtr Expression() {
+    ExprPtr lhs = Term();
+    while (IsPunct("+") || IsPunct("-")) {
+      const Token& op = Take();
+      lhs = Binary(op, lhs, Term());
+    }
+    return lhs;
+  }
+
+  ExprPtr Term() {
+    ExprPtr lhs = Unary();
+    while (IsPunct("*") || IsPunct("/") || IsPunct("%")) {
+      const Token& op = Take();
+      lhs = Binary(op, lhs, Unary());
+    }
+    return lhs;
+  }
+
+  // Unary minus binds less tightly than ^ (Soufflé: -2^2 = -4).
+  ExprPtr Unary() {
+    if (IsPunct("-")) {
+      const Token& minus = Take();
+      if (Peek().kind == TokenKind::kNumber && !IsPunct("^", 1)) {
+        return NumberLiteral(Take(), true, Where(minus));
+      }
+      if (Peek().kind == TokenKind::kFloat && !IsPunct("^", 1)) {
+        ExprPtr f = FloatLiteral(Take());
+        Expr e = *f;
+        e.real = -e.real;
+        e.location = Where(minus);
+        return Make(std::move(e));
+      }
+      Expr e;
+      e.kind = Expr::Kind::kUnary;
+      e.name = "-";
+      e.location = Where(minus);
+      e.args = {Unary()};
+      return Make(std::move(e));
+    }
+    return Power();
+  }
+
+  // ^ is right-associative and binds tighter than unary minus.
+  ExprPtr Power() {
+    ExprPtr base = Primary();
+    if (IsPunct("^")) {
+      const Token& op = Take();
+      return Binary(op, base, Unary());
+    }
+    return base;
+  }
+
+  ExprPtr NumberLiteral(const Token& t, bool negative, SourceLocation where) {
+    uint64_t value = 0;
+    std::string_view digits = t.text;
+    int base = 10;
+    if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) {
+      base = 16;
+      digits.remove_prefix(2);
+    } else if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'b' || digits[1] == 'B')) {
+      base = 2;
+      digits.remove_prefix(2);
+    }
+    auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value, base);
+    if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size()) {
+      Fail(t, "'" + t.text + "' is not a valid number",
+           "numbers are decimal, 0x hexadecimal or 0b binary, within the range of int64");
+    }
+    constexpr uint64_t kMaxPositive = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+    if (value > kMaxPositive + (negative ? 1 : 0)) {
+      Fail(t, "number " + std::string(negative ? "-" : "") + t.text + " is out of range",
+           "numbers are 64-bit signed integers, -9223372036854775808 to 9223372036854775807; "
+           "use a float for larger values");
+    }
+    Expr e;
+    e.kind = Expr::Kind::kNumber;
+    e.location = std::move(where);
+    e.number = negative ? static_cast<int64_t>(0 - value) : static_cast<int64_t>(value);
+    return Make(std::move(e));
+  }
+
+  ExprPtr FloatLiteral(const Token& t) {
+    Expr e;
+    e.kind = Expr::Kind::kFloat;
+    e.location = Where(t);
+    std::istringstream in(t.text);
+    in.imbue(std::locale::classic());
+    in >> e.real;
+    if (in.fail()) Fail(t, "'" + t.text + "' is not a valid float");
+    return Make(std::move(e));
+  }
+
+  std::vector<ExprPtr> Arguments(const std::string& what) {
+    Expect("(", "after '" + what + "'");
+    std::vector<ExprPtr> args;
+    if (!IsPunct(")")) {
+      while (true) {
+        args.push_back(Expression());
+        if (IsPunct(",")) {
+          Take();
+          continue;
+        }
+        break;
+      }
+    }
+    if (!IsPunct(")")) {
+      Fail(Peek(),
+           "expected ',' or ')' in the arguments of '" + what + "', found " + Describe(Peek()));
+    }
+    Take();
+    return args;
+  }
+
+  bool AtAggregate() const {
+    const Token& t = Peek();
+    if (t.kind != TokenKind::kIdentifier) return false;
+    if (t.text == "count") return IsPunct(":", 1);
+    if (t.text == "sum" || t.text == "mean") return true;
+    if (t.text == "min" || t.text == "max") return !IsPunct("(", 1);
+    return false;
+  }
+
+  ExprPtr Aggregate() {
+    const Token& t = Take();
+    Expr e;
+    e.kind = Expr::Kind::kAggregate;
+    e.location = Where(t);
+    e.name = t.text;
+    e.aggregate_op = t.text == "count" ? AggregateOp::kCount
+                     : t.text == "sum" ? AggregateOp::kSum
+                     : t.text == "min" ? AggregateOp::kMin
+                     : t.text == "max" ? AggregateOp::kMax
+                                       : AggregateOp::kMean;
+    if (e.aggregate_op != AggregateOp::kCount) e.args.push_back(Expression());
+    Expect(":", "after the aggregate");
+    Disjunction body;
+    if (IsPunct("{")) {
+      Take();
+      body = Body();
+      Expect("}", "to close the aggregate body");
+    } else {
+      Literal lit;
+      lit.kind = Literal::Kind::kAtom;
+      lit.location = Where(Peek());
+      lit.atom = ParseAtom();
+      body = {{lit}};
+    }
+    if (body.size() != 1) {
+      throw SyntaxError{e.location, "disjunction inside an aggregate body is not supported",
+                        "aggregate over a helper relation that collects the alternatives"};
+    }
+    e.aggregate_body = std::move(body[0]);
+    return Make(std::move(e));
+  }
+
+  ExprPtr Primary() {
+    const Token& t = Peek();
+    switch (t.kind) {
+      case TokenKind::kNumber:
+        return NumberLiteral(Take(), false, Where(t));
+      case TokenKind::kFloat:
+        return FloatLiteral(Take());
+      case TokenKind::kString: {
+        Expr e;
+        e.kind = Expr::Kind::kString;
+        e.location = Where(t);
+        e.name = Take().text;
+        return Make(std::move(e));
+      }
+      case TokenKind::kIdentifier:
+        break;
+      case TokenKind::kPunct:
+        if (t.text == "(") {
+          Take();
+          ExprPtr inner = Expression();
+          Expect(")", "to close the parenthesis");
+          return inner;
+        }
+        if (t.text == "@") {
+          Take();
+          Expr e;
+          e.kind = Expr::Kind::kUserFunctor;
+          e.location = Where(t);
+          e.name = ExpectIdentifier("a functor name after '@'");
+          e.args = Arguments("@" + e.name);
+          return Make(std::move(e));
+        }
+        if (t.text == "$") Fail(t, "ADTs ('$') are not supported");
+        [[fallthrough]];
+      default:
+        Fail(t, "expected a term (variable, constant or expression), found " + Describe(t),
+             "arguments are variables, \"strings\", numbers, functors or arithmetic");
+    }
+    if (AtAggregate()) return Aggregate();
+    if (IsPunct("(", 1)) {
+      if (!IsBuiltinFunctor(t.text)) {
+        Fail(t, "unknown functor '" + t.text + "'",
+             "built-in functors are cat, strlen, substr, to_string, to_number, min, max, abs, "
+             "sqrt, sin, cos, atan2, floor, ceil, ...; user-defined ones are called as @name(...)");
+      }
+      Expr e;
+      e.kind = Expr::Kind::kFunctor;
+      e.location = Where(t);
+      e.name = Take().text;
+      e.args = Arguments(e.name);
+      return Make(std::move(e));
+    }
+    Take();
+    Expr e;
+    e.location = Where(t);
+    if (t.text == "_") {
+      e.kind = Expr::Kind::kWildcard;
+      e.name = "_";
+    } else if (query_syntax_ && std::islower(static_cast<unsigned char>(t.text[0]))) {
+      e.kind = Expr::Kind::kString;
+      e.name = t.text;
+    } else {
+      e.kind = Expr::Kind::kVariable;
+      e.name = t.text;
+    }
+    return Make(std::move(e));
+  }
+
+  std::string_view text_;
+  std::string file_;
+  bool query_syntax_;
+  DiagnosticList& diagnostics_;
+  std::vector<Token> tokens_;
+  size_t pos_ = 0;
+};
+
+class ProgramReader {
+ public:
+  ProgramReader(Program& program, DiagnosticList& diagnostics)
+      : program_(program), diagnostics_(diagnostics) {}
+
+  void ReadText(std::string_view text, const std::string& file) {
+    std::error_code ec;
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
+    std::string key = ec ? file : canonical.string();
+    seen_.insert(key);
+    stack_.push_back(key);
+    program_.sources[file] = std::string(text);
+    Parser parser(program_.sources[file], file, false, diagnostics_);
+    parser.ParseProgram(program_, [&](const std::string& path, const SourceLocation& where) {
+      Include(file, path, where);
+    });
+    stack_.pop_back();
+  }
+
+  void ReadFile(const std::string& file, const SourceLocation& from) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+      diagnostics_.AddError(from, "cannot read rule file '" + file + "'",
+                            "check the path; .include paths are relative to the including file");
+      return;
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    ReadText(buffer.str(), file);
+  }
+
+ private:
+  void Include(const std::string& from_file, const std::string& path, const SourceLocation& where) {
+    std::filesystem::path target = std::filesystem::path(path);
+    if (target.is_relative()) target = std::filesystem::path(from_file).parent_path() / target;
+    std::string file = target.lexically_normal().string();
+    std::error_code ec;
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
+    std::string key = ec ? file : canonical.string();
+    for (size_t i = 0; i < stack_.size(); ++i) {
+      if (stack_[i] == key) {
+        std::string chain;
+        for (size_t j = i; j < stack_.size(); ++j) chain += stack_[j] + " -> ";
+        chain += key;
+        diagnostics_.AddError(where, "include cycle: " + chain,
+                              "remove one of the .include directives in the cycle");
+        return;
+      }
+    }
+    if (seen_.count(key)) return;  // included before: read each file once
+    ReadFile(file, where);
+  }
+
+  Program& program_;
+  DiagnosticList& diagnostics_;
+  std::set<std::string> seen_;
+  std::vector<std::string> stack_;
+};
+
+}  // namespace
+
+bool IsBuiltinFunctor(std::string_view name) {
+  for (std::string_view f : kBuiltinFunctors) {
+    if (f == name) return true;
+  }
+  return false;
+}
+
+Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics) {
+  Program program;
+  ProgramReader reader(program, diagnostics);
+  reader.ReadFile(path, SourceLocation{path, 0, 0});
+  return program;
+}
+
+Program ParseProgramText(std::string_view text, const std::string& file_name,
+                         DiagnosticList& diagnostics) {
+  Program program;
+  ProgramReader reader(program, diagnostics);
+  reader.ReadText(text, file_name);
+  return program;
+}
+
+std::vector<std::vector<Literal>> ParseQuery(std::string_view text, const std::string& file_name,
+                                             DiagnosticList& diagnostics) {
+  Parser parser(text, file_name, true, diagnostics);
+  return parser.ParseQueryBody();
+}
+
+Atom ParseGoal(std::string_view text, const std::string& file_name, DiagnosticList& diagnostics) {
+  Parser parser(text, file_name, true, diagnostics);
+  return parser.ParseGoalAtom();
+}
+
+}  // namespace semloc::rules

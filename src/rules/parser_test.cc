@@ -1,0 +1,152 @@
+#include "rules/parser.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+namespace semloc::rules {
+namespace {
+
+Program Parse(const std::string& text, DiagnosticList& d) {
+  return ParseProgramText(text, "t.dl", d);
+}
+
+Program ParseOk(const std::string& text) {
+  DiagnosticList d;
+  Program p = Parse(text, d);
+  EXPECT_FALSE(d.HasErrors()) << d.Render(p.sources);
+  return p;
+}
+
+// The expression of the single fact `r(<expr>).`
+std::string ExprOf(const std::string& expr) {
+  Program p = ParseOk("r(" + expr + ").");
+  EXPECT_EQ(p.clauses.size(), 1u);
+  if (p.clauses.empty()) return "";
+  return ToString(*p.clauses[0].head.args[0]);
+}
+
+TEST(ParserTest, DeclarationsDirectivesAndTypes) {
+  Program p = ParseOk(
+      ".type Id <: symbol\n.decl edge(a: Id, b: number) btree\n.input edge\n"
+      ".output edge(IO=file, delimiter=\",\")\n.printsize edge\n"
+      ".functor dist(a: float, b: float): float\n");
+  ASSERT_EQ(p.types.size(), 1u);
+  EXPECT_EQ(p.types[0].base, "symbol");
+  ASSERT_EQ(p.declarations.size(), 1u);
+  EXPECT_EQ(p.declarations[0].attributes[0].type_name, "Id");
+  ASSERT_EQ(p.directives.size(), 3u);
+  EXPECT_EQ(p.directives[1].parameters.at("delimiter"), ",");
+  ASSERT_EQ(p.functors.size(), 1u);
+  EXPECT_EQ(p.functors[0].parameter_types, (std::vector<std::string>{"float", "float"}));
+}
+
+TEST(ParserTest, ArithmeticPrecedenceFollowsSouffle) {
+  EXPECT_EQ(ExprOf("1 + 2 * 3"), "(1 + (2 * 3))");
+  EXPECT_EQ(ExprOf("1 - 2 - 3"), "((1 - 2) - 3)");
+  EXPECT_EQ(ExprOf("2 ^ 3 ^ 2"), "(2 ^ (3 ^ 2))");
+  EXPECT_EQ(ExprOf("-x ^ 2"), "-(x ^ 2)");
+  EXPECT_EQ(ExprOf("8 / 2 % 3"), "((8 / 2) % 3)");
+  EXPECT_EQ(ExprOf("(1 + 2) * 3"), "((1 + 2) * 3)");
+}
+
+TEST(ParserTest, NumberLimitsFloatsAndStrings) {
+  Program p = ParseOk("r(9223372036854775807). r(-9223372036854775808). r(2.5e-1). r(\"a\\tb\").");
+  ASSERT_EQ(p.clauses.size(), 4u);
+  EXPECT_EQ(p.clauses[0].head.args[0]->number, std::numeric_limits<int64_t>::max());
+  EXPECT_EQ(p.clauses[1].head.args[0]->number, std::numeric_limits<int64_t>::min());
+  EXPECT_DOUBLE_EQ(p.clauses[2].head.args[0]->real, 0.25);
+  EXPECT_EQ(p.clauses[3].head.args[0]->name, "a\tb");
+  DiagnosticList d;
+  Parse("r(9223372036854775808).", d);
+  ASSERT_TRUE(d.HasErrors());
+  EXPECT_NE(d.diagnostics()[0].message.find("out of range"), std::string::npos);
+  EXPECT_EQ(d.diagnostics()[0].location.column, 3);
+}
+
+TEST(ParserTest, MultipleHeadsAndDisjunctionBecomeSeparateClauses) {
+  Program p = ParseOk("a(x), b(x) :- c(x) ; d(x).\ne(x) :- (c(x) ; d(x)), f(x).");
+  ASSERT_EQ(p.clauses.size(), 6u);
+  EXPECT_EQ(p.clauses[0].head.relation, "a");
+  EXPECT_EQ(p.clauses[0].body[0].atom.relation, "c");
+  EXPECT_EQ(p.clauses[1].body[0].atom.relation, "d");
+  EXPECT_EQ(p.clauses[2].head.relation, "b");
+  EXPECT_EQ(p.clauses[5].body.size(), 2u);
+  EXPECT_EQ(p.clauses[5].body[1].atom.relation, "f");
+  EXPECT_EQ(p.clauses[0].text, "a(x), b(x) :- c(x) ; d(x).");
+}
+
+TEST(ParserTest, NegationComparisonsWildcardsFunctorsAggregates) {
+  Program p = ParseOk(
+      "r(x, n) :- p(x, _), !q(x), x != \"a\", n = count : { s(x, _) }, "
+      "m = sum y : s(x, y), strlen(x) > 2, z = @dist(1.0, 2.0), n >= 0, m <= z.");
+  ASSERT_EQ(p.clauses.size(), 1u);
+  const auto& body = p.clauses[0].body;
+  ASSERT_EQ(body.size(), 9u);
+  EXPECT_EQ(body[1].kind, Literal::Kind::kNegatedAtom);
+  EXPECT_EQ(body[0].atom.args[1]->kind, Expr::Kind::kWildcard);
+  EXPECT_EQ(body[3].rhs->kind, Expr::Kind::kAggregate);
+  EXPECT_EQ(body[3].rhs->aggregate_op, AggregateOp::kCount);
+  EXPECT_EQ(body[4].rhs->aggregate_op, AggregateOp::kSum);
+  EXPECT_EQ(body[5].lhs->kind, Expr::Kind::kFunctor);
+  EXPECT_EQ(body[6].rhs->kind, Expr::Kind::kUserFunctor);
+}
+
+TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
+  DiagnosticList d;
+  Program p = Parse("p(x) :- q(x)\nr(x) :- s(x).\nt(x :- u(x).\nv(1).\n", d);
+  ASSERT_EQ(d.error_count(), 2u) << d.Render(p.sources);
+  EXPECT_EQ(d.diagnostics()[0].location.line, 2);  // missing '.' found at 'r'
+  EXPECT_EQ(d.diagnostics()[0].location.column, 1);
+  EXPECT_EQ(d.diagnostics()[1].location.line, 3);
+  EXPECT_EQ(d.diagnostics()[1].location.column, 5);
+  // v(1). after the errors still parsed.
+  ASSERT_FALSE(p.clauses.empty());
+  EXPECT_EQ(p.clauses.back().head.relation, "v");
+  std::string rendered = d.Render(p.sources);
+  EXPECT_NE(rendered.find("t.dl:3:5: error"), std::string::npos) << rendered;
+  EXPECT_NE(rendered.find(" 3 | t(x :- u(x)."), std::string::npos) << rendered;
+}
+
+TEST(ParserTest, RejectsUnsupportedFeaturesClearly) {
+  for (const char* text :
+       {".comp C {}", ".decl e(a: number) eqrel", ".type T = A | B", ".pragma \"x\""}) {
+    DiagnosticList d;
+    Parse(text, d);
+    ASSERT_TRUE(d.HasErrors()) << text;
+    EXPECT_NE(d.diagnostics()[0].message.find("not supported"), std::string::npos) << text;
+  }
+}
+
+TEST(ParserTest, QuerySyntaxTreatsLowercaseIdentifiersAsSymbols) {
+  DiagnosticList d;
+  auto alts = ParseQuery("near(X, robot), class(X, doorplate_a) ; near(X, _)", "<query>", d);
+  ASSERT_FALSE(d.HasErrors());
+  ASSERT_EQ(alts.size(), 2u);
+  EXPECT_EQ(alts[0][0].atom.args[0]->kind, Expr::Kind::kVariable);
+  EXPECT_EQ(alts[0][0].atom.args[1]->kind, Expr::Kind::kString);
+  EXPECT_EQ(alts[0][0].atom.args[1]->name, "robot");
+  DiagnosticList bad;
+  ParseQuery("near(X, robot", "<query>", bad);
+  ASSERT_TRUE(bad.HasErrors());
+  EXPECT_EQ(bad.diagnostics()[0].location.column, 14);
+}
+
+TEST(ParserTest, IncludeCycleIsReported) {
+  std::string dir = ::testing::TempDir() + "/semloc_include_test";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir + "/a.dl") << ".include \"b.dl\"\n.decl a(x: number)\n";
+    std::ofstream(dir + "/b.dl") << ".include \"a.dl\"\n.decl b(x: number)\n";
+  }
+  DiagnosticList d;
+  Program p = ParseProgramFile(dir + "/a.dl", d);
+  ASSERT_EQ(d.error_count(), 1u);
+  EXPECT_NE(d.diagnostics()[0].message.find("include cycle"), std::string::npos);
+  EXPECT_EQ(p.declarations.size(), 2u);
+}
+
+}  // namespace
+}  // namespace semloc::rules

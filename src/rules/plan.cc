@@ -1,0 +1,430 @@
+#include "rules/plan.h"
+
+#include <map>
+#include <set>
+
+#include "common/error.h"
+
+namespace semloc::rules {
+namespace {
+
+using kb::ColumnType;
+
+// Counts variable occurrences; into_aggregates: also those inside aggregates.
+void CountVariables(const Expr& e, std::map<std::string, int>& counts, bool into_aggregates);
+void CountVariables(const std::vector<Literal>& body, std::map<std::string, int>& counts,
+                    bool into_aggregates) {
+  for (const Literal& l : body) {
+    if (l.kind == Literal::Kind::kComparison) {
+      CountVariables(*l.lhs, counts, into_aggregates);
+      CountVariables(*l.rhs, counts, into_aggregates);
+    } else {
+      for (const ExprPtr& a : l.atom.args) CountVariables(*a, counts, into_aggregates);
+    }
+  }
+}
+void CountVariables(const Expr& e, std::map<std::string, int>& counts, bool into_aggregates) {
+  if (e.kind == Expr::Kind::kAggregate && !into_aggregates) return;
+  if (e.kind == Expr::Kind::kVariable) ++counts[e.name];
+  for (const ExprPtr& a : e.args) CountVariables(*a, counts, into_aggregates);
+  if (e.kind == Expr::Kind::kAggregate) CountVariables(e.aggregate_body, counts, true);
+}
+
+void CollectAggregates(const Expr& e, std::vector<const Expr*>& out) {
+  for (const ExprPtr& a : e.args) CollectAggregates(*a, out);
+  if (e.kind == Expr::Kind::kAggregate) out.push_back(&e);
+}
+
+CompareOp ParseCompare(const std::string& op) {
+  if (op == "=") return CompareOp::kEq;
+  if (op == "!=") return CompareOp::kNe;
+  if (op == "<") return CompareOp::kLt;
+  if (op == "<=") return CompareOp::kLe;
+  if (op == ">") return CompareOp::kGt;
+  return CompareOp::kGe;
+}
+
+class Compiler {
+ public:
+  Compiler(const AnalyzedProgram& program, int clause_id, const FunctorRegistry* functors,
+           kb::SymbolTable& symbols)
+      : program_(program),
+        clause_(program.program.clauses[clause_id]),
+        types_(program.clause_types[clause_id]),
+        functors_(functors),
+        symbols_(symbols) {
+    CountVariables(clause_.body, outside_counts_, false);
+    for (const ExprPtr& a : clause_.head.args) CountVariables(*a, outside_counts_, false);
+  }
+
+  ClausePlan Run() {
+    plan_.clause = clause_.id;
+    plan_.head = program_.clause_heads[clause_.id];
+    for (const Literal& l : clause_.body) {
+      if (l.kind == Literal::Kind::kAtom) {
+        int r = program_.RelationId(l.atom.relation);
+        plan_.atom_relations.push_back(r);
+      }
+    }
+    int positives = static_cast<int>(plan_.atom_relations.size());
+    for (int k = positives == 0 ? -1 : 0; k < positives; ++k) {
+      regs_.clear();
+      placed_aggregates_.clear();
+      PlanVersion version;
+      version.delta_position = k;
+      std::set<std::string> bound;
+      indexes_.clear();
+      PlanBody(clause_.body, bound, k, true, version.ops);
+      version.indexes = indexes_;
+      PlanOp insert;
+      insert.kind = PlanOp::Kind::kInsert;
+      insert.relation = plan_.head;
+      for (const ExprPtr& a : clause_.head.args) insert.args.push_back(Compile(*a));
+      version.ops.push_back(std::move(insert));
+      plan_.versions.push_back(std::move(version));
+      plan_.registers = std::max(plan_.registers, next_reg_);
+    }
+    plan_.aggregates = next_aggregate_;
+    return std::move(plan_);
+  }
+
+ private:
+  ColumnType TypeOf(const Expr& e) const {
+    auto it = types_.expressions.find(&e);
+    return it == types_.expressions.end() ? ColumnType::kNumber : it->second;
+  }
+
+  int Add(CompiledExpr e) {
+    plan_.exprs.push_back(std::move(e));
+    return static_cast<int>(plan_.exprs.size()) - 1;
+  }
+
+  int Register(const std::string& name) {
+    auto it = regs_.find(name);
+    if (it != regs_.end()) return it->second;
+    int r = next_reg_++;
+    regs_[name] = r;
+    return r;
+  }
+
+  int Compile(const Expr& e) {
+    CompiledExpr c;
+    c.type = TypeOf(e);
+    switch (e.kind) {
+      case Expr::Kind::kVariable:
+        c.op = CompiledExpr::Op::kRegister;
+        c.reg = Register(e.name);
+        break;
+      case Expr::Kind::kWildcard:
+        ThrowRuntime("internal error: wildcard compiled as a value");
+      case Expr::Kind::kNumber:
+        c.value = c.type == ColumnType::kFloat ? kb::FromFloat(static_cast<double>(e.number))
+                                               : kb::FromNumber(e.number);
+        break;
+      case Expr::Kind::kFloat:
+        c.value = kb::FromFloat(e.real);
+        break;
+      case Expr::Kind::kString:
+        c.value = kb::FromSymbol(symbols_.Intern(e.name));
+        break;
+      case Expr::Kind::kUnary:
+        c.op = CompiledExpr::Op::kNeg;
+        c.args = {Compile(*e.args[0])};
+        break;
+      case Expr::Kind::kBinary: {
+        static const std::map<std::string, CompiledExpr::Op> kOps = {
+            {"+", CompiledExpr::Op::kAdd}, {"-", CompiledExpr::Op::kSub},
+            {"*", CompiledExpr::Op::kMul}, {"/", CompiledExpr::Op::kDiv},
+            {"%", CompiledExpr::Op::kMod}, {"^", CompiledExpr::Op::kPow}};
+        c.op = kOps.at(e.name);
+        c.args = {Compile(*e.args[0]), Compile(*e.args[1])};
+        break;
+      }
+      case Expr::Kind::kFunctor: {
+        const BuiltinInfo* info = FindBuiltin(e.name);
+        if (info == nullptr) ThrowRuntime("internal error: unknown functor " + e.name);
+        c.op = CompiledExpr::Op::kBuiltin;
+        c.builtin = info->id;
+        c.name = e.name;
+        for (const ExprPtr& a : e.args) c.args.push_back(Compile(*a));
+        break;
+      }
+      case Expr::Kind::kUserFunctor: {
+        c.op = CompiledExpr::Op::kUser;
+        c.name = e.name;
+        c.user = ResolveUserFunctor(e);
+        for (const ExprPtr& a : e.args) c.args.push_back(Compile(*a));
+        break;
+      }
+      case Expr::Kind::kAggregate: {
+        auto it = placed_aggregates_.find(&e);
+        if (it == placed_aggregates_.end()) ThrowRuntime("internal error: aggregate not placed");
+        c.op = CompiledExpr::Op::kRegister;
+        c.reg = it->second;
+        break;
+      }
+    }
+    return Add(std::move(c));
+  }
+
+  const FunctorRegistry::Entry* ResolveUserFunctor(const Expr& e) {
+    const FunctorRegistry::Entry* entry = functors_ ? functors_->Find(e.name) : nullptr;
+    auto sig = program_.functors.find(e.name);
+    if (entry == nullptr) {
+      ThrowInput(e.location.ToString() + ": error: functor '@" + e.name +
+                 "' is declared but no implementation is registered\nhelp: register it in the "
+                 "FunctorRegistry given to the engine, or remove the call");
+    }
+    if (sig != program_.functors.end() &&
+        (sig->second.parameters != entry->parameters || sig->second.result != entry->result)) {
+      ThrowInput(sig->second.location.ToString() + ": error: the declaration of functor '@" +
+                 e.name + "' does not match its registered signature\nhelp: declare it with " +
+                 "the parameter and result types the implementation has");
+    }
+    return entry;
+  }
+
+  bool Bound(const Expr& e, const std::set<std::string>& bound) const {
+    switch (e.kind) {
+      case Expr::Kind::kVariable:
+        return bound.count(e.name) > 0;
+      case Expr::Kind::kWildcard:
+        return false;
+      case Expr::Kind::kAggregate:
+        return placed_aggregates_.count(&e) > 0;
+      default:
+        for (const ExprPtr& a : e.args) {
+          if (!Bound(*a, bound)) return false;
+        }
+        return true;
+    }
+  }
+
+  // An aggregate can be computed once every variable it shares with the
+  // clause outside the aggregates is bound (the others are local to it).
+  bool AggregateReady(const Expr& agg, const std::set<std::string>& bound) const {
+    std::map<std::string, int> inside;
+    CountVariables(agg, inside, true);
+    for (const auto& [name, n] : inside) {
+      if (outside_counts_.count(name) && !bound.count(name)) return false;
+    }
+    return true;
+  }
+
+  // Places the aggregates inside `e` that are ready; true if all are placed.
+  bool PlaceAggregates(const Expr& e, std::set<std::string>& bound, std::vector<PlanOp>& ops) {
+    std::vector<const Expr*> aggs;
+    CollectAggregates(e, aggs);
+    for (const Expr* agg : aggs) {
+      if (placed_aggregates_.count(agg)) continue;
+      if (!AggregateReady(*agg, bound)) return false;
+      PlanOp op;
+      op.kind = PlanOp::Kind::kAggregate;
+      op.aggregate = agg->aggregate_op;
+      op.aggregate_id = next_aggregate_++;
+      op.reg = next_reg_++;
+      std::set<std::string> inner = bound;
+      PlanBody(agg->aggregate_body, inner, -1, false, op.body);
+      PlanOp acc;
+      acc.kind = PlanOp::Kind::kAccumulate;
+      acc.aggregate = agg->aggregate_op;
+      acc.aggregate_id = op.aggregate_id;
+      if (!agg->args.empty()) {
+        acc.target = Compile(*agg->args[0]);
+        acc.aggregate_type = TypeOf(*agg->args[0]);
+      }
+      op.aggregate_type = acc.aggregate_type;
+      op.target = acc.target;
+      op.body.push_back(std::move(acc));
+      placed_aggregates_[agg] = op.reg;
+      ops.push_back(std::move(op));
+    }
+    return true;
+  }
+
+  bool TryPlaceOther(const Literal& l, std::set<std::string>& bound, std::vector<PlanOp>& ops) {
+    if (l.kind == Literal::Kind::kNegatedAtom) {
+      for (const ExprPtr& a : l.atom.args) {
+        if (a->kind != Expr::Kind::kWildcard && !AggregatesAndVarsReady(*a, bound)) return false;
+      }
+      for (const ExprPtr& a : l.atom.args) {
+        if (a->kind != Expr::Kind::kWildcard) PlaceAggregates(*a, bound, ops);
+      }
+      PlanOp op;
+      op.kind = PlanOp::Kind::kNegation;
+      op.relation = program_.RelationId(l.atom.relation);
+      for (size_t i = 0; i < l.atom.args.size(); ++i) {
+        if (l.atom.args[i]->kind == Expr::Kind::kWildcard) continue;
+        op.mask |= kb::ColumnMask{1} << i;
+        op.key.push_back(Compile(*l.atom.args[i]));
+      }
+      kb::ColumnMask full = l.atom.args.size() >= 32
+                                ? ~kb::ColumnMask{0}
+                                : (kb::ColumnMask{1} << l.atom.args.size()) - 1;
+      if (op.mask != 0 && op.mask != full) indexes_.push_back({op.relation, op.mask});
+      ops.push_back(std::move(op));
+      return true;
+    }
+    // Comparison: an assignment X = expr when X is free, else a filter.
+    for (int side = 0; side < 2 && l.op == "="; ++side) {
+      const Expr& var = side == 0 ? *l.lhs : *l.rhs;
+      const Expr& value = side == 0 ? *l.rhs : *l.lhs;
+      if (var.kind == Expr::Kind::kVariable && !bound.count(var.name) &&
+          AggregatesAndVarsReady(value, bound)) {
+        PlaceAggregates(value, bound, ops);
+        PlanOp op;
+        op.kind = PlanOp::Kind::kAssign;
+        op.rhs = Compile(value);
+        op.reg = Register(var.name);
+        bound.insert(var.name);
+        ops.push_back(std::move(op));
+        return true;
+      }
+    }
+    if (!AggregatesAndVarsReady(*l.lhs, bound) || !AggregatesAndVarsReady(*l.rhs, bound)) {
+      return false;
+    }
+    PlaceAggregates(*l.lhs, bound, ops);
+    PlaceAggregates(*l.rhs, bound, ops);
+    PlanOp op;
+    op.kind = PlanOp::Kind::kFilter;
+    op.compare = ParseCompare(l.op);
+    op.lhs = Compile(*l.lhs);
+    op.rhs = Compile(*l.rhs);
+    op.compare_type = plan_.exprs[op.lhs].type;
+    ops.push_back(std::move(op));
+    return true;
+  }
+
+  // Every variable of `e` bound and every aggregate in it computable.
+  bool AggregatesAndVarsReady(const Expr& e, const std::set<std::string>& bound) const {
+    switch (e.kind) {
+      case Expr::Kind::kVariable:
+        return bound.count(e.name) > 0;
+      case Expr::Kind::kWildcard:
+        return false;
+      case Expr::Kind::kAggregate:
+        return placed_aggregates_.count(&e) || AggregateReady(e, bound);
+      default:
+        for (const ExprPtr& a : e.args) {
+          if (!AggregatesAndVarsReady(*a, bound)) return false;
+        }
+        return true;
+    }
+  }
+
+  int BoundColumns(const Atom& atom, const std::set<std::string>& bound) const {
+    int n = 0;
+    for (const ExprPtr& a : atom.args) {
+      if (a->kind != Expr::Kind::kWildcard && Bound(*a, bound)) ++n;
+    }
+    return n;
+  }
+
+  void PlaceAtom(const Atom& atom, int position, bool is_delta, std::set<std::string>& bound,
+                 std::vector<PlanOp>& ops) {
+    PlanOp op;
+    op.kind = PlanOp::Kind::kScan;
+    op.relation = program_.RelationId(atom.relation);
+    op.atom_position = position;
+    op.row_slot = position;
+    std::set<std::string> before = bound;
+    std::vector<std::pair<int, const Expr*>> post_checks;
+    for (size_t i = 0; i < atom.args.size(); ++i) {
+      const Expr& a = *atom.args[i];
+      int column = static_cast<int>(i);
+      if (a.kind == Expr::Kind::kWildcard) continue;
+      if (a.kind == Expr::Kind::kVariable && !before.count(a.name)) {
+        if (bound.count(a.name)) {
+          post_checks.push_back({column, &a});  // repeated in this atom: p(X, X)
+        } else {
+          op.binds.push_back({column, Register(a.name)});
+          bound.insert(a.name);
+        }
+        continue;
+      }
+      if (Bound(a, before) && !is_delta) {
+        op.mask |= kb::ColumnMask{1} << i;
+        op.key.push_back(Compile(a));
+      } else {
+        post_checks.push_back({column, &a});
+      }
+    }
+    for (const auto& [column, expr] : post_checks) op.checks.push_back({column, Compile(*expr)});
+    if (op.mask != 0) indexes_.push_back({op.relation, op.mask});
+    ops.push_back(std::move(op));
+  }
+
+  void PlanBody(const std::vector<Literal>& body, std::set<std::string>& bound, int delta_position,
+                bool top_level, std::vector<PlanOp>& ops) {
+    std::vector<std::pair<int, const Atom*>> atoms;  // (position, atom)
+    std::vector<const Literal*> others;
+    int position = 0;
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kAtom) {
+        atoms.push_back({top_level ? position : -1, &l.atom});
+        ++position;
+      } else {
+        others.push_back(&l);
+      }
+    }
+    auto place_others = [&] {
+      for (bool progress = true; progress;) {
+        progress = false;
+        for (auto it = others.begin(); it != others.end();) {
+          if (TryPlaceOther(**it, bound, ops)) {
+            it = others.erase(it);
+            progress = true;
+          } else {
+            ++it;
+          }
+        }
+      }
+    };
+    if (delta_position >= 0) {
+      PlaceAtom(*atoms[delta_position].second, atoms[delta_position].first, true, bound, ops);
+      atoms.erase(atoms.begin() + delta_position);
+    }
+    while (true) {
+      place_others();
+      if (atoms.empty()) break;
+      size_t best = 0;
+      int best_score = -1;
+      for (size_t i = 0; i < atoms.size(); ++i) {
+        int score = BoundColumns(*atoms[i].second, bound);
+        if (score > best_score) {
+          best = i;
+          best_score = score;
+        }
+      }
+      PlaceAtom(*atoms[best].second, atoms[best].first, false, bound, ops);
+      atoms.erase(atoms.begin() + best);
+    }
+    if (!others.empty()) {
+      ThrowRuntime(others.front()->location.ToString() +
+                   ": internal error: a literal could not be scheduled (ungrounded variable)");
+    }
+  }
+
+  const AnalyzedProgram& program_;
+  const Clause& clause_;
+  const ClauseTypes& types_;
+  const FunctorRegistry* functors_;
+  kb::SymbolTable& symbols_;
+  ClausePlan plan_;
+  std::map<std::string, int> regs_;
+  std::map<std::string, int> outside_counts_;  // occurrences outside every aggregate
+  std::map<const Expr*, int> placed_aggregates_;
+  std::vector<std::pair<int, kb::ColumnMask>> indexes_;
+  int next_reg_ = 0;
+  int next_aggregate_ = 0;
+};
+
+}  // namespace
+
+ClausePlan CompileClause(const AnalyzedProgram& program, int clause_id,
+                         const FunctorRegistry* functors, kb::SymbolTable& symbols) {
+  return Compiler(program, clause_id, functors, symbols).Run();
+}
+
+}  // namespace semloc::rules
