@@ -1,0 +1,317 @@
+#include "log/mrclam_importer.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace semloc::log {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The integer a numeric column holds, or an error naming the row.
+int IntegerColumn(const MrclamRow& row, size_t column, const std::string& path,
+                  const std::string& name) {
+  double x = row.values[column];
+  if (x != std::floor(x) || std::abs(x) > 1e9) {
+    ThrowInput(path + ":" + std::to_string(row.line) + ": column " + std::to_string(column + 1) +
+               " (" + name + "): must be an integer, got " + std::to_string(x));
+  }
+  return static_cast<int>(x);
+}
+
+std::string RequireFile(const std::string& dir, const std::string& name) {
+  std::string path = (fs::path(dir) / name).string();
+  if (!fs::is_regular_file(path)) {
+    ThrowInput(path + ": MRCLAM dataset file not found (is --dataset the folder holding " + name +
+               "?)");
+  }
+  return path;
+}
+
+// Robots whose Measurement file is in `dir`, for the "not present" message.
+std::string RobotsPresent(const std::string& dir) {
+  std::set<int> robots;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::string n = entry.path().filename().string();
+    const std::string suffix = "_Measurement.dat";
+    if (n.rfind("Robot", 0) == 0 && n.size() > 5 + suffix.size() &&
+        n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      int r = 0;
+      auto digits = n.substr(5, n.size() - 5 - suffix.size());
+      auto [p, e] = std::from_chars(digits.data(), digits.data() + digits.size(), r);
+      if (e == std::errc() && p == digits.data() + digits.size()) robots.insert(r);
+    }
+  }
+  if (robots.empty()) return "none";
+  std::string s;
+  for (int r : robots) s += (s.empty() ? "" : " ") + std::to_string(r);
+  return s;
+}
+
+enum class SubjectKind { kLandmark, kRobot, kUnknown };
+
+// What a barcode read means: subject, kind and label.
+struct BarcodeMeaning {
+  SubjectKind kind = SubjectKind::kUnknown;
+  int subject = 0;
+  std::string label;
+  std::string landmark_id;
+};
+
+}  // namespace
+
+std::vector<MrclamRow> ReadMrclamTable(const std::string& path,
+                                       const std::vector<std::string>& column_names,
+                                       bool time_ordered) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowInput(path + ": cannot open");
+  std::vector<MrclamRow> rows;
+  std::string text;
+  int line = 0;
+  const size_t columns = column_names.size();
+  while (std::getline(in, text)) {
+    ++line;
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    size_t first = text.find_first_not_of(" \t");
+    if (first == std::string::npos || text[first] == '#') continue;
+    std::string where = path + ":" + std::to_string(line);
+    MrclamRow row;
+    row.line = line;
+    std::istringstream tokens(text);
+    std::string token;
+    while (tokens >> token) {
+      if (row.values.size() == columns) {
+        ThrowInput(where + ": expected " + std::to_string(columns) + " columns (" + [&] {
+          std::string s;
+          for (const auto& n : column_names) s += (s.empty() ? "" : ", ") + n;
+          return s;
+        }() + "), found more");
+      }
+      double x = 0;
+      auto [p, ec] = std::from_chars(token.data(), token.data() + token.size(), x);
+      if (ec != std::errc() || p != token.data() + token.size() || !std::isfinite(x)) {
+        ThrowInput(where + ": column " + std::to_string(row.values.size() + 1) + " (" +
+                   column_names[row.values.size()] + "): '" + token + "' is not a finite number");
+      }
+      row.values.push_back(x);
+    }
+    if (row.values.size() < columns) {
+      ThrowInput(where + ": expected " + std::to_string(columns) + " columns, found " +
+                 std::to_string(row.values.size()) + " (missing " +
+                 column_names[row.values.size()] + ")");
+    }
+    if (time_ordered && !rows.empty() && row.values[0] < rows.back().values[0]) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << where << ": column 1 (" << column_names[0] << "): time " << row.values[0]
+          << " is before the previous row's " << rows.back().values[0] << " (line "
+          << rows.back().line << "); rows must be in time order";
+      ThrowInput(msg.str());
+    }
+    rows.push_back(std::move(row));
+  }
+  if (in.bad()) ThrowRuntime(path + ": read error");
+  return rows;
+}
+
+OdometryIntegrator::OdometryIntegrator(std::vector<Command> commands)
+    : commands_(std::move(commands)) {}
+
+Pose2 OdometryIntegrator::Between(double a, double b) const {
+  Pose2 total;
+  if (commands_.empty() || b <= a) return total;
+  // First command whose interval [t_i, t_{i+1}) reaches past a.
+  auto it = std::upper_bound(commands_.begin(), commands_.end(), a,
+                             [](double t, const Command& c) { return t < c.t; });
+  size_t i = it == commands_.begin() ? 0 : static_cast<size_t>(it - commands_.begin()) - 1;
+  // The last command has no end: the robot is at rest after it (no command
+  // known); before the first command it is at rest too.
+  for (; i + 1 < commands_.size() && commands_[i].t < b; ++i) {
+    double from = std::max(a, commands_[i].t);
+    double to = std::min(b, commands_[i + 1].t);
+    if (to <= from) continue;
+    total = ComposeIncrements(total, UnicycleIncrement(commands_[i].v, commands_[i].w, to - from));
+  }
+  return total;
+}
+
+TruthInterpolator::TruthInterpolator(std::vector<Sample> samples, double max_gap)
+    : samples_(std::move(samples)), max_gap_(max_gap) {}
+
+std::optional<Pose2> TruthInterpolator::At(double t) const {
+  if (samples_.empty() || t < samples_.front().t || t > samples_.back().t) return std::nullopt;
+  // First sample at or after t.
+  auto hi = std::lower_bound(samples_.begin(), samples_.end(), t,
+                             [](const Sample& s, double x) { return s.t < x; });
+  if (hi->t == t) return hi->pose;
+  auto lo = hi - 1;
+  double gap = hi->t - lo->t;
+  if (gap > max_gap_) return std::nullopt;
+  double f = (t - lo->t) / gap;
+  const Pose2& p = lo->pose;
+  const Pose2& q = hi->pose;
+  return Pose2{p.x + f * (q.x - p.x), p.y + f * (q.y - p.y),
+               NormalizeAngle(p.theta + f * AngleDiff(q.theta, p.theta))};
+}
+
+std::map<int, std::string> MrclamLandmarkClasses(const map::Map& map,
+                                                 const std::vector<int>& landmark_subjects) {
+  std::map<int, std::string> classes;
+  for (int subject : landmark_subjects) {
+    std::string id = "L" + std::to_string(subject);
+    auto it = std::find_if(map.landmarks.begin(), map.landmarks.end(),
+                           [&](const map::Landmark& l) { return l.id == id; });
+    if (it == map.landmarks.end()) {
+      std::vector<std::string> ids;
+      for (const auto& l : map.landmarks) ids.push_back(l.id);
+      std::string known;
+      for (size_t k = 0; k < ids.size() && k < 8; ++k) known += (k ? ", " : "") + ids[k];
+      if (ids.size() > 8) known += ", ...";
+      ThrowInput((map.source_path.empty() ? map.name : map.source_path) +
+                 ": map has no landmark '" + id + "' for MRCLAM landmark subject " +
+                 std::to_string(subject) + " (MRCLAM subject S is map landmark \"L<S>\"; " +
+                 "the map has " + (known.empty() ? "no landmarks" : known) + ")");
+    }
+    classes[subject] = it->cls;
+  }
+  return classes;
+}
+
+std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& map,
+                                MrclamSummary* summary) {
+  const std::string& dir = options.dataset_dir;
+  if (!fs::is_directory(dir)) ThrowInput(dir + ": MRCLAM dataset folder not found");
+  if (options.duration && !(*options.duration >= 0)) {
+    ThrowInput("--duration must be >= 0 seconds");
+  }
+  if (!std::isfinite(options.start)) ThrowInput("--start must be a finite number of seconds");
+  const std::string barcodes_path = RequireFile(dir, "Barcodes.dat");
+  const std::string landmarks_path = RequireFile(dir, "Landmark_Groundtruth.dat");
+  const std::string robot = "Robot" + std::to_string(options.robot);
+  for (const char* kind : {"_Measurement.dat", "_Odometry.dat", "_Groundtruth.dat"}) {
+    std::string path = (fs::path(dir) / (robot + kind)).string();
+    if (!fs::is_regular_file(path)) {
+      ThrowInput(path + ": not found: robot " + std::to_string(options.robot) +
+                 " is not in this dataset (robots present: " + RobotsPresent(dir) + ")");
+    }
+  }
+  const std::string measurement_path = (fs::path(dir) / (robot + "_Measurement.dat")).string();
+  const std::string odometry_path = (fs::path(dir) / (robot + "_Odometry.dat")).string();
+  const std::string truth_path = (fs::path(dir) / (robot + "_Groundtruth.dat")).string();
+
+  // Landmark subjects come from the data, not from dataset 6's numbering.
+  std::set<int> landmark_subjects;
+  for (const MrclamRow& row :
+       ReadMrclamTable(landmarks_path, {"subject", "x [m]", "y [m]", "sd x", "sd y"}, false)) {
+    int s = IntegerColumn(row, 0, landmarks_path, "subject");
+    if (!landmark_subjects.insert(s).second) {
+      ThrowInput(landmarks_path + ":" + std::to_string(row.line) + ": subject " +
+                 std::to_string(s) + " listed twice");
+    }
+  }
+  std::map<int, std::string> classes = MrclamLandmarkClasses(
+      map, std::vector<int>(landmark_subjects.begin(), landmark_subjects.end()));
+  std::map<int, BarcodeMeaning> barcodes;
+  for (const MrclamRow& row : ReadMrclamTable(barcodes_path, {"subject", "barcode"}, false)) {
+    BarcodeMeaning m;
+    m.subject = IntegerColumn(row, 0, barcodes_path, "subject");
+    int code = IntegerColumn(row, 1, barcodes_path, "barcode");
+    if (landmark_subjects.count(m.subject)) {
+      m.kind = SubjectKind::kLandmark;
+      m.label = classes.at(m.subject);
+      m.landmark_id = "L" + std::to_string(m.subject);
+    } else {
+      m.kind = SubjectKind::kRobot;
+      m.label = "robot";
+    }
+    if (!barcodes.emplace(code, m).second) {
+      ThrowInput(barcodes_path + ":" + std::to_string(row.line) + ": barcode " +
+                 std::to_string(code) + " listed twice");
+    }
+  }
+
+  std::vector<OdometryIntegrator::Command> commands;
+  for (const MrclamRow& row :
+       ReadMrclamTable(odometry_path, {"time [s]", "v [m/s]", "w [rad/s]"}, true)) {
+    commands.push_back({row.values[0], row.values[1], row.values[2]});
+  }
+  OdometryIntegrator odometry(std::move(commands));
+  std::vector<TruthInterpolator::Sample> samples;
+  for (const MrclamRow& row :
+       ReadMrclamTable(truth_path, {"time [s]", "x [m]", "y [m]", "theta [rad]"}, true)) {
+    samples.push_back({row.values[0], {row.values[1], row.values[2], row.values[3]}});
+  }
+  TruthInterpolator truth(std::move(samples), options.max_truth_gap);
+  std::vector<MrclamRow> measurements = ReadMrclamTable(
+      measurement_path, {"time [s]", "barcode", "range [m]", "bearing [rad]"}, true);
+
+  MrclamSummary s;
+  std::vector<Frame> frames;
+  if (!measurements.empty()) {
+    const double begin = measurements.front().values[0] + options.start;
+    const double end = options.duration ? begin + *options.duration : HUGE_VAL;
+    for (size_t k = 0; k < measurements.size(); ++k) {
+      const MrclamRow& row = measurements[k];
+      const double t = row.values[0];
+      std::string where = measurement_path + ":" + std::to_string(row.line);
+      int code = IntegerColumn(row, 1, measurement_path, "barcode");
+      if (row.values[2] < 0) ThrowInput(where + ": column 3 (range [m]): must be >= 0");
+      if (t < begin || t >= end) continue;
+      // Rows with exactly the same time stamp are one frame.
+      if (frames.empty() || frames.back().t != t) {
+        Frame f;
+        f.t = t;
+        if (!frames.empty()) {
+          Pose2 inc = odometry.Between(frames.back().t, t);
+          f.odom.kind = Odometry::Kind::kIncrement;
+          f.odom.dx = inc.x;
+          f.odom.dy = inc.y;
+          f.odom.dtheta = inc.theta;
+        }
+        f.truth = truth.At(t);
+        frames.push_back(std::move(f));
+      }
+      Detection d;
+      d.id = "r" + std::to_string(options.robot) + "_" + std::to_string(k + 1);
+      d.score = 1.0;
+      d.range = row.values[2];
+      d.bearing = row.values[3];
+      d.extra["barcode"] = code;
+      auto it = barcodes.find(code);
+      if (it == barcodes.end()) {
+        d.label = "unknown_barcode_" + std::to_string(code);
+        ++s.unknown_barcode_detections;
+      } else {
+        d.label = it->second.label;
+        d.extra["subject"] = it->second.subject;
+        if (it->second.kind == SubjectKind::kLandmark) {
+          d.extra["landmark"] = it->second.landmark_id;
+          ++s.landmark_detections;
+        } else {
+          ++s.robot_detections;
+        }
+      }
+      ++s.detections;
+      frames.back().detections.push_back(std::move(d));
+    }
+  }
+  s.frames = static_cast<int>(frames.size());
+  for (const Frame& f : frames) s.frames_with_truth += f.truth ? 1 : 0;
+  if (!frames.empty()) {
+    s.first_t = frames.front().t;
+    s.last_t = frames.back().t;
+  }
+  if (summary) *summary = s;
+  return frames;
+}
+
+}  // namespace semloc::log
