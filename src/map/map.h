@@ -6,9 +6,18 @@
 // LoadMap validates the whole file and throws Error(kInput) with
 // "file: <json path>: <what is wrong>" (and line:col for JSON syntax errors).
 // A loaded Map is immutable and safe to share between threads.
+//
+// Geometry queries (LineOfSight, LandmarksNear, InFreeSpace) go through
+// uniform grids built by BuildIndex() (LoadMap calls it), so their cost
+// depends on the local density of walls/landmarks, not on the map's size. A
+// Map assembled by hand works without BuildIndex() too (brute force), and
+// falls back to brute force whenever its vectors changed size after the
+// index was built. The file format is described in docs/maps.md.
 #pragma once
 
+#include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -17,16 +26,20 @@
 namespace semloc::map {
 
 struct Landmark {
-  std::string id;       // unique, e.g. "L07"
-  std::string cls;      // ontology class label, e.g. "doorplate_a"
-  double x = 0, y = 0;  // position on the floor plan
-  double z = 0;         // mounting height (centre), metres
-  double facing = 0;    // direction its front faces (normal), radians
+  std::string id;                // unique, e.g. "L07"
+  std::string cls;               // ontology class label, e.g. "doorplate_a"
+  double x = 0, y = 0;           // position on the floor plan
+  double z = 0;                  // mounting height (centre), metres
+  double facing = 0;             // direction its front faces (normal), radians
   double width = 0, height = 0;  // physical size, metres
+  // False for landmarks seen alike from every side (a tube): "facing" is
+  // omitted in the file and Visible() does not test which side is seen.
+  bool has_facing = true;
 };
 
 struct Wall {
   Vec2 a, b;
+  std::string id = {};  // "w<index in the file>", assigned by LoadMap
 };
 
 struct Node {
@@ -40,8 +53,8 @@ struct Edge {
 };
 
 struct Camera {
-  double fov = 1.05;          // horizontal field of view, radians
-  double max_range = 8.0;     // metres
+  double fov = 1.05;       // horizontal field of view, radians
+  double max_range = 8.0;  // metres
   double min_range = 0.3;
   double mount_height = 0.5;  // camera height above floor, metres
   double vertical_fov = 0.8;  // radians
@@ -74,6 +87,13 @@ struct SymbolDefinitions {
   double sigma_zeta = 0.2;
 };
 
+// The built-in symbol set (nearby < 1.5 m <= near < 4 m <= far, the 8
+// sectors, the 6 o-o relations with bands at 1.5 m and 4 m): what a map gets
+// for each part of "symbols" it leaves out.
+SymbolDefinitions DefaultSymbols();
+
+class MapIndex;  // spatial grids over walls, landmarks and edge corridors
+
 struct Map {
   std::string name;
   std::string source_path;
@@ -95,8 +115,40 @@ struct Map {
   bool LineOfSight(Vec2 a, Vec2 b) const;
   // Index of the node nearest to p (nodes must not be empty).
   int NearestNode(Vec2 p) const;
+
+  // Indices (ascending) of the landmarks within `radius` of p.
+  std::vector<int> LandmarksNear(Vec2 p, double radius) const;
+  // True when p lies in some edge corridor (within width/2 of the edge's
+  // segment), or inside the bounds when the map has no edges.
+  bool InFreeSpace(Vec2 p) const;
+  // A point drawn from the free space: an edge chosen with probability
+  // proportional to its corridor area (length x width), then a uniform point
+  // of its rectangle; uniform in the bounds when there are no edges. Points
+  // where corridors overlap are slightly over-represented.
+  Vec2 SampleFreeSpace(std::mt19937_64& rng) const;
+  // Distance from p to the nearest wall (+inf when there are none).
+  double DistanceToNearestWall(Vec2 p) const;
+  // True when the camera at `pose` would see landmark `i`: range within
+  // [min_range, max_range]; |bearing| <= fov/2; elevation of its centre
+  // (z - mount_height) within vertical_fov/2; its front turned towards the
+  // camera (has_facing); and no wall between (the sight line stops
+  // kSurfaceMargin short of the landmark so that one mounted on a wall is not
+  // hidden by that wall).
+  bool Visible(const Pose2& pose, int i) const;
+  // Indices (ascending) of every landmark Visible() from `pose`.
+  std::vector<int> VisibleLandmarks(const Pose2& pose) const;
+  static constexpr double kSurfaceMargin = 0.05;  // metres
+
+  // (Re)builds the spatial index from the current contents; call after
+  // editing a Map by hand for fast queries.
+  void BuildIndex();
+
+  std::shared_ptr<const MapIndex> index;  // set by BuildIndex()
 };
 
+// Reads, validates and indexes a map file (see the header comment).
 Map LoadMap(const std::string& path);
+// The same from text already in memory; `path` names it in messages.
+Map ParseMap(const std::string& text, const std::string& path);
 
 }  // namespace semloc::map

@@ -1,0 +1,254 @@
+#include "map/map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "map/map_index.h"
+
+namespace semloc::map {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The area the grids cover: the bounds, grown to everything in the map so
+// that a hand-built map without bounds still indexes correctly.
+void Extent(const Map& m, Vec2& lo, Vec2& hi) {
+  lo = m.min;
+  hi = m.max;
+  auto grow = [&](Vec2 p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  };
+  for (const Wall& w : m.walls) grow(w.a), grow(w.b);
+  for (const Landmark& l : m.landmarks) grow({l.x, l.y});
+  for (const Node& n : m.nodes) grow({n.x, n.y});
+}
+
+double Area(Vec2 lo, Vec2 hi) { return std::max(hi.x - lo.x, 1.0) * std::max(hi.y - lo.y, 1.0); }
+
+// Cell edge giving about `per_cell` items a cell, never below `floor`.
+double CellFor(Vec2 lo, Vec2 hi, size_t items, double per_cell, double floor) {
+  double c = std::sqrt(Area(lo, hi) * per_cell / static_cast<double>(std::max<size_t>(items, 1)));
+  return std::max(c, floor);
+}
+
+double WallCell(const Map& m, Vec2 lo, Vec2 hi) {
+  return std::clamp(CellFor(lo, hi, m.walls.size(), 1.0, 0.5), 0.5, 4.0);
+}
+
+// Landmark cells are no smaller than a quarter of the camera range: a
+// visibility query (radius max_range) then scans at most ~81 cells.
+double LandmarkCell(const Map& m, Vec2 lo, Vec2 hi) {
+  return CellFor(lo, hi, m.landmarks.size(), 2.0, std::max(0.25, m.camera.max_range / 4));
+}
+
+Vec2 NodePos(const Map& m, size_t i) { return {m.nodes[i].x, m.nodes[i].y}; }
+
+bool EdgeContains(const Map& m, const Edge& e, Vec2 p) {
+  return PointSegmentDistance(p, NodePos(m, e.from), NodePos(m, e.to)) <= e.width / 2;
+}
+
+}  // namespace
+
+SymbolDefinitions DefaultSymbols() {
+  SymbolDefinitions s;
+  s.distance = {{"nearby", 1.5, 1.0}, {"near", 4.0, 2.5}, {"far", kInf, 6.0}};
+  s.bearing = {"front", "left_front", "left",  "left_rear",
+               "rear",  "right_rear", "right", "right_front"};
+  s.relation = {"left_far", "left_near", "left_nearby", "right_nearby", "right_near", "right_far"};
+  s.relation_upper = {1.5, 4.0};
+  return s;
+}
+
+MapIndex::MapIndex(const Map& m)
+    : walls_(m.walls.size()),
+      landmarks_(m.landmarks.size()),
+      edges_(m.edges.size()),
+      nodes_(m.nodes.size()),
+      wall_grid_({0, 0}, {1, 1}, 1),
+      landmark_grid_({0, 0}, {1, 1}, 1),
+      corridor_grid_({0, 0}, {1, 1}, 1),
+      node_grid_({0, 0}, {1, 1}, 1) {
+  Vec2 lo, hi;
+  Extent(m, lo, hi);
+  wall_grid_ = SpatialGrid(lo, hi, WallCell(m, lo, hi));
+  for (size_t i = 0; i < m.walls.size(); ++i)
+    wall_grid_.AddSegment(static_cast<int>(i), m.walls[i].a, m.walls[i].b, 0);
+  landmark_grid_ = SpatialGrid(lo, hi, LandmarkCell(m, lo, hi));
+  for (size_t i = 0; i < m.landmarks.size(); ++i)
+    landmark_grid_.AddPoint(static_cast<int>(i), {m.landmarks[i].x, m.landmarks[i].y});
+  node_grid_ = SpatialGrid(lo, hi, CellFor(lo, hi, m.nodes.size(), 2.0, 0.5));
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    node_grid_.AddPoint(static_cast<int>(i), NodePos(m, i));
+  corridor_grid_ = SpatialGrid(lo, hi, WallCell(m, lo, hi));
+  double total = 0;
+  for (size_t i = 0; i < m.edges.size(); ++i) {
+    const Edge& e = m.edges[i];
+    Vec2 a = NodePos(m, e.from), b = NodePos(m, e.to);
+    corridor_grid_.AddSegment(static_cast<int>(i), a, b, e.width / 2);
+    total += (b - a).Norm() * e.width;
+    cumulative_area_.push_back(total);
+  }
+}
+
+void Map::BuildIndex() { index = std::make_shared<const MapIndex>(*this); }
+
+std::optional<int> Map::FindNode(const std::string& id) const {
+  for (size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].id == id) return static_cast<int>(i);
+  return std::nullopt;
+}
+
+std::optional<int> Map::FindLandmark(const std::string& id) const {
+  for (size_t i = 0; i < landmarks.size(); ++i)
+    if (landmarks[i].id == id) return static_cast<int>(i);
+  return std::nullopt;
+}
+
+bool Map::LineOfSight(Vec2 a, Vec2 b) const {
+  auto blocked = [&](int w) { return SegmentsIntersect(a, b, walls[w].a, walls[w].b); };
+  if (!index || !index->Covers(*this)) {
+    for (size_t w = 0; w < walls.size(); ++w)
+      if (blocked(static_cast<int>(w))) return false;
+    return true;
+  }
+  bool clear = true;
+  const SpatialGrid& grid = index->walls();
+  grid.ForEachCellOnSegment(a, b, [&](size_t cell) {
+    if (!clear) return;
+    for (int w : grid.Cell(cell))
+      if (blocked(w)) {
+        clear = false;
+        return;
+      }
+  });
+  return clear;
+}
+
+int Map::NearestNode(Vec2 p) const {
+  int best = 0;
+  double best_d = kInf;
+  auto consider = [&](int i) {
+    double d = (NodePos(*this, i) - p).Norm();
+    // Ties go to the lower index, as a scan in order would.
+    if (d < best_d || (d == best_d && i < best)) best_d = d, best = i;
+  };
+  if (!index || !index->Covers(*this) || nodes.empty()) {
+    for (size_t i = 0; i < nodes.size(); ++i) consider(static_cast<int>(i));
+    return best;
+  }
+  // Rings of cells around p: a node not seen after ring k lies at least k
+  // cells away.
+  const SpatialGrid& grid = index->nodes();
+  for (int ring = 0;; ++ring) {
+    bool inside = grid.ForEachCellOnRing(p, ring, [&](size_t cell) {
+      for (int i : grid.Cell(cell)) consider(i);
+    });
+    if (!inside || best_d <= ring * grid.cell_size()) break;
+  }
+  return best;
+}
+
+std::vector<int> Map::LandmarksNear(Vec2 p, double radius) const {
+  std::vector<int> out;
+  auto consider = [&](int i) {
+    if ((Vec2{landmarks[i].x, landmarks[i].y} - p).Norm() <= radius) out.push_back(i);
+  };
+  if (!index || !index->Covers(*this)) {
+    for (size_t i = 0; i < landmarks.size(); ++i) consider(static_cast<int>(i));
+    return out;
+  }
+  const SpatialGrid& grid = index->landmarks();
+  grid.ForEachCellInBox({p.x - radius, p.y - radius}, {p.x + radius, p.y + radius},
+                        [&](size_t cell) {
+                          for (int i : grid.Cell(cell)) consider(i);
+                        });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool Map::InFreeSpace(Vec2 p) const {
+  if (edges.empty()) return p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y;
+  if (!index || !index->Covers(*this))
+    return std::any_of(edges.begin(), edges.end(),
+                       [&](const Edge& e) { return EdgeContains(*this, e, p); });
+  for (int e : index->corridors().At(p))
+    if (EdgeContains(*this, edges[e], p)) return true;
+  return false;
+}
+
+Vec2 Map::SampleFreeSpace(std::mt19937_64& rng) const {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  if (edges.empty()) {
+    double u = unit(rng), v = unit(rng);
+    return {min.x + u * (max.x - min.x), min.y + v * (max.y - min.y)};
+  }
+  std::vector<double> local;
+  const std::vector<double>* cumulative = nullptr;
+  if (index && index->Covers(*this)) {
+    cumulative = &index->cumulative_area();
+  } else {
+    double total = 0;
+    for (const Edge& e : edges)
+      local.push_back(total += (NodePos(*this, e.to) - NodePos(*this, e.from)).Norm() * e.width);
+    cumulative = &local;
+  }
+  double pick = unit(rng) * cumulative->back();
+  size_t k = std::upper_bound(cumulative->begin(), cumulative->end(), pick) - cumulative->begin();
+  const Edge& e = edges[std::min(k, edges.size() - 1)];
+  Vec2 a = NodePos(*this, e.from), b = NodePos(*this, e.to);
+  Vec2 d = b - a;
+  double len = d.Norm();
+  Vec2 along = len > 0 ? d * (1.0 / len) : Vec2{1, 0};
+  Vec2 across{-along.y, along.x};
+  double t = unit(rng), s = (unit(rng) - 0.5) * e.width;
+  return a + d * t + across * s;
+}
+
+double Map::DistanceToNearestWall(Vec2 p) const {
+  double best = kInf;
+  if (walls.empty()) return best;
+  auto consider = [&](int w) {
+    best = std::min(best, PointSegmentDistance(p, walls[w].a, walls[w].b));
+  };
+  if (!index || !index->Covers(*this)) {
+    for (size_t w = 0; w < walls.size(); ++w) consider(static_cast<int>(w));
+    return best;
+  }
+  // Rings of cells around p; a wall not yet seen after ring k is at least
+  // about (k + 0.75) cells away (see SpatialGrid's contract), so stop once
+  // the best distance found is within k cells.
+  const SpatialGrid& grid = index->walls();
+  for (int ring = 0;; ++ring) {
+    bool inside = grid.ForEachCellOnRing(p, ring, [&](size_t cell) {
+      for (int w : grid.Cell(cell)) consider(w);
+    });
+    if (!inside || best <= ring * grid.cell_size()) break;
+  }
+  return best;
+}
+
+bool Map::Visible(const Pose2& pose, int i) const {
+  const Landmark& l = landmarks[i];
+  Vec2 pos = pose.position(), target{l.x, l.y};
+  Vec2 d = target - pos;
+  double r = d.Norm();
+  if (r < camera.min_range || r > camera.max_range) return false;
+  if (std::abs(BearingTo(pose, target)) > camera.fov / 2) return false;
+  if (std::abs(std::atan2(l.z - camera.mount_height, r)) > camera.vertical_fov / 2) return false;
+  if (l.has_facing && (pos - target).Dot({std::cos(l.facing), std::sin(l.facing)}) <= 0)
+    return false;
+  Vec2 end = r > kSurfaceMargin ? target - d * (kSurfaceMargin / r) : pos;
+  return LineOfSight(pos, end);
+}
+
+std::vector<int> Map::VisibleLandmarks(const Pose2& pose) const {
+  std::vector<int> out;
+  for (int i : LandmarksNear(pose.position(), camera.max_range))
+    if (Visible(pose, i)) out.push_back(i);
+  return out;
+}
+
+}  // namespace semloc::map

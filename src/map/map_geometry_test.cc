@@ -1,0 +1,210 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "map/map.h"
+#include "map/test_maps.h"
+
+namespace semloc::map {
+namespace {
+
+using testing::SmallMapJson;
+
+Map Small() { return ParseMap(SmallMapJson().dump(), "small.json"); }
+
+// The same map without its spatial index: every query falls back to brute
+// force, the reference the indexed answers are checked against.
+Map Unindexed(Map m) {
+  m.index.reset();
+  return m;
+}
+
+TEST(MapGeometryTest, LineOfSightThroughAndAroundWalls) {
+  Map m = Small();  // wall stub x = 4, y in [3, 6]
+  EXPECT_FALSE(m.LineOfSight({2, 4}, {6, 4}));
+  EXPECT_FALSE(m.LineOfSight({2, 3}, {6, 3}));     // touching the wall's end counts
+  EXPECT_TRUE(m.LineOfSight({2, 2.5}, {6, 2.5}));  // below its end
+  EXPECT_TRUE(m.LineOfSight({3, 4}, {3.9, 5}));
+  EXPECT_FALSE(m.LineOfSight({1, 1}, {1, -1}));  // through the outer wall y = 0
+}
+
+TEST(MapGeometryTest, NearestNode) {
+  Map m = Small();
+  EXPECT_EQ(m.NearestNode({0, 0}), 0);
+  EXPECT_EQ(m.NearestNode({6, 5}), 1);
+  EXPECT_EQ(m.nodes[m.NearestNode({4.9, 1})].id, "n1");
+}
+
+TEST(MapGeometryTest, FreeSpaceIsTheCorridors) {
+  Map m = Small();  // one edge (1,1)-(9,1), width 1.5
+  EXPECT_TRUE(m.InFreeSpace({5, 1}));
+  EXPECT_TRUE(m.InFreeSpace({5, 1.74}));
+  EXPECT_FALSE(m.InFreeSpace({5, 1.76}));
+  EXPECT_TRUE(m.InFreeSpace({0.5, 1}));  // around the end node
+  EXPECT_FALSE(m.InFreeSpace({5, 4}));
+  Map no_edges = m;
+  no_edges.edges.clear();
+  no_edges.BuildIndex();
+  EXPECT_TRUE(no_edges.InFreeSpace({5, 4}));
+  EXPECT_FALSE(no_edges.InFreeSpace({11, 4}));
+}
+
+TEST(MapGeometryTest, SamplesLieInCorridorsAndAreReproducible) {
+  Map m = LoadMap(testing::ShippedMap("paper_corridor.json"));
+  std::mt19937_64 rng(7), again(7);
+  std::vector<int> per_edge(m.edges.size());
+  for (int i = 0; i < 5000; ++i) {
+    Vec2 p = m.SampleFreeSpace(rng);
+    Vec2 q = m.SampleFreeSpace(again);
+    ASSERT_EQ(p.x, q.x);
+    ASSERT_EQ(p.y, q.y);
+    ASSERT_TRUE(m.InFreeSpace(p)) << p.x << "," << p.y;
+    ASSERT_TRUE(p.x >= m.min.x && p.x <= m.max.x && p.y >= m.min.y && p.y <= m.max.y);
+  }
+  // Without edges: uniform in the bounds (mean near the centre).
+  Map open = m;
+  open.edges.clear();
+  open.BuildIndex();
+  double sx = 0, sy = 0;
+  for (int i = 0; i < 4000; ++i) {
+    Vec2 p = open.SampleFreeSpace(rng);
+    sx += p.x, sy += p.y;
+  }
+  EXPECT_NEAR(sx / 4000, 7.0, 0.3);
+  EXPECT_NEAR(sy / 4000, 13.25, 0.5);
+}
+
+// A big random map: 1,500 landmarks, 400 walls, 300 edges over 200 m x 150 m.
+Map RandomMap(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> X(0, 200), Y(0, 150), U(-1, 1);
+  Map m;
+  m.name = "random";
+  m.min = {0, 0};
+  m.max = {200, 150};
+  for (int i = 0; i < 1500; ++i) {
+    Landmark l;
+    l.id = "l" + std::to_string(i);
+    l.cls = "tube";
+    l.x = X(rng), l.y = Y(rng);
+    m.landmarks.push_back(l);
+  }
+  for (int i = 0; i < 400; ++i) {
+    Vec2 a{X(rng), Y(rng)};
+    Vec2 b = a + Vec2{U(rng) * 12, U(rng) * 12};
+    m.walls.push_back({a, b, "w" + std::to_string(i)});
+  }
+  for (int i = 0; i < 200; ++i) m.nodes.push_back({"n" + std::to_string(i), X(rng), Y(rng)});
+  for (int i = 0; i < 300; ++i) m.edges.push_back({i % 200, (i * 7 + 1) % 200, 0.5 + (U(rng) + 1)});
+  m.BuildIndex();
+  return m;
+}
+
+TEST(MapGeometryTest, IndexedQueriesMatchBruteForce) {
+  Map m = RandomMap(1);
+  Map brute = Unindexed(m);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> X(-5, 205), Y(-5, 155), R(0, 15), U(-1, 1);
+  for (int q = 0; q < 800; ++q) {
+    Vec2 p{X(rng), Y(rng)};
+    double radius = R(rng);
+    ASSERT_EQ(m.LandmarksNear(p, radius), brute.LandmarksNear(p, radius));
+    Vec2 b = p + Vec2{U(rng) * 20, U(rng) * 20};
+    ASSERT_EQ(m.LineOfSight(p, b), brute.LineOfSight(p, b)) << q;
+    ASSERT_EQ(m.InFreeSpace(p), brute.InFreeSpace(p)) << q;
+    ASSERT_DOUBLE_EQ(m.DistanceToNearestWall(p), brute.DistanceToNearestWall(p)) << q;
+    ASSERT_EQ(m.NearestNode(p), brute.NearestNode(p)) << q;
+    Pose2 pose{p.x, p.y, U(rng) * 3.14};
+    ASSERT_EQ(m.VisibleLandmarks(pose).size(), [&] {
+      size_t n = 0;
+      for (size_t i = 0; i < brute.landmarks.size(); ++i) n += brute.Visible(pose, int(i));
+      return n;
+    }());
+  }
+}
+
+TEST(MapGeometryTest, LineOfSightIsExactOnGridBoundaries) {
+  // Walls and rays along cell boundaries and through cell corners.
+  Map m;
+  m.min = {0, 0};
+  m.max = {20, 20};
+  for (int i = 0; i <= 20; i += 2) m.walls.push_back({{double(i), 0}, {double(i), 20}, ""});
+  m.walls.push_back({{0, 10}, {20, 10}, ""});
+  m.BuildIndex();
+  Map brute = Unindexed(m);
+  for (double y0 = 0; y0 <= 20; y0 += 0.5) {
+    for (double x0 = 0; x0 <= 20; x0 += 0.5) {
+      Vec2 a{x0, y0}, b{20 - x0, 20 - y0 * 0.5};
+      ASSERT_EQ(m.LineOfSight(a, b), brute.LineOfSight(a, b)) << x0 << "," << y0;
+    }
+  }
+}
+
+TEST(MapGeometryTest, FarAwayAndNonFiniteQueriesAreSafe) {
+  Map m = Small();
+  Map brute = Unindexed(m);
+  // A sight line thousands of kilometres long samples only the grid's part.
+  EXPECT_EQ(m.LineOfSight({-1e9, 4}, {1e9, 4}), brute.LineOfSight({-1e9, 4}, {1e9, 4}));
+  EXPECT_FALSE(m.LineOfSight({-1e9, 4}, {1e9, 4}));
+  EXPECT_TRUE(m.LineOfSight({-1e9, 100}, {1e9, 100}));
+  double nan = std::nan("");
+  EXPECT_TRUE(m.LandmarksNear({nan, 1}, 5).empty());
+  EXPECT_FALSE(m.InFreeSpace({nan, nan}));
+  EXPECT_EQ(m.LandmarksNear({1e12, 1e12}, 1e13).size(), 2u);
+  EXPECT_EQ(m.NearestNode({1e12, 1}), 1);
+  // Coordinates too large for a grid: one cell, still exact.
+  Map huge;
+  huge.min = {-1e308, -1e308};
+  huge.max = {1e308, 1e308};
+  huge.walls.push_back({{0, -1}, {0, 1}, "w0"});
+  huge.BuildIndex();
+  EXPECT_FALSE(huge.LineOfSight({-1, 0}, {1, 0}));
+  EXPECT_TRUE(huge.LineOfSight({-1, 2}, {1, 2}));
+}
+
+TEST(MapGeometryTest, StaleIndexFallsBackToBruteForce) {
+  Map m = Small();
+  Landmark l;
+  l.id = "new";
+  l.x = 2, l.y = 2;
+  m.landmarks.push_back(l);  // index built before: sizes differ now
+  EXPECT_EQ(m.LandmarksNear({2, 2}, 0.1), std::vector<int>{2});
+  m.walls.push_back({{1.5, 0}, {1.5, 6}, "w9"});
+  EXPECT_FALSE(m.LineOfSight({1, 1}, {2, 1}));
+}
+
+TEST(MapGeometryTest, VisibilityUsesFieldOfViewRangeFacingAndWalls) {
+  Map m = Small();
+  // d1 at (5, 6) on the top wall line, facing down (-y), z 1.5; camera
+  // default: fov 1.05, range 0.3..8, mount 0.5, vertical fov 0.8.
+  const int d1 = 0, t1 = 1;
+  EXPECT_TRUE(m.Visible({5, 2, std::numbers::pi / 2}, d1));   // below it, looking up
+  EXPECT_FALSE(m.Visible({5, 2, 0}, d1));                     // looking away
+  EXPECT_FALSE(m.Visible({5, 5, std::numbers::pi / 2}, d1));  // too steep (elevation)
+  EXPECT_FALSE(m.Visible({2, 4, 0.6}, d1));                   // behind the stub wall
+  EXPECT_TRUE(m.Visible({8, 1, std::numbers::pi / 2}, t1));   // tube: any side
+  EXPECT_TRUE(m.Visible({8, 5, -std::numbers::pi / 2}, t1));
+  m.camera.min_range = 2.5;  // t1 is 2 m away
+  EXPECT_FALSE(m.Visible({8, 1, std::numbers::pi / 2}, t1));
+  m.camera.min_range = 0.3;
+  m.camera.max_range = 1.0;
+  EXPECT_FALSE(m.Visible({8, 1, std::numbers::pi / 2}, t1));
+  // Seen from behind (the wall side) a wall-mounted plate is invisible.
+  Map behind = Small();
+  behind.landmarks[d1].facing = std::numbers::pi / 2;
+  EXPECT_FALSE(behind.Visible({5, 2, std::numbers::pi / 2}, d1));
+  EXPECT_EQ(m.VisibleLandmarks({5, 2, std::numbers::pi / 2}), std::vector<int>{});
+}
+
+TEST(MapGeometryTest, DistanceToNearestWall) {
+  Map m = Small();
+  EXPECT_DOUBLE_EQ(m.DistanceToNearestWall({2, 1}), 1.0);
+  EXPECT_DOUBLE_EQ(m.DistanceToNearestWall({4.5, 4}), 0.5);
+  Map none;
+  EXPECT_TRUE(std::isinf(none.DistanceToNearestWall({0, 0})));
+}
+
+}  // namespace
+}  // namespace semloc::map

@@ -1,0 +1,36 @@
+// MapIndex: the spatial grids behind Map's geometry queries (internal).
+// Built once from a Map's contents; remembers the sizes it was built for so
+// that Map can tell when it is stale.
+#pragma once
+
+#include <cstddef>
+
+#include "map/map.h"
+#include "map/spatial_grid.h"
+
+namespace semloc::map {
+
+class MapIndex {
+ public:
+  explicit MapIndex(const Map& map);
+
+  // True when the index still describes `map` (same numbers of elements).
+  bool Covers(const Map& map) const {
+    return map.walls.size() == walls_ && map.landmarks.size() == landmarks_ &&
+           map.edges.size() == edges_ && map.nodes.size() == nodes_;
+  }
+
+  const SpatialGrid& walls() const { return wall_grid_; }
+  const SpatialGrid& landmarks() const { return landmark_grid_; }
+  const SpatialGrid& corridors() const { return corridor_grid_; }
+  const SpatialGrid& nodes() const { return node_grid_; }
+  // Cumulative corridor areas, for SampleFreeSpace.
+  const std::vector<double>& cumulative_area() const { return cumulative_area_; }
+
+ private:
+  size_t walls_, landmarks_, edges_, nodes_;
+  SpatialGrid wall_grid_, landmark_grid_, corridor_grid_, node_grid_;
+  std::vector<double> cumulative_area_;
+};
+
+}  // namespace semloc::map
