@@ -1,7 +1,394 @@
+// `semloc localize`: Monte Carlo localization over detection logs (one log,
+// or a manifest of many run in parallel), and `semloc context`: the
+// qualitative facts of one frame. See localize/runner.h and
+// context/context_facts.h for what is computed; docs/localizer.md for usage.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
 #include "cli/commands.h"
+#include "cli/output.h"
+#include "common/error.h"
+#include "common/text.h"
+#include "context/context_facts.h"
+#include "localize/runner.h"
+#include "log/detection_log.h"
+#include "map/map.h"
 
 namespace semloc::cli {
+namespace {
 
-void RegisterLocalizeCommands(CLI::App& app) { (void)app; }
+struct LocalizeArgs {
+  std::string map_path, log_path, manifest_path, out_path, trajectory_path, rules_dir;
+  std::string model = "contextual", init = "global";
+  int particles = 2000;
+  int min_particles = 0, max_particles = 0;  // 0: derived from --particles
+  uint64_t seed = 1;
+  int threads = 0;
+  OutputFormat format = OutputFormat::kTable;
+};
+
+// Options of one run from the command line (and, for a manifest entry, its
+// overrides).
+localize::RunOptions MakeRunOptions(const std::string& model, const std::string& init,
+                                    int particles, int min_particles, int max_particles,
+                                    uint64_t seed) {
+  if (particles < 1) ThrowInput("--particles must be at least 1");
+  localize::RunOptions o;
+  (void)localize::ParseInitMode(init);
+  if (model != "contextual" && model != "metric")
+    ThrowInput("unknown --model '" + model + "': use contextual or metric");
+  o.model = model;
+  o.init = localize::ParseInitMode(init);
+  o.filter.particles = particles;
+  o.filter.max_particles = max_particles > 0 ? max_particles : particles;
+  o.filter.min_particles = min_particles > 0
+                               ? min_particles
+                               : std::min(o.filter.max_particles, std::max(100, particles / 10));
+  if (o.filter.particles > o.filter.max_particles) o.filter.particles = o.filter.max_particles;
+  if (o.filter.particles < o.filter.min_particles) o.filter.particles = o.filter.min_particles;
+  o.filter.seed = seed;
+  return o;
+}
+
+void RejectRules(const std::string& rules_dir) {
+  if (!rules_dir.empty())
+    ThrowRuntime("--rules " + rules_dir +
+                 ": the rules-based plausibility filter is not available yet in this build; "
+                 "run without --rules (labels naming no map class are skipped and counted as "
+                 "detections_unmatched)");
+}
+
+// A one-line progress bar on standard error, drawn only on a terminal.
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(isatty(fileno(stderr)) != 0) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::cerr << "\r\033[K" << std::flush;
+  }
+  void operator()(size_t done, size_t total) {
+    if (!enabled_ || total == 0) return;
+    int percent = static_cast<int>(100 * done / total);
+    if (percent == last_ && done != total) return;
+    last_ = percent;
+    drawn_ = true;
+    int filled = percent * 40 / 100;
+    std::cerr << "\rlocalize [" << std::string(filled, '#') << std::string(40 - filled, ' ') << "] "
+              << percent << "% (" << done << "/" << total << " frames)" << std::flush;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+  int last_ = -1;
+};
+
+nlohmann::json ResultJson(const std::string& map_path, const std::string& log_path,
+                          const localize::RunOptions& o, const localize::RunMetrics& m) {
+  nlohmann::json j = m.ToJson();
+  j["map"] = map_path;
+  j["log"] = log_path;
+  j["model"] = o.model;
+  j["init"] = o.init == localize::InitMode::kGlobal ? "global" : "truth";
+  j["particles"] = o.filter.particles;
+  j["seed"] = o.filter.seed;
+  return j;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) ThrowInput(path + ": cannot create the output file");
+  out << text;
+  if (!out) ThrowRuntime(path + ": write failed");
+}
+
+void RunOne(const LocalizeArgs& a) {
+  if (a.map_path.empty() || a.log_path.empty())
+    ThrowInput("localize: --map and --log are required (or --manifest FILE.json)");
+  if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
+  RejectRules(a.rules_dir);
+  localize::RunOptions o =
+      MakeRunOptions(a.model, a.init, a.particles, a.min_particles, a.max_particles, a.seed);
+  map::Map map = map::LoadMap(a.map_path);
+  std::vector<log::Frame> frames = log::ReadDetectionLog(a.log_path);
+  std::unique_ptr<std::ofstream> csv;
+  if (!a.trajectory_path.empty()) {
+    csv = std::make_unique<std::ofstream>(a.trajectory_path, std::ios::binary | std::ios::trunc);
+    if (!*csv) ThrowInput(a.trajectory_path + ": cannot create the trajectory file");
+  }
+  localize::RunMetrics m;
+  {
+    ProgressBar bar;
+    m = localize::RunLocalization(map, frames, a.log_path, o, nullptr, csv.get(),
+                                  [&bar](size_t d, size_t t) { bar(d, t); });
+  }
+  if (csv) {
+    csv->close();
+    if (!*csv) ThrowRuntime(a.trajectory_path + ": write failed");
+  }
+  std::string text = ResultJson(a.map_path, a.log_path, o, m).dump(2) + "\n";
+  WriteText(a.out_path, text);
+  std::cout << text;
+}
+
+// Manifest: {"runs": [{"name", "map", "log", "model", "init", "particles",
+// "min_particles", "max_particles", "seed", "trajectory"}, ...]} (or the
+// array itself). Only map and log are required; the rest default to the
+// command line's values. Relative paths are relative to the manifest's
+// folder.
+struct ManifestRun {
+  std::string name, map_path, log_path, trajectory_path;
+  localize::RunOptions options;
+};
+
+std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
+  std::string text = ReadFile(a.manifest_path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    ThrowInput(a.manifest_path + ": not valid JSON: " + e.what());
+  }
+  const nlohmann::json& runs = j.is_object() && j.contains("runs") ? j["runs"] : j;
+  if (!runs.is_array()) ThrowInput(a.manifest_path + ": expected {\"runs\": [...]} or an array");
+  std::filesystem::path base = std::filesystem::path(a.manifest_path).parent_path();
+  auto resolve = [&](const std::string& p) {
+    std::filesystem::path path(p);
+    return path.is_absolute() || base.empty() ? p : (base / path).string();
+  };
+  std::vector<ManifestRun> out;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const nlohmann::json& r = runs[i];
+    std::string where = a.manifest_path + ": runs[" + std::to_string(i) + "]";
+    if (!r.is_object()) ThrowInput(where + ": must be an object");
+    static const std::vector<std::string> known = {
+        "name",      "map",           "log",           "model", "init",
+        "particles", "min_particles", "max_particles", "seed",  "trajectory"};
+    for (auto it = r.begin(); it != r.end(); ++it)
+      if (std::find(known.begin(), known.end(), it.key()) == known.end())
+        ThrowInput(where + ": unknown field '" + it.key() + "'" + DidYouMean(it.key(), known));
+    try {
+      ManifestRun run;
+      if (!r.contains("map") || !r.contains("log")) ThrowInput("needs \"map\" and \"log\"");
+      run.map_path = resolve(r.at("map").get<std::string>());
+      run.log_path = resolve(r.at("log").get<std::string>());
+      run.name = r.value("name", std::filesystem::path(run.log_path).stem().string());
+      if (r.contains("trajectory"))
+        run.trajectory_path = resolve(r["trajectory"].get<std::string>());
+      run.options = MakeRunOptions(
+          r.value("model", a.model), r.value("init", a.init), r.value("particles", a.particles),
+          r.value("min_particles", a.min_particles), r.value("max_particles", a.max_particles),
+          r.value("seed", a.seed));
+      out.push_back(std::move(run));
+    } catch (const nlohmann::json::exception& e) {
+      ThrowInput(where + ": " + e.what());
+    } catch (const Error& e) {
+      ThrowInput(where + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+void RunManifest(const LocalizeArgs& a) {
+  RejectRules(a.rules_dir);
+  std::vector<ManifestRun> runs = ReadManifest(a);
+  // Each distinct map is loaded once and shared (a Map is immutable).
+  std::map<std::string, std::shared_ptr<const map::Map>> maps;
+  for (const ManifestRun& r : runs)
+    if (!maps.count(r.map_path))
+      maps[r.map_path] = std::make_shared<const map::Map>(map::LoadMap(r.map_path));
+
+  struct Outcome {
+    std::optional<localize::RunMetrics> metrics;
+    std::string error;
+    double wall_s = 0;
+  };
+  std::vector<Outcome> outcomes(runs.size());
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next++) < runs.size();) {
+      const ManifestRun& r = runs[i];
+      auto start = std::chrono::steady_clock::now();
+      try {
+        std::unique_ptr<std::ofstream> csv;
+        if (!r.trajectory_path.empty()) {
+          csv = std::make_unique<std::ofstream>(r.trajectory_path, std::ios::trunc);
+          if (!*csv) ThrowInput(r.trajectory_path + ": cannot create the trajectory file");
+        }
+        outcomes[i].metrics = localize::RunLocalizationFile(*maps[r.map_path], r.log_path,
+                                                            r.options, nullptr, csv.get());
+      } catch (const Error& e) {
+        outcomes[i].error = e.what();
+      } catch (const std::exception& e) {
+        outcomes[i].error = std::string("internal error: ") + e.what();
+      }
+      outcomes[i].wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+  };
+  unsigned n_threads =
+      a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  n_threads = std::min<unsigned>(n_threads, std::max<size_t>(1, runs.size()));
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < n_threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+
+  Table table;
+  table.columns = {"name",
+                   "model",
+                   "init",
+                   "map",
+                   "ate_rmse_m",
+                   "converged",
+                   "time_to_converge_s",
+                   "ate_rmse_converged_m",
+                   "node_accuracy",
+                   "frames",
+                   "detections_in",
+                   "detections_rejected",
+                   "detections_unmatched",
+                   "mean_update_ms",
+                   "p99_update_ms",
+                   "wall_s",
+                   "error"};
+  nlohmann::json all = nlohmann::json::array();
+  bool failed = false;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const ManifestRun& r = runs[i];
+    const Outcome& o = outcomes[i];
+    std::string init = r.options.init == localize::InitMode::kGlobal ? "global" : "truth";
+    std::vector<Cell> row = {r.name, r.options.model, init,
+                             std::filesystem::path(r.map_path).filename().string()};
+    nlohmann::json j;
+    if (o.metrics) {
+      const localize::RunMetrics& m = *o.metrics;
+      auto opt = [](const std::optional<double>& v) -> Cell {
+        return v ? Cell{*v} : Cell{std::string("")};
+      };
+      row.insert(row.end(),
+                 {m.ate_rmse_m, m.converged, opt(m.time_to_converge_s), opt(m.ate_rmse_converged_m),
+                  m.node_accuracy, int64_t{m.frames}, int64_t{m.detections_in},
+                  int64_t{m.detections_rejected}, int64_t{m.detections_unmatched}, m.mean_update_ms,
+                  m.p99_update_ms, o.wall_s, std::string("")});
+      j = ResultJson(r.map_path, r.log_path, r.options, m);
+    } else {
+      failed = true;
+      for (int k = 0; k < 11; ++k) row.push_back(std::string(""));
+      row.push_back(o.wall_s);
+      row.push_back(o.error);
+      j = {{"map", r.map_path},
+           {"log", r.log_path},
+           {"model", r.options.model},
+           {"init", init},
+           {"error", o.error}};
+    }
+    j["name"] = r.name;
+    j["wall_s"] = o.wall_s;
+    all.push_back(j);
+    table.rows.push_back(std::move(row));
+  }
+  if (!a.out_path.empty()) WriteText(a.out_path, all.dump(2) + "\n");
+  PrintTable(table, a.format, std::cout);
+  if (failed) ThrowRuntime("localize: some runs failed (see the error column)");
+}
+
+void RegisterLocalize(CLI::App& app) {
+  auto args = std::make_shared<LocalizeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "localize",
+      "Monte Carlo localization over a detection log (paper II.B). Prints the run's metrics\n"
+      "as JSON (ate_rmse_m, converged, time_to_converge_s, ate_rmse_converged_m,\n"
+      "node_accuracy, frames, detections_in, detections_rejected, detections_unmatched,\n"
+      "mean_update_ms, p99_update_ms) and writes them to --out. With --manifest, runs many\n"
+      "logs in parallel and prints one table.");
+  cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)");
+  cmd->add_option("--log", args->log_path, "detection log (JSON Lines)");
+  cmd->add_option("--model", args->model, "measurement model: contextual (eq 13) or metric")
+      ->check(CLI::IsMember({"contextual", "metric"}));
+  cmd->add_option("--particles", args->particles, "initial (and by default maximum) particles")
+      ->capture_default_str();
+  cmd->add_option("--min-particles", args->min_particles,
+                  "KLD lower bound (default max(100, particles/10))");
+  cmd->add_option("--max-particles", args->max_particles, "KLD upper bound (default --particles)");
+  cmd->add_option("--init", args->init,
+                  "global: uniform over the map's free space; truth: around the first "
+                  "ground-truth pose")
+      ->check(CLI::IsMember({"global", "truth"}));
+  cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
+      ->capture_default_str();
+  cmd->add_option("--rules", args->rules_dir, "plausibility rules folder (detection filter)");
+  cmd->add_option("--out", args->out_path,
+                  "result JSON (required for one log; with --manifest, all results)");
+  cmd->add_option("--trajectory", args->trajectory_path,
+                  "per-frame estimates as CSV: t,x,y,theta,node,edge,rho,theta_edge,entropy,"
+                  "n_particles,truth_x,truth_y,truth_theta,error");
+  cmd->add_option("--manifest", args->manifest_path,
+                  "JSON manifest {\"runs\": [{\"map\", \"log\", ...}]}: run them all in parallel");
+  cmd->add_option("--threads", args->threads, "worker threads for --manifest (default: cores)");
+  AddFormatOption(cmd, &args->format);
+  cmd->callback([args] {
+    if (!args->manifest_path.empty()) {
+      if (!args->log_path.empty())
+        ThrowInput("localize: give either --log or --manifest, not both");
+      RunManifest(*args);
+    } else {
+      RunOne(*args);
+    }
+  });
+}
+
+struct ContextArgs {
+  std::string map_path, log_path;
+  int frame = 0;
+  OutputFormat format = OutputFormat::kTable;
+};
+
+void RegisterContext(CLI::App& app) {
+  auto args = std::make_shared<ContextArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "context",
+      "The qualitative facts of one frame (paper II.A, eqs 5-8): distance and bearing symbols\n"
+      "of each detection relative to the robot and o-o relations between detections, e.g.\n"
+      "near(d3, robot), left_front(d3, robot), right_near(d3, d5), with the symbol's\n"
+      "likelihood. Symbols and noise come from the map.");
+  cmd->add_option("--map", args->map_path, "map file (symbol definitions)")->required();
+  cmd->add_option("--log", args->log_path, "detection log (JSON Lines)")->required();
+  cmd->add_option("--frame", args->frame, "frame index in the log, 0-based")->capture_default_str();
+  AddFormatOption(cmd, &args->format);
+  cmd->callback([args] {
+    map::Map map = map::LoadMap(args->map_path);
+    context::SymbolModel model(map.symbols);
+    std::vector<log::Frame> frames = log::ReadDetectionLog(args->log_path);
+    if (args->frame < 0 || args->frame >= static_cast<int>(frames.size()))
+      ThrowInput("context: --frame " + std::to_string(args->frame) + " is out of range: " +
+                 args->log_path + " has " + std::to_string(frames.size()) + " frames (0-based)");
+    const log::Frame& f = frames[args->frame];
+    std::vector<context::ContextFact> facts = context::FrameContext(model, f.detections);
+    Table table;
+    table.columns = {"fact", "relation", "subject", "object", "probability"};
+    for (const context::ContextFact& c : facts)
+      table.rows.push_back({c.relation + "(" + c.subject + ", " + c.object + ")", c.relation,
+                            c.subject, c.object, c.probability});
+    PrintTable(table, args->format, std::cout);
+  });
+}
+
+}  // namespace
+
+void RegisterLocalizeCommands(CLI::App& app) {
+  RegisterLocalize(app);
+  RegisterContext(app);
+}
 
 }  // namespace semloc::cli

@@ -1,0 +1,105 @@
+// SymbolModel: the qualitative abstraction of the paper's section II.A and
+// eqs 5-8. Turns metric camera measurements (range r~, bearing w~, and the
+// relation between two detections) into the map's qualitative symbols, both
+// as the single most likely symbol and as a distribution over the symbol
+// alphabet (the soft likelihoods the localizer uses).
+//
+// Encodings (DESIGN "Ontology and contextual map"): distance symbols are
+// ordinal 0..D-1 (nearby, near, far); bearing sectors are circular 0..7,
+// sector k centred on k*pi/4 counter-clockwise from the robot's front; o-o
+// relation symbols are ordinal 0..5 = left_far, left_near, left_nearby,
+// right_nearby, right_near, right_far. Relation(a, b) says on which side of a
+// the object b lies as seen by the robot (left when b's bearing is larger)
+// and in which o-o distance band, as in the paper's Table I (o2 is right of
+// o1 there: right_near(o1, o2)).
+//
+// All parameters come from map::SymbolDefinitions; nothing is a constant
+// here. The model is immutable after construction and thread-safe.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "map/map.h"
+
+namespace semloc::context {
+
+inline constexpr int kBearingSectors = 8;
+inline constexpr int kRelationSymbols = 6;
+
+// f_c of eq 10 on symbol encodings: exp(-d^2), d the ordinal or circular
+// index difference.
+double SymbolAgreement(int d);
+
+class SymbolModel {
+ public:
+  // Throws Error(kInput) when the definitions cannot define the alphabets
+  // (no distance symbols, not 8 bearing names, not 6 relation names or not
+  // 2 relation bands, non-increasing thresholds).
+  explicit SymbolModel(const map::SymbolDefinitions& defs);
+
+  int distance_symbols() const { return static_cast<int>(distance_upper_.size()); }
+  const map::SymbolDefinitions& definitions() const { return defs_; }
+
+  // Most likely symbols (the thresholds of the map).
+  int DistanceSymbol(double range) const;
+  // Same from a squared range (no sqrt on the localizer's hot path).
+  int DistanceSymbolSquared(double range_squared) const;
+  static int BearingSector(double bearing);
+  // Sector of the robot-frame direction (x forward, y left) without atan2.
+  static int BearingSectorOfVector(double x, double y);
+  // Relation of b relative to a: side from the sign of the bearing
+  // difference (b left of a when bearing_b > bearing_a), band from the o-o
+  // distance.
+  int RelationSymbol(double bearing_difference, double oo_distance) const;
+  int RelationBand(double oo_distance) const;
+  static int RelationFromSideBand(bool left, int band);
+
+  // sigma_r of eq 6: grows linearly with range (map: sigma_r0 + per_m * r).
+  double SigmaR(double range) const;
+
+  // Eq 6: p(s^r | o, z) for every distance symbol, N(r^s - r~, sigma_r^2)
+  // normalized over the alphabet.
+  std::vector<double> DistanceLikelihood(double range) const;
+  // Eq 7 (read sigma_omega^2): N(w^s - w~, sigma_omega^2) with w^s = k*pi/4
+  // and the circular difference, normalized over the 8 sectors.
+  std::array<double, kBearingSectors> BearingLikelihood(double bearing) const;
+  // Eq 8: the relation symbol's two components. The side uses the Gaussian
+  // of eq 8 on the bearing difference zeta~ (P(left) = Phi(zeta~/sigma_zeta):
+  // the mass of N(zeta~, sigma_zeta^2) on the positive side); the band uses
+  // N(d^s - d~, sigma^2) around each band's reference o-o distance d^s with
+  // sigma = SigmaR(d~) (o-o distances are as uncertain as ranges). The six
+  // symbols get P(side) * P(band); the result sums to 1.
+  std::array<double, kRelationSymbols> RelationLikelihood(double bearing_difference,
+                                                          double oo_distance) const;
+
+  // Reference o-o distance of each band: the band's midpoint; the open last
+  // band gets its lower bound plus half the previous band's width.
+  const std::vector<double>& relation_references() const { return relation_reference_; }
+
+  // Names of the encodings.
+  const std::string& DistanceName(int s) const;
+  const std::string& BearingName(int s) const;
+  const std::string& RelationName(int s) const;
+
+ private:
+  map::SymbolDefinitions defs_;
+  std::vector<double> distance_upper_;          // last is +inf
+  std::vector<double> distance_upper_squared_;  // for DistanceSymbolSquared
+  std::vector<double> relation_upper_;          // 3 bands, last +inf
+  std::vector<double> relation_reference_;
+};
+
+// Expected f_c under a soft observed symbol: sum_s p(s) exp(-(s - predicted)^2)
+// for ordinal alphabets, and with the circular difference for bearings. The
+// localizer tabulates these once per detection and frame.
+double ExpectedOrdinalAgreement(std::span<const double> p, int predicted);
+double ExpectedCircularAgreement(std::span<const double> p, int predicted);
+
+// The o-o distance between two detections from their ranges and bearings
+// (law of cosines).
+double DetectionDistance(double range_a, double bearing_a, double range_b, double bearing_b);
+
+}  // namespace semloc::context

@@ -1,0 +1,204 @@
+// `semloc localize` and `semloc context` end to end: what a user sees.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "localize/synthetic.h"
+#include "support/process.h"
+
+namespace semloc::localize {
+namespace {
+
+using semloc::testing::MakeTempDir;
+using semloc::testing::RunSemloc;
+using semloc::testing::SourcePath;
+using semloc::testing::WriteFile;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A synthetic drive through the MRCLAM arena map: detections of the map's
+// landmarks seen from a known path, so the answer is known.
+std::string WriteSyntheticLog(const std::string& dir) {
+  map::Map m = map::LoadMap(SourcePath("data/maps/mrclam.json"));
+  std::vector<Pose2> path;
+  for (int i = 0; i < 300; ++i) {  // 60 s: a slow circle of radius 2 m around (2, 0)
+    double a = i * 0.02;
+    path.push_back({2 + 2 * std::cos(a), 2 * std::sin(a), a + std::numbers::pi / 2});
+  }
+  std::ostringstream out;
+  for (const log::Frame& f : SimulateLog(m, path, {})) log::WriteFrame(out, f);
+  std::string file = dir + "/synthetic.jsonl";
+  WriteFile(file, out.str());
+  return file;
+}
+
+TEST(LocalizeCliTest, RunsALogAndPrintsTheDesignMetrics) {
+  std::string dir = MakeTempDir("loc_cli");
+  std::string log = WriteSyntheticLog(dir);
+  auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", log,
+                      "--model", "metric", "--particles", "1000", "--init", "global", "--seed", "3",
+                      "--out", dir + "/r.json", "--trajectory", dir + "/t.csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j, nlohmann::json::parse(ReadAll(dir + "/r.json")));
+  for (const char* key : {"ate_rmse_m", "converged", "time_to_converge_s", "ate_rmse_converged_m",
+                          "node_accuracy", "frames", "detections_in", "detections_rejected",
+                          "mean_update_ms", "p99_update_ms", "detections_unmatched"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["frames"], 300);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_LT(j["ate_rmse_converged_m"].get<double>(), 0.5);
+  std::string csv = ReadAll(dir + "/t.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 301);
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
+}
+
+TEST(LocalizeCliTest, SameSeedSameTrajectoryCsv) {
+  std::string dir = MakeTempDir("loc_cli_seed");
+  std::string log = WriteSyntheticLog(dir);
+  auto run = [&](const std::string& seed, const std::string& name) {
+    auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", log,
+                        "--particles", "500", "--seed", seed, "--out", dir + "/" + name + ".json",
+                        "--trajectory", dir + "/" + name + ".csv"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return ReadAll(dir + "/" + name + ".csv");
+  };
+  std::string a = run("9", "a"), b = run("9", "b"), c = run("10", "c");
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+struct BadLog {
+  const char* name;
+  const char* second_line;
+  const char* expect;  // in stderr
+};
+
+TEST(LocalizeCliTest, BadLogsGiveFileLineErrors) {
+  std::string dir = MakeTempDir("loc_cli_bad");
+  const std::string good =
+      R"({"t": 0, "odom": null, "detections": [], "truth": {"x": 1, "y": 1, "theta": 0}})";
+  const std::vector<BadLog> cases = {
+      {"malformed", R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": 1}, "detections": [)", ":2"},
+      {"nan_range",
+       R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": 1}, "detections": [{"id": "d1", "label": "tube_6", "score": 1, "range": NaN, "bearing": 0}]})",
+       ":2"},
+      {"string_range",
+       R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": 1}, "detections": [{"id": "d1", "label": "tube_6", "score": 1, "range": "far", "bearing": 0}]})",
+       "range"},
+      {"negative_dt", R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": -1}, "detections": []})", "dt"},
+      {"missing_odom", R"({"t": 1, "detections": []})", "odom"},
+  };
+  for (const BadLog& c : cases) {
+    std::string file = dir + "/" + c.name + ".jsonl";
+    WriteFile(file, good + "\n" + c.second_line + "\n");
+    auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", file,
+                        "--out", dir + "/out.json"});
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(std::string(c.name) + ".jsonl:2"), std::string::npos)
+        << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+  }
+}
+
+TEST(LocalizeCliTest, UnknownLabelsAreCountedNotFatal) {
+  std::string dir = MakeTempDir("loc_cli_unknown");
+  std::string file = dir + "/unknown.jsonl";
+  WriteFile(
+      file,
+      R"({"t": 0, "odom": null, "detections": [{"id": "d1", "label": "unknown_barcode_42", "score": 1, "range": 2, "bearing": 0}], "truth": {"x": 1, "y": 1, "theta": 0}})"
+      "\n"
+      R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": 1}, "detections": [{"id": "d2", "label": "robot", "score": 1, "range": 2, "bearing": 0}], "truth": {"x": 1.1, "y": 1, "theta": 0}})"
+      "\n");
+  auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", file,
+                      "--init", "truth", "--particles", "200", "--out", dir + "/o.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["detections_in"], 2);
+  EXPECT_EQ(j["detections_unmatched"], 2);
+}
+
+TEST(LocalizeCliTest, UsageErrors) {
+  std::string dir = MakeTempDir("loc_cli_usage");
+  std::string log = WriteSyntheticLog(dir);
+  std::string map = SourcePath("data/maps/mrclam.json");
+  auto r = RunSemloc({"localize", "--map", map, "--log", log});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  r = RunSemloc({"localize", "--map", map, "--log", log, "--model", "laser", "--out", "x"});
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunSemloc({"localize", "--map", map, "--log", dir + "/missing.jsonl", "--out", "x"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing.jsonl"), std::string::npos) << r.err;
+  r = RunSemloc({"localize", "--map", map, "--log", log, "--out", dir + "/o.json", "--rules",
+                 SourcePath("rules")});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
+}
+
+TEST(LocalizeCliTest, ManifestRunsInParallelIntoOneTable) {
+  std::string dir = MakeTempDir("loc_cli_manifest");
+  std::string log = WriteSyntheticLog(dir);
+  nlohmann::json manifest = {{"runs",
+                              {{{"name", "ctx"},
+                                {"map", SourcePath("data/maps/mrclam.json")},
+                                {"log", "synthetic.jsonl"},
+                                {"model", "contextual"},
+                                {"particles", 500}},
+                               {{"name", "met"},
+                                {"map", SourcePath("data/maps/mrclam.json")},
+                                {"log", "synthetic.jsonl"},
+                                {"model", "metric"},
+                                {"particles", 500},
+                                {"init", "truth"}},
+                               {{"name", "broken"},
+                                {"map", SourcePath("data/maps/mrclam.json")},
+                                {"log", "nope.jsonl"}}}}};
+  WriteFile(dir + "/m.json", manifest.dump());
+  auto r = RunSemloc(
+      {"localize", "--manifest", dir + "/m.json", "--format", "json", "--out", dir + "/all.json"});
+  EXPECT_EQ(r.exit_code, 1) << "one run failed";
+  nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0]["name"], "ctx");
+  EXPECT_EQ(rows[1]["model"], "metric");
+  EXPECT_EQ(rows[1]["init"], "truth");
+  EXPECT_EQ(rows[1]["frames"], 300);
+  EXPECT_NE(rows[2]["error"].get<std::string>().find("nope.jsonl"), std::string::npos);
+  nlohmann::json all = nlohmann::json::parse(ReadAll(dir + "/all.json"));
+  EXPECT_TRUE(all[0].contains("ate_rmse_m"));
+  // A manifest with an unknown field is an input error naming it.
+  WriteFile(dir + "/bad.json", R"({"runs": [{"map": "a", "log": "b", "modle": "metric"}]})");
+  r = RunSemloc({"localize", "--manifest", dir + "/bad.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("modle"), std::string::npos) << r.err;
+}
+
+TEST(ContextCliTest, PrintsTheFramesFacts) {
+  std::string dir = MakeTempDir("ctx_cli");
+  std::string log = WriteSyntheticLog(dir);
+  auto r = RunSemloc({"context", "--map", SourcePath("data/maps/mrclam.json"), "--log", log,
+                      "--frame", "0", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0]["object"], "robot");
+  r = RunSemloc(
+      {"context", "--map", SourcePath("data/maps/mrclam.json"), "--log", log, "--frame", "5000"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace semloc::localize

@@ -1,0 +1,161 @@
+// Measurement models of the localizer: the paper's contextual model (eq 13)
+// and the metric range-bearing baseline it argues against. Both see a frame's
+// detections through BeginFrame() and then weight poses with Likelihood().
+//
+// Shared by both (LandmarkModel):
+//  - Data association by mixture: a detection labelled with class c is
+//    explained by the map's landmarks of class c; a label that names no class
+//    of the map is skipped and counted as unmatched (it cannot inform the
+//    pose; the plausibility filter, when configured, rejects such labels
+//    before they get here).
+//  - Only landmarks the camera could have seen are candidates: within its max
+//    range and inside its field of view widened by 3 sigma_omega on each side
+//    (a landmark further off-axis cannot have produced the detection), found
+//    with Map::LandmarksNear. Queries are cached per 1 m cell of the
+//    pose for the frame (radius max_range + the cell's half diagonal), so the
+//    cost per particle depends on the local landmark density, not on the
+//    map's size.
+//  - Outlier floor, as AMCL's z_rand: each detection contributes
+//    z_rand + p(o|z) * term(x), term in [0, 1], so one bad detection scales a
+//    particle's weight by at most 1/z_rand instead of zeroing it, and a low
+//    recognition score p(o|z) flattens the detection's influence.
+// Parameters (sigmas, symbol thresholds, field of view, range) come from the
+// map's camera and symbol definitions.
+//
+// Not thread-safe (per-frame scratch); one model per filter.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "common/geometry.h"
+#include "context/symbol_model.h"
+#include "log/detection_log.h"
+#include "map/map.h"
+
+namespace semloc::localize {
+
+struct MeasurementOptions {
+  double z_rand = 0.05;     // outlier floor per detection (see above)
+  double cache_cell = 1.0;  // metres; candidate cache cell
+};
+
+class MeasurementModel {
+ public:
+  virtual ~MeasurementModel() = default;
+  // Prepares `detections` (already filtered); returns how many name a class
+  // of the map (the others are unmatched and ignored).
+  virtual int BeginFrame(std::span<const log::Detection> detections) = 0;
+  // Number of matched detections of the current frame.
+  virtual int matched() const = 0;
+  // p(z | x, m) of the current frame's matched detections (1 when none).
+  virtual double Likelihood(const Pose2& pose) = 0;
+};
+
+// Common part: class table, detection matching, candidate landmarks.
+class LandmarkModel : public MeasurementModel {
+ public:
+  LandmarkModel(const map::Map& map, MeasurementOptions options);
+  int BeginFrame(std::span<const log::Detection> detections) override;
+  int matched() const override { return static_cast<int>(dets_.size()); }
+
+  const map::Map& map() const { return map_; }
+
+ protected:
+  struct MatchedDetection {
+    int cls = 0;  // class index
+    double score = 1, range = 0, bearing = 0;
+  };
+  // A landmark of an observed class within max range of the pose, in the
+  // robot frame (x forward, y left).
+  struct Candidate {
+    int landmark = 0;
+    int cls = 0;
+    double wx = 0, wy = 0;  // landmark - pose, world frame
+    double lx = 0, ly = 0;  // robot frame
+    double r2 = 0;          // squared range
+  };
+  // Hook for the models' per-frame tables.
+  virtual void PrepareFrame() {}
+  // Fills candidates_ for `pose`.
+  void FindCandidates(const Pose2& pose);
+
+  const map::Map& map_;
+  MeasurementOptions options_;
+  std::vector<int> landmark_class_;                // class of each landmark
+  std::unordered_map<std::string, int> class_of_;  // label -> class
+  std::vector<MatchedDetection> dets_;
+  std::vector<char> class_observed_;
+  std::vector<Candidate> candidates_;
+  double max_range2_ = 0, min_range2_ = 0;
+  double cone_cos_ = -1;  // cos of the candidate cone's half angle
+
+ private:
+  const std::vector<int>& CellCandidates(const Pose2& pose);
+  std::unordered_map<int64_t, std::vector<int>> cell_cache_;
+};
+
+// Eq 13: w = prod_j [p(o|z) p(s|o,z) p(o|x,m) p(s|x,o,m)], per detection j:
+//  - recognition p(o|z): the detection's score;
+//  - symbol x context term, eqs 5-8 and 10, with soft symbols: the observed
+//    symbols are distributions (SymbolModel likelihoods), the particle
+//    predicts hard symbols s_x for each candidate landmark a from its pose,
+//    and f_c(s - s_x) = exp(-d^2) is replaced by its expectation under the
+//    observed distribution. Eq 10 sums over landmarks a of the class:
+//    E f_c(s^r) E f_c(s^w) prod_k max_b E f_c(s^zeta_jk - s^zeta_x(a, b)),
+//    k the frame's other matched detections and b the candidates of k's class
+//    (a max over b instead of eq 10's sum keeps the factor in [0, 1] and
+//    independent of how many same-class neighbours the map has; a k with no
+//    candidate near the pose leaves the factor at 1, its own term pays). The
+//    sum over a is capped at 1.
+//  - object term eq 9: exp(-||o - o_x||^2) on the observed class: 1 when the
+//    map says a landmark of class c is visible from the pose (Map::Visible:
+//    field of view, range, height, facing, walls), exp(-1) when not. Classes
+//    visible but not observed are not penalised: cameras miss detections.
+class ContextualModel : public LandmarkModel {
+ public:
+  ContextualModel(const map::Map& map, MeasurementOptions options = {});
+  double Likelihood(const Pose2& pose) override;
+  const context::SymbolModel& symbols() const { return symbols_; }
+
+ private:
+  void PrepareFrame() override;
+  context::SymbolModel symbols_;
+  int nd_ = 0;  // distance symbols
+  // Per matched detection: E f_c tables over the predicted symbol.
+  std::vector<double> e_dist_;                                        // j * nd_ + s
+  std::vector<std::array<double, context::kBearingSectors>> e_bear_;  // j
+  std::vector<std::array<double, context::kRelationSymbols>> e_rel_;  // j * n + k
+  std::vector<double> band_upper2_;                                   // squared o-o band thresholds
+  double tan_half_fov_ = 0;
+  // Per-pose scratch.
+  std::vector<int> dsym_, bsym_;
+  std::vector<signed char> class_visible_;  // -1 unknown, 0, 1
+};
+
+// Baseline: per detection, a mixture over the candidate landmarks of its
+// class of exp(-(r~ - r_a)^2 / 2 sigma_r^2 - (w~ - w_a)^2 / 2 sigma_w^2),
+// capped at 1, with sigma_r = sigma_r0 + sigma_r_per_m * r~ and sigma_w =
+// sigma_omega from the map's symbol noise (the same noise the contextual
+// model's eqs 6-7 use), and the same recognition weight and floor.
+class MetricModel : public LandmarkModel {
+ public:
+  MetricModel(const map::Map& map, MeasurementOptions options = {});
+  double Likelihood(const Pose2& pose) override;
+
+ private:
+  void PrepareFrame() override;
+  std::vector<double> inv_sigma_r_;
+  double inv_sigma_w_ = 0;
+};
+
+// "contextual" or "metric"; throws Error(kInput) otherwise.
+std::unique_ptr<MeasurementModel> MakeMeasurementModel(const std::string& name, const map::Map& map,
+                                                       MeasurementOptions options = {});
+
+}  // namespace semloc::localize

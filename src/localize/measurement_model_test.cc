@@ -1,0 +1,150 @@
+#include "localize/measurement_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "common/error.h"
+
+namespace semloc::localize {
+namespace {
+
+// A map with default symbols (nearby < 1.5 m <= near < 4 m <= far,
+// references 1.0 / 2.5 / 6.0 m, sigma_r = 0.3 + 0.1 r, sigma_omega = 0.15,
+// sigma_zeta = 0.2), default camera (fov 1.05 rad, 0.3..8 m), no walls.
+map::Map TestMap(std::vector<std::pair<std::string, Vec2>> landmarks) {
+  map::Map m;
+  m.symbols = map::DefaultSymbols();
+  m.min = {-10, -10};
+  m.max = {10, 10};
+  for (size_t i = 0; i < landmarks.size(); ++i) {
+    map::Landmark l;
+    l.id = "L" + std::to_string(i);
+    l.cls = landmarks[i].first;
+    l.x = landmarks[i].second.x;
+    l.y = landmarks[i].second.y;
+    l.z = m.camera.mount_height;  // level with the camera
+    l.has_facing = false;
+    m.landmarks.push_back(l);
+  }
+  m.BuildIndex();
+  return m;
+}
+
+log::Detection Det(const std::string& label, double range, double bearing, double score = 0.9) {
+  log::Detection d;
+  d.id = "d";
+  d.label = label;
+  d.score = score;
+  d.range = range;
+  d.bearing = bearing;
+  return d;
+}
+
+TEST(ContextualModelTest, SingleDetectionMatchesEq13ByHand) {
+  map::Map m = TestMap({{"tube", {2, 0}}});
+  ContextualModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 2.0, 0.0)};
+  ASSERT_EQ(model.BeginFrame(dets), 1);
+  // Observed r~ = 2.0: p(s^r) = (0.182426, 0.817574, ~0) (eq 6, see the
+  // context tests). Pose (0,0,0) predicts near (1): E f_c = 0.182426 e^-1 +
+  // 0.817574 = 0.884685. Observed w~ = 0: p(front) = 1 / (1 + 2 e^-13.708) =
+  // 0.9999978, E f_c(front) = 0.9999986. Visible: eq 9 = 1. Recognition 0.9.
+  // w = z_rand + 0.9 * 1 * 0.884685 * 0.9999986 = 0.05 + 0.796215 = 0.846215.
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.846215, 1e-5);
+  // Pose (1.2, 0, 0): range 0.8 predicts nearby (0): E f_c = 0.182426 +
+  // 0.817574 e^-1 = 0.483194; w = 0.05 + 0.9 * 0.483194 * 0.9999986 = 0.484874.
+  EXPECT_NEAR(model.Likelihood({1.2, 0, 0}), 0.484874, 1e-5);
+  // Facing away: predicted rear (4), E f_c(bearing) ~ 0, not visible
+  // (exp(-1)): only the outlier floor remains.
+  EXPECT_NEAR(model.Likelihood({0, 0, std::numbers::pi}), 0.05, 1e-6);
+}
+
+TEST(ContextualModelTest, ObjectTermIsExpMinusOneWhenClassNotVisible) {
+  // Landmark 2 m ahead but 0.9 rad off the axis of a 1.05 rad camera: the
+  // bearing sector (left_front) is predicted, but eq 9 says "not visible".
+  map::Map m = TestMap({{"tube", {2 * std::cos(0.9), 2 * std::sin(0.9)}}});
+  ContextualModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 2.0, std::numbers::pi / 4)};
+  model.BeginFrame(dets);
+  // Bearing 0.45 rad (in the 0.525 rad half fov) and 0.9 rad (outside):
+  // both in sector 1 (0.393..1.178 rad).
+  double visible_pose = model.Likelihood({0, 0, 0.45});
+  double hidden_pose = model.Likelihood({0, 0, 0.0});
+  // Both predict near + left_front; only eq 9 differs:
+  // (w_hidden - 0.05) / (w_visible - 0.05) = exp(-1).
+  EXPECT_NEAR((hidden_pose - 0.05) / (visible_pose - 0.05), std::exp(-1.0), 1e-9);
+}
+
+TEST(ContextualModelTest, RelationTermDistinguishesMirroredViews) {
+  // A at (2, 0.5), B at (2, -0.5): from (0,0,0) B is right of A; from
+  // (4,0,pi) B is left of A. Ranges (2.0616) and sectors (front) are the same
+  // from both poses, so only eq 10's o-o term differs.
+  map::Map m = TestMap({{"a", {2, 0.5}}, {"b", {2, -0.5}}});
+  ContextualModel model(m);
+  double r = std::hypot(2.0, 0.5), w = std::atan2(0.5, 2.0);  // 2.061553, 0.244979
+  std::vector<log::Detection> dets = {Det("a", r, w), Det("b", r, -w)};
+  ASSERT_EQ(model.BeginFrame(dets), 2);
+  // Observed relation of b from a: zeta~ = -0.489957, d~ = 1.0:
+  // P(right) = Phi(2.4498) = 0.992853; band sigma 0.4, refs 0.75/2.75/5.25:
+  // (0.999915, 8.5e-5, 0) -> p(right_nearby) = 0.992769, p(left_nearby) =
+  // 0.007146. E f_c at right_nearby (3) = 0.995429, at left_nearby (2) =
+  // 0.372367. Distance term at r = 2.0616: E f_c(near) = 0.912174; bearing
+  // E f_c(front) at w~ = 0.244979: 0.996378.
+  // Pose 1: (0.05 + 0.9 * 0.912174 * 0.996378 * 0.995429)^2 = 0.746918.
+  // Pose 2: (0.05 + 0.9 * 0.912174 * 0.996378 * 0.372367)^2 = 0.125734.
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.746918, 1e-5);
+  EXPECT_NEAR(model.Likelihood({4, 0, std::numbers::pi}), 0.125734, 1e-5);
+}
+
+TEST(ContextualModelTest, UnknownLabelsAreUnmatchedAndNeutral) {
+  map::Map m = TestMap({{"tube", {2, 0}}});
+  ContextualModel model(m);
+  std::vector<log::Detection> dets = {Det("robot", 2.0, 0.0), Det("unknown_barcode_7", 1, 0)};
+  EXPECT_EQ(model.BeginFrame(dets), 0);
+  EXPECT_EQ(model.Likelihood({0, 0, 0}), 1.0);
+}
+
+TEST(ContextualModelTest, LandmarkBeyondMaxRangeIsNoCandidate) {
+  map::Map m = TestMap({{"tube", {9, 0}}});  // max range 8 m
+  ContextualModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 9.0, 0.0)};
+  model.BeginFrame(dets);
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.05, 1e-12);
+  EXPECT_GT(model.Likelihood({1.5, 0, 0}), 0.5);
+}
+
+TEST(MetricModelTest, RangeBearingGaussianByHand) {
+  map::Map m = TestMap({{"tube", {2, 0}}});
+  MetricModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 2.0, 0.1)};
+  model.BeginFrame(dets);
+  // sigma_r = 0.3 + 0.1 * 2.0 = 0.5, sigma_w = 0.15.
+  // Pose (0,0,0): r = 2, w = 0: exp(-0.5 (0 + (0.1/0.15)^2)) = e^-0.222222 =
+  // 0.800737; w = 0.05 + 0.9 * 0.800737 = 0.770664.
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.770664, 1e-6);
+  // Pose (0.5,0,0): r = 1.5: exp(-0.5 (1 + 0.444444)) = 0.485672;
+  // w = 0.05 + 0.9 * 0.485672 = 0.487105.
+  EXPECT_NEAR(model.Likelihood({0.5, 0, 0}), 0.487105, 1e-6);
+}
+
+TEST(MetricModelTest, MixtureOverSameClassLandmarks) {
+  // Two landmarks of one class: the detection is explained by either.
+  map::Map m = TestMap({{"tube", {2, 0}}, {"tube", {-2, 0}}});
+  MetricModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 2.0, 0.0)};
+  model.BeginFrame(dets);
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.95, 1e-9);
+  EXPECT_NEAR(model.Likelihood({0, 0, std::numbers::pi}), 0.95, 1e-9);
+}
+
+TEST(MeasurementModelTest, FactoryNamesModels) {
+  map::Map m = TestMap({{"tube", {2, 0}}});
+  EXPECT_NE(dynamic_cast<ContextualModel*>(MakeMeasurementModel("contextual", m).get()), nullptr);
+  EXPECT_NE(dynamic_cast<MetricModel*>(MakeMeasurementModel("metric", m).get()), nullptr);
+  EXPECT_THROW(MakeMeasurementModel("laser", m), Error);
+}
+
+}  // namespace
+}  // namespace semloc::localize

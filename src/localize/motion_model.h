@@ -1,0 +1,29 @@
+// Odometry motion model for logs: Probabilistic Robotics' (Thrun, Burgard,
+// Fox, table 5.6) sample_motion_model_odometry, as AMCL's "diff" model. The
+// robot-frame increment (dx, dy, dtheta) — log velocities are integrated to
+// one by log::Odometry::AsIncrement — is decomposed into rot1, trans, rot2,
+// each perturbed by zero-mean Gaussian noise whose variance is
+//   rot1, rot2: alpha1 * rot^2 + alpha2 * trans^2
+//   trans:      alpha3 * trans^2 + alpha4 * (rot1^2 + rot2^2)
+// Backward motion is not penalised as a half turn: the rotation noise uses
+// min(|rot|, pi - |rot|), as AMCL does.
+#pragma once
+
+#include <random>
+
+#include "common/geometry.h"
+
+namespace semloc::localize {
+
+struct OdometryNoise {
+  double alpha1 = 0.2;  // rotation noise from rotation
+  double alpha2 = 0.2;  // rotation noise from translation
+  double alpha3 = 0.2;  // translation noise from translation
+  double alpha4 = 0.2;  // translation noise from rotation
+};
+
+// One sample of the pose after moving by `increment` (robot frame) from `pose`.
+Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNoise& noise,
+                     std::mt19937_64& rng);
+
+}  // namespace semloc::localize

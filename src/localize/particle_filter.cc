@@ -1,0 +1,254 @@
+#include "localize/particle_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <unordered_map>
+
+#include "common/error.h"
+
+namespace semloc::localize {
+
+ParticleFilter::ParticleFilter(const map::Map& map, ParticleFilterOptions options)
+    : map_(map), options_(options), rng_(options.seed) {
+  const auto& o = options_;
+  if (o.min_particles < 1 || o.max_particles < o.min_particles)
+    ThrowInput("particle filter: need 1 <= min_particles <= max_particles (got " +
+               std::to_string(o.min_particles) + ", " + std::to_string(o.max_particles) + ")");
+  if (o.particles < o.min_particles || o.particles > o.max_particles)
+    ThrowInput("particle filter: particles (" + std::to_string(o.particles) +
+               ") must lie in [min_particles, max_particles] = [" +
+               std::to_string(o.min_particles) + ", " + std::to_string(o.max_particles) + "]");
+  if (!(o.ess_threshold >= 0 && o.ess_threshold <= 1))
+    ThrowInput("particle filter: ess_threshold must lie in [0, 1]");
+  if (!(o.bin_xy > 0) || !(o.bin_theta > 0) || !(o.kld_epsilon > 0) || !(o.kld_z > 0))
+    ThrowInput("particle filter: bin sizes and KLD parameters must be positive");
+  if (!(o.alpha_slow >= 0 && o.alpha_slow < o.alpha_fast && o.alpha_fast <= 1))
+    ThrowInput("particle filter: need 0 <= alpha_slow < alpha_fast <= 1");
+}
+
+Pose2 ParticleFilter::RandomPose() {
+  Vec2 p = map_.SampleFreeSpace(rng_);
+  std::uniform_real_distribution<double> heading(-std::numbers::pi, std::numbers::pi);
+  return {p.x, p.y, heading(rng_)};
+}
+
+void ParticleFilter::InitGlobal() {
+  particles_.resize(options_.particles);
+  for (Particle& p : particles_) p = {RandomPose(), 1.0 / options_.particles};
+  w_slow_ = w_fast_ = 0;
+}
+
+void ParticleFilter::InitAround(const Pose2& pose, double sigma_xy, double sigma_theta) {
+  std::normal_distribution<double> unit(0.0, 1.0);
+  particles_.resize(options_.particles);
+  for (Particle& p : particles_) {
+    p.pose = {pose.x + sigma_xy * unit(rng_), pose.y + sigma_xy * unit(rng_),
+              NormalizeAngle(pose.theta + sigma_theta * unit(rng_))};
+    p.weight = 1.0 / options_.particles;
+  }
+  w_slow_ = w_fast_ = 0;
+}
+
+void ParticleFilter::SetParticles(std::vector<Particle> particles) {
+  particles_ = std::move(particles);
+  Normalize();
+}
+
+void ParticleFilter::Predict(const Pose2& increment) {
+  if (increment.x == 0 && increment.y == 0 && increment.theta == 0) return;
+  for (Particle& p : particles_)
+    p.pose = SampleOdometry(p.pose, increment, options_.odometry, rng_);
+}
+
+void ParticleFilter::Normalize() {
+  double total = 0;
+  for (const Particle& p : particles_) total += p.weight;
+  if (!(total > 0) || !std::isfinite(total)) {
+    // Every particle was ruled out (cannot happen with the models' outlier
+    // floor, but a user model might): fall back to uniform weights.
+    for (Particle& p : particles_) p.weight = 1.0 / particles_.size();
+    return;
+  }
+  for (Particle& p : particles_) p.weight /= total;
+}
+
+double ParticleFilter::EffectiveSampleSize() const {
+  double s = 0;
+  for (const Particle& p : particles_) s += p.weight * p.weight;
+  return s > 0 ? 1.0 / s : 0.0;
+}
+
+UpdateResult ParticleFilter::Update(MeasurementModel& model) {
+  UpdateResult r;
+  int n_det = model.matched();
+  if (n_det == 0 || particles_.empty()) {
+    r.ess = EffectiveSampleSize();
+    return r;
+  }
+  double mean = 0;
+  for (Particle& p : particles_) {
+    double l = model.Likelihood(p.pose);
+    mean += p.weight * l;
+    p.weight *= l;
+  }
+  r.mean_likelihood = mean;
+  Normalize();
+  // Per-detection geometric mean so that w_slow / w_fast compare frames with
+  // different numbers of detections on one scale.
+  double w_avg = std::pow(mean, 1.0 / n_det);
+  if (w_slow_ == 0) {
+    w_slow_ = w_fast_ = w_avg;
+  } else {
+    w_slow_ += options_.alpha_slow * (w_avg - w_slow_);
+    w_fast_ += options_.alpha_fast * (w_avg - w_fast_);
+  }
+  r.ess = EffectiveSampleSize();
+  if (r.ess < options_.ess_threshold * particles_.size()) {
+    double inject = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+    // KLD: size the new set from the bins a same-size resample occupies.
+    int current = static_cast<int>(particles_.size());
+    std::vector<Particle> before = particles_;
+    Resample(current, 0.0);
+    int k = OccupiedBins();
+    int target = std::clamp(KldBound(k, options_.kld_epsilon, options_.kld_z),
+                            options_.min_particles, options_.max_particles);
+    particles_ = std::move(before);
+    r.injected = Resample(target, inject);
+    r.resampled = true;
+  }
+  return r;
+}
+
+int ParticleFilter::Resample(int count, double inject) {
+  size_t n = particles_.size();
+  cumulative_.resize(n);
+  double acc = 0;
+  for (size_t i = 0; i < n; ++i) cumulative_[i] = acc += particles_[i].weight;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  double step = acc / count;
+  double u = u01(rng_) * step;
+  scratch_.resize(count);
+  size_t i = 0;
+  int injected = 0;
+  for (int m = 0; m < count; ++m, u += step) {
+    while (i + 1 < n && cumulative_[i] < u) ++i;
+    if (inject > 0 && u01(rng_) < inject) {
+      scratch_[m] = {RandomPose(), 1.0 / count};
+      ++injected;
+    } else {
+      scratch_[m] = {particles_[i].pose, 1.0 / count};
+    }
+  }
+  particles_.swap(scratch_);
+  return injected;
+}
+
+int ParticleFilter::KldBound(int k, double epsilon, double z) {
+  if (k <= 1) return 1;
+  // n = (k - 1) / (2 eps) * (1 - 2/(9(k-1)) + sqrt(2/(9(k-1))) z)^3
+  double a = 2.0 / (9.0 * (k - 1));
+  double b = 1 - a + std::sqrt(a) * z;
+  double n = (k - 1) / (2 * epsilon) * b * b * b;
+  return n > 1e9 ? 1000000000 : static_cast<int>(std::ceil(n));
+}
+
+int64_t ParticleFilter::BinKey(const Pose2& p) const {
+  int64_t bx = static_cast<int64_t>(std::floor(p.x / options_.bin_xy)) & 0x1fffff;
+  int64_t by = static_cast<int64_t>(std::floor(p.y / options_.bin_xy)) & 0x1fffff;
+  int64_t bt = static_cast<int64_t>(std::floor((p.theta + std::numbers::pi) / options_.bin_theta));
+  return (bx << 42) | (by << 21) | (bt & 0x1fffff);
+}
+
+int ParticleFilter::OccupiedBins() const {
+  std::vector<int64_t> keys;
+  keys.reserve(particles_.size());
+  for (const Particle& p : particles_) keys.push_back(BinKey(p.pose));
+  std::sort(keys.begin(), keys.end());
+  return static_cast<int>(std::unique(keys.begin(), keys.end()) - keys.begin());
+}
+
+double ParticleFilter::Entropy() const {
+  // Eq 15 on the histogram: H = -sum_bins p log p, p the weight in a bin.
+  std::vector<std::pair<int64_t, double>> bins;
+  bins.reserve(particles_.size());
+  for (const Particle& p : particles_) bins.emplace_back(BinKey(p.pose), p.weight);
+  std::sort(bins.begin(), bins.end());
+  double h = 0;
+  for (size_t i = 0; i < bins.size();) {
+    double w = 0;
+    size_t j = i;
+    for (; j < bins.size() && bins[j].first == bins[i].first; ++j) w += bins[j].second;
+    if (w > 0) h -= w * std::log(w);
+    i = j;
+  }
+  return h;
+}
+
+Estimate ParticleFilter::ComputeEstimate() const {
+  Estimate est;
+  if (particles_.empty()) return est;
+  // Cells of bin_xy holding particles, then 8-connected components.
+  auto cell_of = [&](const Pose2& p) {
+    return std::pair<int64_t, int64_t>{static_cast<int64_t>(std::floor(p.x / options_.bin_xy)),
+                                       static_cast<int64_t>(std::floor(p.y / options_.bin_xy))};
+  };
+  auto key = [](int64_t cx, int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
+  std::unordered_map<int64_t, int> cell_index;
+  std::vector<std::pair<int64_t, int64_t>> cells;
+  std::vector<int> particle_cell(particles_.size());
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    auto c = cell_of(particles_[i].pose);
+    auto [it, added] =
+        cell_index.try_emplace(key(c.first, c.second), static_cast<int>(cells.size()));
+    if (added) cells.push_back(c);
+    particle_cell[i] = it->second;
+  }
+  std::vector<int> component(cells.size(), -1);
+  int n_comp = 0;
+  std::vector<int> stack;
+  for (size_t s = 0; s < cells.size(); ++s) {
+    if (component[s] >= 0) continue;
+    component[s] = n_comp;
+    stack.assign(1, static_cast<int>(s));
+    while (!stack.empty()) {
+      int c = stack.back();
+      stack.pop_back();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          auto it = cell_index.find(key(cells[c].first + dx, cells[c].second + dy));
+          if (it == cell_index.end() || component[it->second] >= 0) continue;
+          component[it->second] = n_comp;
+          stack.push_back(it->second);
+        }
+    }
+    ++n_comp;
+  }
+  struct Acc {
+    double w = 0, x = 0, y = 0, s = 0, c = 0;
+    int n = 0;
+  };
+  std::vector<Acc> acc(n_comp);
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    const Particle& p = particles_[i];
+    Acc& a = acc[component[particle_cell[i]]];
+    a.w += p.weight;
+    a.x += p.weight * p.pose.x;
+    a.y += p.weight * p.pose.y;
+    a.s += p.weight * std::sin(p.pose.theta);
+    a.c += p.weight * std::cos(p.pose.theta);
+    ++a.n;
+  }
+  for (const Acc& a : acc) {
+    if (a.w <= 0) continue;
+    est.hypotheses.push_back({{a.x / a.w, a.y / a.w, std::atan2(a.s, a.c)}, a.w, a.n});
+  }
+  std::sort(est.hypotheses.begin(), est.hypotheses.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.weight > b.weight; });
+  if (est.hypotheses.size() > 5) est.hypotheses.resize(5);
+  if (!est.hypotheses.empty()) est.pose = est.hypotheses.front().pose;
+  return est;
+}
+
+}  // namespace semloc::localize

@@ -1,0 +1,120 @@
+// ParticleFilter: Monte Carlo localization (paper section II.B, eqs 12-14)
+// on a map, with the machinery AMCL users expect:
+//  - prediction with the odometry model (motion_model.h);
+//  - importance weights from a MeasurementModel (eq 13), multiplied into
+//    the particles' weights and normalised;
+//  - low-variance (systematic) resampling, only when the effective sample
+//    size 1 / sum w^2 falls below ess_threshold * N;
+//  - KLD-adaptive particle count (Fox 2003): at each resampling the number of
+//    particles is the KLD bound for the number k of occupied histogram bins
+//    (bin_xy x bin_xy x bin_theta) of the resampled set, clamped to
+//    [min_particles, max_particles];
+//  - recovery (AMCL's augmented MCL): running averages w_slow, w_fast of the
+//    frame's mean likelihood (taken per detection, as a geometric mean, so
+//    that frames with many detections do not look "worse"); at resampling
+//    each particle is replaced with probability max(0, 1 - w_fast / w_slow)
+//    by a uniform draw from the map's free space.
+// Entropy (eq 15) is the discrete entropy -sum p log p (nats) of the weights
+// on the same histogram (xy cells of bin_xy, theta bins of bin_theta).
+// The estimate is the weighted mean of the heaviest cluster: xy cells of
+// bin_xy holding particles, grouped into 8-connected components; the top
+// clusters are reported as hypotheses.
+//
+// Deterministic: all randomness comes from the filter's own std::mt19937_64
+// seeded by Options::seed.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "common/geometry.h"
+#include "localize/measurement_model.h"
+#include "localize/motion_model.h"
+#include "map/map.h"
+
+namespace semloc::localize {
+
+struct Particle {
+  Pose2 pose;
+  double weight = 0;
+};
+
+struct ParticleFilterOptions {
+  int particles = 2000;                              // initial count
+  int min_particles = 100;                           // KLD lower bound
+  int max_particles = 2000;                          // KLD upper bound
+  double ess_threshold = 0.5;                        // resample when ESS < this * N
+  double bin_xy = 0.5;                               // metres (KLD, entropy, clusters)
+  double bin_theta = 10.0 * 3.14159265358979 / 180;  // radians
+  double kld_epsilon = 0.05;                         // KLD error bound
+  double kld_z = 2.326;  // upper 1 - delta quantile of N(0,1) (delta = 0.01)
+  double alpha_slow = 0.001, alpha_fast = 0.1;
+  OdometryNoise odometry;
+  uint64_t seed = 1;
+};
+
+struct Hypothesis {
+  Pose2 pose;         // weighted mean of the cluster
+  double weight = 0;  // total weight of the cluster
+  int particles = 0;
+};
+
+struct Estimate {
+  Pose2 pose;
+  std::vector<Hypothesis> hypotheses;  // heaviest first (at most 5)
+};
+
+struct UpdateResult {
+  double mean_likelihood = 0;  // sum_i w_i p(z | x_i) before normalising
+  double ess = 0;              // after the update, before any resampling
+  bool resampled = false;
+  int injected = 0;  // random particles injected
+};
+
+class ParticleFilter {
+ public:
+  // Throws Error(kInput) for inconsistent options.
+  ParticleFilter(const map::Map& map, ParticleFilterOptions options);
+
+  void InitGlobal();  // uniform over the free space, uniform heading
+  void InitAround(const Pose2& pose, double sigma_xy, double sigma_theta);
+
+  void Predict(const Pose2& increment);
+  // Weights the particles by `model` for its current frame (a frame with no
+  // matched detection changes nothing) and resamples when the ESS is low.
+  UpdateResult Update(MeasurementModel& model);
+
+  double EffectiveSampleSize() const;
+  double Entropy() const;
+  Estimate ComputeEstimate() const;
+
+  const std::vector<Particle>& particles() const { return particles_; }
+  void SetParticles(std::vector<Particle> particles);  // normalises weights
+  const ParticleFilterOptions& options() const { return options_; }
+  double w_slow() const { return w_slow_; }
+  double w_fast() const { return w_fast_; }
+
+  // Systematic resampling to `count` particles with injection probability
+  // `inject` (exposed for tests; Update calls it).
+  int Resample(int count, double inject);
+  // The KLD bound on the particle count for k occupied bins.
+  static int KldBound(int k, double epsilon, double z);
+  // Number of occupied bins of the particles (xy x theta histogram).
+  int OccupiedBins() const;
+
+ private:
+  int64_t BinKey(const Pose2& p) const;
+  Pose2 RandomPose();
+  void Normalize();
+
+  const map::Map& map_;
+  ParticleFilterOptions options_;
+  std::mt19937_64 rng_;
+  std::vector<Particle> particles_;
+  std::vector<double> cumulative_;  // scratch for resampling
+  std::vector<Particle> scratch_;
+  double w_slow_ = 0, w_fast_ = 0;
+};
+
+}  // namespace semloc::localize

@@ -1,0 +1,218 @@
+#include "localize/particle_filter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "common/error.h"
+#include "localize/synthetic.h"
+
+namespace semloc::localize {
+namespace {
+
+ParticleFilterOptions Options(int n) {
+  ParticleFilterOptions o;
+  o.particles = n;
+  o.min_particles = 1;
+  o.max_particles = n;
+  return o;
+}
+
+// A model that returns a fixed likelihood per particle x position: for
+// tests of the filter's machinery independent of the sensor models.
+class FunctionModel : public MeasurementModel {
+ public:
+  explicit FunctionModel(std::function<double(const Pose2&)> f) : f_(std::move(f)) {}
+  int BeginFrame(std::span<const log::Detection> d) override { return n_ = int(d.size()); }
+  int matched() const override { return n_; }
+  double Likelihood(const Pose2& p) override { return f_(p); }
+
+ private:
+  std::function<double(const Pose2&)> f_;
+  int n_ = 0;
+};
+
+std::vector<Particle> Weighted(std::vector<double> w) {
+  std::vector<Particle> ps;
+  for (size_t i = 0; i < w.size(); ++i) ps.push_back({{double(i) * 10, 0, 0}, w[i]});
+  return ps;
+}
+
+TEST(ParticleFilterTest, EffectiveSampleSizeIsInverseSumOfSquares) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(4));
+  pf.SetParticles(Weighted({1, 1, 1, 1}));
+  EXPECT_NEAR(pf.EffectiveSampleSize(), 4.0, 1e-12);
+  // (0.5, 0.25, 0.25, 0): 1 / (0.25 + 0.0625 + 0.0625) = 2.6667.
+  pf.SetParticles(Weighted({2, 1, 1, 0}));
+  EXPECT_NEAR(pf.EffectiveSampleSize(), 1.0 / 0.375, 1e-12);
+}
+
+TEST(ParticleFilterTest, SystematicResamplingIsLowVariance) {
+  map::Map m = MakeArena({});
+  // Weights (0.5, 0.25, 0.25, 0) resampled to 4: the comb u, u + 1/4, ...
+  // (u < 1/4) hits particle 0 twice, 1 and 2 once, 3 never — for every u.
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    ParticleFilterOptions o = Options(4);
+    o.seed = seed;
+    ParticleFilter pf(m, o);
+    pf.SetParticles(Weighted({2, 1, 1, 0}));
+    pf.Resample(4, 0.0);
+    std::map<double, int> count;
+    for (const Particle& p : pf.particles()) {
+      count[p.pose.x]++;
+      EXPECT_DOUBLE_EQ(p.weight, 0.25);
+    }
+    EXPECT_EQ(count[0], 2);
+    EXPECT_EQ(count[10], 1);
+    EXPECT_EQ(count[20], 1);
+    EXPECT_EQ(count.count(30), 0u);
+  }
+}
+
+TEST(ParticleFilterTest, KldBoundByHand) {
+  // k = 10, eps = 0.05, z = 2.326: a = 2/81; (1 - a + sqrt(a) z)^3 = 2.410439;
+  // n = 9 / 0.1 * 2.410439 = 216.94 -> 217.
+  EXPECT_EQ(ParticleFilter::KldBound(10, 0.05, 2.326), 217);
+  EXPECT_EQ(ParticleFilter::KldBound(2, 0.05, 2.326), 66);
+  EXPECT_EQ(ParticleFilter::KldBound(1, 0.05, 2.326), 1);
+  EXPECT_GT(ParticleFilter::KldBound(100, 0.05, 2.326), ParticleFilter::KldBound(10, 0.05, 2.326));
+}
+
+TEST(ParticleFilterTest, ResamplesOnlyWhenEssIsLow) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(100));
+  pf.InitAround({5, 4, 0}, 0.5, 0.1);
+  std::vector<log::Detection> one(1);
+  // A flat likelihood keeps ESS = N: no resampling.
+  FunctionModel flat([](const Pose2&) { return 0.5; });
+  flat.BeginFrame(one);
+  UpdateResult r = pf.Update(flat);
+  EXPECT_FALSE(r.resampled);
+  EXPECT_NEAR(r.ess, 100, 1e-9);
+  // A sharp likelihood drops the ESS below N/2: resampling, equal weights.
+  FunctionModel sharp([](const Pose2& p) { return std::exp(-50 * (p.x - 5) * (p.x - 5)); });
+  sharp.BeginFrame(one);
+  r = pf.Update(sharp);
+  EXPECT_TRUE(r.resampled);
+  EXPECT_LT(r.ess, 50);
+  for (const Particle& p : pf.particles()) EXPECT_DOUBLE_EQ(p.weight, 1.0 / pf.particles().size());
+}
+
+TEST(ParticleFilterTest, FrameWithoutDetectionsChangesNothing) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(50));
+  pf.InitGlobal();
+  auto before = pf.particles();
+  FunctionModel model([](const Pose2&) { return 0.0; });
+  model.BeginFrame({});
+  UpdateResult r = pf.Update(model);
+  EXPECT_FALSE(r.resampled);
+  ASSERT_EQ(pf.particles().size(), before.size());
+  for (size_t i = 0; i < before.size(); ++i) EXPECT_EQ(pf.particles()[i].pose.x, before[i].pose.x);
+}
+
+TEST(ParticleFilterTest, KldShrinksAConcentratedSet) {
+  map::Map m = MakeArena({});
+  ParticleFilterOptions o;
+  o.particles = 2000;
+  o.min_particles = 100;
+  o.max_particles = 2000;
+  ParticleFilter pf(m, o);
+  pf.InitGlobal();
+  std::vector<log::Detection> one(1);
+  // Everything but a 0.4 m disc around (5, 4) is ruled out.
+  FunctionModel disc(
+      [](const Pose2& p) { return std::hypot(p.x - 5, p.y - 4) < 0.4 ? 1.0 : 1e-9; });
+  disc.BeginFrame(one);
+  UpdateResult r = pf.Update(disc);
+  ASSERT_TRUE(r.resampled);
+  EXPECT_LT(pf.particles().size(), 2000u);
+  EXPECT_GE(pf.particles().size(), 100u);
+  // Spread over the arena (10 x 8 m, 36 headings) the same count stays at max.
+  ParticleFilter wide(m, o);
+  wide.InitGlobal();
+  FunctionModel noisy([](const Pose2& p) { return p.x < 5 ? 1.0 : 0.01; });
+  noisy.BeginFrame(one);
+  r = wide.Update(noisy);
+  ASSERT_TRUE(r.resampled);
+  EXPECT_EQ(wide.particles().size(), 2000u);
+}
+
+TEST(ParticleFilterTest, InjectsRandomParticlesWhenLikelihoodCollapses) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(500));
+  pf.InitAround({5, 4, 0}, 0.2, 0.05);
+  std::vector<log::Detection> one(1);
+  FunctionModel good([](const Pose2& p) { return p.x < 5 ? 0.9 : 0.8; });
+  good.BeginFrame(one);
+  for (int i = 0; i < 30; ++i) pf.Update(good);
+  // A kidnapping: the likelihood of every particle collapses; w_fast drops
+  // below w_slow, so the next resampling injects uniform particles.
+  FunctionModel bad([](const Pose2& p) { return p.x < 5 ? 0.01 : 0.001; });
+  bad.BeginFrame(one);
+  int injected = 0;
+  for (int i = 0; i < 5; ++i) injected += pf.Update(bad).injected;
+  EXPECT_LT(pf.w_fast(), pf.w_slow());
+  EXPECT_GT(injected, 0);
+}
+
+TEST(ParticleFilterTest, EntropyOnTheHistogram) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(4));
+  // Particles 10 m apart fall in distinct bins: weights (0.5, 0.25, 0.25, 0):
+  // H = -(0.5 ln 0.5 + 2 * 0.25 ln 0.25) = 1.039721.
+  pf.SetParticles(Weighted({2, 1, 1, 0}));
+  EXPECT_NEAR(pf.Entropy(), 1.039721, 1e-6);
+  // All in one bin: zero entropy.
+  std::vector<Particle> same(4, Particle{{1, 1, 0}, 1});
+  pf.SetParticles(same);
+  EXPECT_NEAR(pf.Entropy(), 0.0, 1e-12);
+}
+
+TEST(ParticleFilterTest, EstimateIsTheHeaviestCluster) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(6));
+  // Two clusters: three particles around (1, 1) with total weight 0.3, three
+  // around (8, 6) with 0.7. The estimate is the second's weighted mean.
+  pf.SetParticles({{{1.0, 1.0, 0.1}, 0.1},
+                   {{1.1, 1.0, 0.1}, 0.1},
+                   {{1.0, 1.1, 0.1}, 0.1},
+                   {{8.0, 6.0, 0.5}, 0.3},
+                   {{8.2, 6.0, 0.5}, 0.2},
+                   {{8.1, 6.2, 0.5}, 0.2}});
+  Estimate e = pf.ComputeEstimate();
+  ASSERT_EQ(e.hypotheses.size(), 2u);
+  EXPECT_NEAR(e.hypotheses[0].weight, 0.7, 1e-12);
+  // x = (8.0 * 0.3 + 8.2 * 0.2 + 8.1 * 0.2) / 0.7 = 8.085714.
+  EXPECT_NEAR(e.pose.x, 8.085714, 1e-6);
+  EXPECT_NEAR(e.pose.theta, 0.5, 1e-12);
+  EXPECT_NEAR(e.hypotheses[1].pose.x, 1.033333, 1e-6);
+}
+
+TEST(ParticleFilterTest, SameSeedSameParticles) {
+  map::Map m = MakeArena({});
+  ParticleFilter a(m, Options(200)), b(m, Options(200));
+  a.InitGlobal();
+  b.InitGlobal();
+  a.Predict({0.3, 0.0, 0.1});
+  b.Predict({0.3, 0.0, 0.1});
+  for (size_t i = 0; i < 200; ++i) ASSERT_EQ(a.particles()[i].pose.x, b.particles()[i].pose.x);
+}
+
+TEST(ParticleFilterTest, RejectsInconsistentOptions) {
+  map::Map m = MakeArena({});
+  ParticleFilterOptions o;
+  o.particles = 10;
+  o.min_particles = 20;
+  o.max_particles = 30;
+  EXPECT_THROW(ParticleFilter(m, o), Error);
+  o = ParticleFilterOptions{};
+  o.alpha_fast = 0.0001;
+  EXPECT_THROW(ParticleFilter(m, o), Error);
+}
+
+}  // namespace
+}  // namespace semloc::localize

@@ -1,0 +1,115 @@
+#include "localize/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <ostream>
+
+#include "common/error.h"
+#include "localize/topology.h"
+
+namespace semloc::localize {
+namespace {
+
+std::string EdgeName(const map::Map& map, int edge) {
+  if (edge < 0) return "";
+  return map.nodes[map.edges[edge].from].id + "-" + map.nodes[map.edges[edge].to].id;
+}
+
+}  // namespace
+
+InitMode ParseInitMode(const std::string& name) {
+  if (name == "global") return InitMode::kGlobal;
+  if (name == "truth") return InitMode::kTruth;
+  ThrowInput("unknown --init '" + name + "': use global or truth");
+}
+
+RunMetrics RunLocalization(const map::Map& map, const std::vector<log::Frame>& frames,
+                           const std::string& source, const RunOptions& options,
+                           filter::DetectionFilter* detection_filter, std::ostream* trajectory_csv,
+                           const ProgressFn& progress) {
+  RunMetrics metrics;
+  if (map.landmarks.empty()) ThrowInput(map.source_path + ": the map has no landmarks");
+  std::unique_ptr<MeasurementModel> model =
+      MakeMeasurementModel(options.model, map, options.measurement);
+  ParticleFilter pf(map, options.filter);
+  if (options.init == InitMode::kTruth) {
+    const log::Frame* first = nullptr;
+    for (const log::Frame& f : frames)
+      if (f.truth) {
+        first = &f;
+        break;
+      }
+    if (!first)
+      ThrowInput(source + ": --init truth needs a frame with \"truth\"; the log has none");
+    pf.InitAround(*first->truth, options.init_sigma_xy, options.init_sigma_theta);
+  } else {
+    pf.InitGlobal();
+  }
+  if (trajectory_csv) {
+    *trajectory_csv << "t,x,y,theta,node,edge,rho,theta_edge,entropy,n_particles,truth_x,truth_y,"
+                       "truth_theta,error\n";
+    trajectory_csv->precision(15);
+  }
+  std::vector<FrameRecord> records;
+  records.reserve(frames.size());
+  for (size_t fi = 0; fi < frames.size(); ++fi) {
+    const log::Frame& frame = frames[fi];
+    metrics.detections_in += static_cast<int>(frame.detections.size());
+    std::vector<log::Detection> accepted;
+    std::span<const log::Detection> used = frame.detections;
+    if (detection_filter) {
+      filter::FilterResult fr = detection_filter->Filter(frame);
+      metrics.detections_rejected += static_cast<int>(fr.rejected.size());
+      accepted = std::move(fr.accepted);
+      used = accepted;
+    }
+    auto start = std::chrono::steady_clock::now();
+    pf.Predict(frame.odom.AsIncrement());
+    int matched = model->BeginFrame(used);
+    metrics.detections_unmatched += static_cast<int>(used.size()) - matched;
+    pf.Update(*model);
+    auto stop = std::chrono::steady_clock::now();
+
+    FrameRecord rec;
+    rec.t = frame.t;
+    rec.update_ms = std::chrono::duration<double, std::milli>(stop - start).count();
+    Estimate est = pf.ComputeEstimate();
+    TopoLocation topo = ProjectToGraph(map, est.pose);
+    int est_node = map.nodes.empty() ? -1 : map.NearestNode(est.pose.position());
+    if (frame.truth) {
+      rec.has_truth = true;
+      rec.error = (est.pose.position() - frame.truth->position()).Norm();
+      rec.node_correct = est_node >= 0 && est_node == map.NearestNode(frame.truth->position());
+    }
+    records.push_back(rec);
+    if (trajectory_csv) {
+      std::ostream& o = *trajectory_csv;
+      double theta_edge = topo.edge >= 0 ? AngleDiff(est.pose.theta, EdgeDirection(map, topo.edge))
+                                         : est.pose.theta;
+      o << frame.t << ',' << est.pose.x << ',' << est.pose.y << ',' << est.pose.theta << ','
+        << (est_node >= 0 ? map.nodes[est_node].id : "") << ',' << EdgeName(map, topo.edge) << ','
+        << topo.rho << ',' << theta_edge << ',' << pf.Entropy() << ',' << pf.particles().size()
+        << ',';
+      if (frame.truth)
+        o << frame.truth->x << ',' << frame.truth->y << ',' << frame.truth->theta << ','
+          << rec.error;
+      else
+        o << ",,,";
+      o << '\n';
+    }
+    if (progress) progress(fi + 1, frames.size());
+  }
+  ComputeMetrics(records, metrics);
+  metrics.final_particles = static_cast<int>(pf.particles().size());
+  return metrics;
+}
+
+RunMetrics RunLocalizationFile(const map::Map& map, const std::string& log_path,
+                               const RunOptions& options, filter::DetectionFilter* detection_filter,
+                               std::ostream* trajectory_csv, const ProgressFn& progress) {
+  std::vector<log::Frame> frames = log::ReadDetectionLog(log_path);
+  return RunLocalization(map, frames, log_path, options, detection_filter, trajectory_csv,
+                         progress);
+}
+
+}  // namespace semloc::localize

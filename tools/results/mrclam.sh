@@ -1,0 +1,147 @@
+#!/usr/bin/env bash
+# Localization results on real data (issue 6 item 5), written to docs/results.md:
+# MRCLAM dataset 6, robots 1-5, {contextual, metric} x {mrclam.json,
+# mrclam_semantic.json} x {truth, global} init, one seed, every parameter from
+# the map or the localizer's defaults (the same for every robot).
+#
+#   tools/results/mrclam.sh                 # uses build/default/bin/semloc
+#   SEMLOC=build/loc/bin/semloc PARTICLES=2000 tools/results/mrclam.sh
+#
+# Environment: SEMLOC (binary), DATASET (MRCLAM_Dataset6 folder), OUT (work
+# folder for logs and results), PARTICLES (default 2000), SEED (default 1),
+# DOC (the markdown file to write, default docs/results.md).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+SEMLOC=${SEMLOC:-$ROOT/build/default/bin/semloc}
+DATASET=${DATASET:-$ROOT/../shared/data/mrclam/MRCLAM_Dataset6}
+OUT=${OUT:-$ROOT/build/results/mrclam}
+PARTICLES=${PARTICLES:-2000}
+SEED=${SEED:-1}
+DOC=${DOC:-$ROOT/docs/results.md}
+
+[[ -x $SEMLOC ]] || { echo "mrclam.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
+[[ -d $DATASET ]] || { echo "mrclam.sh: no dataset at $DATASET (set DATASET)" >&2; exit 2; }
+mkdir -p "$OUT"
+
+# 1. Import: the importer labels landmark detections with the map's classes,
+#    so each robot is imported once per map.
+for map in mrclam mrclam_semantic; do
+  for robot in 1 2 3 4 5; do
+    "$SEMLOC" import mrclam --dataset "$DATASET" --robot "$robot" \
+      --map "$ROOT/data/maps/$map.json" --out "$OUT/${map}_robot$robot.jsonl" 2>/dev/null
+  done
+done
+
+# 2. One manifest of the 40 runs, run in parallel on the local cores.
+python3 - "$ROOT" "$OUT" "$PARTICLES" "$SEED" > "$OUT/manifest.json" <<'PY'
+import json, sys
+root, out, particles, seed = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+runs = []
+for m in ["mrclam", "mrclam_semantic"]:
+    for model in ["contextual", "metric"]:
+        for init in ["truth", "global"]:
+            for robot in range(1, 6):
+                runs.append({"name": f"{m}/{model}/{init}/robot{robot}",
+                             "map": f"{root}/data/maps/{m}.json",
+                             "log": f"{out}/{m}_robot{robot}.jsonl",
+                             "model": model, "init": init,
+                             "particles": particles, "seed": seed})
+print(json.dumps({"runs": runs}, indent=1))
+PY
+start=$(date +%s.%N)
+"$SEMLOC" localize --manifest "$OUT/manifest.json" --out "$OUT/results.json" --format csv \
+  > "$OUT/results.csv"
+end=$(date +%s.%N)
+
+# 3. One whole robot log alone, for wall time and peak memory (longest log,
+#    robot 3, contextual model, global init).
+/usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$SEMLOC" localize \
+  --map "$ROOT/data/maps/mrclam.json" --log "$OUT/mrclam_robot3.jsonl" --model contextual \
+  --init global --particles "$PARTICLES" --seed "$SEED" --out "$OUT/single.json" > /dev/null
+
+# 4. The report: the generated table and target checks, then the hand-written
+#    analysis in tools/results/mrclam_notes.md.
+python3 - "$OUT" "$DOC" "$PARTICLES" "$SEED" "$start" "$end" "$ROOT/tools/results/mrclam_notes.md" <<'PY'
+import json, os, sys
+out, doc, particles, seed, start, end = sys.argv[1:7]
+rows = json.load(open(f"{out}/results.json"))
+wall, rss_kb = open(f"{out}/time.txt").read().split()[-2:]
+single = json.load(open(f"{out}/single.json"))
+def get(m, model, init):
+    return [r for r in rows if r["name"].startswith(f"{m}/{model}/{init}/")]
+def fmt(v, nd=2):
+    if v is None: return "–"
+    if isinstance(v, bool): return "yes" if v else "no"
+    if isinstance(v, float): return f"{v:.{nd}f}"
+    return str(v)
+lines = []
+w = lines.append
+w("# Localization results on MRCLAM dataset 6")
+w("")
+w("Produced by `tools/results/mrclam.sh` (do not edit by hand): every robot of MRCLAM")
+w("dataset 6 (UTIAS, Leung et al. 2011; real monocular range/bearing detections of barcode")
+w("tubes, commanded odometry, Vicon truth), imported with `semloc import mrclam`, localized")
+w(f"with `semloc localize --manifest` at {particles} particles (KLD-adaptive, min")
+w(f"max(100, N/10)), seed {seed}. All parameters come from the map (camera, symbol")
+w("thresholds, noise) or the localizer's defaults (docs/localizer.md); nothing is set per")
+w("robot. No plausibility rules (`--rules`) in these runs: robot detections and unknown")
+w("barcodes name no landmark class of the map and are skipped (`detections_unmatched`).")
+w("")
+w("Metrics (DESIGN.md): `ate_rmse_m` position RMSE over all frames; `converged` / `time_to_converge_s`:")
+w("first frame after which the error stays below 1.0 m for 10 s of log time;")
+w("`ate_rmse_converged_m` RMSE from that frame on; `node_accuracy` share of frames whose")
+w("estimated nearest node is the truth's; `mean_update_ms` per frame (predict + weight +")
+w("resample) while all 40 runs share the machine's cores.")
+w("")
+w("| map | model | init | robot | ate_rmse_m | converged | time_to_converge_s | ate_rmse_converged_m | node_accuracy | mean_update_ms |")
+w("|---|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    m, model, init, robot = r["name"].split("/")
+    if "error" in r:
+        w(f"| {m} | {model} | {init} | {robot} | error: {r['error']} | | | | | |")
+        continue
+    w(f"| {m} | {model} | {init} | {robot[5:]} | {fmt(r['ate_rmse_m'])} | {fmt(r['converged'])} | "
+      f"{fmt(r['time_to_converge_s'], 1)} | {fmt(r['ate_rmse_converged_m'])} | "
+      f"{fmt(r['node_accuracy'])} | {fmt(r['mean_update_ms'], 3)} |")
+w("")
+w("## Targets (issue 6)")
+w("")
+def verdict(ok): return "**met**" if ok else "**missed**"
+res = []
+mt = get("mrclam", "metric", "truth") + get("mrclam_semantic", "metric", "truth")
+worst = max(r.get("ate_rmse_m", 1e9) for r in mt)
+res.append(("metric model, truth init: ate_rmse_m <= 0.20 m on every robot (both maps)",
+            worst <= 0.20, f"worst {worst:.2f} m; per robot: " +
+            ", ".join(f"{r['name'].split('/')[0]} r{r['name'][-1]} {r['ate_rmse_m']:.2f}" for r in mt)))
+for model in ["contextual", "metric"]:
+    g = get("mrclam", model, "global")
+    ok = all(r.get("converged") and r["time_to_converge_s"] <= 60 for r in g)
+    res.append((f"identity map (mrclam.json), global init, {model}: every robot converges within 60 s",
+                ok, ", ".join(f"r{r['name'][-1]} {fmt(r.get('time_to_converge_s'),1)} s" for r in g)))
+cg = [r for r in get("mrclam", "contextual", "global") + get("mrclam", "contextual", "truth")]
+ok = all(r.get("ate_rmse_converged_m") is not None and r["ate_rmse_converged_m"] <= 0.5 for r in cg)
+res.append(("contextual model after convergence: ate_rmse_converged_m <= 0.5 m (mrclam.json, both inits)", ok,
+            ", ".join(f"{r['name'].split('/')[2]} r{r['name'][-1]} {fmt(r.get('ate_rmse_converged_m'))}" for r in cg)))
+for model in ["contextual", "metric"]:
+    g = get("mrclam_semantic", model, "global")
+    n = sum(1 for r in g if r.get("converged"))
+    res.append((f"semantic map, global init, {model}: at least 4 of 5 robots converge", n >= 4, f"{n} of 5"))
+for text, ok, detail in res:
+    w(f"- {text}: {verdict(ok)} ({detail}).")
+w("")
+w("## Speed of a whole log")
+w("")
+w(f"Robot 3 (the longest log: {single['frames']} frames, {single['detections_in']} detections,")
+w(f"about 15 minutes of log time), contextual model, global init, {particles} particles,")
+w(f"run by itself: **{wall} s wall time, peak memory {int(rss_kb)/1024:.1f} MB** (`/usr/bin/time`),")
+w(f"mean update {single['mean_update_ms']:.3f} ms, p99 {single['p99_update_ms']:.3f} ms.")
+w(f"The 40 runs of the table took {float(end)-float(start):.1f} s together.")
+w("")
+w("Per-update costs against particle count and map size: `tools/results/localize_bench.sh`")
+w("(Google Benchmark, `tools/bench/localize_bench.cc`); see docs/localizer.md.")
+if len(sys.argv) > 7 and os.path.exists(sys.argv[7]):
+    w("")
+    w(open(sys.argv[7]).read().rstrip())
+open(doc, "w").write("\n".join(lines) + "\n")
+print(f"wrote {doc}")
+PY
