@@ -20,14 +20,14 @@ target_compile_definitions(semloc PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(semloc PRIVATE semloc_cli_output semloc_common)
 # The command line sits on top of every stage library that exists.
-foreach(_stage kb rules ontology map log vision filter context localize plan sim service)
+foreach(_stage kb rules ontology map log contextmap vision filter context localize render plan sim service)
   if(TARGET semloc_${_stage})
     target_link_libraries(semloc PRIVATE semloc_${_stage})
   endif()
 endforeach()
 set_target_properties(semloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-semloc_test(semloc_cli_test SOURCES output_test.cc cli_test.cc DEPS semloc_cli_output semloc_test_support)
+semloc_test(semloc_cli_test SOURCES output_test.cc cli_test.cc import_commands_test.cc kb_commands_test.cc DEPS semloc_cli_output semloc_test_support semloc_log semloc_kb)
 # CLI11 and nlohmann-json are large header-only libraries included by every
 # command file: precompile them once.
 target_precompile_headers(semloc PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)

@@ -1,7 +1,154 @@
+// `semloc demo`: the main job on the bundled data, stage by stage, as far as
+// the stages exist — the contextual map of the paper's corridor (node
+// contexts derived by rules), then plausibility filtering and Monte Carlo
+// localization from a global start on a real minute of MRCLAM robot 1, with
+// pictures of the belief before and after.
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
 #include "cli/commands.h"
+#include "cli/output.h"
+#include "common/error.h"
+#include "contextmap/contextual_map.h"
+#include "filter/plausibility_filter.h"
+#include "localize/runner.h"
+#include "log/detection_log.h"
+#include "map/map.h"
+#include "render/belief_picture.h"
+#include "rules/query.h"
 
 namespace semloc::cli {
+namespace {
 
-void RegisterDemoCommands(CLI::App& app) { (void)app; }
+struct DemoArgs {
+  std::string data_dir = std::string(SEMLOC_SOURCE_DIR) + "/data";
+  std::string out_dir = "semloc-demo";
+  uint64_t seed = 1;
+  int particles = 2000;
+};
+
+std::string DataPath(const DemoArgs& a, const std::string& relative) {
+  std::string path = a.data_dir + "/" + relative;
+  if (!std::filesystem::exists(path))
+    ThrowInput(path + ": bundled data not found; give --data DIR (the repository's data/)");
+  return path;
+}
+
+// Stage 1: the paper's floor as a contextual map; which places show a Type A
+// doorplate straight ahead and nearby (the ambiguity of the paper's fig 5).
+void ShowContextualMap(const DemoArgs& a) {
+  map::Map m = map::LoadMap(DataPath(a, "maps/paper_corridor.json"));
+  auto cm = contextmap::ContextualMap::Build(m, contextmap::DefaultRulesDir());
+  const kb::Relation* sees = cm->database().Find("sees");
+  std::cout << "== 1. Contextual map of " << m.name << " (" << m.landmarks.size() << " landmarks, "
+            << m.nodes.size() << " nodes): " << (sees ? sees->size() : 0)
+            << " sees(node, heading, landmark, distance, bearing) "
+            << "facts derived by rules/context.dl\n";
+  rules::QueryResult places = rules::RunQuery(
+      cm->database(),
+      "sees(Node, Heading, Landmark, nearby, front), landmark(Landmark, doorplate_a, _, _, _)");
+  std::cout << "Where a Type A doorplate is seen nearby, in front (paper fig 5: the doorplate "
+               "alone leaves "
+            << places.rows.size() << " (node, heading) hypotheses):\n";
+  Table t;
+  t.columns = places.columns;
+  for (const auto& row : places.rows) {
+    std::vector<Cell> cells;
+    for (size_t i = 0; i < row.size(); ++i)
+      cells.emplace_back(cm->database().Format(row[i], places.types[i]));
+    t.rows.push_back(std::move(cells));
+  }
+  PrintTable(t, OutputFormat::kTable, std::cout);
+}
+
+// Stage 2: filter + localize a real minute of MRCLAM robot 1 from a global
+// start with both measurement models; belief pictures of the contextual run.
+void ShowLocalization(const DemoArgs& a) {
+  const std::string map_path = DataPath(a, "maps/mrclam.json");
+  const std::string log_path = DataPath(a, "logs/mrclam6_robot1_60s.jsonl");
+  map::Map m = map::LoadMap(map_path);
+  std::vector<log::Frame> frames = log::ReadDetectionLog(log_path);
+  std::filesystem::create_directories(a.out_dir);
+  std::cout << "\n== 2. Localization: " << log_path << " (" << frames.size()
+            << " frames, real MRCLAM camera detections) on " << m.name
+            << ", global start, plausibility rules before every update\n";
+
+  Table t;
+  t.columns = {"model",
+               "converged",
+               "time_to_converge_s",
+               "ate_rmse_m",
+               "ate_rmse_converged_m",
+               "node_accuracy",
+               "detections_in",
+               "detections_rejected",
+               "mean_update_ms"};
+  for (const std::string model : {"contextual", "metric"}) {
+    localize::RunOptions o;
+    o.model = model;
+    o.init = localize::InitMode::kGlobal;
+    o.filter.particles = o.filter.max_particles = a.particles;
+    o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
+    o.filter.seed = a.seed;
+    filter::PlausibilityFilter plausibility(m);
+    auto to_scene = [&m](const localize::FrameProgress& p, const std::string& title) {
+      render::BeliefScene scene;
+      scene.map = &m;
+      for (const auto& particle : p.filter.particles())
+        scene.particles.push_back({particle.pose, particle.weight});
+      scene.truth = p.frame.truth;
+      scene.estimate = p.estimate.pose;
+      scene.title = title;
+      return scene;
+    };
+    std::string first_png = a.out_dir + "/belief_" + model + "_start.png";
+    std::string last_png = a.out_dir + "/belief_" + model + "_end.png";
+    localize::RunMetrics r = localize::RunLocalization(
+        m, frames, log_path, o, &plausibility, nullptr, [&](const localize::FrameProgress& p) {
+          if (p.done == 1)
+            render::WriteBeliefPng(to_scene(p, model + " model, after the first frame"), first_png);
+          if (p.done == p.total)
+            render::WriteBeliefPng(
+                to_scene(p, model + " model, after " + std::to_string(p.total) + " frames"),
+                last_png);
+        });
+    auto opt = [](const std::optional<double>& v) -> Cell {
+      return v ? Cell(*v) : Cell(std::string("-"));
+    };
+    t.rows.push_back({model, r.converged, opt(r.time_to_converge_s), r.ate_rmse_m,
+                      opt(r.ate_rmse_converged_m), r.node_accuracy,
+                      static_cast<int64_t>(r.detections_in),
+                      static_cast<int64_t>(r.detections_rejected), r.mean_update_ms});
+    std::cout << "belief pictures: " << first_png << ", " << last_png << "\n";
+  }
+  PrintTable(t, OutputFormat::kTable, std::cout);
+}
+
+void RunDemo(const DemoArgs& a) {
+  ShowContextualMap(a);
+  ShowLocalization(a);
+  std::cout << "\n== 3. Active planning (paper III): not built yet; `semloc demo` will pick "
+               "actions by information gain once the planner lands.\n";
+}
+
+}  // namespace
+
+void RegisterDemoCommands(CLI::App& app) {
+  auto args = std::make_shared<DemoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "Run the main job on the bundled data: the contextual map of the paper's corridor, then\n"
+      "plausibility filtering and localization of a real MRCLAM minute from a global start,\n"
+      "printing the results and writing belief pictures (PNG) to --out-dir");
+  cmd->add_option("--data", args->data_dir, "folder of the bundled data")->capture_default_str();
+  cmd->add_option("--out-dir", args->out_dir, "where the pictures go")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
+      ->capture_default_str();
+  cmd->add_option("--particles", args->particles, "particles of the filter")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  cmd->callback([args] { RunDemo(*args); });
+}
 
 }  // namespace semloc::cli

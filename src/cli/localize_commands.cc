@@ -22,6 +22,7 @@
 #include "common/error.h"
 #include "common/text.h"
 #include "context/context_facts.h"
+#include "filter/plausibility_filter.h"
 #include "localize/runner.h"
 #include "log/detection_log.h"
 #include "map/map.h"
@@ -36,6 +37,7 @@ struct LocalizeArgs {
   int min_particles = 0, max_particles = 0;  // 0: derived from --particles
   uint64_t seed = 1;
   int threads = 0;
+  bool no_filter = false;
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -62,12 +64,14 @@ localize::RunOptions MakeRunOptions(const std::string& model, const std::string&
   return o;
 }
 
-void RejectRules(const std::string& rules_dir) {
-  if (!rules_dir.empty())
-    ThrowRuntime("--rules " + rules_dir +
-                 ": the rules-based plausibility filter is not available yet in this build; "
-                 "run without --rules (labels naming no map class are skipped and counted as "
-                 "detections_unmatched)");
+// The plausibility filter every frame goes through before the update
+// (issue 6 item 3), or none with --no-filter. One per run: not thread-safe.
+std::unique_ptr<filter::DetectionFilter> MakeDetectionFilter(const map::Map& map,
+                                                             const LocalizeArgs& a) {
+  if (a.no_filter) return nullptr;
+  filter::PlausibilityFilter::Options options;
+  options.rules_dir = a.rules_dir;
+  return std::make_unique<filter::PlausibilityFilter>(map, options);
 }
 
 // A one-line progress bar on standard error, drawn only on a terminal.
@@ -117,7 +121,6 @@ void RunOne(const LocalizeArgs& a) {
   if (a.map_path.empty() || a.log_path.empty())
     ThrowInput("localize: --map and --log are required (or --manifest FILE.json)");
   if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
-  RejectRules(a.rules_dir);
   localize::RunOptions o =
       MakeRunOptions(a.model, a.init, a.particles, a.min_particles, a.max_particles, a.seed);
   map::Map map = map::LoadMap(a.map_path);
@@ -130,8 +133,10 @@ void RunOne(const LocalizeArgs& a) {
   localize::RunMetrics m;
   {
     ProgressBar bar;
-    m = localize::RunLocalization(map, frames, a.log_path, o, nullptr, csv.get(),
-                                  [&bar](size_t d, size_t t) { bar(d, t); });
+    std::unique_ptr<filter::DetectionFilter> detection_filter = MakeDetectionFilter(map, a);
+    m = localize::RunLocalization(
+        map, frames, a.log_path, o, detection_filter.get(), csv.get(),
+        [&bar](const localize::FrameProgress& p) { bar(p.done, p.total); });
   }
   if (csv) {
     csv->close();
@@ -201,7 +206,6 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
 }
 
 void RunManifest(const LocalizeArgs& a) {
-  RejectRules(a.rules_dir);
   std::vector<ManifestRun> runs = ReadManifest(a);
   // Each distinct map is loaded once and shared (a Map is immutable).
   std::map<std::string, std::shared_ptr<const map::Map>> maps;
@@ -226,8 +230,10 @@ void RunManifest(const LocalizeArgs& a) {
           csv = std::make_unique<std::ofstream>(r.trajectory_path, std::ios::trunc);
           if (!*csv) ThrowInput(r.trajectory_path + ": cannot create the trajectory file");
         }
-        outcomes[i].metrics = localize::RunLocalizationFile(*maps[r.map_path], r.log_path,
-                                                            r.options, nullptr, csv.get());
+        std::unique_ptr<filter::DetectionFilter> detection_filter =
+            MakeDetectionFilter(*maps[r.map_path], a);
+        outcomes[i].metrics = localize::RunLocalizationFile(
+            *maps[r.map_path], r.log_path, r.options, detection_filter.get(), csv.get());
       } catch (const Error& e) {
         outcomes[i].error = e.what();
       } catch (const std::exception& e) {
@@ -327,7 +333,10 @@ void RegisterLocalize(CLI::App& app) {
       ->check(CLI::IsMember({"global", "truth"}));
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
       ->capture_default_str();
-  cmd->add_option("--rules", args->rules_dir, "plausibility rules folder (detection filter)");
+  cmd->add_option("--rules", args->rules_dir,
+                  "rules folder of the plausibility filter (default: the bundled rules/)");
+  cmd->add_flag("--no-filter", args->no_filter,
+                "skip the plausibility filter: every detection reaches the localizer");
   cmd->add_option("--out", args->out_path,
                   "result JSON (required for one log; with --manifest, all results)");
   cmd->add_option("--trajectory", args->trajectory_path,

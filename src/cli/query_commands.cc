@@ -7,8 +7,10 @@
 #include "cli/commands.h"
 #include "cli/output.h"
 #include "common/error.h"
+#include "contextmap/contextual_map.h"
 #include "kb/database.h"
 #include "kb/sqlite_store.h"
+#include "map/map.h"
 #include "rules/analysis.h"
 #include "rules/diagnostics.h"
 #include "rules/engine.h"
@@ -22,12 +24,18 @@ namespace {
 
 struct Source {
   std::string kb;
+  std::string map;  // answer from the map's contextual map instead
   std::string program;
   std::string fact_dir = ".";
 };
 
 void AddSourceOptions(CLI::App* command, Source* source) {
   command->add_option("--kb", source->kb, "Knowledge base file (SQLite, see `semloc kb init`)");
+  command
+      ->add_option("--map", source->map,
+                   "Map file: ask its contextual map (map facts, ontology, node contexts of "
+                   "rules/context.dl such as sees(Node, Heading, Landmark, Distance, Bearing))")
+      ->excludes("--kb");
   command->add_option("--program", source->program,
                       "Rule program (.dl) whose rules are evaluated before answering");
   command
@@ -40,7 +48,7 @@ void AddSourceOptions(CLI::App* command, Source* source) {
 // program (empty when none was given).
 rules::Program LoadSources(const Source& source, kb::Database& db) {
   if (source.kb.empty() && source.program.empty()) {
-    ThrowInput("nothing to ask: give --kb FILE (a knowledge base) or --program FILE.dl");
+    ThrowInput("nothing to ask: give --kb FILE (a knowledge base), --map MAP or --program FILE.dl");
   }
   if (!source.kb.empty()) kb::SqliteStore::Open(source.kb, true).LoadInto(db);
   rules::Program program;
@@ -104,13 +112,25 @@ void RegisterQueryCommands(CLI::App& app) {
   query->add_option("--timeout", args->timeout, "Limit on evaluation seconds (exit 3)")
       ->capture_default_str();
   query->callback([args] {
-    kb::Database db;
-    rules::Program program = LoadSources(args->source, db);
     rules::EngineOptions options;
     options.max_tuples = args->max_tuples;
     options.timeout_seconds = args->timeout;
+    kb::Database kb_db;
+    kb::Database* db = &kb_db;
+    rules::Program program;
+    std::unique_ptr<map::Map> map;
+    std::unique_ptr<contextmap::ContextualMap> contextual;
+    if (!args->source.map.empty()) {
+      if (!args->source.program.empty())
+        ThrowInput("--map answers from the bundled context rules; --program goes with --kb");
+      map = std::make_unique<map::Map>(map::LoadMap(args->source.map));
+      contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir());
+      db = &contextual->database();
+    } else {
+      program = LoadSources(args->source, kb_db);
+    }
     rules::QueryResult result = rules::RunQuery(
-        db, args->query, args->source.program.empty() ? nullptr : &program, options);
+        *db, args->query, args->source.program.empty() ? nullptr : &program, options);
     Table table;
     if (result.columns.empty()) {
       table.columns = {"holds"};
@@ -120,7 +140,7 @@ void RegisterQueryCommands(CLI::App& app) {
       for (const auto& row : result.rows) {
         std::vector<Cell> cells;
         for (size_t i = 0; i < row.size(); ++i)
-          cells.push_back(ToCell(db, row[i], result.types[i]));
+          cells.push_back(ToCell(*db, row[i], result.types[i]));
         table.rows.push_back(std::move(cells));
       }
     }

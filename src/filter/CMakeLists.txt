@@ -1,1 +1,8 @@
-# Stage library: see DESIGN.md. Filled in as the stage is built.
+# The false-positive filter (detection_filter.h): the plausibility rules
+# evaluated frame-scoped (plausibility_filter.h).
+semloc_library(filter
+  SOURCES plausibility_filter.cc
+  DEPS semloc_common semloc_log semloc_map semloc_rules semloc_contextmap)
+semloc_test(semloc_filter_test
+  SOURCES plausibility_filter_test.cc filter_cli_test.cc
+  DEPS semloc_filter semloc_test_support)

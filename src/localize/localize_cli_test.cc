@@ -121,11 +121,20 @@ TEST(LocalizeCliTest, UnknownLabelsAreCountedNotFatal) {
       "\n"
       R"({"t": 1, "odom": {"v": 0.1, "w": 0, "dt": 1}, "detections": [{"id": "d2", "label": "robot", "score": 1, "range": 2, "bearing": 0}], "truth": {"x": 1.1, "y": 1, "theta": 0}})"
       "\n");
+  // The plausibility rules reject both (unknown class, moving object)...
   auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", file,
                       "--init", "truth", "--particles", "200", "--out", dir + "/o.json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["detections_in"], 2);
+  EXPECT_EQ(j["detections_rejected"], 2);
+  EXPECT_EQ(j["detections_unmatched"], 0);
+  // ...and without the filter the model skips them and counts them.
+  r = RunSemloc({"localize", "--map", SourcePath("data/maps/mrclam.json"), "--log", file, "--init",
+                 "truth", "--particles", "200", "--no-filter", "--out", dir + "/o.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["detections_rejected"], 0);
   EXPECT_EQ(j["detections_unmatched"], 2);
 }
 
@@ -142,9 +151,31 @@ TEST(LocalizeCliTest, UsageErrors) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("missing.jsonl"), std::string::npos) << r.err;
   r = RunSemloc({"localize", "--map", map, "--log", log, "--out", dir + "/o.json", "--rules",
-                 SourcePath("rules")});
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
+                 dir + "/no-such-rules"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no-such-rules"), std::string::npos) << r.err;
+}
+
+// Every frame goes through the plausibility rules: the robots MRCLAM's
+// cameras saw (31 in the bundled minute of robot 1) are rejected before the
+// update; with --no-filter they reach the model, which can only skip them.
+TEST(LocalizeCliTest, PlausibilityFilterRejectsBeforeTheUpdate) {
+  std::string dir = MakeTempDir("loc_cli_filter");
+  std::string map = SourcePath("data/maps/mrclam.json");
+  std::string log = SourcePath("data/logs/mrclam6_robot1_60s.jsonl");
+  auto r = RunSemloc({"localize", "--map", map, "--log", log, "--init", "truth", "--particles",
+                      "300", "--out", dir + "/filtered.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto filtered = nlohmann::json::parse(r.out);
+  EXPECT_EQ(filtered["detections_in"], 202);
+  EXPECT_GE(filtered["detections_rejected"].get<int>(), 31);
+  EXPECT_EQ(filtered["detections_unmatched"], 0);
+  r = RunSemloc({"localize", "--map", map, "--log", log, "--init", "truth", "--particles", "300",
+                 "--no-filter", "--out", dir + "/unfiltered.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto unfiltered = nlohmann::json::parse(r.out);
+  EXPECT_EQ(unfiltered["detections_rejected"], 0);
+  EXPECT_EQ(unfiltered["detections_unmatched"], 31);
 }
 
 TEST(LocalizeCliTest, ManifestRunsInParallelIntoOneTable) {

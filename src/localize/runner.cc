@@ -97,7 +97,7 @@ RunMetrics RunLocalization(const map::Map& map, const std::vector<log::Frame>& f
         o << ",,,";
       o << '\n';
     }
-    if (progress) progress(fi + 1, frames.size());
+    if (progress) progress(FrameProgress{fi + 1, frames.size(), frame, pf, est});
   }
   ComputeMetrics(records, metrics);
   metrics.final_particles = static_cast<int>(pf.particles().size());

@@ -38,8 +38,16 @@ struct RunOptions {
   MeasurementOptions measurement;
 };
 
-// Called after each frame with (frames done, frames total).
-using ProgressFn = std::function<void(size_t, size_t)>;
+// What an observer sees after each frame: progress, the frame, the filter
+// (particles, entropy) and the estimate just computed. Used for progress
+// bars and for pictures of the belief.
+struct FrameProgress {
+  size_t done = 0, total = 0;
+  const log::Frame& frame;
+  const ParticleFilter& filter;
+  const Estimate& estimate;
+};
+using ProgressFn = std::function<void(const FrameProgress&)>;
 
 // Runs the filter over `frames`; `source` names the log in errors. Throws
 // Error(kInput) for a truth init on a log without truth.
