@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/json_text.h"
 
 namespace semloc::log {
 
@@ -17,15 +18,6 @@ using nlohmann::json;
 
 [[noreturn]] void Fail(const std::string& where, const std::string& path, const std::string& what) {
   ThrowInput(where + ": " + path + ": " + what);
-}
-
-std::string TypeName(const json& j) {
-  if (j.is_number()) return "a number";
-  if (j.is_string()) return "a string";
-  if (j.is_boolean()) return "a boolean";
-  if (j.is_null()) return "null";
-  if (j.is_array()) return "an array";
-  return "an object";
 }
 
 std::string Join(const std::string& path, const std::string& key) {
@@ -40,7 +32,7 @@ double NumberValue(const json& value, const std::string& where, const std::strin
   const char* need = bound == Bound::kAny           ? "must be a finite number"
                      : bound == Bound::kNonNegative ? "must be a finite number >= 0"
                                                     : "must be a number in [0, 1]";
-  if (!value.is_number()) Fail(where, path, std::string(need) + ", got " + TypeName(value));
+  if (!value.is_number()) Fail(where, path, std::string(need) + ", got " + JsonTypeName(value));
   double x = value.get<double>();
   bool ok = std::isfinite(x) && (bound == Bound::kAny || x >= 0) &&
             (bound != Bound::kUnitInterval || x <= 1);
@@ -65,7 +57,7 @@ std::string NonEmptyString(const json& obj, const char* key, const std::string& 
   auto it = obj.find(key);
   std::string p = Join(path, key);
   if (it == obj.end()) Fail(where, p, "missing (required)");
-  if (!it->is_string()) Fail(where, p, "must be a non-empty string, got " + TypeName(*it));
+  if (!it->is_string()) Fail(where, p, "must be a non-empty string, got " + JsonTypeName(*it));
   std::string s = it->get<std::string>();
   if (s.empty()) Fail(where, p, "must be a non-empty string");
   return s;
@@ -89,7 +81,7 @@ Odometry OdometryFromJson(const json& j, const std::string& where) {
   Odometry odom;
   if (j.is_null()) return odom;  // explicit "no motion information"
   if (!j.is_object()) {
-    Fail(where, "odom", "must be {v, w, dt}, {dx, dy, dtheta} or null, got " + TypeName(j));
+    Fail(where, "odom", "must be {v, w, dt}, {dx, dy, dtheta} or null, got " + JsonTypeName(j));
   }
   bool velocity = j.contains("v") || j.contains("w") || j.contains("dt");
   bool increment = j.contains("dx") || j.contains("dy") || j.contains("dtheta");
@@ -116,7 +108,7 @@ Odometry OdometryFromJson(const json& j, const std::string& where) {
 }
 
 Detection DetectionFromJson(const json& j, const std::string& where, const std::string& path) {
-  if (!j.is_object()) Fail(where, path, "must be an object, got " + TypeName(j));
+  if (!j.is_object()) Fail(where, path, "must be an object, got " + JsonTypeName(j));
   Detection d;
   d.id = NonEmptyString(j, "id", where, path);
   d.label = NonEmptyString(j, "label", where, path);
@@ -178,7 +170,7 @@ Pose2 Odometry::AsIncrement() const {
 }
 
 Frame FrameFromJson(const json& j, const std::string& where) {
-  if (!j.is_object()) ThrowInput(where + ": a frame must be a JSON object, got " + TypeName(j));
+  if (!j.is_object()) ThrowInput(where + ": a frame must be a JSON object, got " + JsonTypeName(j));
   Frame f;
   f.t = RequiredNumber(j, "t", where, "");
   auto odom = j.find("odom");
@@ -189,7 +181,7 @@ Frame FrameFromJson(const json& j, const std::string& where) {
 
   auto dets = j.find("detections");
   if (dets == j.end()) Fail(where, "detections", "missing (required; may be [])");
-  if (!dets->is_array()) Fail(where, "detections", "must be an array, got " + TypeName(*dets));
+  if (!dets->is_array()) Fail(where, "detections", "must be an array, got " + JsonTypeName(*dets));
   std::unordered_map<std::string, size_t> first_index;
   for (size_t i = 0; i < dets->size(); ++i) {
     std::string path = "detections[" + std::to_string(i) + "]";
@@ -204,7 +196,7 @@ Frame FrameFromJson(const json& j, const std::string& where) {
 
   if (auto truth = j.find("truth"); truth != j.end()) {
     if (!truth->is_object()) {
-      Fail(where, "truth", "must be an object {x, y, theta}, got " + TypeName(*truth));
+      Fail(where, "truth", "must be an object {x, y, theta}, got " + JsonTypeName(*truth));
     }
     OnlyFields(*truth, {"x", "y", "theta"}, where, "truth");
     f.truth = Pose2{RequiredNumber(*truth, "x", where, "truth"),

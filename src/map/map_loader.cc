@@ -12,6 +12,7 @@
 
 #include "common/diagnostic.h"
 #include "common/error.h"
+#include "common/json_text.h"
 #include "common/text.h"
 #include "map/map.h"
 
@@ -23,15 +24,6 @@ using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTolerance = 1e-6;     // metres: "inside the bounds" slack
 constexpr double kMaxCoordinate = 1e7;  // metres: keeps every extent finite
-
-std::string TypeName(const json& j) {
-  if (j.is_number()) return "a number";
-  if (j.is_string()) return "a string";
-  if (j.is_boolean()) return "a boolean";
-  if (j.is_null()) return "null";
-  if (j.is_array()) return "an array";
-  return "an object";
-}
 
 std::string Quote(const std::string& s) { return '"' + s + '"'; }
 
@@ -51,19 +43,19 @@ class Reader {
     ThrowInput(file_ + ": " + path + ": " + what);
   }
   double Number(const json& j, const std::string& path) const {
-    if (!j.is_number()) Fail(path, "expected a number, got " + TypeName(j));
+    if (!j.is_number()) Fail(path, "expected a number, got " + JsonTypeName(j));
     double v = j.get<double>();
     if (!std::isfinite(v)) Fail(path, "expected a finite number, got " + Fmt(v));
     return v;
   }
   std::string String(const json& j, const std::string& path) const {
-    if (!j.is_string()) Fail(path, "expected a string, got " + TypeName(j));
+    if (!j.is_string()) Fail(path, "expected a string, got " + JsonTypeName(j));
     std::string s = j.get<std::string>();
     if (s.empty()) Fail(path, "must not be empty");
     return s;
   }
   const json& Array(const json& j, const std::string& path) const {
-    if (!j.is_array()) Fail(path, "expected an array, got " + TypeName(j));
+    if (!j.is_array()) Fail(path, "expected an array, got " + JsonTypeName(j));
     return j;
   }
   Vec2 Point(const json& j, const std::string& path) const {
@@ -80,7 +72,7 @@ class Obj {
  public:
   Obj(const Reader& r, const json& j, std::string path, std::vector<std::string> keys)
       : r_(r), j_(j), path_(std::move(path)) {
-    if (!j.is_object()) r.Fail(path_, "expected an object, got " + TypeName(j));
+    if (!j.is_object()) r.Fail(path_, "expected an object, got " + JsonTypeName(j));
     for (const auto& [key, value] : j.items()) {
       (void)value;
       if (std::find(keys.begin(), keys.end(), key) == keys.end())
