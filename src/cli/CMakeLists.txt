@@ -8,13 +8,10 @@ add_executable(semloc
   kb_commands.cc
   query_commands.cc
   rules_commands.cc
-  rules_test_commands.cc
   map_commands.cc
   import_commands.cc
   vision_commands.cc
-  localize_commands.cc
-  plan_commands.cc
-  serve_commands.cc)
+  localize_commands.cc)
 target_compile_definitions(semloc PRIVATE
   SEMLOC_VERSION="${PROJECT_VERSION}"
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

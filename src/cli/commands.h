@@ -10,13 +10,10 @@ namespace semloc::cli {
 void RegisterKbCommands(CLI::App& app);        // kb init | load | dump
 void RegisterQueryCommands(CLI::App& app);     // query, explain
 void RegisterRulesCommands(CLI::App& app);     // rules run | check | explain
-void RegisterRulesTestCommands(CLI::App& app); // rules test | fmt | lint
-void RegisterMapCommands(CLI::App& app);       // map check, context, filter
+void RegisterMapCommands(CLI::App& app);       // map check, filter
 void RegisterImportCommands(CLI::App& app);    // import mrclam
 void RegisterVisionCommands(CLI::App& app);    // models train, detect
-void RegisterLocalizeCommands(CLI::App& app);  // localize
-void RegisterPlanCommands(CLI::App& app);      // plan, sim
-void RegisterServeCommands(CLI::App& app);     // serve
+void RegisterLocalizeCommands(CLI::App& app);  // localize, context
 void RegisterDemoCommands(CLI::App& app);      // demo
 
 }  // namespace semloc::cli

@@ -25,13 +25,10 @@ int main(int argc, char** argv) {
   RegisterKbCommands(app);
   RegisterQueryCommands(app);
   RegisterRulesCommands(app);
-  RegisterRulesTestCommands(app);
   RegisterMapCommands(app);
   RegisterImportCommands(app);
   RegisterVisionCommands(app);
   RegisterLocalizeCommands(app);
-  RegisterPlanCommands(app);
-  RegisterServeCommands(app);
 
   try {
     app.parse(argc, argv);
