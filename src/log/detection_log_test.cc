@@ -1,6 +1,7 @@
 #include "log/detection_log.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -19,7 +20,9 @@ using nlohmann::json;
 
 // A fresh file under the test temp dir holding `text`.
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  auto dir = std::filesystem::temp_directory_path() / "semloc_log_test";
+  // One folder per process: ctest runs the cases of this binary in parallel.
+  auto dir =
+      std::filesystem::temp_directory_path() / ("semloc_log_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string path = (dir / name).string();
   std::ofstream(path, std::ios::binary) << text;

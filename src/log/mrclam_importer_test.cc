@@ -1,6 +1,7 @@
 #include "log/mrclam_importer.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -35,7 +36,8 @@ MrclamOptions TinyOptions() {
 // `text` (nothing replaced when file is empty).
 std::string TinyCopyWith(const std::string& name, const std::string& file,
                          const std::string& text) {
-  fs::path dir = fs::temp_directory_path() / ("semloc_mrclam_test_" + name);
+  fs::path dir =
+      fs::temp_directory_path() / ("semloc_mrclam_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   for (const auto& e : fs::directory_iterator(TinyDataset())) {

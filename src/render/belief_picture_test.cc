@@ -1,6 +1,7 @@
 #include "render/belief_picture.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -30,7 +31,9 @@ TEST(BeliefPicture, WritesPngWithMapAspectAndParticles) {
   scene.truth = Pose2{5, 2.5, 0};
   scene.estimate = Pose2{5.2, 2.4, 0.1};
   scene.title = "test";
-  std::string path = (std::filesystem::temp_directory_path() / "semloc_belief_test.png").string();
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("semloc_belief_test_" + std::to_string(::getpid()) + ".png"))
+                         .string();
   WriteBeliefPng(scene, path, {.max_side_px = 400});
   cv::Mat image = cv::imread(path);
   ASSERT_FALSE(image.empty());
