@@ -11,7 +11,10 @@ add_executable(semloc
   map_commands.cc
   import_commands.cc
   vision_commands.cc
-  localize_commands.cc)
+  localize_commands.cc
+  plan_commands.cc
+  sim_commands.cc
+  serve_commands.cc)
 target_compile_definitions(semloc PRIVATE
   SEMLOC_VERSION="${PROJECT_VERSION}"
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

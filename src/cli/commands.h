@@ -14,6 +14,9 @@ void RegisterMapCommands(CLI::App& app);       // map check, filter
 void RegisterImportCommands(CLI::App& app);    // import mrclam
 void RegisterVisionCommands(CLI::App& app);    // models train, detect
 void RegisterLocalizeCommands(CLI::App& app);  // localize, context
+void RegisterPlanCommands(CLI::App& app);      // plan
+void RegisterSimCommands(CLI::App& app);       // sim
+void RegisterServeCommands(CLI::App& app);     // serve
 void RegisterDemoCommands(CLI::App& app);      // demo
 
 }  // namespace semloc::cli

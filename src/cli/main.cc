@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   RegisterImportCommands(app);
   RegisterVisionCommands(app);
   RegisterLocalizeCommands(app);
+  RegisterPlanCommands(app);
+  RegisterSimCommands(app);
+  RegisterServeCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,8 @@
+// `semloc serve`: being built (see the open issue); registers nothing yet.
+#include "cli/commands.h"
+
+namespace semloc::cli {
+
+void RegisterServeCommands(CLI::App& /*app*/) {}
+
+}  // namespace semloc::cli

@@ -1,0 +1,86 @@
+#include "localize/belief_file.h"
+
+#include <cmath>
+#include <fstream>
+
+#include "common/error.h"
+#include "common/json_text.h"
+#include "common/text.h"
+
+namespace semloc::localize {
+namespace {
+
+[[noreturn]] void Fail(const std::string& source, const std::string& where, const std::string& what) {
+  ThrowInput(source + ": " + where + ": " + what);
+}
+
+}  // namespace
+
+nlohmann::json BeliefToJson(const BeliefFile& belief) {
+  nlohmann::json particles = nlohmann::json::array();
+  for (const Particle& p : belief.particles) {
+    particles.push_back({p.pose.x, p.pose.y, p.pose.theta, p.weight});
+  }
+  return {{"map", belief.map}, {"t", belief.t}, {"particles", std::move(particles)}};
+}
+
+BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source) {
+  if (!json.is_object()) Fail(source, "(top level)", "must be an object, not " + JsonTypeName(json));
+  BeliefFile belief;
+  for (const auto& [key, value] : json.items()) {
+    if (key == "map") {
+      if (!value.is_string()) Fail(source, "map", "must be a string, not " + JsonTypeName(value));
+      belief.map = value.get<std::string>();
+    } else if (key == "t") {
+      if (!value.is_number() || !std::isfinite(value.get<double>())) {
+        Fail(source, "t", "must be a finite number");
+      }
+      belief.t = value.get<double>();
+    } else if (key == "particles") {
+      if (!value.is_array()) Fail(source, "particles", "must be an array, not " + JsonTypeName(value));
+      double total = 0;
+      for (size_t i = 0; i < value.size(); ++i) {
+        const auto& row = value[i];
+        const std::string where = "particles[" + std::to_string(i) + "]";
+        if (!row.is_array() || row.size() != 4) Fail(source, where, "must be [x, y, theta, weight]");
+        double v[4];
+        for (int k = 0; k < 4; ++k) {
+          if (!row[k].is_number() || !std::isfinite(row[k].get<double>())) {
+            Fail(source, where + "[" + std::to_string(k) + "]", "must be a finite number");
+          }
+          v[k] = row[k].get<double>();
+        }
+        if (v[3] < 0) Fail(source, where + "[3]", "weight must be >= 0");
+        total += v[3];
+        belief.particles.push_back({Pose2{v[0], v[1], v[2]}, v[3]});
+      }
+      if (belief.particles.empty()) Fail(source, "particles", "must hold at least one particle");
+      if (!(total > 0)) Fail(source, "particles", "weights must not all be 0");
+    } else if (key != "$schema") {
+      Fail(source, key, "unknown field (expected map, t, particles)");
+    }
+  }
+  if (!json.contains("particles")) Fail(source, "particles", "missing");
+  return belief;
+}
+
+BeliefFile ParseBeliefFile(const std::string& text, const std::string& source) {
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    ThrowInput(source + ": invalid JSON: " + e.what());
+  }
+  return BeliefFromJson(json, source);
+}
+
+BeliefFile ReadBeliefFile(const std::string& path) { return ParseBeliefFile(ReadFile(path), path); }
+
+void WriteBeliefFile(const std::string& path, const BeliefFile& belief) {
+  std::ofstream out(path);
+  if (!out) ThrowRuntime(path + ": cannot write belief file");
+  out << BeliefToJson(belief).dump() << "\n";
+  if (!out) ThrowRuntime(path + ": write failed");
+}
+
+}  // namespace semloc::localize

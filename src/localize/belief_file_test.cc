@@ -1,0 +1,47 @@
+#include "localize/belief_file.h"
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "support/process.h"
+
+namespace semloc::localize {
+namespace {
+
+TEST(BeliefFile, RoundTripsThroughAFile) {
+  BeliefFile belief{"corridor", 12.5, {{{1, 2, 0.5}, 0.25}, {{-3, 4.5, -1}, 0.75}}};
+  const std::string path = testing::MakeTempDir("belief") + "/belief.json";
+  WriteBeliefFile(path, belief);
+  BeliefFile back = ReadBeliefFile(path);
+  EXPECT_EQ(back.map, "corridor");
+  EXPECT_EQ(back.t, 12.5);
+  ASSERT_EQ(back.particles.size(), 2u);
+  EXPECT_EQ(back.particles[1].pose.x, -3);
+  EXPECT_EQ(back.particles[1].pose.theta, -1);
+  EXPECT_EQ(back.particles[1].weight, 0.75);
+}
+
+void ExpectRejected(const std::string& text, const std::string& fragment) {
+  try {
+    ParseBeliefFile(text, "b.json");
+    FAIL() << "accepted: " << text;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(BeliefFile, RejectsBadInputNamingTheField) {
+  ExpectRejected("{", "b.json: invalid JSON");
+  ExpectRejected("[]", "must be an object");
+  ExpectRejected(R"({"t": 1})", "particles: missing");
+  ExpectRejected(R"({"particles": []})", "at least one particle");
+  ExpectRejected(R"({"particles": [[1, 2, 3]]})", "particles[0]: must be [x, y, theta, weight]");
+  ExpectRejected(R"({"particles": [[1, "a", 3, 1]]})", "particles[0][1]: must be a finite number");
+  ExpectRejected(R"({"particles": [[1, 2, 3, -1]]})", "particles[0][3]: weight must be >= 0");
+  ExpectRejected(R"({"particles": [[1, 2, 3, 0]]})", "must not all be 0");
+  ExpectRejected(R"({"particles": [[1, 2, 3, 1]], "weights": 2})", "weights: unknown field");
+}
+
+}  // namespace
+}  // namespace semloc::localize
