@@ -8,3 +8,5 @@ semloc_test(semloc_rules_test
   SOURCES lexer_test.cc parser_test.cc analysis_test.cc engine_test.cc frame_session_test.cc
           query_test.cc rules_cli_test.cc
   DEPS semloc_rules semloc_test_support)
+# Rule authoring tools: semloc rules test | fmt | lint (rules/README.md).
+add_subdirectory(authoring)

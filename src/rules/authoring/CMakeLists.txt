@@ -1,0 +1,1 @@
+# Rule authoring tools (rules test | fmt | lint): filled in as they are built.
