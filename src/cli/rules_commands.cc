@@ -1,12 +1,19 @@
 // semloc rules run | check | explain: the rule engine on the command line,
-// Soufflé-compatible for `run` (rules/runner.h).
+// Soufflé-compatible for `run` (rules/runner.h); semloc rules test | fmt |
+// lint: the authoring tools for rule writers (rules/authoring/, rules/README.md).
+#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/text.h"
 #include "kb/database.h"
 #include "rules/analysis.h"
+#include "rules/authoring/formatter.h"
+#include "rules/authoring/linter.h"
+#include "rules/authoring/test_file.h"
+#include "rules/authoring/test_runner.h"
 #include "rules/engine.h"
 #include "rules/parser.h"
 #include "rules/runner.h"
@@ -77,11 +84,158 @@ void AddExplainOptions(CLI::App* command, ExplainOptions* options) {
       ->check(CLI::IsMember({"text", "json"}));
 }
 
+void RegisterTestCommand(CLI::App* rules) {
+  struct TestArgs {
+    std::vector<std::string> paths = {"rules/"};
+    std::string run;
+    std::string format = "text";
+    std::string junit;
+    bool coverage = false;
+    double threshold = -1;
+    int depth = 8;
+    LimitOptions limits;
+  };
+  auto args = std::make_shared<TestArgs>();
+  CLI::App* test = rules->add_subcommand(
+      "test",
+      "Run the rule tests (.test files: named cases of facts and expectations, rules/README.md)\n"
+      "and report failures with the proof tree of each unexpected tuple. Exit code 1 when a\n"
+      "case fails (or coverage is below --threshold), 2 when a test file is malformed");
+  test->add_option("PATH", args->paths, "Test files or folders searched for *.test")
+      ->capture_default_str();
+  test->add_option("--run", args->run, "Run only the cases whose name matches this regex");
+  test->add_option("--format", args->format, "Report format: text or json")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
+  test->add_option("--junit", args->junit, "Also write a JUnit XML report to this file");
+  test->add_flag("--coverage", args->coverage,
+                 "Report for each rule how many cases made it fire, and the rules never fired");
+  test->add_option("--threshold", args->threshold,
+                   "Fail when less than this percentage of the rules fired (implies --coverage)")
+      ->check(CLI::Range(0.0, 100.0));
+  test->add_option("--depth", args->depth, "Levels of the proof trees in failure reports")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  AddLimitOptions(test, &args->limits);
+  test->callback([args] {
+    // Every file is parsed before any case runs: a malformed file stops the
+    // run (exit 2) with all its diagnostics, so no case is skipped silently.
+    std::vector<rules::authoring::TestFile> files;
+    std::string errors;
+    for (const std::string& path : rules::authoring::FindTestFiles(args->paths)) {
+      try {
+        files.push_back(rules::authoring::ParseTestFile(path));
+      } catch (const Error& e) {
+        if (e.kind() != Error::Kind::kInput) throw;
+        errors += e.what();
+      }
+    }
+    if (!errors.empty()) ThrowInput(errors + "malformed test file: no case was run");
+    rules::authoring::TestRunOptions options;
+    options.name_filter = args->run;
+    options.proof_depth = args->depth;
+    options.engine = ToEngineOptions(args->limits, true);
+    rules::authoring::TestRunner runner(options);
+    rules::authoring::TestReport report = runner.Run(files);
+    bool coverage = args->coverage || args->threshold >= 0;
+    if (args->format == "json") {
+      std::cout << rules::authoring::FormatReportJson(report, coverage).dump(2) << "\n";
+    } else {
+      std::cout << rules::authoring::FormatReportText(report, coverage);
+    }
+    std::cout.flush();
+    if (!args->junit.empty()) {
+      std::ofstream out(args->junit, std::ios::binary);
+      out << rules::authoring::FormatReportJunit(report);
+      if (!out) ThrowRuntime("cannot write the JUnit report '" + args->junit + "'");
+    }
+    if (report.cases.empty()) ThrowInput("no case matches --run '" + args->run + "'");
+    if (report.failed > 0) {
+      ThrowRuntime(std::to_string(report.failed) + " of " + std::to_string(report.cases.size()) +
+                   " test cases failed");
+    }
+    if (args->threshold >= 0 && report.CoveragePercent() < args->threshold) {
+      char message[128];
+      std::snprintf(message, sizeof message,
+                    "rule coverage %.1f%% is below the threshold %.1f%% (see 'rules never fired')",
+                    report.CoveragePercent(), args->threshold);
+      ThrowRuntime(message);
+    }
+  });
+}
+
+void RegisterFmtCommand(CLI::App* rules) {
+  struct FmtArgs {
+    std::vector<std::string> files;
+    bool check = false;
+  };
+  auto args = std::make_shared<FmtArgs>();
+  CLI::App* fmt = rules->add_subcommand(
+      "fmt",
+      "Rewrite rule programs in the canonical layout (comments kept). With --check, change\n"
+      "nothing: print the diff of each file that is not formatted and exit with code 1");
+  fmt->add_option("FILE", args->files, "The .dl programs")->required();
+  fmt->add_flag("--check", args->check, "Only check; exit 1 and show the diff when not formatted");
+  fmt->callback([args] {
+    size_t unformatted = 0;
+    for (const std::string& file : args->files) {
+      std::string text = ReadFile(file);
+      std::string formatted = rules::authoring::FormatProgram(text, file);
+      if (formatted == text) continue;
+      ++unformatted;
+      if (args->check) {
+        std::cout << rules::authoring::UnifiedDiff(text, formatted, file);
+        continue;
+      }
+      std::ofstream out(file, std::ios::binary | std::ios::trunc);
+      out << formatted;
+      if (!out) ThrowRuntime("cannot write '" + file + "'");
+      std::cerr << "formatted " << file << "\n";
+    }
+    if (args->check && unformatted > 0) {
+      std::cout.flush();
+      ThrowRuntime(std::to_string(unformatted) + " of " + std::to_string(args->files.size()) +
+                   " files are not formatted (run `semloc rules fmt FILE...`)");
+    }
+  });
+}
+
+void RegisterLintCommand(CLI::App* rules) {
+  struct LintArgs {
+    std::vector<std::string> files;
+    std::vector<std::string> external;
+  };
+  auto args = std::make_shared<LintArgs>();
+  CLI::App* lint = rules->add_subcommand(
+      "lint",
+      "Warn about likely mistakes in rule programs: relations declared and never used, rules\n"
+      "that can never fire, singleton variables, duplicated rules, .output relations nothing\n"
+      "derives. Files given together count uses together. Exit code 1 when there are warnings");
+  lint->add_option("FILE", args->files, "The .dl programs")->required();
+  lint->add_option("--external", args->external,
+                   "A relation the host program fills without .input (repeatable); programs\n"
+                   "without any .input are taken to be filled by the host entirely");
+  lint->callback([args] {
+    rules::authoring::LintResult result =
+        rules::authoring::LintPrograms(args->files, args->external);
+    std::cout << result.diagnostics.Render(result.sources);
+    size_t n = result.warning_count();
+    std::cout << n << " warning" << (n == 1 ? "" : "s") << " in " << args->files.size() << " file"
+              << (args->files.size() == 1 ? "" : "s") << "\n";
+    std::cout.flush();
+    if (n > 0) ThrowRuntime("lint found " + std::to_string(n) + " problem" + (n == 1 ? "" : "s"));
+  });
+}
+
 }  // namespace
 
 void RegisterRulesCommands(CLI::App& app) {
-  CLI::App* rules = app.add_subcommand("rules", "Run, check and explain rule programs (.dl)");
+  CLI::App* rules = app.add_subcommand(
+      "rules", "Run, check and explain rule programs (.dl); test, format and lint them");
   rules->require_subcommand(1);
+  RegisterTestCommand(rules);
+  RegisterFmtCommand(rules);
+  RegisterLintCommand(rules);
 
   // ---- run -----------------------------------------------------------------
   struct RunArgs {

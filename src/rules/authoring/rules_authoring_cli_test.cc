@@ -1,0 +1,80 @@
+// `semloc rules test | fmt | lint` end to end: what a rule author sees, and
+// the exit codes (0 ok, 1 failures / findings, 2 malformed input).
+#include <gtest/gtest.h>
+
+#include "support/process.h"
+
+namespace semloc {
+namespace {
+
+using testing::MakeTempDir;
+using testing::RunSemloc;
+using testing::WriteFile;
+
+constexpr const char* kProgram =
+    ".decl edge(a: symbol, b: symbol)\n"
+    ".decl path(a: symbol, b: symbol)\n"
+    "path(A, B) :- edge(A, B).\n"
+    "path(A, C) :- path(A, B), edge(B, C).\n";
+
+TEST(RulesTestCliTest, ReportsFailuresWithProofTreesAndExitsOne) {
+  std::string dir = MakeTempDir("semloc-rules-test-cli");
+  WriteFile(dir + "/path.dl", kProgram);
+  WriteFile(dir + "/path.test",
+            "rules \"path.dl\".\n"
+            "case \"ok\" { edge(a, b). expect path(a, b). }\n"
+            "case \"bad\" { edge(a, b). edge(b, c). expect_not path(a, c). }\n");
+  testing::ProcessResult r = RunSemloc({"rules", "test", dir, "--junit", dir + "/junit.xml"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("FAIL bad  (" + dir + "/path.test:3:1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unexpected: path(\"a\", \"c\")"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[rule " + dir + "/path.dl:4:1: path(A, C) :- path(A, B), edge(B, C).]"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.substr(r.out.size() - 19), "1 passed, 1 failed\n") << r.out;
+
+  testing::ProcessResult ok = RunSemloc({"rules", "test", dir, "--run", "^ok$", "--format", "json",
+                                         "--coverage", "--threshold", "100"});
+  EXPECT_EQ(ok.exit_code, 1) << ok.out;  // the recursive rule never fires in "ok"
+  EXPECT_NE(ok.err.find("rule coverage 50.0% is below the threshold 100.0%"), std::string::npos)
+      << ok.err;
+  EXPECT_NE(ok.out.find("\"passed\": 1"), std::string::npos) << ok.out;
+}
+
+TEST(RulesTestCliTest, AMalformedTestFileExitsTwoAndRunsNothing) {
+  std::string dir = MakeTempDir("semloc-rules-test-bad");
+  WriteFile(dir + "/path.dl", kProgram);
+  WriteFile(dir + "/a.test", "rules \"path.dl\".\ncase \"fine\" { expect path(a, b). }\n");
+  WriteFile(dir + "/b.test", "rules \"path.dl\".\ncase \"broken\" { expect path(a, b }\n");
+  testing::ProcessResult r = RunSemloc({"rules", "test", dir});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("b.test:2:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("malformed test file: no case was run"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("passed"), std::string::npos) << r.out;
+}
+
+TEST(RulesFmtCliTest, CheckShowsTheDiffAndRewritingFixesIt) {
+  std::string dir = MakeTempDir("semloc-rules-fmt");
+  std::string file = dir + "/p.dl";
+  WriteFile(file, ".decl p(x:symbol)\np( \"a\" ).\n");
+  testing::ProcessResult check = RunSemloc({"rules", "fmt", "--check", file});
+  EXPECT_EQ(check.exit_code, 1);
+  EXPECT_NE(check.out.find("\n-p( \"a\" ).\n"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("\n+p(\"a\").\n"), std::string::npos) << check.out;
+  EXPECT_EQ(RunSemloc({"rules", "fmt", file}).exit_code, 0);
+  testing::ProcessResult again = RunSemloc({"rules", "fmt", "--check", file});
+  EXPECT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_EQ(again.out, "");
+}
+
+TEST(RulesLintCliTest, WarningsExitOne) {
+  std::string dir = MakeTempDir("semloc-rules-lint");
+  WriteFile(dir + "/p.dl", ".decl p(x: symbol)\n.decl q(x: symbol)\np(\"a\").\n");
+  testing::ProcessResult r = RunSemloc({"rules", "lint", dir + "/p.dl"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("relation 'q' is declared and never used"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 warning in 1 file"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace semloc
