@@ -1,4 +1,9 @@
--- semloc knowledge base: the fixed tables of schema version 1.
+-- semloc knowledge base: the fixed tables of schema version 2.
+--
+-- Version history: 1 = facts only; 2 adds semloc_rules (stored rule
+-- programs). A version-1 file opened for writing is upgraded in place (the
+-- table is created and schema_version set to 2); read-only it is read as a
+-- KB without rules.
 --
 -- A knowledge base is one SQLite file. Besides these tables, every declared
 -- relation R is stored in its own table named "rel_R" (see kb/README.md):
@@ -13,7 +18,7 @@ CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
 );
-INSERT INTO meta (key, value) VALUES ('schema_version', '1');
+INSERT INTO meta (key, value) VALUES ('schema_version', '2');
 INSERT INTO meta (key, value) VALUES ('application', 'semloc');
 
 -- Relation declarations, in declaration order (position).
@@ -41,7 +46,8 @@ CREATE TABLE symbols (
   text TEXT NOT NULL UNIQUE
 );
 
--- Reserved for the rule engine's provenance (not written yet by schema 1):
+-- Reserved for the rule engine's provenance (not written: semloc explain --kb
+-- recomputes derivations from semloc_rules, so they never go stale):
 -- one row per derived tuple, naming the rule that derived it (its source
 -- text and location) and its premises as a JSON array of
 -- {"relation": name, "row": rowid} objects, so that `semloc explain` can
@@ -55,3 +61,16 @@ CREATE TABLE provenance (
   premises TEXT NOT NULL DEFAULT '[]'
 );
 CREATE INDEX provenance_tuple ON provenance (relation, row);
+
+-- Rule programs stored with the facts (schema version 2), in load order
+-- (position). `origin` is the path the program was loaded from (unique:
+-- loading the same path again replaces its text); `text` its source;
+-- `includes` a JSON object {path: text} of every file it .include's, so the
+-- program evaluates from the file alone. Derived tuples are never stored:
+-- rules/knowledge_base.h evaluates these programs over the facts on demand.
+CREATE TABLE semloc_rules (
+  position INTEGER PRIMARY KEY,
+  origin   TEXT NOT NULL UNIQUE,
+  text     TEXT NOT NULL,
+  includes TEXT NOT NULL DEFAULT '{}'
+);

@@ -1,5 +1,7 @@
 // semloc kb init | load | dump: create a knowledge base file, load facts
-// into it (JSON Lines or tab-separated .facts, all or nothing), print it.
+// (JSON Lines, tab-separated .facts, Turtle; all or nothing) and rule
+// programs (.dl, stored and evaluated on demand: rules/knowledge_base.h)
+// into it, print it.
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "kb/fact_loader.h"
 #include "kb/sqlite_store.h"
 #include "ontology/turtle_loader.h"
+#include "rules/knowledge_base.h"
 
 namespace semloc::cli {
 namespace {
@@ -74,14 +77,11 @@ struct LoadOptions {
   OutputFormat format = OutputFormat::kTable;
 };
 
-void RunLoad(const LoadOptions& o) {
-  kb::SqliteStore store = kb::SqliteStore::Open(o.kb);
-  kb::Database db;
-  store.LoadInto(db);  // existing declarations decide the types of new facts
-  const kb::Database::Checkpoint stored = db.MakeCheckpoint();
+// Facts and Turtle files into `db` (the KnowledgeBase saves and checks them).
+kb::LoadReport LoadFactInputs(kb::Database& db, const std::vector<std::string>& inputs) {
   // Turtle files (the ontology) go through serd; everything else is facts.
   std::vector<std::string> fact_inputs, turtle_inputs;
-  for (const std::string& input : o.inputs)
+  for (const std::string& input : inputs)
     (std::filesystem::path(input).extension() == ".ttl" ? turtle_inputs : fact_inputs)
         .push_back(input);
   kb::LoadReport report;
@@ -102,7 +102,27 @@ void RunLoad(const LoadOptions& o) {
     report.relations[report.relations.size() - relations.size()].duplicates =
         statements - report.relations[report.relations.size() - relations.size()].new_tuples;
   }
-  store.Save(db, &stored);  // only what the inputs added, in one transaction
+  return report;
+}
+
+void RunLoad(const LoadOptions& o) {
+  auto knowledge = rules::KnowledgeBase::Open(o.kb);
+  // Rule programs first, so that the base relations they declare type the
+  // facts that follow; each program is analysed against the stored facts
+  // and programs and refused with file:line:col if it does not analyse.
+  std::vector<std::string> fact_inputs, programs;
+  for (const std::string& input : o.inputs)
+    (std::filesystem::path(input).extension() == ".dl" ? programs : fact_inputs).push_back(input);
+  for (const std::string& program : programs) {
+    knowledge->AddRules(program, ReadFile(program));
+    std::cerr << knowledge->warnings();
+  }
+  kb::LoadReport report;
+  if (!fact_inputs.empty()) {
+    report =
+        knowledge->LoadFacts([&](kb::Database& db) { return LoadFactInputs(db, fact_inputs); });
+  }
+  for (const std::string& program : programs) report.files.push_back(program);
   Table t;
   t.columns = {"relation", "new", "duplicate"};
   for (const auto& e : report.relations) {
@@ -112,8 +132,9 @@ void RunLoad(const LoadOptions& o) {
   PrintTable(t, o.format, std::cout);
   if (o.format == OutputFormat::kTable) {
     std::cout << "loaded " << report.files.size() << " file(s) into " << o.kb << ": "
-              << report.new_tuples() << " new tuple(s), " << report.duplicates()
-              << " duplicate(s)\n";
+              << report.new_tuples() << " new tuple(s), " << report.duplicates() << " duplicate(s)";
+    if (!programs.empty()) std::cout << ", " << programs.size() << " rule program(s)";
+    std::cout << "\n";
   }
 }
 
@@ -178,13 +199,21 @@ void RegisterKbCommands(CLI::App& app) {
   auto load_options = std::make_shared<LoadOptions>();
   CLI::App* load = kb->add_subcommand(
       "load",
-      "Load facts into a knowledge base, all or nothing: JSON Lines files\n"
+      "Load facts and rule programs into a knowledge base: JSON Lines files\n"
       "({\"relation\": \"near\", \"args\": [\"o2\", \"robot\"]} per line), tab-separated\n"
-      "<relation>.facts files, directories of .facts files, or Turtle (.ttl) files such\n"
-      "as ontology/semloc.ttl (as triple/literal/triple_float/prefix relations)");
+      "<relation>.facts files, directories of .facts files, Turtle (.ttl) files such\n"
+      "as ontology/semloc.ttl (as triple/literal/triple_float/prefix relations), and\n"
+      "rule programs (.dl, e.g. rules/ontology.dl). Facts load all or nothing. A program\n"
+      "is analysed against the stored facts and programs first and refused with\n"
+      "file:line:col if it does not analyse; it is stored with its .include'd files and\n"
+      "loading the same path again replaces it. Programs load before the facts given\n"
+      "with them. `semloc query --kb` and `semloc explain --kb` evaluate the stored rules;\n"
+      "derived tuples are never stored, and facts of relations the rules derive are refused.");
   load->add_option("--kb", load_options->kb, "Knowledge base file (from `semloc kb init`)")
       ->required();
-  load->add_option("inputs", load_options->inputs, "Fact files or directories")->required();
+  load->add_option("inputs", load_options->inputs,
+                   "Fact files, directories, Turtle files or rule programs (.dl)")
+      ->required();
   AddFormatOption(load, &load_options->format);
   load->callback([load_options] { RunLoad(*load_options); });
 

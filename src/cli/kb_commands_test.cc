@@ -34,7 +34,7 @@ class KbCommandsTest : public ::testing::Test {
 TEST_F(KbCommandsTest, InitLoadDumpRoundTrip) {
   auto r = RunSemloc({"kb", "init", "--kb", kb_});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("schema version 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("schema version 2"), std::string::npos) << r.out;
   WriteFile(dir_ + "/facts.jsonl",
             "{\"relation\": \"near\", \"args\": [\"o2\", \"robot\"]}\n"
             "{\"relation\": \"near\", \"args\": [\"o3\", \"robot\"]}\n"
@@ -176,16 +176,79 @@ TEST_F(KbCommandsTest, MissingForeignAndNewerFilesAreRefused) {
   // A file from a future semloc.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(kb_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value = '2' WHERE key = 'schema_version'", nullptr,
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value = '3' WHERE key = 'schema_version'", nullptr,
                          nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
   r = RunSemloc({"kb", "dump", "--kb", kb_});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("was written by semloc schema version 2; this semloc reads up to 1; "
+  EXPECT_NE(r.err.find("was written by semloc schema version 3; this semloc reads up to 2; "
                        "upgrade semloc"),
             std::string::npos)
       << r.err;
+}
+
+// Issue 5: the ontology and its rules in one KB answer instance_of through
+// the class hierarchy (DoorplateTypeA < Doorplate < ... < Landmark).
+TEST_F(KbCommandsTest, StoredOntologyRulesFindLandmarksThroughTheHierarchy) {
+  Init();
+  WriteFile(dir_ + "/landmarks.jsonl",
+            "{\"relation\": \"landmark\", \"args\": [\"d1\", \"doorplate_a\", 1, 2, 1.5]}\n"
+            "{\"relation\": \"landmark\", \"args\": [\"f1\", \"fire_plug\", 3, 0.5, 0.4]}\n");
+  auto r = RunSemloc({"kb", "load", "--kb", kb_, semloc::testing::SourcePath("ontology/semloc.ttl"),
+                      semloc::testing::SourcePath("rules/ontology.dl"), dir_ + "/landmarks.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 rule program(s)"), std::string::npos) << r.out;
+  r = RunSemloc({"query", "--kb", kb_, "instance_of(X, landmark)", "--format", "csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("X\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("d1\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("f1\n"), std::string::npos) << r.out;
+  r = RunSemloc({"query", "--kb", kb_, "instance_of(d1, C)", "--format", "csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* c : {"doorplate_a", "doorplate", "wall_mounted_landmark", "landmark"})
+    EXPECT_NE(r.out.find(std::string("\n") + c + "\n"), std::string::npos) << c << r.out;
+  EXPECT_EQ(r.out.find("fire_plug"), std::string::npos) << r.out;
+  r = RunSemloc({"query", "--kb", kb_, "instance_of(f1, doorplate)"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("false"), std::string::npos) << r.out;
+
+  // explain --kb: the proof tree of a stored derivation, down to input facts.
+  r = RunSemloc({"explain", "--kb", kb_, "instance_of(d1, landmark)", "--depth", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("instance_of(\"d1\", \"landmark\")  [rule "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ontology.dl:119:1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  ...\n"), std::string::npos) << r.out;  // cut at depth 3
+  r = RunSemloc({"explain", "--kb", kb_, "instance_of(d1, doorplate)", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto proof = nlohmann::json::parse(r.out);
+  ASSERT_EQ(proof.size(), 1u);
+  EXPECT_EQ(proof[0]["relation"], "instance_of");
+  EXPECT_FALSE(proof[0]["premises"].empty());
+  r = RunSemloc({"explain", "--kb", kb_, "landmark(d1, C, X, Y, Z)"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("[input fact]"), std::string::npos) << r.out;
+}
+
+TEST_F(KbCommandsTest, RefusesRulesThatDoNotAnalyseAndFactsOfDerivedRelations) {
+  Init();
+  WriteFile(dir_ + "/bad.dl", ".decl p(x: symbol)\np(X) :- q(X).\n");
+  auto r = RunSemloc({"kb", "load", "--kb", kb_, dir_ + "/bad.dl"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(dir_ + "/bad.dl:2:9"), std::string::npos) << r.err;
+  WriteFile(dir_ + "/good.dl", ".decl q(x: symbol)\n.decl p(x: symbol)\np(X) :- q(X).\n");
+  r = RunSemloc({"kb", "load", "--kb", kb_, dir_ + "/good.dl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  WriteFile(dir_ + "/p.jsonl", "{\"relation\": \"p\", \"args\": [\"a\"]}\n");
+  r = RunSemloc({"kb", "load", "--kb", kb_, dir_ + "/p.jsonl"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("rules derive it"), std::string::npos) << r.err;
+  WriteFile(dir_ + "/q.jsonl", "{\"relation\": \"q\", \"args\": [\"a\"]}\n");
+  r = RunSemloc({"kb", "load", "--kb", kb_, dir_ + "/q.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSemloc({"query", "--kb", kb_, "p(X)", "--format", "csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "X\na\n");
 }
 
 TEST_F(KbCommandsTest, HelpDescribesEachCommand) {

@@ -15,6 +15,7 @@
 #include "rules/diagnostics.h"
 #include "rules/engine.h"
 #include "rules/facts_io.h"
+#include "rules/knowledge_base.h"
 #include "rules/parser.h"
 #include "rules/query.h"
 #include "rules/runner.h"
@@ -30,14 +31,17 @@ struct Source {
 };
 
 void AddSourceOptions(CLI::App* command, Source* source) {
-  command->add_option("--kb", source->kb, "Knowledge base file (SQLite, see `semloc kb init`)");
+  command->add_option("--kb", source->kb,
+                      "Knowledge base file (SQLite, see `semloc kb init`): its facts and its "
+                      "stored rule programs (`semloc kb load --kb K rules.dl`)");
   command
       ->add_option("--map", source->map,
                    "Map file: ask its contextual map (map facts, ontology, node contexts of "
                    "rules/context.dl such as sees(Node, Heading, Landmark, Distance, Bearing))")
       ->excludes("--kb");
   command->add_option("--program", source->program,
-                      "Rule program (.dl) whose rules are evaluated before answering");
+                      "Rule program (.dl) whose rules are evaluated before answering; with --kb "
+                      "it replaces the KB's stored programs");
   command
       ->add_option("-F,--fact-dir", source->fact_dir,
                    "Directory of the .facts files for the program's .input relations")
@@ -102,6 +106,9 @@ void RegisterQueryCommands(CLI::App& app) {
   CLI::App* query = app.add_subcommand(
       "query",
       "Ask the knowledge base: any rule body, e.g. 'near(X, robot), class(X, doorplate_a)'.\n"
+      "With --kb the KB's stored rule programs are evaluated first, e.g. after\n"
+      "`semloc kb load --kb K ontology/semloc.ttl rules/ontology.dl`:\n"
+      "  semloc query --kb K 'instance_of(X, landmark)'\n"
       "Prints one row per binding, the variables as columns. Identifiers starting with a\n"
       "lowercase letter are symbol constants, capitalised ones variables, _ any value.");
   query->add_option("QUERY", args->query, "The query (a rule body)")->required();
@@ -118,6 +125,7 @@ void RegisterQueryCommands(CLI::App& app) {
     kb::Database kb_db;
     kb::Database* db = &kb_db;
     rules::Program program;
+    std::unique_ptr<rules::KnowledgeBase> stored;  // --kb alone: its stored rules
     std::unique_ptr<map::Map> map;
     std::unique_ptr<contextmap::ContextualMap> contextual;
     if (!args->source.map.empty()) {
@@ -126,11 +134,18 @@ void RegisterQueryCommands(CLI::App& app) {
       map = std::make_unique<map::Map>(map::LoadMap(args->source.map));
       contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir());
       db = &contextual->database();
+    } else if (!args->source.kb.empty() && args->source.program.empty()) {
+      stored = rules::KnowledgeBase::Open(args->source.kb, /*read_only=*/true);
     } else {
       program = LoadSources(args->source, kb_db);
     }
-    rules::QueryResult result = rules::RunQuery(
-        *db, args->query, args->source.program.empty() ? nullptr : &program, options);
+    rules::QueryResult result;
+    if (stored) {
+      result = stored->Query(args->query, options);
+    } else {
+      result = rules::RunQuery(*db, args->query, args->source.program.empty() ? nullptr : &program,
+                               options);
+    }
     Table table;
     if (result.columns.empty()) {
       table.columns = {"holds"};
@@ -140,7 +155,8 @@ void RegisterQueryCommands(CLI::App& app) {
       for (const auto& row : result.rows) {
         std::vector<Cell> cells;
         for (size_t i = 0; i < row.size(); ++i)
-          cells.push_back(ToCell(*db, row[i], result.types[i]));
+          // stored->facts() holds every symbol of the stored rules' results.
+          cells.push_back(ToCell(stored ? stored->facts() : *db, row[i], result.types[i]));
         table.rows.push_back(std::move(cells));
       }
     }
@@ -158,7 +174,8 @@ void RegisterQueryCommands(CLI::App& app) {
   CLI::App* explain = app.add_subcommand(
       "explain",
       "Why does a fact hold? Prints its proof tree (rules with file:line, premises).\n"
-      "Facts of the knowledge base are leaves; give --program to explain derived ones.");
+      "With --kb alone, derived facts are explained by the KB's stored rule programs and\n"
+      "its stored facts are the leaves ([input fact]); --program uses that program instead.");
   explain->add_option("GOAL", explain_args->goal, "The fact, e.g. 'rejected(d7, R)'")->required();
   AddSourceOptions(explain, &explain_args->source);
   explain->add_option("--depth", explain_args->depth, "Levels of the proof tree to print")
@@ -171,6 +188,13 @@ void RegisterQueryCommands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"text", "json"}));
   explain->callback([explain_args] {
+    const Source& source = explain_args->source;
+    if (!source.kb.empty() && source.program.empty()) {
+      auto stored = rules::KnowledgeBase::Open(source.kb, /*read_only=*/true);
+      std::cout << stored->Explain(explain_args->goal, explain_args->depth, explain_args->limit,
+                                   explain_args->format == "json");
+      return;
+    }
     kb::Database db;
     rules::Program program = LoadSources(explain_args->source, db);
     rules::DeclareDatabaseRelations(db, program);

@@ -124,11 +124,42 @@ struct Relation::Index {
     uint32_t hash;  // low 32 bits of the key's hash (its home is hash & mask)
   };
   static constexpr Slot kEmpty{0, kNone, 0};
+  // Padding after the packed runs, so that Lookup's read-ahead stays inside.
+  static constexpr size_t kPadding = 8;
   ColumnMask mask = 0;
   std::vector<uint32_t> columns;  // bound columns, ascending
   Array<Slot> slots;
   size_t used = 0;
+  // Per row: for rows >= packed the next older row of the same key (kNone
+  // at the oldest); for packed rows their position in packed_rows.
   Array<uint32_t> next;
+  uint32_t packed = 0;  // rows [0, packed) are laid out in packed_rows
+  // Runs of row ids, one per key, newest first, each ended by kNone.
+  Array<uint32_t> packed_rows;
+  // A one-bit-per-hash filter of the keys present (4 bits per slot, a few
+  // KiB where the slots take a MiB): most lookups of the rule engine find
+  // nothing (a neighbouring cell, a joined key that is absent), and the
+  // filter answers those without touching the slot table, which for a large
+  // static relation is a cache miss. Bits are set for every key added and
+  // only cleared when the table is rebuilt, so a vanished key is at worst a
+  // false positive.
+  std::vector<uint64_t> filter;
+  int filter_shift = 0;  // bit index = mixed hash >> filter_shift
+
+  void ResetFilter() {
+    const size_t bits = slots.size() * 4;  // a power of two >= 64
+    filter.assign(bits / 64, 0);
+    filter_shift = 32 - std::countr_zero(bits);
+  }
+  uint32_t FilterBit(uint32_t hash) const { return (hash * 0x9e3779b1u) >> filter_shift; }
+  void AddToFilter(uint32_t hash) {
+    const uint32_t b = FilterBit(hash);
+    filter[b >> 6] |= uint64_t{1} << (b & 63);
+  }
+  bool MayHave(uint32_t hash) const {
+    const uint32_t b = FilterBit(hash);
+    return (filter[b >> 6] >> (b & 63)) & 1;
+  }
 };
 
 struct Relation::Impl {
@@ -162,11 +193,21 @@ struct Relation::Impl {
   void RebuildDedup(size_t slot_count) {
     dedup.assign(slot_count, kEmptySlot);
     const size_t mask = slot_count - 1;
-    for (uint32_t r = 0; r < size; ++r) {
-      const uint64_t h = HashWords({RowPtr(r), arity});
-      size_t pos = h & mask;
-      while (dedup[pos] != kEmptySlot) pos = (pos + 1) & mask;
-      dedup[pos] = MakeSlot(h, r);
+    // In chunks: hash and prefetch the home slots, then place the rows, so
+    // that the random accesses of a chunk overlap.
+    constexpr uint32_t kChunk = 32;
+    uint64_t hashes[kChunk];
+    for (uint32_t begin = 0; begin < size; begin += kChunk) {
+      const uint32_t n = std::min<uint32_t>(kChunk, static_cast<uint32_t>(size) - begin);
+      for (uint32_t i = 0; i < n; ++i) {
+        hashes[i] = HashWords({RowPtr(begin + i), arity});
+        __builtin_prefetch(&dedup[hashes[i] & mask]);
+      }
+      for (uint32_t i = 0; i < n; ++i) {
+        size_t pos = hashes[i] & mask;
+        while (dedup[pos] != kEmptySlot) pos = (pos + 1) & mask;
+        dedup[pos] = MakeSlot(hashes[i], begin + i);
+      }
     }
   }
 
@@ -191,6 +232,7 @@ struct Relation::Impl {
       if (s.row == kNone) {
         s = {words[ix.columns[0]], row, hash};
         ix.next[row] = kNone;
+        ix.AddToFilter(hash);
         if (OverLoaded(++ix.used, ix.slots.size())) GrowIndex(ix);
         return;
       }
@@ -202,12 +244,62 @@ struct Relation::Impl {
     }
   }
 
+  // Lays out `ix` for rows [0, size): every key's rows in one run of
+  // packed_rows, newest first, so lookups read them in sequence.
+  void BuildIndex(Index& ix) const {
+    size_t slot_count = kMinSlots;
+    while (OverLoaded(size, slot_count)) slot_count *= 2;
+    ix.slots.assign(slot_count, Index::kEmpty);
+    ix.ResetFilter();
+    ix.used = 0;
+    ix.next.assign(size, kNone);
+    const size_t mask = slot_count - 1;
+    std::vector<uint32_t> slot_of(size);
+    std::vector<uint32_t> run(slot_count, 0);  // first rows per slot, then run positions
+    for (uint32_t r = 0; r < size; ++r) {
+      const Word* words = RowPtr(r);
+      const auto hash = static_cast<uint32_t>(HashColumns(words, ix.columns));
+      size_t pos = hash & mask;
+      for (;; pos = (pos + 1) & mask) {
+        Index::Slot& s = ix.slots[pos];
+        if (s.row == kNone) {
+          s = {words[ix.columns[0]], r, hash};
+          ix.AddToFilter(hash);
+          ++ix.used;
+          break;
+        }
+        if (s.hash == hash && s.first == words[ix.columns[0]] &&
+            RestOfKeyEquals(ix, s.row, words)) {
+          s.row = r;
+          break;
+        }
+      }
+      slot_of[r] = static_cast<uint32_t>(pos);
+      ++run[pos];
+    }
+    size_t total = 0;
+    for (uint32_t& n : run) {
+      const size_t count = n;
+      n = static_cast<uint32_t>(total);
+      if (count > 0) total += count + 1;  // the run and its kNone
+    }
+    ix.packed_rows.assign(total + Index::kPadding, kNone);
+    for (uint32_t r = static_cast<uint32_t>(size); r-- > 0;) {
+      const uint32_t at = run[slot_of[r]]++;
+      ix.packed_rows[at] = r;
+      ix.next[r] = at;
+    }
+    ix.packed = static_cast<uint32_t>(size);
+  }
+
   static void GrowIndex(Index& ix) {
     Array<Index::Slot> old = std::move(ix.slots);
     ix.slots.assign(old.size() * 2, Index::kEmpty);
+    ix.ResetFilter();
     const size_t mask = ix.slots.size() - 1;
     for (const Index::Slot& s : old) {
       if (s.row == kNone) continue;
+      ix.AddToFilter(s.hash);
       size_t pos = s.hash & mask;
       while (ix.slots[pos].row != kNone) pos = (pos + 1) & mask;
       ix.slots[pos] = s;
@@ -281,7 +373,11 @@ bool Relation::Insert(std::span<const Word> tuple) {
     ThrowInput("relation '" + name_ + "' has arity " + std::to_string(m.arity) +
                ", got a tuple of " + std::to_string(tuple.size()) + " values");
   }
-  const uint64_t hash = HashWords(tuple);
+  return InsertHashed(tuple, HashWords(tuple));
+}
+
+bool Relation::InsertHashed(std::span<const Word> tuple, uint64_t hash) {
+  Impl& m = *impl_;
   const size_t pos = m.FindDedupSlot(tuple, hash);
   if (m.dedup[pos] != kEmptySlot) return false;
   if (m.size >= kMaxRows) {
@@ -289,6 +385,7 @@ bool Relation::Insert(std::span<const Word> tuple) {
   }
   const auto row = static_cast<uint32_t>(m.size);
   m.data.insert(m.data.end(), tuple.begin(), tuple.end());
+  rows_ = m.data.data();
   ++m.size;
   m.dedup[pos] = MakeSlot(hash, row);
   if (OverLoaded(m.size, m.dedup.size())) m.RebuildDedup(m.dedup.size() * 2);
@@ -299,13 +396,43 @@ bool Relation::Insert(std::span<const Word> tuple) {
   return true;
 }
 
+void Relation::InsertBatch(std::span<const Word> tuples, size_t count, bool* is_new) {
+  Impl& m = *impl_;
+  if (tuples.size() != count * m.arity) {
+    ThrowInput("relation '" + name_ + "': a batch of " + std::to_string(count) + " tuples of " +
+               std::to_string(m.arity) + " values has " + std::to_string(tuples.size()) +
+               " values");
+  }
+  constexpr size_t kChunk = 32;
+  uint64_t hashes[kChunk];
+  for (size_t begin = 0; begin < count; begin += kChunk) {
+    const size_t n = std::min(kChunk, count - begin);
+    const Word* first = tuples.data() + begin * m.arity;
+    // Pass 1: hash and prefetch each home slot.
+    size_t mask = m.dedup.size() - 1;
+    for (size_t i = 0; i < n; ++i) {
+      hashes[i] = HashWords({first + i * m.arity, m.arity});
+      __builtin_prefetch(&m.dedup[hashes[i] & mask]);
+    }
+    // Pass 2: where the home slot's tag matches, the comparison will read
+    // that row: prefetch it too (duplicates are most of a join's output).
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t s = m.dedup[hashes[i] & mask];
+      if (s != kEmptySlot && (s >> kRowBits) == TagOf(hashes[i])) {
+        __builtin_prefetch(m.RowPtr(s & kRowMask));
+      }
+    }
+    // Pass 3: the inserts, in order.
+    for (size_t i = 0; i < n; ++i) {
+      const std::span<const Word> tuple(first + i * m.arity, m.arity);
+      is_new[begin + i] = InsertHashed(tuple, hashes[i]);
+    }
+  }
+}
+
 bool Relation::Contains(std::span<const Word> tuple) const {
   if (tuple.size() != impl_->arity) return false;
   return impl_->dedup[impl_->FindDedupSlot(tuple, HashWords(tuple))] != kEmptySlot;
-}
-
-std::span<const Word> Relation::Row(uint32_t row) const {
-  return {impl_->RowPtr(row), impl_->arity};
 }
 
 void Relation::Truncate(size_t n) {
@@ -316,19 +443,35 @@ void Relation::Truncate(size_t n) {
     std::fill(m.dedup.begin(), m.dedup.end(), kEmptySlot);
     for (auto& ix : m.indexes) {
       std::fill(ix->slots.begin(), ix->slots.end(), Index::kEmpty);
+      std::fill(ix->filter.begin(), ix->filter.end(), 0);
       ix->used = 0;
       ix->next.clear();
+      ix->packed = 0;
+      ix->packed_rows.assign(Index::kPadding, kNone);
     }
   } else {
     for (size_t r = m.size; r-- > n;) {
       const auto row = static_cast<uint32_t>(r);
       m.UndedupNewest(row);
-      for (auto& ix : m.indexes) m.UnindexNewest(*ix, row);
+      for (auto& ix : m.indexes) {
+        if (ix->packed <= n) m.UnindexNewest(*ix, row);
+      }
     }
     for (auto& ix : m.indexes) ix->next.resize(n);
   }
   m.data.resize(n * m.arity);
+  rows_ = m.data.data();
   m.size = n;
+  // Truncating into an index's packed rows: lay it out again.
+  for (auto& ix : m.indexes) {
+    if (ix->packed > n) m.BuildIndex(*ix);
+  }
+}
+
+void Relation::Freeze() {
+  for (auto& ix : impl_->indexes) {
+    if (ix->packed < impl_->size) impl_->BuildIndex(*ix);
+  }
 }
 
 void Relation::EnsureIndex(ColumnMask mask) {
@@ -342,12 +485,7 @@ void Relation::EnsureIndex(ColumnMask mask) {
   for (uint32_t c = 0; c < impl_->arity; ++c) {
     if (mask & (1u << c)) ix->columns.push_back(c);
   }
-  size_t slots = kMinSlots;
-  while (OverLoaded(impl_->size, slots)) slots *= 2;
-  ix->slots.assign(slots, Index::kEmpty);
-  ix->next.assign(impl_->size, kNone);
-  // Oldest first, so that each chain ends up newest first.
-  for (uint32_t r = 0; r < impl_->size; ++r) impl_->IndexRow(*ix, r);
+  impl_->BuildIndex(*ix);
   impl_->indexes.push_back(std::move(ix));
 }
 
@@ -371,6 +509,7 @@ uint32_t Relation::FirstMatch(const Index* index, std::span<const Word> key) con
                  " key values for " + std::to_string(index->columns.size()) + " bound columns");
   }
   const auto hash = static_cast<uint32_t>(HashWords(key));
+  if (!index->MayHave(hash)) return kNone;
   const size_t mask = index->slots.size() - 1;
   for (size_t pos = hash & mask;; pos = (pos + 1) & mask) {
     const Index::Slot& s = index->slots[pos];
@@ -391,6 +530,14 @@ uint32_t Relation::FirstMatch(const Index* index, std::span<const Word> key) con
 
 uint32_t Relation::NextMatch(const Index* index, uint32_t row) { return index->next[row]; }
 
+uint32_t Relation::PackedRows(const Index* index) { return index->packed; }
+
+const uint32_t* Relation::PackedRun(const Index* index, uint32_t row) {
+  return index->packed_rows.data() + index->next[row];
+}
+
+void Relation::PrefetchRow(uint32_t row) const { __builtin_prefetch(impl_->RowPtr(row)); }
+
 size_t Relation::PayloadBytes() const {
   return impl_->data.capacity() * sizeof(Word) + impl_->dedup.capacity() * sizeof(uint32_t);
 }
@@ -398,7 +545,9 @@ size_t Relation::PayloadBytes() const {
 size_t Relation::IndexBytes() const {
   size_t bytes = 0;
   for (const auto& ix : impl_->indexes) {
-    bytes += ix->slots.capacity() * sizeof(Index::Slot) + ix->next.capacity() * sizeof(uint32_t);
+    bytes += ix->slots.capacity() * sizeof(Index::Slot) + ix->next.capacity() * sizeof(uint32_t) +
+             ix->packed_rows.capacity() * sizeof(uint32_t) +
+             ix->filter.capacity() * sizeof(uint64_t);
   }
   return bytes;
 }
@@ -406,6 +555,7 @@ size_t Relation::IndexBytes() const {
 void Relation::Reserve(size_t rows) {
   Impl& m = *impl_;
   m.data.reserve(rows * m.arity);
+  rows_ = m.data.data();
   size_t slots = m.dedup.size();
   while (OverLoaded(rows, slots)) slots *= 2;
   if (slots != m.dedup.size()) m.RebuildDedup(slots);

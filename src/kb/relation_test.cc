@@ -141,6 +141,71 @@ TEST(RelationTest, LookupOnEveryMaskMatchesBruteForce) {
   ExpectLookupsMatchBruteForce(late, rng);
 }
 
+// Rows present when an index is built (or at Freeze) are packed per key;
+// later rows chain in front of them. Lookups must see both parts newest
+// first, and truncating into the packed part must lay the index out again.
+TEST(RelationTest, PackedAndChainedRowsLookUpAlike) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<Word> small(0, 9);
+  auto random_tuple = [&] {
+    return Tuple{small(rng), small(rng), FromFloat(static_cast<double>(small(rng)))};
+  };
+  Relation r = Ternary();
+  for (int i = 0; i < 300; ++i) r.Insert(random_tuple());
+  for (ColumnMask mask = 1; mask < 8; ++mask) r.EnsureIndex(mask);  // packs 300 rows
+  const size_t packed = r.size();
+  for (int i = 0; i < 200; ++i) r.Insert(random_tuple());  // chained
+  ExpectLookupsMatchBruteForce(r, rng);
+  r.Freeze();  // everything packed
+  ExpectLookupsMatchBruteForce(r, rng);
+  for (int i = 0; i < 100; ++i) r.Insert(random_tuple());
+  ExpectLookupsMatchBruteForce(r, rng);
+  const size_t frozen = r.size() - 100;
+  r.Truncate(frozen + 40);  // only chained rows go
+  ExpectLookupsMatchBruteForce(r, rng);
+  r.Truncate(packed / 2);  // into the packed rows
+  EXPECT_EQ(r.size(), packed / 2);
+  ExpectLookupsMatchBruteForce(r, rng);
+  for (int i = 0; i < 100; ++i) r.Insert(random_tuple());
+  ExpectLookupsMatchBruteForce(r, rng);
+  r.Truncate(0);
+  EXPECT_TRUE(Indexed(r, 0b001, Tuple{3}).empty());
+  for (int i = 0; i < 50; ++i) r.Insert(random_tuple());
+  ExpectLookupsMatchBruteForce(r, rng);
+}
+
+TEST(RelationTest, InsertBatchActsAsInsertsInOrder) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<Word> small(0, 30);
+  Relation one("one", {ColumnType::kNumber, ColumnType::kNumber});
+  Relation batched("batched", {ColumnType::kNumber, ColumnType::kNumber});
+  batched.EnsureIndex(0b01);
+  // Batches of several sizes, with duplicates inside a batch and against
+  // earlier ones, across many rehashes of the dedup table.
+  for (size_t count : {1, 5, 32, 33, 64, 100, 1000, 3000}) {
+    Tuple words;
+    for (size_t i = 0; i < count; ++i) {
+      words.push_back(small(rng));  // 31 x 31 values: many duplicates
+      words.push_back(small(rng));
+    }
+    std::vector<char> expected;
+    for (size_t i = 0; i < count; ++i) {
+      expected.push_back(one.Insert(std::span<const Word>(words.data() + 2 * i, 2)));
+    }
+    bool is_new[3000];
+    batched.InsertBatch(words, count, is_new);
+    for (size_t i = 0; i < count; ++i) ASSERT_EQ(is_new[i], expected[i] != 0) << count << " " << i;
+  }
+  ASSERT_EQ(batched.size(), one.size());
+  for (uint32_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(Tuple(batched.Row(i).begin(), batched.Row(i).end()),
+              Tuple(one.Row(i).begin(), one.Row(i).end()));
+  }
+  EXPECT_EQ(Indexed(batched, 0b01, Tuple{5}).size(), BruteForce(batched, 0b01, Tuple{5}).size());
+  bool unused[1];
+  EXPECT_THROW(batched.InsertBatch(Tuple{1, 2, 3}, 1, unused), Error);
+}
+
 TEST(RelationTest, TruncateRestoresIndexesAndDedup) {
   std::mt19937_64 rng(7);
   Relation r = Ternary();

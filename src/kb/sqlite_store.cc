@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string_view>
 #include <vector>
 
@@ -145,6 +146,50 @@ class Transaction {
   bool done_ = false;
 };
 
+// Binds row `row` of `relation` to parameters 1..arity of `statement`;
+// symbols through `file_ids` (database id -> file id).
+void BindTuple(Statement& statement, const Relation& relation, uint32_t row,
+               const std::vector<int64_t>& file_ids) {
+  const auto words = relation.Row(row);
+  for (size_t i = 0; i < relation.arity(); ++i) {
+    const int param = static_cast<int>(i) + 1;
+    switch (relation.types()[i]) {
+      case ColumnType::kSymbol: {
+        const uint32_t id = ToSymbol(words[i]);
+        if (id >= file_ids.size() || file_ids[id] < 0) {
+          ThrowRuntime("relation '" + relation.name() + "' holds symbol id " + std::to_string(id) +
+                       " that its database never interned");
+        }
+        statement.Bind(param, file_ids[id]);
+        break;
+      }
+      case ColumnType::kNumber:
+        statement.Bind(param, ToNumber(words[i]));
+        break;
+      case ColumnType::kFloat:
+        if (NeedsBlob(ToFloat(words[i]))) {
+          const std::string bytes = FloatBytes(words[i]);
+          statement.BindBlob(param, bytes.data(), bytes.size());
+        } else {
+          statement.Bind(param, ToFloat(words[i]));
+        }
+        break;
+    }
+  }
+}
+
+// The CREATE TABLE statement of `table` in schema/kb.sql (used to upgrade
+// older files with exactly the statement new files get).
+std::string SchemaStatement(const std::string& table) {
+  const std::string_view sql = kKbSchemaSql;
+  const size_t begin = sql.find("CREATE TABLE " + table + " (");
+  const size_t end = sql.find(");", begin);
+  if (begin == std::string_view::npos || end == std::string_view::npos) {
+    ThrowRuntime("schema/kb.sql has no table " + table);
+  }
+  return std::string(sql.substr(begin, end + 2 - begin));
+}
+
 }  // namespace
 
 struct SqliteStore::Connection {
@@ -157,6 +202,58 @@ struct SqliteStore::Connection {
   Connection& operator=(const Connection&) = delete;
 
   void Exec(const std::string& sql, std::string_view doing) { kb::Exec(db, path, sql, doing); }
+
+  bool HasTable(const char* name) {
+    Statement s(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", path);
+    s.Bind(1, std::string_view(name));
+    s.Step();
+    return s.Int(0) > 0;
+  }
+
+  // Database symbol id -> file symbol id, matched by text. Symbols the file
+  // lacks are added when `add_missing`, else mapped to -1.
+  std::vector<int64_t> FileSymbolIds(const Database& db, bool add_missing) {
+    std::vector<int64_t> file_ids(db.symbols().size(), -1);
+    Statement max_id(this->db, "SELECT coalesce(max(id) + 1, 0) FROM symbols", path);
+    max_id.Step();
+    int64_t next_id = max_id.Int(0);
+    Statement find(this->db, "SELECT id FROM symbols WHERE text = ?", path);
+    Statement insert(this->db, "INSERT INTO symbols (id, text) VALUES (?, ?)", path);
+    for (uint32_t id = 0; id < db.symbols().size(); ++id) {
+      const std::string_view text = db.symbols().Text(id);
+      find.Bind(1, text);
+      if (find.Step()) {
+        file_ids[id] = find.Int(0);
+      } else if (add_missing) {
+        insert.Bind(1, next_id);
+        insert.Bind(2, text);
+        insert.Step();
+        insert.Reset();
+        file_ids[id] = next_id++;
+      }
+      find.Reset();
+    }
+    return file_ids;
+  }
+
+  void SaveRuleProgram(const RuleProgramRecord& program) {
+    nlohmann::json includes = nlohmann::json::object();
+    for (const auto& [file, text] : program.includes) includes[file] = text;
+    Statement update(db, "UPDATE semloc_rules SET text = ?, includes = ? WHERE origin = ?", path);
+    update.Bind(1, std::string_view(program.text));
+    update.Bind(2, std::string_view(includes.dump()));
+    update.Bind(3, std::string_view(program.origin));
+    update.Step();
+    if (sqlite3_changes(db) > 0) return;
+    Statement insert(db,
+                     "INSERT INTO semloc_rules (position, origin, text, includes) VALUES "
+                     "((SELECT coalesce(max(position) + 1, 0) FROM semloc_rules), ?, ?, ?)",
+                     path);
+    insert.Bind(1, std::string_view(program.origin));
+    insert.Bind(2, std::string_view(program.text));
+    insert.Bind(3, std::string_view(includes.dump()));
+    insert.Step();
+  }
 
   std::map<std::string, StoredRelation> StoredRelations(std::vector<std::string>* order) {
     std::map<std::string, StoredRelation> stored;
@@ -253,6 +350,16 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
     ThrowInput(path + " was written by semloc schema version " + std::to_string(version) +
                "; this semloc reads up to " + std::to_string(kSchemaVersion) + "; upgrade semloc");
   }
+  if (version < kSchemaVersion && !read_only) {
+    // Version 1 -> 2: the only change is the semloc_rules table.
+    Connection& conn = *store.connection_;
+    Transaction tx(conn.db, path, "BEGIN IMMEDIATE");
+    if (!conn.HasTable("semloc_rules")) conn.Exec(SchemaStatement("semloc_rules"), "upgrading");
+    conn.Exec("UPDATE meta SET value = '" + std::to_string(kSchemaVersion) +
+                  "' WHERE key = 'schema_version'",
+              "upgrading");
+    tx.Commit();
+  }
   return store;
 }
 
@@ -343,32 +450,11 @@ void SqliteStore::LoadInto(Database& db) const {
   }
 }
 
-size_t SqliteStore::Save(const Database& db, const Database::Checkpoint* since) {
+size_t SqliteStore::Save(const Database& db, const Database::Checkpoint* since,
+                         const RuleProgramRecord* program) {
   Connection& c = *connection_;
   Transaction tx(c.db, path_, "BEGIN IMMEDIATE");
-  // Database symbol id -> file symbol id, matched by text.
-  std::vector<int64_t> file_ids(db.symbols().size());
-  {
-    Statement max_id(c.db, "SELECT coalesce(max(id) + 1, 0) FROM symbols", path_);
-    max_id.Step();
-    int64_t next_id = max_id.Int(0);
-    Statement find(c.db, "SELECT id FROM symbols WHERE text = ?", path_);
-    Statement insert(c.db, "INSERT INTO symbols (id, text) VALUES (?, ?)", path_);
-    for (uint32_t id = 0; id < db.symbols().size(); ++id) {
-      const std::string_view text = db.symbols().Text(id);
-      find.Bind(1, text);
-      if (find.Step()) {
-        file_ids[id] = find.Int(0);
-      } else {
-        insert.Bind(1, next_id);
-        insert.Bind(2, text);
-        insert.Step();
-        insert.Reset();
-        file_ids[id] = next_id++;
-      }
-      find.Reset();
-    }
-  }
+  const std::vector<int64_t> file_ids = c.FileSymbolIds(db, /*add_missing=*/true);
   auto stored = c.StoredRelations(nullptr);
   int64_t position = 0;
   {
@@ -449,39 +535,71 @@ size_t SqliteStore::Save(const Database& db, const Database::Checkpoint* since) 
       }
     }
     for (uint32_t r = first_row; r < relation.size(); ++r) {
-      const auto row = relation.Row(r);
-      for (size_t i = 0; i < arity; ++i) {
-        const int param = static_cast<int>(i) + 1;
-        switch (relation.types()[i]) {
-          case ColumnType::kSymbol: {
-            const uint32_t id = ToSymbol(row[i]);
-            if (id >= file_ids.size()) {
-              ThrowRuntime("relation '" + name + "' holds symbol id " + std::to_string(id) +
-                           " that its database never interned");
-            }
-            insert.Bind(param, file_ids[id]);
-            break;
-          }
-          case ColumnType::kNumber:
-            insert.Bind(param, ToNumber(row[i]));
-            break;
-          case ColumnType::kFloat:
-            if (NeedsBlob(ToFloat(row[i]))) {
-              const std::string bytes = FloatBytes(row[i]);
-              insert.BindBlob(param, bytes.data(), bytes.size());
-            } else {
-              insert.Bind(param, ToFloat(row[i]));
-            }
-            break;
-        }
-      }
+      BindTuple(insert, relation, r, file_ids);
       insert.Step();
       written += static_cast<size_t>(sqlite3_changes(c.db));
       insert.Reset();
     }
   }
+  if (program != nullptr) c.SaveRuleProgram(*program);
   tx.Commit();
   return written;
+}
+
+size_t SqliteStore::Erase(const Database& db,
+                          const std::vector<std::pair<std::string, std::vector<uint32_t>>>& rows) {
+  Connection& c = *connection_;
+  Transaction tx(c.db, path_, "BEGIN IMMEDIATE");
+  const std::vector<int64_t> file_ids = c.FileSymbolIds(db, /*add_missing=*/false);
+  auto stored = c.StoredRelations(nullptr);
+  size_t erased = 0;
+  for (const auto& [name, relation_rows] : rows) {
+    auto it = stored.find(name);
+    const Relation* relation = db.Find(name);
+    if (it == stored.end() || relation == nullptr || relation_rows.empty()) continue;
+    std::string sql = "DELETE FROM " + Quote(it->second.table) + " WHERE ";
+    for (size_t i = 0; i < relation->arity(); ++i)
+      sql += (i ? " AND " : "") + Quote(it->second.names[i]) + " IS ?";
+    if (relation->arity() == 0) sql += "1";
+    Statement erase(c.db, sql, path_);
+    for (uint32_t r : relation_rows) {
+      // A symbol the file never interned: the tuple cannot be stored.
+      bool storable = true;
+      for (size_t i = 0; i < relation->arity(); ++i) {
+        if (relation->types()[i] == ColumnType::kSymbol) {
+          const uint32_t id = ToSymbol(relation->Row(r)[i]);
+          storable = storable && id < file_ids.size() && file_ids[id] >= 0;
+        }
+      }
+      if (!storable) continue;
+      BindTuple(erase, *relation, r, file_ids);
+      erase.Step();
+      erased += static_cast<size_t>(sqlite3_changes(c.db));
+      erase.Reset();
+    }
+  }
+  tx.Commit();
+  return erased;
+}
+
+std::vector<RuleProgramRecord> SqliteStore::LoadRulePrograms() const {
+  Connection& c = *connection_;
+  std::vector<RuleProgramRecord> programs;
+  if (!c.HasTable("semloc_rules")) return programs;  // a version-1 file
+  Statement s(c.db, "SELECT origin, text, includes FROM semloc_rules ORDER BY position", path_);
+  while (s.Step()) {
+    RuleProgramRecord p;
+    p.origin = std::string(s.Text(0));
+    p.text = std::string(s.Text(1));
+    const auto includes = nlohmann::json::parse(s.Text(2), nullptr, /*allow_exceptions=*/false);
+    if (!includes.is_object()) Corrupt(path_, "rule program " + p.origin + " has bad includes");
+    for (const auto& [file, text] : includes.items()) {
+      if (!text.is_string()) Corrupt(path_, "rule program " + p.origin + " has bad includes");
+      p.includes[file] = text.get<std::string>();
+    }
+    programs.push_back(std::move(p));
+  }
+  return programs;
 }
 
 }  // namespace semloc::kb

@@ -15,6 +15,13 @@
 //    transaction (all or nothing), with set semantics: tuples already stored
 //    are kept once, nothing is deleted. Symbols are matched by text, so the
 //    Database need not have been loaded from this file.
+//  - Erase() deletes given tuples in one transaction (all or nothing).
+//  - Rule programs (table semloc_rules, schema version 2) are stored as
+//    text with their includes; SaveRuleProgram() adds one, or replaces the
+//    one with the same origin, keeping its position.
+//  - Version 1 files (facts only) open: read-only they read as a KB without
+//    rule programs; opened for writing they are upgraded to version 2 in
+//    place (one transaction adding semloc_rules).
 //
 // Each relation R lives in table "rel_R" with one column per attribute,
 // INTEGER for symbols (ids into the symbols table) and numbers, REAL for
@@ -22,17 +29,27 @@
 // 8 IEEE bytes in a BLOB so that every float round-trips bit for bit).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "kb/database.h"
 
 namespace semloc::kb {
 
+// A rule program as stored: its origin path, text and included files.
+struct RuleProgramRecord {
+  std::string origin;
+  std::string text;
+  std::map<std::string, std::string> includes;  // path -> text
+};
+
 class SqliteStore {
  public:
   // The schema version this build writes and the newest it reads.
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
   static SqliteStore Create(const std::string& path, bool overwrite = false);
   static SqliteStore Open(const std::string& path, bool read_only = false);
@@ -49,7 +66,17 @@ class SqliteStore {
   // Returns how many tuples were new to the file. With `since`, only the
   // tuples added to `db` after that checkpoint are written (a load into a
   // database read from this file need not rewrite what the file holds).
-  size_t Save(const Database& db, const Database::Checkpoint* since = nullptr);
+  // With `program`, that rule program is stored in the same transaction.
+  size_t Save(const Database& db, const Database::Checkpoint* since = nullptr,
+              const RuleProgramRecord* program = nullptr);
+  // Deletes, in one transaction, the tuples rows[i].second of relation
+  // rows[i].first as `db` holds them (symbols matched by text). Returns how
+  // many were stored; tuples not in the file count 0.
+  size_t Erase(const Database& db,
+               const std::vector<std::pair<std::string, std::vector<uint32_t>>>& rows);
+
+  // Stored rule programs in load order (empty for a version-1 file).
+  std::vector<RuleProgramRecord> LoadRulePrograms() const;
 
   // Name of the SQLite table that stores relation `relation`.
   static std::string TableName(const std::string& relation);

@@ -231,7 +231,7 @@ TEST_F(SqliteStoreTest, OpenRefusesANewerSchemaVersion) {
   SqliteStore::Create(path);
   RawExec(path, "UPDATE meta SET value = '7' WHERE key = 'schema_version'");
   const std::string m = ExpectInputError([&] { SqliteStore::Open(path); });
-  EXPECT_NE(m.find("was written by semloc schema version 7; this semloc reads up to 1; upgrade "
+  EXPECT_NE(m.find("was written by semloc schema version 7; this semloc reads up to 2; upgrade "
                    "semloc"),
             std::string::npos)
       << m;

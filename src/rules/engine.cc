@@ -196,29 +196,59 @@ void Engine::RunVersion(const ClausePlan& plan, const PlanVersion& version) {
   }
   plan_ = &plan;
   delta_position_ = version.delta_position;
-  Exec(version.ops, 0);
+  try {
+    Exec(version.ops, 0);
+    Flush();
+  } catch (...) {
+    // A limit stopped the rule: what it derived but did not insert is dropped.
+    pending_count_ = 0;
+    pending_.clear();
+    pending_rows_.clear();
+    throw;
+  }
   plan_ = nullptr;
 }
 
 void Engine::Emit(const PlanOp& op) {
-  kb::Relation& head = *relations_[op.relation];
   Word tuple[32];
   size_t arity = op.args.size();
   for (size_t i = 0; i < arity; ++i) {
     if (!Eval(op.args[i], tuple[i])) return;
   }
-  std::span<const Word> t(tuple, arity);
-  size_t premises = plan_->atom_relations.size();
-  if (!head.Insert(t)) return;
+  if (pending_count_ > 0 && pending_relation_ != op.relation) Flush();
+  pending_relation_ = op.relation;
+  pending_.insert(pending_.end(), tuple, tuple + arity);
   if (options_.provenance) {
-    PremiseRef refs[33];
-    for (size_t j = 0; j < premises; ++j) {
-      refs[j] = {static_cast<uint32_t>(plan_->atom_relations[j]), rows_[j]};
-    }
-    provenance_.Record(static_cast<uint32_t>(op.relation), static_cast<uint32_t>(head.size() - 1),
-                       plan_->clause, std::span<const PremiseRef>(refs, premises));
+    pending_rows_.insert(pending_rows_.end(), rows_.begin(),
+                         rows_.begin() + static_cast<std::ptrdiff_t>(plan_->atom_relations.size()));
   }
-  Derived();
+  if (++pending_count_ == kBatch) Flush();
+}
+
+void Engine::Flush() {
+  if (pending_count_ == 0) return;
+  const size_t count = pending_count_;
+  pending_count_ = 0;
+  kb::Relation& head = *relations_[pending_relation_];
+  auto row = static_cast<uint32_t>(head.size());
+  head.InsertBatch(pending_, count, pending_new_);
+  pending_.clear();
+  const size_t premises = plan_->atom_relations.size();
+  for (size_t i = 0; i < count; ++i) {
+    if (!pending_new_[i]) continue;
+    if (options_.provenance) {
+      PremiseRef refs[33];
+      for (size_t j = 0; j < premises; ++j) {
+        refs[j] = {static_cast<uint32_t>(plan_->atom_relations[j]),
+                   pending_rows_[i * premises + j]};
+      }
+      provenance_.Record(static_cast<uint32_t>(pending_relation_), row, plan_->clause,
+                         std::span<const PremiseRef>(refs, premises));
+    }
+    ++row;
+    Derived();
+  }
+  pending_rows_.clear();
 }
 
 bool Engine::MatchRow(const PlanOp& op, const kb::Relation& rel, uint32_t row) {

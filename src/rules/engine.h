@@ -10,9 +10,13 @@
 //    evaluation is semi-naive: a relation's delta is the range of rows added
 //    in the previous iteration (kb::Relation rows are append-only and
 //    insertion-ordered, so no separate delta relations are needed).
-//  - Rules insert straight into their head relation while lookups on it run
+//  - Rules insert into their head relation while lookups on it run
 //    (kb::Relation allows this); a lookup only visits the rows of the
-//    iteration's snapshot, so new rows wait for the next iteration.
+//    iteration's snapshot, so new rows wait for the next iteration. Derived
+//    tuples are therefore buffered and inserted in batches (in derivation
+//    order, kb::Relation::InsertBatch, whose prefetching overlaps the dedup
+//    probes' cache misses); every batch is flushed before the clause
+//    version that derived it returns, so the result is the same.
 //  - Set semantics and deterministic order: results are the rows of each
 //    relation in insertion order, the same on every run.
 //  - Limits: more than max_tuples derived tuples, more than max_iterations
@@ -94,6 +98,7 @@ class Engine {
   bool Eval(int expr, kb::Word& out);
   bool EvalBuiltin(const CompiledExpr& e, kb::Word& out);
   void Emit(const PlanOp& op);
+  void Flush();
   void Derived();
   void Tick();
   [[noreturn]] void LimitHit(const std::string& what);
@@ -118,6 +123,14 @@ class Engine {
   std::vector<kb::Word> regs_;
   std::vector<uint32_t> rows_;  // premise rows by positive atom position
   std::vector<Accumulator> accumulators_;
+  // Derived tuples awaiting insertion into relation pending_relation_
+  // (arity words each) and, with provenance, their premise rows.
+  static constexpr size_t kBatch = 64;
+  int pending_relation_ = -1;
+  size_t pending_count_ = 0;
+  std::vector<kb::Word> pending_;
+  std::vector<uint32_t> pending_rows_;
+  bool pending_new_[kBatch] = {};
   uint64_t ticks_ = 0;
   uint64_t derived_since_reset_ = 0;
   uint64_t iterations_since_reset_ = 0;

@@ -103,6 +103,9 @@ void FrameSession::Materialize() {
   saved_.assign(n, {});
   for (size_t r = 0; r < n; ++r) {
     kb::Relation& rel = engine_.relation(static_cast<int>(r));
+    // Frames read the static rows through the indexes: lay them out so that
+    // each key's rows are contiguous (kb::Relation::Freeze).
+    rel.Freeze();
     static_sizes_[r] = rel.size();
     int s = program_.relations[r].stratum;
     if (s >= 0 && stratum_mode_[s] == Mode::kRecompute) {

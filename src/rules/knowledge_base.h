@@ -19,16 +19,29 @@
 //  - AddRules parses and analyses the program together with the facts and
 //    every stored program first; a program that does not analyse is refused
 //    with Error(kInput) (file:line:col) and nothing is stored.
+//  - Rule programs are stored with the text of every file they .include,
+//    so evaluation needs only the KB file. Adding a program whose origin is
+//    already stored replaces that program (reloading an edited file). A file
+//    included by several programs is read once (the first program's copy).
+//  - Base relations a program declares but no rule derives are declared in
+//    the KB when the program is added, so later facts take their types.
+//  - Query results hold symbol ids of the evaluation; facts().symbols()
+//    (kept a superset of them) or Format() renders them.
+//  - Explain evaluates with provenance: stored facts are "[input fact]"
+//    leaves, derived tuples show the stored rule (origin:line and text).
 //  - Not thread-safe: callers serialize writers; concurrent readers need
 //    their own KnowledgeBase (or external locking).
 #pragma once
 
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "kb/database.h"
+#include "kb/fact_loader.h"
 #include "rules/engine.h"
 #include "rules/query.h"
 
@@ -37,6 +50,7 @@ namespace semloc::rules {
 struct StoredProgram {
   std::string origin;  // path it was loaded from (for file:line in proofs)
   std::string text;
+  std::map<std::string, std::string> includes;  // included path -> text
 };
 
 class KnowledgeBase {
@@ -59,6 +73,19 @@ class KnowledgeBase {
   size_t Assert(std::string_view jsonl, const std::string& source = "<request>");
   size_t Retract(std::string_view jsonl, const std::string& source = "<request>");
   void AddRules(const std::string& origin, const std::string& text);
+
+  // All-or-nothing load of facts by any loader (files, Turtle): `load` adds
+  // to the facts database; afterwards facts of derived relations are
+  // refused, then the additions are saved in one transaction. On error
+  // nothing changes. Returns the loader's report.
+  kb::LoadReport LoadFacts(const std::function<kb::LoadReport(kb::Database&)>& load);
+
+  // Warnings (rendered, e.g. singleton variables) of the last AddRules.
+  const std::string& warnings() const;
+  // Renders a value of a Query result (symbols as text, numbers decimal).
+  std::string Format(kb::Word w, kb::ColumnType type) const;
+  // Relation names the stored rules derive (sorted).
+  std::vector<std::string> DerivedRelations();
 
  private:
   KnowledgeBase();

@@ -773,7 +773,21 @@ class ProgramReader {
     stack_.pop_back();
   }
 
+  // Included files are looked up here instead of on disk when set (stored
+  // programs of a knowledge base carry their includes).
+  void UseIncludeFiles(const std::map<std::string, std::string>* files) { files_ = files; }
+
   void ReadFile(const std::string& file, const SourceLocation& from) {
+    if (files_ != nullptr) {
+      auto it = files_->find(file);
+      if (it == files_->end()) {
+        diagnostics_.AddError(from, "included file '" + file + "' is not stored with the program",
+                              "load the program again so that its includes are stored");
+        return;
+      }
+      ReadText(it->second, file);
+      return;
+    }
     std::ifstream in(file, std::ios::binary);
     if (!in) {
       diagnostics_.AddError(from, "cannot read rule file '" + file + "'",
@@ -809,6 +823,7 @@ class ProgramReader {
 
   Program& program_;
   DiagnosticList& diagnostics_;
+  const std::map<std::string, std::string>* files_ = nullptr;
   std::set<std::string> seen_;
   std::vector<std::string> stack_;
 };
@@ -830,9 +845,11 @@ Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics) {
 }
 
 Program ParseProgramText(std::string_view text, const std::string& file_name,
-                         DiagnosticList& diagnostics) {
+                         DiagnosticList& diagnostics,
+                         const std::map<std::string, std::string>* include_files) {
   Program program;
   ProgramReader reader(program, diagnostics);
+  reader.UseIncludeFiles(include_files);
   reader.ReadText(text, file_name);
   return program;
 }

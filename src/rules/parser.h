@@ -16,6 +16,7 @@
 //    letter are symbol constants, as in Prolog: near(X, robot).
 #pragma once
 
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,9 +30,12 @@ namespace semloc::rules {
 Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics);
 
 // Parses program text; `file_name` is used in locations and to resolve
-// .include (relative to its folder).
+// .include (relative to its folder). With `include_files` (path -> text, the
+// paths as Program::sources keys them), includes are read from it instead of
+// the disk; a missing one is a diagnostic.
 Program ParseProgramText(std::string_view text, const std::string& file_name,
-                         DiagnosticList& diagnostics);
+                         DiagnosticList& diagnostics,
+                         const std::map<std::string, std::string>* include_files = nullptr);
 
 // A query: any rule body (`,` and `;`, negation, comparisons, aggregates) in
 // query syntax. Returns its disjuncts, each a conjunction. `file_name` names
