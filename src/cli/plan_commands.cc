@@ -1,8 +1,107 @@
-// `semloc plan`: being built (see the open issue); registers nothing yet.
+// `semloc plan`: the active planner (paper section III, eqs 15-20) on a saved
+// belief. Builds the map's contextual map (rules/context.dl), scores every
+// action of plan/actions.h by the expected entropy after it (eq 19), the
+// information gain (eq 17) and the utility alpha * gain - cost (eq 20), and
+// prints them best first. See plan/planner.h and docs/planner.md.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <numbers>
+
 #include "cli/commands.h"
+#include "cli/output.h"
+#include "common/error.h"
+#include "contextmap/contextual_map.h"
+#include "localize/belief_file.h"
+#include "map/map.h"
+#include "plan/planner.h"
 
 namespace semloc::cli {
+namespace {
 
-void RegisterPlanCommands(CLI::App& /*app*/) {}
+struct PlanArgs {
+  std::string map_path, belief_path, rules_dir;
+  plan::PlannerOptions options;
+  double bin_theta_degrees = 10.0;
+  OutputFormat format = OutputFormat::kTable;
+};
+
+void RunPlan(PlanArgs a) {
+  if (!std::isfinite(a.bin_theta_degrees) || a.bin_theta_degrees <= 0)
+    ThrowInput("plan: --bin-theta must be a number of degrees > 0");
+  a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
+  map::Map map = map::LoadMap(a.map_path);
+  localize::BeliefFile belief = localize::ReadBeliefFile(a.belief_path);
+  if (!belief.map.empty() && belief.map != map.name)
+    std::cerr << a.belief_path << ": warning: the belief is for map '" << belief.map
+              << "', planning on '" << map.name << "'\n";
+  const std::string rules_dir = a.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.rules_dir;
+  auto cm = contextmap::ContextualMap::Build(map, rules_dir);
+  std::cerr << cm->warnings();
+  plan::ObservationPredictor predictor(*cm);
+  plan::Planner planner(predictor, a.options);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<plan::ActionScore> ranked = planner.Rank(belief.particles);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+  Table t;
+  t.columns = {"rank",    "action",   "expected_entropy", "information_gain", "cost",
+               "utility", "outcomes", "moved_entropy",    "blocked",          "likely_observation"};
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    const plan::ActionScore& s = ranked[i];
+    t.rows.push_back({static_cast<int64_t>(i + 1), s.action.name, s.expected_entropy,
+                      s.information_gain, s.action.cost, s.utility,
+                      static_cast<int64_t>(s.outcomes), s.moved_entropy, s.blocked_weight,
+                      predictor.Describe(s.likely_observation)});
+  }
+  if (a.format == OutputFormat::kTable)
+    std::cout << "belief: " << belief.particles.size() << " particles, entropy "
+              << planner.Entropy(belief.particles) << " nats; planned in " << ms << " ms\n";
+  PrintTable(t, a.format, std::cout);
+}
+
+}  // namespace
+
+void RegisterPlanCommands(CLI::App& app) {
+  auto args = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan",
+      "Score the planner's actions on a belief (eqs 15-20): for each action the expected\n"
+      "entropy after it (eq 19, nats), the information gain (eq 17), its cost and the\n"
+      "utility alpha * gain - cost (eq 20), best first. Exit 2 on a bad map or belief.");
+  cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)")->required();
+  cmd->add_option("--belief", args->belief_path,
+                  "belief file (JSON, schema/belief.schema.json; `semloc localize --belief-out`)")
+      ->required();
+  cmd->add_option("--rules", args->rules_dir,
+                  "rules folder (default: $SEMLOC_RULES_DIR or the source tree's rules/)");
+  cmd->add_option("--max-forward", args->options.actions.max_forward_steps,
+                  "K: forward actions of 1..K steps (step length from the map)")
+      ->capture_default_str();
+  cmd->add_option("--forward-cost", args->options.actions.forward_cost, "cost per forward step")
+      ->capture_default_str();
+  cmd->add_option("--turn-cost", args->options.actions.turn_cost, "cost of a turn")
+      ->capture_default_str();
+  cmd->add_option("--alpha", args->options.alpha, "weight of the information gain (eq 20)")
+      ->capture_default_str();
+  cmd->add_option("--p-detect", args->options.confusion.p_detect,
+                  "sensor model: probability that a visible landmark is detected")
+      ->capture_default_str();
+  cmd->add_option("--p-symbol", args->options.confusion.p_symbol_correct,
+                  "sensor model: probability that a distance/bearing/relation symbol is right")
+      ->capture_default_str();
+  cmd->add_option("--false-positives", args->options.confusion.p_false_positive,
+                  "sensor model: expected false detections per frame")
+      ->capture_default_str();
+  cmd->add_option("--bin-xy", args->options.bin_xy, "entropy histogram cell, metres (eq 15)")
+      ->capture_default_str();
+  cmd->add_option("--bin-theta", args->bin_theta_degrees,
+                  "entropy histogram heading bin, degrees (eq 15)")
+      ->capture_default_str();
+  AddFormatOption(cmd, &args->format);
+  cmd->callback([args] { RunPlan(*args); });
+}
 
 }  // namespace semloc::cli

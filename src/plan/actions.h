@@ -4,10 +4,13 @@
 // left_rear, rear, right_rear, right, right_front), each with a cost.
 //
 // ApplyAction is the deterministic (noise-free) pose transition the planner
-// predicts with: a turn rotates by sector * pi/4 in place; a forward move
-// advances step_length * k along the heading and stops short (at the last
-// free point, sampled every 0.1 m) where it would leave the map's free space
-// or cross a wall, reporting `blocked`.
+// predicts with: a turn rotates by sector * pi/4 in place (counter-clockwise,
+// heading normalised to (-pi, pi]); a forward move advances step_length * k
+// along the heading and stops short (at the last free point, sampled every
+// kForwardSample metres) where it would leave the map's free space or cross a
+// wall, reporting `blocked`. A pose that starts outside the free space does
+// not move (blocked). ForwardWalk gives the outcomes of forward 1..K from one
+// walk (the planner's fast path; same results as ApplyAction for each k).
 #pragma once
 
 #include <string>
@@ -15,6 +18,7 @@
 
 #include "common/geometry.h"
 #include "map/map.h"
+#include "plan/candidate_grid.h"
 
 namespace semloc::plan {
 
@@ -28,19 +32,65 @@ struct Action {
 };
 
 struct ActionOptions {
-  int max_forward_steps = 3;    // K
-  double forward_cost = 0.1;    // per step
-  double turn_cost = 0.05;      // per turn action
+  int max_forward_steps = 3;  // K
+  double forward_cost = 0.1;  // per step
+  double turn_cost = 0.05;    // per turn action
 };
 
 // Forward 1..K then the 7 turns, in that order. Sector names come from the
-// map's bearing symbols. Throws Error(kInput) for K < 1 or negative costs.
+// map's bearing symbols. Throws Error(kInput) for K < 1 (or K > 100), negative
+// or non-finite costs, or a map without 8 bearing symbols.
 std::vector<Action> MakeActions(const map::Map& map, const ActionOptions& options = {});
 
 struct ActionOutcome {
   Pose2 pose;
   bool blocked = false;  // a forward move stopped early
 };
+
+// Spacing of the free-space / wall checks along a forward move, metres.
+inline constexpr double kForwardSample = 0.1;
+
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action);
+
+// Outcomes of forward 1..max_steps from `pose` (out[k - 1] is forward k).
+std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps);
+// The same into `out` (resized), without allocating when it has the capacity.
+void ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
+                 std::vector<ActionOutcome>& out);
+
+// The distances along the heading at which a forward move of 1..max_steps
+// is checked (every kForwardSample metres and each step's end), and the
+// index in `samples` of each step's end.
+void ForwardSamples(double step_length, int max_steps, std::vector<double>& samples,
+                    std::vector<int>& step_end);
+
+// ActionModel: ApplyAction and ForwardWalk for many poses on one map (the
+// planner moves every particle by every action), with the same results.
+// Free space is tested with the map's own predicate (within width/2 of an
+// edge segment, or inside the bounds without edges) on a raster of candidate
+// corridors; samples closer to a tested point than its clearance are inside
+// the same corridor and are skipped. The wall test is one line-of-sight
+// query from the start to the last free sample (and a bisection when that is
+// blocked), which covers every sample-to-sample segment on the line.
+// Immutable; the map must outlive it.
+class ActionModel {
+ public:
+  ActionModel(const map::Map& map, int max_forward_steps);
+
+  ActionOutcome Apply(const Pose2& pose, const Action& action) const;
+  // Forward 1..max_forward_steps (out[k - 1] is forward k).
+  void ForwardWalk(const Pose2& pose, std::vector<ActionOutcome>& out) const;
+  // Map::InFreeSpace(p); *clearance: a distance within which every point is
+  // free too (0 when outside).
+  bool InFreeSpace(Vec2 p, double* clearance) const;
+  int max_forward_steps() const { return max_steps_; }
+
+ private:
+  const map::Map& map_;
+  int max_steps_;
+  std::vector<double> samples_;
+  std::vector<int> step_end_;
+  CandidateGrid corridors_;
+};
 
 }  // namespace semloc::plan

@@ -1,15 +1,29 @@
 // Planner: greedy information-gain action selection (paper section III,
 // eqs 15-20). For each action a, every particle is moved by ApplyAction and
 // predicts an observation id (ObservationPredictor); particles are grouped by
-// that id, so the cost is O(particles + groups^2) per action instead of the
-// 3^N x 8^N x 6^N outcomes. The expected posterior entropy (eq 19) sums over
-// the outcomes o the probability of o, sum_i w_i p(o | o_i), times the
-// entropy (eq 15, the particle filter's histogram) of the posterior
-// w_i p(o | o_i); p(o | o') is the sensor's confusion between predicted
-// observations (missed detections, symbol noise, false positives), so an
-// outcome that a particle cannot produce exactly still has some weight.
-// Information gain eq 16-17: H(now) - E[H(after)]; choice eq 20: the action of
-// largest alpha * gain - cost.
+// that id, so the cost is O(particles log particles + groups^2) per action
+// instead of the 3^N x 8^N x 6^N outcomes.
+//
+// Expected posterior entropy (eq 19): the outcomes o are the observations the
+// moved particles predict plus one lumped "anything else" outcome (the
+// sensor's remaining probability mass). p(o) = sum_i w_i p(o | o_i) with
+// p(o | o') of ConfusionModel (missed detections, symbol noise, false
+// positives); the posterior after o has weights w_i p(o | o_i), and its
+// entropy is the histogram entropy of eq 15 over the moved poses (the same
+// histogram as localize::ParticleFilter::Entropy). E[H] = sum_o p(o) H(o).
+// Lumping the unlisted outcomes can only raise E[H] (a coarser observation
+// carries less information): the gain is a lower bound.
+//
+// Information gain (eqs 16-17): H(x' | a) - E[H(x' | o, a)], where H(x' | a)
+// is eq 15 on the moved particles before any observation. That is eq 17 with
+// H_p evaluated on the belief the observation will update, so that motion
+// alone (particles piling up against a wall, bins splitting on a turn) is not
+// counted as information; it is the mutual information of x' and o, >= 0.
+// Choice (eq 20): the largest utility alpha * gain - cost.
+//
+// The Planner keeps references to the predictor (and through it the map);
+// both must outlive it. Rank and Score are const and use no shared scratch:
+// safe to call from many threads.
 #pragma once
 
 #include <span>
@@ -17,15 +31,11 @@
 
 #include "localize/particle_filter.h"
 #include "plan/actions.h"
+#include "plan/histogram_entropy.h"
 #include "plan/observation_predictor.h"
+#include "plan/sensor_confusion.h"
 
 namespace semloc::plan {
-
-struct SensorConfusion {
-  double p_detect = 0.9;         // a predicted sighting is reported
-  double p_symbol_correct = 0.8; // its distance / bearing / relation symbol is right
-  double p_false_positive = 0.05;  // an extra sighting per frame
-};
 
 struct PlannerOptions {
   ActionOptions actions;
@@ -38,24 +48,45 @@ struct PlannerOptions {
 struct ActionScore {
   Action action;
   double expected_entropy = 0;  // eq 19, nats
-  double information_gain = 0;  // eq 17
+  double information_gain = 0;  // eq 17 (see the header comment)
   double utility = 0;           // alpha * gain - cost (eq 20)
   int outcomes = 0;             // distinct predicted observations
+  double moved_entropy = 0;     // H(x' | a): eq 15 of the moved particles
+  double blocked_weight = 0;    // weight of the particles whose forward move was blocked
+  int likely_observation = 0;   // id of the heaviest predicted observation
 };
 
 class Planner {
  public:
+  // Throws Error(kInput) for bad options (see MakeActions, ConfusionModel;
+  // alpha, bin sizes must be finite and > 0, alpha >= 0).
   Planner(const ObservationPredictor& predictor, PlannerOptions options = {});
+
   // Every action scored, best (highest utility) first; ties keep action order.
-  // Particles need not be normalised. Deterministic.
+  // Particles need not be normalised. Deterministic. Throws Error(kInput) for
+  // an empty set, non-finite poses or weights, negative weights or a zero total.
   std::vector<ActionScore> Rank(std::span<const localize::Particle> particles) const;
+  // One action scored (the same numbers Rank gives it).
+  ActionScore Score(std::span<const localize::Particle> particles, const Action& action) const;
   double Entropy(std::span<const localize::Particle> particles) const;  // eq 15
+
   const std::vector<Action>& actions() const { return actions_; }
+  const ConfusionModel& confusion() const { return confusion_; }
+  const ObservationPredictor& predictor() const { return predictor_; }
+  const PlannerOptions& options() const { return options_; }
+  HistogramBins bins() const { return {options_.bin_xy, options_.bin_theta}; }
 
  private:
+  struct Moved;  // one particle after an action
+  class LikelihoodCache;
+  ActionScore Evaluate(const Action& action, const std::vector<Moved>& moved,
+                       LikelihoodCache& cache) const;
+
   const ObservationPredictor& predictor_;
   PlannerOptions options_;
   std::vector<Action> actions_;
+  ConfusionModel confusion_;
+  ActionModel motion_;
 };
 
 }  // namespace semloc::plan

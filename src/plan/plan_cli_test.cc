@@ -1,0 +1,85 @@
+// `semloc plan` end to end: table and JSON output, and a bad belief file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "support/process.h"
+
+namespace semloc::plan {
+namespace {
+
+using semloc::testing::MakeTempDir;
+using semloc::testing::RunSemloc;
+using semloc::testing::SourcePath;
+using semloc::testing::WriteFile;
+
+// Two modes on paper_corridor: the first doorplate corridor's nodes n3 and
+// n5, facing north.
+std::string TwoModeBelief() {
+  nlohmann::json particles = nlohmann::json::array();
+  for (int i = 0; i < 20; ++i) {
+    particles.push_back({1.0, 4.0625, 1.5708, 1.0});
+    particles.push_back({1.0, 7.125, 1.5708, 1.0});
+  }
+  return nlohmann::json{{"map", "paper_corridor"}, {"t", 0.0}, {"particles", particles}}.dump();
+}
+
+TEST(PlanCliTest, PrintsEveryActionBestFirst) {
+  const std::string dir = MakeTempDir("plan_cli");
+  WriteFile(dir + "/belief.json", TwoModeBelief());
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name : {"forward_1", "forward_3", "turn_left", "turn_rear", "turn_right_front",
+                           "expected_entropy", "information_gain", "utility"})
+    EXPECT_NE(r.out.find(name), std::string::npos) << name << "\n" << r.out;
+
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--format", "json",
+                 "--max-forward", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(rows.is_array());
+  ASSERT_EQ(rows.size(), 9u);  // forward 1..2 and 7 turns
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (const char* key :
+         {"action", "expected_entropy", "information_gain", "cost", "utility", "outcomes"})
+      EXPECT_TRUE(rows[i].contains(key)) << key;
+    EXPECT_EQ(rows[i]["rank"].get<int>(), static_cast<int>(i) + 1);
+    EXPECT_NEAR(rows[i]["utility"].get<double>(),
+                rows[i]["information_gain"].get<double>() - rows[i]["cost"].get<double>(), 1e-9);
+    if (i > 0) {
+      EXPECT_GE(rows[i - 1]["utility"].get<double>(), rows[i]["utility"].get<double>());
+    }
+  }
+  // Two equally likely modes: no action can gain more than log 2.
+  EXPECT_LE(rows[0]["information_gain"].get<double>(), std::log(2.0) + 1e-9);
+  EXPECT_GT(rows[0]["information_gain"].get<double>(), 0.0);
+}
+
+TEST(PlanCliTest, BadInputExitsTwoWithTheFieldPath) {
+  const std::string dir = MakeTempDir("plan_cli_bad");
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  WriteFile(dir + "/bad.json",
+            R"({"map": "paper_corridor", "particles": [[1, 4, 0, 1], [1, 5, 0, -2]]})");
+  auto r = RunSemloc({"plan", "--map", map, "--belief", dir + "/bad.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("particles[1]"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+
+  WriteFile(dir + "/syntax.json", "{\"particles\": [[1, 4, 0, 1],\n  oops]}");
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/syntax.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("syntax.json"), std::string::npos) << r.err;
+
+  WriteFile(dir + "/good.json", TwoModeBelief());
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/good.json", "--max-forward", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/good.json", "--p-detect", "2"});
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/missing.json"});
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace semloc::plan

@@ -1,0 +1,287 @@
+#include "plan/planner.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "common/error.h"
+
+namespace semloc::plan {
+
+struct Planner::Moved {
+  int64_t key = 0;  // histogram bin of the moved pose
+  int observation = 0;
+  double weight = 0;  // normalised
+  bool blocked = false;
+};
+
+// p(o | o') for the observations of one Rank call, computed once per pair.
+class Planner::LikelihoodCache {
+ public:
+  LikelihoodCache(const ConfusionModel& model, int observation_count, const std::vector<int>& ids)
+      : model_(model), compact_(observation_count, -1), size_(static_cast<int>(ids.size())) {
+    for (int i = 0; i < size_; ++i) compact_[ids[i]] = i;
+    values_.assign(static_cast<size_t>(size_) * size_, -1.0);
+  }
+  double Get(int observed, int predicted) {
+    double& v = values_[static_cast<size_t>(compact_[observed]) * size_ + compact_[predicted]];
+    if (v < 0) v = model_.Likelihood(observed, predicted);
+    return v;
+  }
+
+ private:
+  const ConfusionModel& model_;
+  std::vector<int> compact_;
+  int size_;
+  std::vector<double> values_;
+};
+
+namespace {
+
+// Total weight, after checking the set (see Rank's contract).
+double CheckedTotal(std::span<const localize::Particle> particles) {
+  if (particles.empty()) ThrowInput("planner: the belief has no particles");
+  double total = 0;
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const localize::Particle& p = particles[i];
+    if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta))
+      ThrowInput("planner: particles[" + std::to_string(i) + "]: the pose is not finite");
+    if (!std::isfinite(p.weight) || p.weight < 0)
+      ThrowInput("planner: particles[" + std::to_string(i) +
+                 "]: the weight must be finite and >= 0");
+    total += p.weight;
+  }
+  if (!(total > 0) || !std::isfinite(total))
+    ThrowInput("planner: the particle weights sum to 0 (or overflow)");
+  return total;
+}
+
+}  // namespace
+
+Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
+    : predictor_(predictor),
+      options_(options),
+      actions_(MakeActions(predictor.map(), options.actions)),
+      confusion_(predictor, options.confusion),
+      motion_(predictor.map(), options.actions.max_forward_steps) {
+  if (!std::isfinite(options.alpha) || options.alpha < 0)
+    ThrowInput("planner: alpha must be a finite number >= 0");
+  if (!std::isfinite(options.bin_xy) || options.bin_xy <= 0 || !std::isfinite(options.bin_theta) ||
+      options.bin_theta <= 0)
+    ThrowInput("planner: the histogram bin sizes must be finite and > 0");
+}
+
+double Planner::Entropy(std::span<const localize::Particle> particles) const {
+  return HistogramEntropy(particles, bins());
+}
+
+ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& moved,
+                              LikelihoodCache& cache) const {
+  ActionScore score;
+  score.action = action;
+  // Local outcome ids in order of first appearance (deterministic).
+  std::vector<int> local(predictor_.observation_count(), -1);
+  std::vector<int> outcome_ids;  // local outcome -> observation id
+  std::vector<double> outcome_mass;
+  // Cells (bin, outcome) -> mass, in an open-addressing table keyed by bin;
+  // a bin's further outcomes chain into `extra` (bins holding particles of
+  // several outcomes are rare: they straddle a node or sector boundary).
+  struct Slot {
+    int64_t key = -1;  // bin keys are >= 0
+    int outcome = 0;
+    double mass = 0;
+    int extra = -1;  // first further cell of the bin in `extra`
+  };
+  struct Extra {
+    int outcome;
+    double mass;
+    int next;
+  };
+  size_t capacity = 16;
+  while (capacity < 2 * moved.size()) capacity *= 2;
+  std::vector<Slot> table(capacity);
+  std::vector<Extra> extra;
+  const int shift = 64 - std::countr_zero(capacity);
+  for (const Moved& m : moved) {
+    if (m.blocked) score.blocked_weight += m.weight;
+    int& o = local[m.observation];
+    if (o < 0) {
+      o = static_cast<int>(outcome_ids.size());
+      outcome_ids.push_back(m.observation);
+      outcome_mass.push_back(0);
+    }
+    outcome_mass[o] += m.weight;
+    size_t h = static_cast<size_t>((static_cast<uint64_t>(m.key) * 0x9E3779B97F4A7C15ull) >> shift);
+    while (table[h].key != -1 && table[h].key != m.key) h = (h + 1) & (capacity - 1);
+    Slot& slot = table[h];
+    if (slot.key == -1) {
+      slot.key = m.key;
+      slot.outcome = o;
+      slot.mass = m.weight;
+    } else if (slot.outcome == o) {
+      slot.mass += m.weight;
+    } else {
+      int* link = &slot.extra;
+      while (*link >= 0 && extra[*link].outcome != o) link = &extra[*link].next;
+      if (*link >= 0) {
+        extra[*link].mass += m.weight;
+      } else {
+        *link = static_cast<int>(extra.size());
+        extra.push_back({o, m.weight, -1});
+      }
+    }
+  }
+  const int group_count = static_cast<int>(outcome_ids.size());
+  std::vector<double> pure_mass(group_count, 0.0), pure_mlogm(group_count, 0.0);
+  struct Cell {
+    int outcome;
+    double mass;
+  };
+  std::vector<Cell> mixed;           // cells of bins holding several outcomes
+  std::vector<size_t> mixed_bounds;  // start of each mixed bin in `mixed`
+  double moved_entropy = 0;
+  for (const Slot& slot : table) {
+    if (slot.key == -1) continue;
+    if (slot.extra < 0) {
+      if (slot.mass > 0) {
+        const double mlogm = slot.mass * std::log(slot.mass);
+        moved_entropy -= mlogm;
+        pure_mass[slot.outcome] += slot.mass;
+        pure_mlogm[slot.outcome] += mlogm;
+      }
+      continue;
+    }
+    mixed_bounds.push_back(mixed.size());
+    double bin_mass = slot.mass;
+    mixed.push_back({slot.outcome, slot.mass});
+    for (int e = slot.extra; e >= 0; e = extra[e].next) {
+      mixed.push_back({extra[e].outcome, extra[e].mass});
+      bin_mass += extra[e].mass;
+    }
+    if (bin_mass > 0) moved_entropy -= bin_mass * std::log(bin_mass);
+  }
+  mixed_bounds.push_back(mixed.size());
+  const int groups = static_cast<int>(outcome_ids.size());
+
+  // Likelihood rows: L[o][g] = p(o | g) for the listed outcomes, then the
+  // lumped rest 1 - sum_o p(o | g).
+  std::vector<double> rest(groups, 1.0);
+  std::vector<double> row(groups);
+  double expected = 0;
+  for (int o = 0; o <= groups; ++o) {
+    for (int g = 0; g < groups; ++g) {
+      if (o < groups) {
+        row[g] = cache.Get(outcome_ids[o], outcome_ids[g]);
+        rest[g] -= row[g];
+      } else {
+        row[g] = std::max(0.0, rest[g]);
+      }
+    }
+    // With q_b = sum_{cells of b} L[o][g] M: p(o) = Z = sum_b q_b, and
+    // Z * H(o) = Z log Z - sum_b q_b log q_b (eq 15 of the posterior).
+    // A pure bin of outcome g contributes L M log(L M); summed over g's pure
+    // bins: L (sum M log M + m_g log L).
+    double z = 0, qlogq = 0;
+    for (int g = 0; g < groups; ++g) {
+      const double l = row[g];
+      if (l <= 0 || pure_mass[g] <= 0) continue;
+      z += l * pure_mass[g];
+      qlogq += l * (pure_mlogm[g] + pure_mass[g] * std::log(l));
+    }
+    for (size_t b = 0; b + 1 < mixed_bounds.size(); ++b) {
+      double q = 0;
+      for (size_t c = mixed_bounds[b]; c < mixed_bounds[b + 1]; ++c)
+        q += row[mixed[c].outcome] * mixed[c].mass;
+      if (q > 0) {
+        z += q;
+        qlogq += q * std::log(q);
+      }
+    }
+    if (z > 0) expected += z * std::log(z) - qlogq;
+  }
+  score.expected_entropy = expected;
+  score.moved_entropy = moved_entropy;
+  score.information_gain = moved_entropy - expected;
+  score.utility = options_.alpha * score.information_gain - action.cost;
+  score.outcomes = groups;
+  if (groups > 0)
+    score.likely_observation =
+        outcome_ids[std::max_element(outcome_mass.begin(), outcome_mass.end()) -
+                    outcome_mass.begin()];
+  return score;
+}
+
+std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> particles) const {
+  const double total = CheckedTotal(particles);
+  const HistogramBins b = bins();
+
+  // Every particle moved by every action: one forward walk serves 1..K, and
+  // the nearest node is found once per distinct position (turns stay put).
+  std::vector<std::vector<Moved>> moved(actions_.size());
+  for (auto& m : moved) m.reserve(particles.size());
+  std::vector<ActionOutcome> walk;
+  for (const localize::Particle& p : particles) {
+    const double w = p.weight / total;
+    motion_.ForwardWalk(p.pose, walk);
+    const int here = predictor_.NearestNode(p.pose);
+    Vec2 last_position = p.pose.position();
+    int last_node = here;
+    for (size_t a = 0; a < actions_.size(); ++a) {
+      const Action& action = actions_[a];
+      ActionOutcome out;
+      int node = here;
+      if (action.kind == Action::Kind::kForward) {
+        out = walk[action.steps - 1];
+        if (out.pose.x != last_position.x || out.pose.y != last_position.y) {
+          last_position = out.pose.position();
+          last_node = predictor_.NearestNode(out.pose);
+        }
+        node = last_node;
+      } else {
+        out = ApplyAction(predictor_.map(), p.pose, action);
+      }
+      moved[a].push_back(
+          {HistogramBinKey(out.pose, b),
+           predictor_.PredictAt(node, ObservationPredictor::NearestSector(out.pose.theta)), w,
+           out.blocked});
+    }
+  }
+  std::vector<char> seen(predictor_.observation_count(), 0);
+  std::vector<int> ids;
+  for (const auto& m : moved)
+    for (const Moved& x : m)
+      if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids);
+
+  std::vector<ActionScore> scores;
+  scores.reserve(actions_.size());
+  for (size_t a = 0; a < actions_.size(); ++a)
+    scores.push_back(Evaluate(actions_[a], moved[a], cache));
+  std::stable_sort(scores.begin(), scores.end(), [](const ActionScore& x, const ActionScore& y) {
+    return x.utility > y.utility;
+  });
+  return scores;
+}
+
+ActionScore Planner::Score(std::span<const localize::Particle> particles,
+                           const Action& action) const {
+  const double total = CheckedTotal(particles);
+  const HistogramBins b = bins();
+  std::vector<Moved> moved;
+  moved.reserve(particles.size());
+  std::vector<char> seen(predictor_.observation_count(), 0);
+  std::vector<int> ids;
+  for (const localize::Particle& p : particles) {
+    ActionOutcome out = motion_.Apply(p.pose, action);
+    Moved m{HistogramBinKey(out.pose, b), predictor_.Predict(out.pose), p.weight / total,
+            out.blocked};
+    if (!seen[m.observation]) seen[m.observation] = 1, ids.push_back(m.observation);
+    moved.push_back(m);
+  }
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids);
+  return Evaluate(action, moved, cache);
+}
+
+}  // namespace semloc::plan

@@ -1,0 +1,249 @@
+#include "plan/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <random>
+
+#include "common/error.h"
+#include "map/map.h"
+#include "plan/histogram_entropy.h"
+
+namespace semloc::plan {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::string Source(const std::string& relative) {
+  return std::string(SEMLOC_SOURCE_DIR) + "/" + relative;
+}
+
+struct Paper {
+  map::Map map = map::LoadMap(Source("data/maps/paper_corridor.json"));
+  std::unique_ptr<contextmap::ContextualMap> cm =
+      contextmap::ContextualMap::Build(map, Source("rules"));
+  ObservationPredictor predictor{*cm};
+};
+
+std::vector<localize::Particle> RandomParticles(const map::Map& m, int count, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> theta(-kPi, kPi), weight(0.1, 1.0);
+  std::vector<localize::Particle> out;
+  for (int i = 0; i < count; ++i) {
+    Vec2 p = m.SampleFreeSpace(rng);
+    out.push_back({{p.x, p.y, theta(rng)}, weight(rng)});
+  }
+  return out;
+}
+
+// Particles in a small box straddling the midpoint of two nodes and a sector
+// boundary: many histogram bins hold particles predicting different
+// observations.
+std::vector<localize::Particle> Straddling(const map::Map& m, int a, int b, int count,
+                                           uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Vec2 mid{(m.nodes[a].x + m.nodes[b].x) / 2, (m.nodes[a].y + m.nodes[b].y) / 2};
+  std::uniform_real_distribution<double> off(-0.4, 0.4), theta(kPi / 8 - 0.3, kPi / 8 + 0.3),
+      weight(0.0, 1.0);
+  std::vector<localize::Particle> out;
+  for (int i = 0; i < count; ++i)
+    out.push_back({{mid.x + off(rng), mid.y + off(rng), theta(rng)}, weight(rng)});
+  return out;
+}
+
+TEST(PlannerTest, EntropyIsTheParticleFilterHistogramEntropy) {
+  Paper p;
+  Planner planner(p.predictor);
+  localize::ParticleFilterOptions fo;
+  localize::ParticleFilter filter(p.map, fo);
+  for (uint64_t seed : {1, 2, 3}) {
+    auto particles = RandomParticles(p.map, 400, seed);
+    // Clump some so that bins hold several particles.
+    for (size_t i = 0; i < particles.size(); i += 3) particles[i].pose = particles[0].pose;
+    filter.SetParticles(particles);
+    EXPECT_NEAR(planner.Entropy(particles), filter.Entropy(), 1e-12);
+  }
+}
+
+// The expectation of eq 19 written the slow way: every outcome, every
+// particle, the posterior's histogram entropy from the particle filter.
+double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
+                                 std::span<const localize::Particle> particles,
+                                 const Action& action) {
+  std::vector<localize::Particle> moved;
+  std::vector<int> predicted;
+  std::vector<int> outcomes;
+  double total = 0;
+  for (const localize::Particle& x : particles) {
+    Pose2 pose = ApplyAction(p.map, x.pose, action).pose;
+    moved.push_back({pose, x.weight});
+    predicted.push_back(p.predictor.Predict(pose));
+    if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
+      outcomes.push_back(predicted.back());
+    total += x.weight;
+  }
+  localize::ParticleFilterOptions fo;
+  fo.bin_xy = planner.options().bin_xy;
+  fo.bin_theta = planner.options().bin_theta;
+  localize::ParticleFilter filter(p.map, fo);
+  double expected = 0;
+  for (size_t o = 0; o <= outcomes.size(); ++o) {  // the last: everything else
+    std::vector<localize::Particle> posterior = moved;
+    double p_o = 0;
+    for (size_t i = 0; i < moved.size(); ++i) {
+      double l;
+      if (o < outcomes.size()) {
+        l = planner.confusion().Likelihood(outcomes[o], predicted[i]);
+      } else {
+        l = 1;
+        for (int q : outcomes) l -= planner.confusion().Likelihood(q, predicted[i]);
+        l = std::max(0.0, l);
+      }
+      posterior[i].weight = moved[i].weight / total * l;
+      p_o += posterior[i].weight;
+    }
+    if (p_o <= 0) continue;
+    filter.SetParticles(posterior);
+    expected += p_o * filter.Entropy();
+  }
+  return expected;
+}
+
+TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
+  Paper p;
+  Planner planner(p.predictor);
+  std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
+                                                       Straddling(p.map, 2, 3, 300, 8),
+                                                       Straddling(p.map, 20, 21, 300, 9)};
+  for (const auto& particles : sets) {
+    std::vector<ActionScore> ranked = planner.Rank(particles);
+    ASSERT_EQ(ranked.size(), planner.actions().size());
+    for (const ActionScore& s : ranked) {
+      double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
+      EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
+      ActionScore one = planner.Score(particles, s.action);
+      EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
+      EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
+      EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+    }
+  }
+}
+
+TEST(PlannerTest, RankIsBestFirstByUtility) {
+  Paper p;
+  PlannerOptions o;
+  o.alpha = 2.0;
+  Planner planner(p.predictor, o);
+  auto particles = RandomParticles(p.map, 500, 11);
+  std::vector<ActionScore> ranked = planner.Rank(particles);
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    EXPECT_NEAR(ranked[i].utility, 2.0 * ranked[i].information_gain - ranked[i].action.cost, 1e-12);
+    if (i > 0) {
+      EXPECT_GE(ranked[i - 1].utility, ranked[i].utility);
+    }
+  }
+  // Deterministic.
+  std::vector<ActionScore> again = planner.Rank(particles);
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    EXPECT_EQ(again[i].action.name, ranked[i].action.name);
+    EXPECT_EQ(again[i].expected_entropy, ranked[i].expected_entropy);
+  }
+}
+
+TEST(PlannerTest, AConcentratedBeliefHasNoGain) {
+  Paper p;
+  Planner planner(p.predictor);
+  std::vector<localize::Particle> particles(200, {{p.map.nodes[4].x, p.map.nodes[4].y, 0.0}, 1.0});
+  EXPECT_NEAR(planner.Entropy(particles), 0, 1e-12);
+  for (const ActionScore& s : planner.Rank(particles)) {
+    EXPECT_NEAR(s.information_gain, 0, 1e-9) << s.action.name;
+    EXPECT_NEAR(s.expected_entropy, 0, 1e-9) << s.action.name;
+    EXPECT_EQ(s.outcomes, 1);
+  }
+}
+
+// Two modes that see the same now: an action after which they predict
+// different observations gains information; one after which they still
+// agree gains none.
+TEST(PlannerTest, AnActionThatSeparatesTwoModesGainsMoreThanOneThatDoesNot) {
+  Paper p;
+  Planner planner(p.predictor);
+  const auto& actions = planner.actions();
+  int cases = 0;
+  for (size_t a = 0; a < p.map.nodes.size() && cases < 5; ++a)
+    for (size_t b = a + 1; b < p.map.nodes.size() && cases < 5; ++b)
+      for (int k = 0; k < 8 && cases < 5; ++k) {
+        const int now = p.predictor.PredictAt(static_cast<int>(a), k);
+        if (now == 0 || now != p.predictor.PredictAt(static_cast<int>(b), k)) continue;
+        Pose2 pa{p.map.nodes[a].x, p.map.nodes[a].y, k * kPi / 4};
+        Pose2 pb{p.map.nodes[b].x, p.map.nodes[b].y, k * kPi / 4};
+        const Action* separating = nullptr;
+        const Action* same = nullptr;
+        for (const Action& act : actions) {
+          if (act.kind != Action::Kind::kTurn) continue;
+          int oa = p.predictor.Predict(ApplyAction(p.map, pa, act).pose);
+          int ob = p.predictor.Predict(ApplyAction(p.map, pb, act).pose);
+          if (oa != ob && !separating) separating = &act;
+          if (oa == ob && !same) same = &act;
+        }
+        if (!separating || !same) continue;
+        std::vector<localize::Particle> particles;
+        for (int i = 0; i < 50; ++i) particles.push_back({pa, 1.0});
+        for (int i = 0; i < 50; ++i) particles.push_back({pb, 1.0});
+        EXPECT_NEAR(planner.Entropy(particles), std::log(2.0), 1e-12);
+        ActionScore s = planner.Score(particles, *separating);
+        ActionScore n = planner.Score(particles, *same);
+        EXPECT_GT(s.information_gain, 0.1) << separating->name;
+        EXPECT_NEAR(n.information_gain, 0, 1e-9) << same->name;
+        EXPECT_GT(s.information_gain, n.information_gain);
+        EXPECT_EQ(s.outcomes, 2);
+        ++cases;
+      }
+  EXPECT_GT(cases, 0);
+}
+
+TEST(PlannerTest, ConfusionIsADistributionAndExactWithoutNoise) {
+  Paper p;
+  ConfusionModel noisy(p.predictor, {});
+  ConfusionModel exact(p.predictor, {1.0, 1.0, 0.0});
+  const int n = p.predictor.observation_count();
+  for (int g = 0; g < n; ++g) {
+    double sum = 0;
+    for (int o = 0; o < n; ++o) {
+      double l = noisy.Likelihood(o, g);
+      EXPECT_GE(l, 0);
+      sum += l;
+      EXPECT_DOUBLE_EQ(exact.Likelihood(o, g), o == g ? 1.0 : 0.0) << o << " " << g;
+    }
+    EXPECT_LE(sum, 1 + 1e-9) << g;
+    EXPECT_GT(sum, 0) << g;
+  }
+  // Nothing seen when one sighting is predicted: the miss, no false positive.
+  for (int g = 1; g < n; ++g)
+    if (p.predictor.observation(g).sightings.size() == 1) {
+      EXPECT_NEAR(noisy.Likelihood(0, g), std::exp(-0.05) * (1 - 0.9), 1e-12);
+      break;
+    }
+}
+
+TEST(PlannerTest, BadInputIsAnInputError) {
+  Paper p;
+  Planner planner(p.predictor);
+  std::vector<localize::Particle> none;
+  EXPECT_THROW(planner.Rank(none), Error);
+  std::vector<localize::Particle> zero(3, {{1, 1, 0}, 0.0});
+  EXPECT_THROW(planner.Rank(zero), Error);
+  std::vector<localize::Particle> nan(1, {{std::nan(""), 1, 0}, 1.0});
+  EXPECT_THROW(planner.Rank(nan), Error);
+  PlannerOptions o;
+  o.confusion.p_detect = 1.5;
+  EXPECT_THROW(Planner(p.predictor, o), Error);
+  o = {};
+  o.bin_xy = 0;
+  EXPECT_THROW(Planner(p.predictor, o), Error);
+}
+
+}  // namespace
+}  // namespace semloc::plan

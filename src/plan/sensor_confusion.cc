@@ -1,0 +1,106 @@
+#include "plan/sensor_confusion.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "common/error.h"
+
+namespace semloc::plan {
+
+ConfusionModel::ConfusionModel(const ObservationPredictor& predictor, SensorConfusion confusion)
+    : predictor_(predictor), confusion_(confusion) {
+  auto probability = [](double p) { return std::isfinite(p) && p >= 0 && p <= 1; };
+  if (!probability(confusion.p_detect) || !probability(confusion.p_symbol_correct))
+    ThrowInput("planner: p_detect and p_symbol_correct must be probabilities in [0, 1]");
+  if (!std::isfinite(confusion.p_false_positive) || confusion.p_false_positive < 0)
+    ThrowInput("planner: the false-positive rate must be a finite number >= 0");
+  const map::Map& map = predictor.map();
+  // Bearing sectors a detection can fall in: those overlapping the field of view.
+  int sectors = 0;
+  for (int k = 0; k < 8; ++k) {
+    double centre = std::abs(NormalizeAngle(k * std::numbers::pi / 4));
+    if (centre - std::numbers::pi / 8 <= map.camera.fov / 2) ++sectors;
+  }
+  const double classes = std::max<size_t>(1, predictor.classes().size());
+  const double distances = std::max<size_t>(1, map.symbols.distance.size());
+  clutter_density_ = 1.0 / (classes * distances * std::max(1, sectors));
+}
+
+double ConfusionModel::SymbolProbability(int reported, int truth, int count, bool circular) const {
+  if (truth < 0 || reported < 0) return 1;  // the store has no symbol for the pair
+  const double p = confusion_.p_symbol_correct;
+  if (count <= 1) return reported == truth ? 1 : 0;
+  if (reported == truth) return p;
+  int d = std::abs(reported - truth);
+  if (circular) d = std::min(d, count - d);
+  if (d != 1) return 0;
+  int neighbours = circular ? (count == 2 ? 1 : 2) : ((truth == 0 || truth == count - 1) ? 1 : 2);
+  return (1 - p) / neighbours;
+}
+
+double ConfusionModel::Likelihood(int observed_id, int predicted_id) const {
+  const PredictedObservation& o = predictor_.observation(observed_id);
+  const PredictedObservation& t = predictor_.observation(predicted_id);
+  const map::Map& map = predictor_.map();
+  const int n = static_cast<int>(o.sightings.size());
+  const int m = static_cast<int>(t.sightings.size());
+  const int distances = static_cast<int>(map.symbols.distance.size());
+  const int relations = static_cast<int>(map.symbols.relation.size());
+  const double pd = confusion_.p_detect, lambda = confusion_.p_false_positive;
+  const double clutter = lambda * clutter_density_;
+  const double uniform_relation = relations > 0 ? 1.0 / relations : 1.0;
+
+  // Per-sighting match factors p_detect * p(distance) * p(bearing).
+  std::vector<double> match(static_cast<size_t>(n * m), 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const PredictedSighting& a = o.sightings[i];
+      const PredictedSighting& b = t.sightings[j];
+      if (a.cls != b.cls) continue;
+      match[i * m + j] = pd * SymbolProbability(a.distance, b.distance, distances, false) *
+                         SymbolProbability(a.bearing, b.bearing, 8, true);
+    }
+  // Relation of t's sighting j2 relative to j1 (mirrored when j1 > j2).
+  auto predicted_relation = [&](int j1, int j2) {
+    if (j1 < j2) return t.relations[PredictedObservation::PairIndex(j1, j2, m)];
+    int r = t.relations[PredictedObservation::PairIndex(j2, j1, m)];
+    return r < 0 ? r : relations - 1 - r;
+  };
+
+  std::vector<int> assigned(n, -1);  // observed i -> predicted j, or -1 (false positive)
+  std::vector<char> used(m, 0);
+  long leaves = 0;
+  double total = 0;
+  auto visit = [&](auto&& self, int i, double factor, int matched) -> void {
+    if (leaves >= kMaxAssignments || factor == 0) return;
+    if (i == n) {
+      ++leaves;
+      double f = factor * std::pow(1 - pd, m - matched);
+      for (int a = 0; a < n && f > 0; ++a)
+        for (int b = a + 1; b < n && f > 0; ++b) {
+          if (assigned[a] < 0 || assigned[b] < 0) {
+            f *= uniform_relation;
+          } else {
+            f *= SymbolProbability(o.relations[PredictedObservation::PairIndex(a, b, n)],
+                                   predicted_relation(assigned[a], assigned[b]), relations, false);
+          }
+        }
+      total += f;
+      return;
+    }
+    assigned[i] = -1;
+    self(self, i + 1, factor * clutter, matched);
+    for (int j = 0; j < m; ++j) {
+      if (used[j] || match[i * m + j] == 0) continue;
+      used[j] = 1;
+      assigned[i] = j;
+      self(self, i + 1, factor * match[i * m + j], matched + 1);
+      used[j] = 0;
+      assigned[i] = -1;
+    }
+  };
+  visit(visit, 0, 1.0, 0);
+  return std::exp(-lambda) * total / o.automorphisms;
+}
+
+}  // namespace semloc::plan

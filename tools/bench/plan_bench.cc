@@ -1,0 +1,208 @@
+// plan_bench: planning time of the active planner (issue 7 target: 12 actions
+// x 5,000 particles <= 10 ms on one core) on paper_corridor.json, for two
+// beliefs: "global" (uniform over the free space, as after global
+// initialisation) and "modes" (six clusters at the Type A doorplates' nodes,
+// as in the paper's fig 5). The baseline in the same run is the brute-force
+// expectation of eq 19 on the same particles and the same predictions: for
+// every action and every outcome, the posterior's histogram entropy over all
+// particles (O(actions x outcomes x N log N)) instead of the grouped sums.
+//
+// Before timing, every benchmark checks that the grouped and the brute-force
+// expected entropies agree (1e-9) and fails otherwise. After the run the
+// program prints each Rank time as a ratio to the 10 ms target and as a
+// speedup over the baseline (both measured in this run).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "contextmap/contextual_map.h"
+#include "map/map.h"
+#include "plan/histogram_entropy.h"
+#include "plan/planner.h"
+
+namespace semloc::plan {
+namespace {
+
+constexpr int kParticles = 5000;
+constexpr double kTargetMs = 10.0;
+
+struct Setup {
+  map::Map map;
+  std::unique_ptr<contextmap::ContextualMap> cm;
+  std::unique_ptr<ObservationPredictor> predictor;
+  std::unique_ptr<Planner> planner;
+  std::vector<localize::Particle> global, modes;
+};
+
+Setup& Shared() {
+  static Setup* setup = [] {
+    auto* s = new Setup;
+    s->map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/paper_corridor.json");
+    s->cm = contextmap::ContextualMap::Build(s->map, std::string(SEMLOC_SOURCE_DIR) + "/rules");
+    s->predictor = std::make_unique<ObservationPredictor>(*s->cm);
+    PlannerOptions o;
+    o.actions.max_forward_steps = 5;  // 5 forward + 7 turns = 12 actions
+    s->planner = std::make_unique<Planner>(*s->predictor, o);
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> theta(-std::numbers::pi, std::numbers::pi);
+    for (int i = 0; i < kParticles; ++i) {
+      Vec2 p = s->map.SampleFreeSpace(rng);
+      s->global.push_back({{p.x, p.y, theta(rng)}, 1.0});
+    }
+    // Nodes nearest to each Type A doorplate, heading towards it.
+    std::vector<Pose2> centres;
+    for (const map::Landmark& l : s->map.landmarks) {
+      if (l.cls != "doorplate_a") continue;
+      const map::Node& n = s->map.nodes[s->map.NearestNode({l.x, l.y})];
+      centres.push_back({n.x, n.y, std::atan2(l.y - n.y, l.x - n.x)});
+    }
+    std::normal_distribution<double> xy(0, 0.3), th(0, 0.15);
+    for (int i = 0; i < kParticles; ++i) {
+      const Pose2& c = centres[i % centres.size()];
+      s->modes.push_back({{c.x + xy(rng), c.y + xy(rng), NormalizeAngle(c.theta + th(rng))}, 1.0});
+    }
+    return s;
+  }();
+  return *setup;
+}
+
+const std::vector<localize::Particle>& Belief(Setup& s, int which) {
+  return which == 0 ? s.global : s.modes;
+}
+
+// Eq 19 the slow way (see the header comment).
+double BruteForce(const Planner& planner, std::span<const localize::Particle> particles,
+                  const Action& action) {
+  const map::Map& map = planner.predictor().map();
+  std::vector<std::pair<int64_t, double>> keyed(particles.size());
+  std::vector<int> predicted(particles.size());
+  std::vector<int> outcomes;
+  double total = 0;
+  for (const localize::Particle& p : particles) total += p.weight;
+  std::vector<double> w(particles.size());
+  std::vector<int64_t> keys(particles.size());
+  for (size_t i = 0; i < particles.size(); ++i) {
+    Pose2 pose = ApplyAction(map, particles[i].pose, action).pose;
+    keys[i] = HistogramBinKey(pose, planner.bins());
+    predicted[i] = planner.predictor().Predict(pose);
+    w[i] = particles[i].weight / total;
+    if (std::find(outcomes.begin(), outcomes.end(), predicted[i]) == outcomes.end())
+      outcomes.push_back(predicted[i]);
+  }
+  std::map<std::pair<int, int>, double> likelihood;
+  auto l = [&](int o, int g) {
+    auto [it, fresh] = likelihood.emplace(std::make_pair(o, g), 0.0);
+    if (fresh) it->second = planner.confusion().Likelihood(o, g);
+    return it->second;
+  };
+  double expected = 0;
+  for (size_t o = 0; o <= outcomes.size(); ++o) {
+    double p_o = 0;
+    for (size_t i = 0; i < particles.size(); ++i) {
+      double li;
+      if (o < outcomes.size()) {
+        li = l(outcomes[o], predicted[i]);
+      } else {
+        li = 1;
+        for (int q : outcomes) li -= l(q, predicted[i]);
+        li = std::max(0.0, li);
+      }
+      keyed[i] = {keys[i], w[i] * li};
+      p_o += w[i] * li;
+    }
+    if (p_o > 0) expected += p_o * HistogramEntropy(keyed);
+  }
+  return expected;
+}
+
+bool Agree(benchmark::State& state, Setup& s, int which) {
+  for (const ActionScore& a : s.planner->Rank(Belief(s, which))) {
+    double brute = BruteForce(*s.planner, Belief(s, which), a.action);
+    if (std::abs(brute - a.expected_entropy) > 1e-9) {
+      state.SkipWithError(("grouped and brute-force eq 19 differ for " + a.action.name).c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+void BM_Rank(benchmark::State& state) {
+  Setup& s = Shared();
+  const int which = static_cast<int>(state.range(0));
+  if (!Agree(state, s, which)) return;
+  for (auto _ : state) {
+    std::vector<ActionScore> ranked = s.planner->Rank(Belief(s, which));
+    if (ranked.size() != 12 || !std::isfinite(ranked[0].utility)) {
+      state.SkipWithError("Rank returned a bad ranking");
+      return;
+    }
+    benchmark::DoNotOptimize(ranked.data());
+  }
+  state.SetLabel(which == 0 ? "global" : "modes");
+  state.counters["particles"] = kParticles;
+  state.counters["actions"] = static_cast<double>(s.planner->actions().size());
+}
+
+void BM_BruteForce(benchmark::State& state) {
+  Setup& s = Shared();
+  const int which = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    double sum = 0;
+    for (const Action& a : s.planner->actions()) sum += BruteForce(*s.planner, Belief(s, which), a);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel(which == 0 ? "global" : "modes");
+}
+
+BENCHMARK(BM_Rank)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BruteForce)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+// Keeps the CPU time per iteration of every run for the summary.
+class SummaryReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.error_occurred || r.run_type != Run::RT_Iteration) continue;
+      std::string name = r.benchmark_name();
+      name = name.substr(0, name.find("/min_time"));
+      // CPU time: the time on one core, whatever else the machine runs.
+      ms_[name] = r.GetAdjustedCPUTime() *
+                  benchmark::GetTimeUnitMultiplier(benchmark::kMillisecond) /
+                  benchmark::GetTimeUnitMultiplier(r.time_unit);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  std::map<std::string, double> ms_;
+};
+
+}  // namespace
+}  // namespace semloc::plan
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  semloc::plan::SummaryReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  std::printf(
+      "\nplan_bench summary, CPU time (12 actions x %d particles, one core, target %.0f ms):\n",
+      semloc::plan::kParticles, semloc::plan::kTargetMs);
+  for (const char* belief : {"0", "1"}) {
+    auto rank = reporter.ms_.find(std::string("BM_Rank/") + belief);
+    auto brute = reporter.ms_.find(std::string("BM_BruteForce/") + belief);
+    if (rank == reporter.ms_.end()) continue;
+    std::printf("  %-6s Rank %.3f ms = %.3f x target", belief[0] == '0' ? "global" : "modes",
+                rank->second, rank->second / semloc::plan::kTargetMs);
+    if (brute != reporter.ms_.end())
+      std::printf("; brute-force eq 19 %.1f ms, speedup %.1f x", brute->second,
+                  brute->second / rank->second);
+    std::printf("\n");
+  }
+  benchmark::Shutdown();
+  return 0;
+}
