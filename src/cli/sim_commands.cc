@@ -1,8 +1,274 @@
-// `semloc sim`: being built (see the open issue); registers nothing yet.
+// `semloc sim`: the simulator and the closed-loop evaluation of issue 7
+// (sim/simulator.h, sim/closed_loop.h), and `semloc sim scene`: the paper's
+// figs 5 and 6 (sim/paper_scene.h). Usage: docs/simulator.md.
+//
+//   semloc sim --map MAP --policy active|forward|random|all --trials N --seed S
+//              --max-steps K [--json]          closed-loop trials, summary
+//   semloc sim --map MAP --steps K --out LOG.jsonl   one run as a detection log
+//   semloc sim scene --map MAP --out-dir DIR         figs 5 and 6 as PNGs
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
 #include "cli/commands.h"
+#include "cli/output.h"
+#include "common/error.h"
+#include "map/map.h"
+
+#ifdef SEMLOC_HAVE_CLOSED_LOOP
+#include "contextmap/contextual_map.h"
+#include "log/detection_log.h"
+#include "plan/observation_predictor.h"
+#include "sim/closed_loop.h"
+#include "sim/paper_scene.h"
+#endif
 
 namespace semloc::cli {
 
+#ifdef SEMLOC_HAVE_CLOSED_LOOP
+namespace {
+
+struct SimArgs {
+  std::string map_path, policy = "active", out_path, rules_dir, trials_csv;
+  int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0;
+  int forward_steps = 3;
+  uint64_t seed = 1;
+  bool json = false, no_filter = false, noise_free = false;
+  OutputFormat format = OutputFormat::kTable;
+};
+
+sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
+  if (a.particles < 1) ThrowInput("sim: --particles must be at least 1");
+  sim::ClosedLoopOptions o;
+  o.policy = policy;
+  o.trials = a.trials;
+  o.max_steps = a.max_steps;
+  o.seed = a.seed;
+  o.threads = a.threads > 0 ? a.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  o.plausibility_filter = !a.no_filter;
+  o.rules_dir = a.rules_dir;
+  if (a.noise_free) o.simulator = sim::SimulatorOptions::NoiseFree();
+  o.filter.particles = o.filter.max_particles = a.particles;
+  o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
+  o.planner.actions.max_forward_steps = a.forward_steps;
+  return o;
+}
+
+// Progress on standard error, on a terminal only (scripts keep clean logs).
+class TrialProgress {
+ public:
+  explicit TrialProgress(std::string what) : what_(std::move(what)), tty_(isatty(fileno(stderr))) {}
+  ~TrialProgress() {
+    if (tty_ && drawn_) std::cerr << "\r\033[K" << std::flush;
+  }
+  void operator()(int done, int total) {
+    if (!tty_) return;
+    drawn_ = true;
+    std::cerr << "\rsim " << what_ << ": " << done << "/" << total << " trials" << std::flush;
+  }
+
+ private:
+  std::string what_;
+  bool tty_;
+  bool drawn_ = false;
+};
+
+void RunTrials(const SimArgs& a) {
+  map::Map map = map::LoadMap(a.map_path);
+  std::vector<sim::Policy> policies;
+  if (a.policy == "all")
+    policies = {sim::Policy::kActive, sim::Policy::kForward, sim::Policy::kRandom};
+  else
+    policies = {sim::ParsePolicy(a.policy)};
+  std::unique_ptr<contextmap::ContextualMap> cm;
+  std::unique_ptr<plan::ObservationPredictor> predictor;
+  for (sim::Policy p : policies)
+    if (p == sim::Policy::kActive && !predictor) {
+      cm = contextmap::ContextualMap::Build(
+          map, a.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.rules_dir);
+      predictor = std::make_unique<plan::ObservationPredictor>(*cm);
+    }
+  std::vector<sim::ClosedLoopSummary> summaries;
+  for (sim::Policy p : policies) {
+    TrialProgress progress(sim::PolicyName(p));
+    summaries.push_back(sim::RunClosedLoop(map, predictor.get(), MakeOptions(a, p),
+                                           [&progress](int d, int t) { progress(d, t); }));
+  }
+  if (!a.trials_csv.empty()) {
+    std::ofstream csv(a.trials_csv, std::ios::binary | std::ios::trunc);
+    if (!csv) ThrowInput(a.trials_csv + ": cannot create the file");
+    csv << "policy,trial,success,steps,steps_run,final_error_m,plan_ms,start_x,start_y,"
+           "start_theta,detections,rejected\n";
+    for (const sim::ClosedLoopSummary& s : summaries)
+      for (const sim::TrialResult& r : s.results)
+        csv << s.policy << "," << r.trial << "," << (r.success ? 1 : 0) << "," << r.steps << ","
+            << r.steps_run << "," << r.final_error << "," << r.plan_ms << "," << r.start.x << ","
+            << r.start.y << "," << r.start.theta << "," << r.detections << "," << r.rejected
+            << "\n";
+    if (!csv) ThrowRuntime(a.trials_csv + ": write failed");
+  }
+  Table table;
+  table.columns = {"policy",
+                   "trials",
+                   "success_rate",
+                   "median_steps",
+                   "mean_steps",
+                   "p90_steps",
+                   "mean_plan_ms",
+                   "median_steps_successful",
+                   "mean_final_error_m"};
+  for (const sim::ClosedLoopSummary& s : summaries)
+    table.rows.push_back({s.policy, static_cast<int64_t>(s.trials), s.success_rate, s.median_steps,
+                          s.mean_steps, s.p90_steps, s.mean_plan_ms, s.median_steps_successful,
+                          s.mean_final_error});
+  if (a.json && summaries.size() == 1) {
+    // One policy: one object with the issue's field names.
+    nlohmann::json j;
+    for (size_t c = 0; c < table.columns.size(); ++c)
+      std::visit([&](const auto& v) { j[table.columns[c]] = v; }, table.rows[0][c]);
+    j["map"] = a.map_path;
+    j["seed"] = a.seed;
+    j["max_steps"] = a.max_steps;
+    j["particles"] = a.particles;
+    j["plausibility_filter"] = !a.no_filter;
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  PrintTable(table, a.json ? OutputFormat::kJson : a.format, std::cout);
+}
+
+void WriteLog(const SimArgs& a) {
+  map::Map map = map::LoadMap(a.map_path);
+  sim::Policy policy = sim::ParsePolicy(a.policy == "all" ? "active" : a.policy);
+  std::unique_ptr<contextmap::ContextualMap> cm;
+  std::unique_ptr<plan::ObservationPredictor> predictor;
+  if (policy == sim::Policy::kActive) {
+    cm = contextmap::ContextualMap::Build(
+        map, a.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.rules_dir);
+    predictor = std::make_unique<plan::ObservationPredictor>(*cm);
+  }
+  SimArgs b = a;
+  b.max_steps = a.steps;
+  sim::TrialResult r;
+  std::vector<log::Frame> frames = sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r);
+  std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
+  if (!out) ThrowInput(a.out_path + ": cannot create the output file");
+  for (const log::Frame& f : frames) log::WriteFrame(out, f);
+  out.close();
+  if (!out) ThrowRuntime(a.out_path + ": write failed");
+  nlohmann::json j = {{"out", a.out_path},
+                      {"frames", frames.size()},
+                      {"policy", sim::PolicyName(policy)},
+                      {"seed", a.seed},
+                      {"detections", r.detections},
+                      {"localized", r.success},
+                      {"localized_at_step", r.success ? nlohmann::json(r.steps) : nullptr}};
+  std::cout << j.dump(2) << "\n";
+}
+
+struct SceneArgs {
+  std::string map_path, out_dir, rules_dir, first_class = "doorplate_a", node;
+  int heading = -1, particles = 5000, observations = 3;
+  uint64_t seed = 1;
+};
+
+void RegisterScene(CLI::App* sim) {
+  auto args = std::make_shared<SceneArgs>();
+  CLI::App* cmd = sim->add_subcommand(
+      "scene",
+      "The paper's figs 5 and 6: the robot sees one Type A doorplate (belief: one mode per\n"
+      "look-alike doorplate), the planner picks the action of largest information gain, the\n"
+      "robot executes it, sees a distinctive landmark and the belief collapses. Prints mode\n"
+      "counts, the ranking, entropies as JSON; writes fig5_belief.png and fig6_belief.png.");
+  cmd->add_option("--map", args->map_path, "map file (JSON)")->required();
+  cmd->add_option("--out-dir", args->out_dir, "folder for fig5_belief.png and fig6_belief.png");
+  cmd->add_option("--class", args->first_class, "class of the first view's landmark")
+      ->capture_default_str();
+  cmd->add_option("--node", args->node, "start node id (default: the first fitting view)");
+  cmd->add_option("--heading", args->heading, "start heading sector 0..7 (0 = +x, 2 = +y)");
+  cmd->add_option("--particles", args->particles, "particles")->capture_default_str();
+  cmd->add_option("--observations", args->observations, "frames taken standing still at a view")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
+  cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
+  cmd->callback([args] {
+    map::Map map = map::LoadMap(args->map_path);
+    sim::PaperSceneOptions o;
+    o.first_class = args->first_class;
+    if (!args->node.empty()) o.node = args->node;
+    if (args->heading >= 0) o.heading = args->heading;
+    o.particles = args->particles;
+    o.observations = args->observations;
+    o.seed = args->seed;
+    o.rules_dir = args->rules_dir;
+    o.out_dir = args->out_dir;
+    std::cout << sim::RunPaperScene(map, o).ToJson().dump(2) << "\n";
+  });
+}
+
+}  // namespace
+
+void RegisterSimCommands(CLI::App& app) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "Closed-loop global-localization trials on a simulated robot (issue 7): a policy\n"
+      "(active: largest information gain, eq 20; forward; random) drives, the particle\n"
+      "filter localizes from the simulator's detections. Prints success_rate, median_steps,\n"
+      "mean_steps, p90_steps (failed trials count as --max-steps), mean_plan_ms. Success:\n"
+      "the heaviest cluster holds >= 80% of the weight within 1.0 m of the truth for 3\n"
+      "consecutive steps. With --steps K --out LOG.jsonl, writes one run as a detection log\n"
+      "with ground truth instead (replay it with `semloc localize`).");
+  cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)");
+  cmd->add_option("--policy", args->policy, "active, forward, random, or all (trials only)")
+      ->check(CLI::IsMember({"active", "forward", "random", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--trials", args->trials, "number of trials")->capture_default_str();
+  cmd->add_option("--max-steps", args->max_steps, "actions per trial at most")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed (trials are deterministic)")
+      ->capture_default_str();
+  cmd->add_option("--particles", args->particles, "particles of the filter (KLD maximum)")
+      ->capture_default_str();
+  cmd->add_option("--forward-steps", args->forward_steps, "K of the actions forward_1..forward_K")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads,
+                  "worker threads (default: cores); results do not depend on it");
+  cmd->add_flag("--no-filter", args->no_filter,
+                "skip the plausibility filter: every detection reaches the localizer");
+  cmd->add_flag("--noise-free", args->noise_free, "exact motion and detections, nothing else");
+  cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
+  cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
+  cmd->add_flag("--json", args->json, "print JSON (same as --format json)");
+  cmd->add_option("--steps", args->steps, "with --out: actions of the recorded run");
+  cmd->add_option("--out", args->out_path, "write one run as a detection log (JSON Lines)");
+  AddFormatOption(cmd, &args->format);
+  RegisterScene(cmd);
+  CLI::App* scene = cmd->get_subcommand("scene");
+  cmd->callback([args, scene] {
+    if (scene->parsed()) return;
+    if (args->map_path.empty()) ThrowInput("sim: --map is required");
+    if (!args->out_path.empty()) {
+      if (args->steps < 1) ThrowInput("sim: --out needs --steps K (K >= 1)");
+      WriteLog(*args);
+    } else {
+      if (args->steps > 0) ThrowInput("sim: --steps goes with --out LOG.jsonl");
+      RunTrials(*args);
+    }
+  });
+}
+
+#else
+
+// The planner library is not built: no `semloc sim`.
 void RegisterSimCommands(CLI::App& /*app*/) {}
+
+#endif
 
 }  // namespace semloc::cli

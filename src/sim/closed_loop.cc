@@ -1,0 +1,268 @@
+#include "sim/closed_loop.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <thread>
+
+#include "common/error.h"
+#include "filter/plausibility_filter.h"
+#include "localize/measurement_model.h"
+#include "plan/actions.h"
+
+namespace semloc::sim {
+namespace {
+
+// Chooses the next action of one trial.
+class PolicyRunner {
+ public:
+  PolicyRunner(Policy policy, const std::vector<plan::Action>& actions,
+               const plan::Planner* planner, uint64_t seed)
+      : policy_(policy), actions_(actions), planner_(planner), rng_(seed) {
+    for (size_t i = 0; i < actions_.size(); ++i)
+      (actions_[i].kind == plan::Action::Kind::kTurn ? turns_ : forwards_).push_back(i);
+  }
+
+  const plan::Action& Choose(const std::vector<localize::Particle>& particles, bool blocked) {
+    switch (policy_) {
+      case Policy::kRandom:
+        return actions_[Uniform(actions_.size())];
+      case Policy::kForward:
+        if (blocked || forwards_.empty()) return actions_[turns_[Uniform(turns_.size())]];
+        return actions_[forwards_.front()];
+      case Policy::kActive:
+        break;
+    }
+    std::vector<plan::ActionScore> ranked = planner_->Rank(particles);
+    for (const plan::ActionScore& s : ranked) {
+      if (blocked && s.action.kind == plan::Action::Kind::kForward) continue;
+      for (const plan::Action& a : actions_)
+        if (a.name == s.action.name) return a;
+    }
+    return actions_[turns_.empty() ? 0 : turns_.front()];
+  }
+
+ private:
+  size_t Uniform(size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(rng_); }
+
+  Policy policy_;
+  const std::vector<plan::Action>& actions_;
+  const plan::Planner* planner_;
+  std::mt19937_64 rng_;
+  std::vector<size_t> turns_, forwards_;
+};
+
+// Share of the weight in the heaviest cluster and that cluster's mean.
+bool Localized(const localize::ParticleFilter& pf, const Pose2& truth,
+               const SuccessCriterion& success, double* error) {
+  localize::Estimate e = pf.ComputeEstimate();
+  double total = 0;
+  for (const localize::Particle& p : pf.particles()) total += p.weight;
+  *error = (e.pose.position() - truth.position()).Norm();
+  if (e.hypotheses.empty() || total <= 0) return false;
+  const localize::Hypothesis& top = e.hypotheses.front();
+  double d = (top.pose.position() - truth.position()).Norm();
+  return top.weight / total >= success.cluster_weight && d <= success.radius;
+}
+
+struct Worker {
+  std::unique_ptr<filter::PlausibilityFilter> plausibility;
+};
+
+TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
+                     const std::vector<plan::Action>& actions, const plan::Planner* planner,
+                     Worker& worker, int trial, std::vector<log::Frame>* frames = nullptr) {
+  TrialResult r;
+  r.trial = trial;
+  Simulator sim(map, o.simulator, TrialSeed(o.seed, trial, 0));
+  r.start = sim.RandomStart();
+  sim.Reset(r.start);
+  localize::ParticleFilterOptions fo = o.filter;
+  fo.seed = TrialSeed(o.seed, trial, 1);
+  localize::ParticleFilter pf(map, fo);
+  pf.InitGlobal();
+  localize::ContextualModel model(map);
+  PolicyRunner policy(o.policy, actions, planner, TrialSeed(o.seed, trial, 2));
+
+  auto process = [&](const log::Frame& frame) {
+    if (frames) frames->push_back(frame);
+    std::vector<log::Detection> accepted;
+    if (worker.plausibility) {
+      filter::FilterResult fr = worker.plausibility->Filter(frame);
+      r.rejected += static_cast<int>(fr.rejected.size());
+      accepted = std::move(fr.accepted);
+    } else {
+      accepted = frame.detections;
+    }
+    r.detections += static_cast<int>(frame.detections.size());
+    if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
+    model.BeginFrame(accepted);
+    pf.Update(model);
+  };
+
+  log::Frame frame = sim.Observe();
+  process(frame);
+  int run = 0;  // consecutive localized frames
+  bool blocked = false;
+  for (int step = 0;; ++step) {
+    if (Localized(pf, sim.pose(), o.success, &r.final_error)) {
+      if (++run >= o.success.consecutive && !r.success) {
+        r.success = true;
+        r.steps = step - o.success.consecutive + 1;
+        if (!frames) break;  // a recording runs all its steps
+      }
+    } else {
+      run = 0;
+    }
+    if (step >= o.max_steps) break;
+    auto t0 = std::chrono::steady_clock::now();
+    const plan::Action& action = policy.Choose(pf.particles(), blocked);
+    auto t1 = std::chrono::steady_clock::now();
+    r.plan_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    ++r.decisions;
+    StepResult s = sim.Execute(action);
+    blocked = s.blocked;
+    ++r.steps_run;
+    process(s.frame);
+  }
+  if (!r.success) r.steps = o.max_steps;
+  return r;
+}
+
+}  // namespace
+
+std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
+                                  const ClosedLoopOptions& o, TrialResult* result) {
+  if (o.max_steps < 1) ThrowInput("sim: --steps must be at least 1");
+  if (o.policy == Policy::kActive && predictor == nullptr)
+    ThrowInput("sim: the active policy needs the observation predictor");
+  std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
+  std::unique_ptr<plan::Planner> planner;
+  if (o.policy == Policy::kActive) planner = std::make_unique<plan::Planner>(*predictor, o.planner);
+  Worker worker;
+  if (o.plausibility_filter) {
+    filter::PlausibilityFilter::Options fo;
+    fo.rules_dir = o.rules_dir;
+    worker.plausibility = std::make_unique<filter::PlausibilityFilter>(map, fo);
+  }
+  std::vector<log::Frame> frames;
+  TrialResult r = RunTrial(map, o, actions, planner.get(), worker, 0, &frames);
+  if (result) *result = r;
+  return frames;
+}
+
+Policy ParsePolicy(const std::string& name) {
+  if (name == "active") return Policy::kActive;
+  if (name == "forward") return Policy::kForward;
+  if (name == "random") return Policy::kRandom;
+  ThrowInput("unknown policy '" + name + "': use active, forward or random");
+}
+
+const char* PolicyName(Policy policy) {
+  switch (policy) {
+    case Policy::kActive:
+      return "active";
+    case Policy::kForward:
+      return "forward";
+    case Policy::kRandom:
+      return "random";
+  }
+  return "?";
+}
+
+uint64_t TrialSeed(uint64_t seed, int trial, int stream) {
+  // SplitMix64 over a combination of the three: well-spread, reproducible.
+  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<uint64_t>(trial) * 4 + stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+double Median(std::vector<double> values) { return Quantile(std::move(values), 0.5); }
+
+double Quantile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  if (p == 0.5 && values.size() % 2 == 0)
+    return 0.5 * (values[values.size() / 2 - 1] + values[values.size() / 2]);
+  size_t rank = static_cast<size_t>(std::ceil(p * values.size()));
+  return values[std::clamp<size_t>(rank, 1, values.size()) - 1];
+}
+
+ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPredictor* predictor,
+                                const ClosedLoopOptions& o, const TrialProgressFn& progress) {
+  if (o.trials < 1) ThrowInput("sim: --trials must be at least 1");
+  if (o.max_steps < 1) ThrowInput("sim: --max-steps must be at least 1");
+  if (o.threads < 1) ThrowInput("sim: --threads must be at least 1");
+  if (o.policy == Policy::kActive && predictor == nullptr)
+    ThrowInput("sim: the active policy needs the observation predictor");
+  std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
+  std::unique_ptr<plan::Planner> planner;
+  if (o.policy == Policy::kActive) planner = std::make_unique<plan::Planner>(*predictor, o.planner);
+
+  ClosedLoopSummary summary;
+  summary.policy = PolicyName(o.policy);
+  summary.trials = o.trials;
+  summary.results.resize(o.trials);
+  std::atomic<int> next{0};
+  std::mutex mutex;
+  int done = 0;
+  std::exception_ptr failure;
+  auto work = [&] {
+    try {
+      Worker worker;
+      if (o.plausibility_filter) {
+        filter::PlausibilityFilter::Options fo;
+        fo.rules_dir = o.rules_dir;
+        worker.plausibility = std::make_unique<filter::PlausibilityFilter>(map, fo);
+      }
+      for (int i = next++; i < o.trials; i = next++) {
+        TrialResult r = RunTrial(map, o, actions, planner.get(), worker, i);
+        std::lock_guard<std::mutex> lock(mutex);
+        summary.results[i] = r;
+        ++done;
+        if (progress) progress(done, o.trials);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+      next = o.trials;  // stop the others
+    }
+  };
+  int threads = std::min(o.threads, o.trials);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  std::vector<double> steps, successful;
+  double plan_ms = 0, errors = 0;
+  int decisions = 0;
+  for (const TrialResult& r : summary.results) {
+    steps.push_back(r.steps);
+    if (r.success) {
+      ++summary.successes;
+      successful.push_back(r.steps);
+    }
+    plan_ms += r.plan_ms;
+    decisions += r.decisions;
+    errors += r.final_error;
+  }
+  summary.success_rate = static_cast<double>(summary.successes) / o.trials;
+  summary.median_steps = Median(steps);
+  summary.mean_steps = std::accumulate(steps.begin(), steps.end(), 0.0) / o.trials;
+  summary.p90_steps = Quantile(steps, 0.9);
+  summary.median_steps_successful = Median(successful);
+  summary.mean_plan_ms = decisions > 0 ? plan_ms / decisions : 0;
+  summary.mean_final_error = errors / o.trials;
+  return summary;
+}
+
+}  // namespace semloc::sim

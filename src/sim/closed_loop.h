@@ -1,0 +1,116 @@
+// Closed-loop evaluation (issue 7 item 5): global-localization trials in
+// which a policy drives the simulated robot (sim/simulator.h) and a particle
+// filter (localize/particle_filter.h, contextual model eq 13, optionally
+// behind the plausibility filter) localizes it from the simulator's frames.
+//
+// A trial: the robot starts at a random pose (Simulator::RandomStart), the
+// filter is initialised globally (the start is unknown), the first frame is
+// observed; then up to max_steps times the policy picks an action, the
+// simulator executes it and the frame it returns is filtered, predicted with
+// its odometry and weighted. After every frame (step k = actions executed so
+// far, from 0) the trial checks success: the highest-weight cluster of the
+// filter holds >= cluster_weight of the weight and its mean lies within
+// radius metres of the truth. A trial succeeds when this holds for
+// `consecutive` frames in a row; its steps are the k of the first of them.
+// A trial that never gets there fails; its steps count as max_steps in the
+// step statistics (censored, so that failures cannot make a policy look fast).
+//
+// Policies:
+//  - active: plan::Planner::Rank's best action (eq 20). After a forward move
+//    that was blocked, forward actions are left out of the next choice (the
+//    belief may still say the way is free; repeating the move would change
+//    nothing and the robot would stand forever);
+//  - forward: forward 1 step; after a blocked move a turn drawn uniformly;
+//  - random: an action drawn uniformly from all actions.
+//
+// Trial i is independent: its simulator, filter and policy draw from seeds
+// derived from (seed, i) alone, so results do not depend on the number of
+// threads or on which thread ran which trial.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "localize/particle_filter.h"
+#include "map/map.h"
+#include "plan/observation_predictor.h"
+#include "plan/planner.h"
+#include "sim/simulator.h"
+
+namespace semloc::sim {
+
+enum class Policy { kActive, kForward, kRandom };
+Policy ParsePolicy(const std::string& name);  // throws Error(kInput)
+const char* PolicyName(Policy policy);
+
+struct SuccessCriterion {
+  double cluster_weight = 0.8;
+  double radius = 1.0;  // metres
+  int consecutive = 3;
+};
+
+struct ClosedLoopOptions {
+  Policy policy = Policy::kActive;
+  int trials = 200;
+  int max_steps = 40;
+  uint64_t seed = 1;
+  int threads = 1;
+  bool plausibility_filter = true;
+  std::string rules_dir;  // empty: contextmap::DefaultRulesDir()
+  SimulatorOptions simulator;
+  localize::ParticleFilterOptions filter;  // its seed is replaced per trial
+  plan::PlannerOptions planner;
+  SuccessCriterion success;
+};
+
+struct TrialResult {
+  int trial = 0;
+  bool success = false;
+  int steps = 0;           // see the header comment (max_steps when failed)
+  int steps_run = 0;       // actions executed
+  double final_error = 0;  // metres, estimate vs truth after the last frame
+  double plan_ms = 0;      // total time the policy took to decide
+  int decisions = 0;
+  int detections = 0, rejected = 0;
+  Pose2 start;
+};
+
+struct ClosedLoopSummary {
+  std::string policy;
+  int trials = 0, successes = 0;
+  double success_rate = 0;
+  double median_steps = 0, mean_steps = 0, p90_steps = 0;  // failures as max_steps
+  double median_steps_successful = 0;                      // over successful trials (0 when none)
+  double mean_plan_ms = 0;                                 // per decision
+  double mean_final_error = 0;
+  std::vector<TrialResult> results;  // by trial index
+};
+
+// Progress: trials done of total (called from worker threads, serialised).
+using TrialProgressFn = std::function<void(int done, int total)>;
+
+// Runs the trials. `predictor` is needed for the active policy (nullptr
+// otherwise is fine for forward/random); it is shared read-only by the
+// threads. Throws Error(kInput) for bad options (trials < 1, max_steps < 1,
+// threads < 1, active without predictor).
+ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPredictor* predictor,
+                                const ClosedLoopOptions& options,
+                                const TrialProgressFn& progress = nullptr);
+
+// One trial (trial 0 of the seed) driven for exactly max_steps actions, the
+// policy fed by the filter as in RunClosedLoop; returns every frame (the
+// first without odometry), each with its truth: a detection log `semloc
+// localize` can replay. `result` (optional) gets the trial's outcome.
+std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
+                                  const ClosedLoopOptions& options, TrialResult* result = nullptr);
+
+// Median and the p-quantile (nearest rank) of values (empty -> 0).
+double Median(std::vector<double> values);
+double Quantile(std::vector<double> values, double p);
+
+// The seed of trial i's random source number `stream` (SplitMix64 mixing).
+uint64_t TrialSeed(uint64_t seed, int trial, int stream);
+
+}  // namespace semloc::sim

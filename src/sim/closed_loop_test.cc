@@ -1,0 +1,151 @@
+#include "sim/closed_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "common/error.h"
+#include "contextmap/contextual_map.h"
+#include "map/map.h"
+#include "plan/observation_predictor.h"
+#include "support/process.h"
+
+namespace semloc::sim {
+namespace {
+
+using testing::MakeTempDir;
+using testing::SourcePath;
+using testing::WriteFile;
+
+class ClosedLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    map_ = map::LoadMap(SourcePath("data/maps/paper_corridor.json"));
+    cm_ = contextmap::ContextualMap::Build(map_, SourcePath("rules"));
+    predictor_ = std::make_unique<plan::ObservationPredictor>(*cm_);
+  }
+  ClosedLoopOptions Small(Policy policy) {
+    ClosedLoopOptions o;
+    o.policy = policy;
+    o.trials = 4;
+    o.max_steps = 15;
+    o.seed = 3;
+    o.plausibility_filter = false;
+    o.rules_dir = SourcePath("rules");
+    o.filter.particles = o.filter.max_particles = 400;
+    o.filter.min_particles = 100;
+    return o;
+  }
+  map::Map map_;
+  std::unique_ptr<contextmap::ContextualMap> cm_;
+  std::unique_ptr<plan::ObservationPredictor> predictor_;
+};
+
+void ExpectSameResults(const ClosedLoopSummary& a, const ClosedLoopSummary& b) {
+  ASSERT_EQ(a.results.size(), b.results.size());
+  for (size_t i = 0; i < a.results.size(); ++i) {
+    EXPECT_EQ(a.results[i].success, b.results[i].success) << i;
+    EXPECT_EQ(a.results[i].steps, b.results[i].steps) << i;
+    EXPECT_DOUBLE_EQ(a.results[i].final_error, b.results[i].final_error) << i;
+    EXPECT_DOUBLE_EQ(a.results[i].start.x, b.results[i].start.x) << i;
+  }
+  EXPECT_DOUBLE_EQ(a.success_rate, b.success_rate);
+  EXPECT_DOUBLE_EQ(a.mean_steps, b.mean_steps);
+}
+
+TEST_F(ClosedLoopTest, ResultsDoNotDependOnTheThreadCount) {
+  ClosedLoopOptions o = Small(Policy::kActive);
+  o.threads = 1;
+  ClosedLoopSummary one = RunClosedLoop(map_, predictor_.get(), o);
+  o.threads = 2;
+  ClosedLoopSummary two = RunClosedLoop(map_, predictor_.get(), o);
+  ExpectSameResults(one, two);
+  EXPECT_GT(one.mean_plan_ms, 0);
+}
+
+TEST_F(ClosedLoopTest, SummaryIsConsistentWithTheTrials) {
+  ClosedLoopOptions o = Small(Policy::kRandom);
+  ClosedLoopSummary s = RunClosedLoop(map_, nullptr, o);
+  ASSERT_EQ(s.results.size(), 4u);
+  int successes = 0;
+  double sum = 0;
+  for (const TrialResult& r : s.results) {
+    EXPECT_GE(r.steps, 0);
+    EXPECT_LE(r.steps, o.max_steps);
+    if (r.success) {
+      ++successes;
+      // Success needs `consecutive` good frames after the counted step.
+      EXPECT_LE(r.steps + o.success.consecutive - 1, r.steps_run);
+    } else {
+      EXPECT_EQ(r.steps, o.max_steps);
+      EXPECT_EQ(r.steps_run, o.max_steps);
+    }
+    sum += r.steps;
+  }
+  EXPECT_EQ(s.successes, successes);
+  EXPECT_DOUBLE_EQ(s.success_rate, successes / 4.0);
+  EXPECT_DOUBLE_EQ(s.mean_steps, sum / 4);
+  EXPECT_EQ(s.mean_plan_ms >= 0, true);
+}
+
+TEST_F(ClosedLoopTest, OtherSeedOtherStarts) {
+  ClosedLoopOptions o = Small(Policy::kForward);
+  o.trials = 2;
+  ClosedLoopSummary a = RunClosedLoop(map_, nullptr, o);
+  o.seed = 4;
+  ClosedLoopSummary b = RunClosedLoop(map_, nullptr, o);
+  EXPECT_NE(a.results[0].start.x, b.results[0].start.x);
+}
+
+TEST_F(ClosedLoopTest, NoiseFreeActiveSucceedsAndSuccessMeansLocalized) {
+  // With exact motion and detections the active policy localizes some random
+  // starts; a trial that stops as a success ends with the estimate within the
+  // success radius of the truth.
+  ClosedLoopOptions o = Small(Policy::kActive);
+  o.simulator = SimulatorOptions::NoiseFree();
+  o.max_steps = 25;
+  ClosedLoopSummary s = RunClosedLoop(map_, predictor_.get(), o);
+  EXPECT_GE(s.successes, 1);
+  for (const TrialResult& r : s.results)
+    if (r.success) {
+      EXPECT_LE(r.final_error, o.success.radius) << r.trial;
+    }
+}
+
+TEST_F(ClosedLoopTest, RecordRunGivesALogWithTruthForEveryStep) {
+  ClosedLoopOptions o = Small(Policy::kForward);
+  o.max_steps = 12;
+  TrialResult r;
+  std::vector<log::Frame> frames = RecordRun(map_, nullptr, o, &r);
+  ASSERT_EQ(frames.size(), 13u);
+  EXPECT_EQ(frames[0].odom.kind, log::Odometry::Kind::kNone);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    EXPECT_EQ(frames[i].odom.kind, log::Odometry::Kind::kIncrement);
+    EXPECT_GT(frames[i].t, frames[i - 1].t);
+    ASSERT_TRUE(frames[i].truth.has_value());
+  }
+  EXPECT_EQ(r.steps_run, 12);
+}
+
+TEST_F(ClosedLoopTest, BadOptionsAreInputErrors) {
+  ClosedLoopOptions o = Small(Policy::kActive);
+  EXPECT_THROW(RunClosedLoop(map_, nullptr, o), Error);  // active needs the predictor
+  o.policy = Policy::kRandom;
+  o.trials = 0;
+  EXPECT_THROW(RunClosedLoop(map_, nullptr, o), Error);
+  EXPECT_THROW(ParsePolicy("greedy"), Error);
+  EXPECT_EQ(ParsePolicy("forward"), Policy::kForward);
+}
+
+TEST(StatisticsTest, MedianAndQuantile) {
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2);
+  EXPECT_DOUBLE_EQ(Median({4, 1, 2, 3}), 2.5);
+  EXPECT_DOUBLE_EQ(Quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.9), 9);
+  EXPECT_DOUBLE_EQ(Quantile({}, 0.9), 0);
+  EXPECT_NE(TrialSeed(1, 0, 0), TrialSeed(1, 0, 1));
+  EXPECT_NE(TrialSeed(1, 0, 0), TrialSeed(1, 1, 0));
+  EXPECT_EQ(TrialSeed(7, 3, 2), TrialSeed(7, 3, 2));
+}
+
+}  // namespace
+}  // namespace semloc::sim

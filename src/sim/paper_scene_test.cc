@@ -1,0 +1,69 @@
+#include "sim/paper_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "common/error.h"
+#include "map/map.h"
+#include "support/process.h"
+
+namespace semloc::sim {
+namespace {
+
+using testing::MakeTempDir;
+using testing::SourcePath;
+using testing::WriteFile;
+
+TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) {
+  map::Map m = map::LoadMap(SourcePath("data/maps/paper_corridor.json"));
+  PaperSceneOptions o;
+  o.rules_dir = SourcePath("rules");
+  o.particles = 3000;
+  o.out_dir = MakeTempDir("paper_scene");
+  PaperSceneResult r = RunPaperScene(m, o);
+  // The first view shows one Type A doorplate.
+  ASSERT_EQ(r.first_view.size(), 1u);
+  EXPECT_EQ(r.first_view[0].substr(0, 2), "da");
+  // Expected modes: the map's Type A doorplates that some node view shows
+  // alone. The belief is ambiguous, with several modes; the paper's exact
+  // "one mode per doorplate" is not reached yet (9-11 counted against 6:
+  // docs/simulator.md, "Known gaps"), so only the ambiguity is asserted.
+  EXPECT_GT(r.expected_modes, 1);
+  EXPECT_GT(r.modes_before, 1);
+  // The planner's choice reveals another landmark and the belief collapses.
+  EXPECT_FALSE(r.chosen_action.empty());
+  EXPECT_GT(r.information_gain, 0);
+  EXPECT_EQ(r.modes_after, 1);
+  EXPECT_LT(r.entropy_after, r.entropy_before);
+  EXPECT_LT(r.error_after, 1.0);
+  EXPECT_TRUE(std::filesystem::file_size(r.before_png) > 1000);
+  EXPECT_TRUE(std::filesystem::file_size(r.after_png) > 1000);
+}
+
+TEST(PaperSceneTest, ModesAreConnectedWeightedRegions) {
+  std::vector<localize::Particle> ps;
+  for (int i = 0; i < 10; ++i) ps.push_back({{1.0 + 0.05 * i, 1.0, 0}, 1.0});
+  for (int i = 0; i < 10; ++i) ps.push_back({{9.0, 9.0 + 0.05 * i, 0}, 0.6});
+  ps.push_back({{20.0, 20.0, 0}, 0.01});  // a light cell: below the average
+  std::vector<SceneMode> modes = CountModes(ps, 1.0, 0.02);
+  ASSERT_EQ(modes.size(), 2u);
+  EXPECT_NEAR(modes[0].weight, 10.0 / 16.01, 1e-9);
+  EXPECT_NEAR(modes[0].mean.x, 1.225, 1e-9);
+  EXPECT_NEAR(modes[1].mean.x, 9.0, 1e-9);
+}
+
+TEST(PaperSceneTest, UnknownClassOrNodeIsAnInputError) {
+  map::Map m = map::LoadMap(SourcePath("data/maps/paper_corridor.json"));
+  PaperSceneOptions o;
+  o.rules_dir = SourcePath("rules");
+  o.particles = 200;
+  o.first_class = "unicorn";
+  EXPECT_THROW(RunPaperScene(m, o), Error);
+  o.first_class = "doorplate_a";
+  o.node = "n999";
+  EXPECT_THROW(RunPaperScene(m, o), Error);
+}
+
+}  // namespace
+}  // namespace semloc::sim

@@ -1,0 +1,224 @@
+#include "sim/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "common/error.h"
+#include "log/detection_log.h"
+#include "map/map.h"
+#include "support/process.h"
+
+namespace semloc::sim {
+namespace {
+
+using testing::MakeTempDir;
+using testing::SourcePath;
+using testing::WriteFile;
+
+map::Map PaperMap() { return map::LoadMap(SourcePath("data/maps/paper_corridor.json")); }
+
+plan::Action Forward(int steps) {
+  plan::Action a;
+  a.kind = plan::Action::Kind::kForward;
+  a.steps = steps;
+  a.name = "forward_" + std::to_string(steps);
+  return a;
+}
+plan::Action Turn(int sector) {
+  plan::Action a;
+  a.kind = plan::Action::Kind::kTurn;
+  a.sector = sector;
+  a.name = "turn_" + std::to_string(sector);
+  return a;
+}
+
+TEST(SimulatorTest, NoiseFreeReportsExactlyTheVisibleLandmarks) {
+  map::Map m = PaperMap();
+  Simulator sim(m, SimulatorOptions::NoiseFree(), 3);
+  int checked = 0;
+  for (int n = 0; n < static_cast<int>(m.nodes.size()); n += 3)
+    for (int k = 0; k < 8; ++k) {
+      Pose2 pose{m.nodes[n].x, m.nodes[n].y, k * std::numbers::pi / 4};
+      sim.Reset(pose);
+      log::Frame f = sim.Observe();
+      std::vector<int> visible = m.VisibleLandmarks(pose);
+      ASSERT_EQ(f.detections.size(), visible.size());
+      for (const log::Detection& d : f.detections) {
+        bool found = false;
+        for (int i : visible) {
+          const map::Landmark& l = m.landmarks[i];
+          Vec2 p{l.x, l.y};
+          if (std::abs((p - pose.position()).Norm() - d.range) < 1e-9 &&
+              std::abs(AngleDiff(BearingTo(pose, p), d.bearing)) < 1e-9) {
+            EXPECT_EQ(d.label, l.cls);
+            ASSERT_TRUE(d.z.has_value());
+            EXPECT_DOUBLE_EQ(*d.z, l.z);
+            found = true;
+          }
+        }
+        EXPECT_TRUE(found) << d.label << " at " << d.range;
+        ++checked;
+      }
+      ASSERT_TRUE(f.truth.has_value());
+      EXPECT_DOUBLE_EQ(f.truth->x, pose.x);
+    }
+  EXPECT_GT(checked, 10);
+  EXPECT_EQ(sim.false_positives() + sim.implausible() + sim.misclassified(), 0);
+}
+
+TEST(SimulatorTest, NoiseFreeMotionIsExactAndStopsAtWalls) {
+  map::Map m = PaperMap();
+  Simulator sim(m, SimulatorOptions::NoiseFree(), 1);
+  // West corridor (x = 1), facing north: 3 steps are free.
+  sim.Reset({1.0, 4.0, std::numbers::pi / 2});
+  StepResult s = sim.Execute(Forward(3));
+  EXPECT_FALSE(s.blocked);
+  EXPECT_NEAR(sim.pose().x, 1.0, 1e-9);
+  EXPECT_NEAR(sim.pose().y, 7.0, 1e-9);
+  EXPECT_EQ(s.frame.odom.kind, log::Odometry::Kind::kIncrement);
+  EXPECT_NEAR(s.frame.odom.dx, 3.0, 1e-9);
+  // Turn right (sector 6 = -pi/2): facing east, towards the inner wall at x = 2.
+  s = sim.Execute(Turn(6));
+  EXPECT_NEAR(AngleDiff(sim.pose().theta, 0.0), 0.0, 1e-9);
+  EXPECT_NEAR(s.frame.odom.dtheta, NormalizeAngle(6 * std::numbers::pi / 4), 1e-9);
+  s = sim.Execute(Forward(2));
+  EXPECT_TRUE(s.blocked);
+  EXPECT_LT(sim.pose().x, 2.0);
+  EXPECT_GT(sim.pose().x, 1.0);
+  EXPECT_TRUE(m.InFreeSpace(sim.pose().position()));
+  // The odometry says how far the wheels went, not the command.
+  EXPECT_NEAR(s.frame.odom.dx, sim.pose().x - 1.0, 1e-9);
+  EXPECT_GT(s.frame.t, 0);
+}
+
+TEST(SimulatorTest, NoisyRobotNeverLeavesTheFreeSpace) {
+  map::Map m = PaperMap();
+  SimulatorOptions o;
+  o.odometry = {0.3, 0.3, 0.3, 0.3};
+  Simulator sim(m, o, 9);
+  sim.Reset(sim.RandomStart());
+  for (int i = 0; i < 200; ++i) {
+    sim.Execute(i % 4 == 3 ? Turn(1 + i % 7) : Forward(1 + i % 3));
+    ASSERT_TRUE(m.InFreeSpace(sim.pose().position())) << i;
+  }
+}
+
+std::string Dump(Simulator& sim, int steps) {
+  std::ostringstream out;
+  sim.Reset(sim.RandomStart());
+  log::WriteFrame(out, sim.Observe());
+  for (int i = 0; i < steps; ++i)
+    log::WriteFrame(out, sim.Execute(i % 3 ? Forward(1) : Turn(2)).frame);
+  return out.str();
+}
+
+TEST(SimulatorTest, SameSeedSameLogOtherSeedOtherLog) {
+  map::Map m = PaperMap();
+  Simulator a(m, {}, 5), b(m, {}, 5), c(m, {}, 6);
+  std::string da = Dump(a, 20);
+  EXPECT_EQ(da, Dump(b, 20));
+  EXPECT_NE(da, Dump(c, 20));
+}
+
+TEST(SimulatorTest, WrittenLogReadsBackWithTruth) {
+  map::Map m = PaperMap();
+  Simulator sim(m, {}, 2);
+  std::string dir = MakeTempDir("sim_log");
+  std::string path = dir + "/log.jsonl";
+  WriteFile(path, Dump(sim, 30));
+  std::vector<log::Frame> frames = log::ReadDetectionLog(path);
+  ASSERT_EQ(frames.size(), 31u);
+  EXPECT_EQ(frames[0].odom.kind, log::Odometry::Kind::kNone);
+  std::set<std::string> ids;
+  for (const log::Frame& f : frames) {
+    ASSERT_TRUE(f.truth.has_value());
+    for (const log::Detection& d : f.detections) EXPECT_TRUE(ids.insert(d.id).second) << d.id;
+  }
+  EXPECT_GT(ids.size(), 10u);
+}
+
+TEST(SimulatorTest, MisclassificationAlwaysNamesAnotherClassOfTheMap) {
+  map::Map m = PaperMap();
+  SimulatorOptions o = SimulatorOptions::NoiseFree();
+  o.p_misclass = 1.0;
+  Simulator sim(m, o, 4);
+  Pose2 pose{1.0, 4.0625, 0.0};  // n3 facing east: the Type A doorplate da1
+  sim.Reset(pose);
+  log::Frame f = sim.Observe();
+  ASSERT_FALSE(f.detections.empty());
+  for (const log::Detection& d : f.detections) {
+    EXPECT_NE(d.label, "doorplate_a");
+    bool of_map = false;
+    for (const map::Landmark& l : m.landmarks) of_map |= l.cls == d.label;
+    EXPECT_TRUE(of_map) << d.label;
+  }
+  EXPECT_EQ(sim.misclassified(), static_cast<int>(f.detections.size()));
+}
+
+TEST(SimulatorTest, DetectionProbabilityFallsWithRange) {
+  map::Map m = PaperMap();
+  SimulatorOptions o = SimulatorOptions::NoiseFree();
+  o.p_detect_near = 1.0;
+  o.p_detect_far = 0.0;
+  Simulator sim(m, o, 8);
+  // Count how often a near and a far landmark are reported.
+  int near_hits = 0, far_hits = 0, near_seen = 0, far_seen = 0;
+  for (int n = 0; n < static_cast<int>(m.nodes.size()); ++n)
+    for (int k = 0; k < 8; ++k) {
+      Pose2 pose{m.nodes[n].x, m.nodes[n].y, k * std::numbers::pi / 4};
+      for (int i : m.VisibleLandmarks(pose)) {
+        double r = (Vec2{m.landmarks[i].x, m.landmarks[i].y} - pose.position()).Norm();
+        (r < 3 ? near_seen : far_seen) += 20;
+      }
+      sim.Reset(pose);
+      for (int rep = 0; rep < 20; ++rep)
+        for (const log::Detection& d : sim.Observe().detections)
+          (d.range < 3 ? near_hits : far_hits)++;
+    }
+  ASSERT_GT(near_seen, 0);
+  ASSERT_GT(far_seen, 0);
+  EXPECT_GT(static_cast<double>(near_hits) / near_seen, static_cast<double>(far_hits) / far_seen);
+}
+
+TEST(SimulatorTest, EveryImplausibleKindIsProduced) {
+  map::Map m = PaperMap();
+  SimulatorOptions o = SimulatorOptions::NoiseFree();
+  o.p_implausible = 1.0;
+  Simulator sim(m, o, 12);
+  sim.Reset({1.0, 1.0, 0.0});
+  bool unknown = false, moving = false, floating = false, fov = false, range = false, size = false;
+  for (int i = 0; i < 200; ++i) {
+    log::Frame f = sim.Observe();
+    for (const log::Detection& d : f.detections) {
+      unknown |= d.label == "unidentified_object";
+      moving |= d.label == "robot";
+      floating |= d.z && (*d.z < 0 || *d.z > 3.5);
+      fov |= std::abs(d.bearing) > m.camera.fov / 2 + 0.2;
+      range |= d.range > m.camera.max_range * 1.5;
+      size |= d.height_px.has_value();
+    }
+  }
+  EXPECT_TRUE(unknown && moving && floating && fov && range && size);
+  EXPECT_EQ(sim.implausible(), 200);
+}
+
+TEST(SimulatorTest, RejectsBadOptions) {
+  map::Map m = PaperMap();
+  SimulatorOptions o;
+  o.p_misclass = 1.5;
+  EXPECT_THROW(Simulator(m, o, 1), Error);
+  o = {};
+  o.false_positive_rate = -1;
+  EXPECT_THROW(Simulator(m, o, 1), Error);
+  map::Map empty = m;
+  empty.landmarks.clear();
+  EXPECT_THROW(Simulator(empty, {}, 1), Error);
+}
+
+}  // namespace
+}  // namespace semloc::sim
