@@ -1,0 +1,621 @@
+#include "service/server.h"
+
+#include <httplib.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+#include <vector>
+
+#include "common/error.h"
+#include "common/text.h"
+#include "filter/plausibility_filter.h"
+#include "localize/belief_file.h"
+#include "log/detection_log.h"
+#include "map/map.h"
+#include "service/localizer_session.h"
+#include "service/metrics.h"
+#include "service/request.h"
+#include "service/shared_knowledge_base.h"
+
+#ifndef SEMLOC_VERSION
+#define SEMLOC_VERSION "unknown"
+#endif
+
+namespace semloc::service {
+namespace {
+
+using nlohmann::json;
+
+struct Reply {
+  int status = 200;
+  json body;
+  std::string text;  // used instead of body when content_type is not JSON
+  std::string content_type = "application/json";
+};
+
+using Handler = std::function<Reply(const httplib::Request&)>;
+
+struct Route {
+  std::string method;
+  std::string path;
+  bool changes_state = false;
+  Handler handler;
+};
+
+// The JSON of an error reply (the one shape every error has).
+json ErrorJson(const std::string& code, const std::string& detail, std::optional<int> line,
+               const std::string& path = "") {
+  json j = {{"error", code}, {"detail", detail}, {"line", line ? json(*line) : json(nullptr)}};
+  if (!path.empty()) j["path"] = path;
+  return j;
+}
+
+// The error code word of a status httplib produced itself.
+std::string CodeOfStatus(int status) {
+  switch (status) {
+    case 400:
+      return "bad_request";
+    case 404:
+      return "not_found";
+    case 405:
+      return "method_not_allowed";
+    case 408:
+      return "timeout";
+    case 413:
+      return "body_too_large";
+    case 414:
+      return "uri_too_long";
+    case 416:
+      return "bad_range";
+    default:
+      return status >= 500 ? "internal" : "bad_request";
+  }
+}
+
+// "file:12: ..." or "file:12:3: ..." -> 12 (the line of an error message).
+std::optional<int> LineOf(const std::string& message) {
+  static const std::regex kLine(R"(^[^\s:]*:(\d+)(:\d+)?: )");
+  std::smatch m;
+  std::string head = message.substr(0, 200);
+  if (std::regex_search(head, m, kLine)) return std::stoi(m[1].str());
+  return std::nullopt;
+}
+
+// Time-independent comparison, so a wrong token's prefix is not learnable.
+bool SameToken(std::string_view a, std::string_view b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+
+bool IsIdentifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServerOptions options;
+  std::unique_ptr<map::Map> map;
+  std::unique_ptr<SharedKnowledgeBase> kb;
+  std::mutex session_mu;  // frames and resets, one at a time
+  std::unique_ptr<LocalizerSession> session;
+  Metrics metrics;
+  std::atomic<int> in_flight{0};
+  std::atomic<uint64_t> frames_total{0}, accepted_total{0}, rejected_total{0};
+  std::atomic<size_t> particles{0};
+  std::atomic<double> entropy{0};
+  std::vector<Route> routes;
+  httplib::Server http;
+
+  std::mutex stop_mu;
+  std::condition_variable stop_cv;
+  bool stop_requested = false;
+  bool run_done = false;
+
+  explicit Impl(ServerOptions o);
+  void AddRoutes();
+  void Dispatch(const httplib::Request& req, httplib::Response& res);
+  void Authorize(const httplib::Request& req) const;
+  json Body(const httplib::Request& req, bool required) const;
+  void RequireKb() const;
+  void RequireLocalizer() const;
+  void NoteBelief();
+
+  Reply Health(const httplib::Request&);
+  Reply Version(const httplib::Request&);
+  Reply MetricsText(const httplib::Request&);
+  Reply Query(const httplib::Request&);
+  Reply Explain(const httplib::Request&);
+  Reply Facts(const httplib::Request&, bool retract);
+  Reply Frames(const httplib::Request&);
+  Reply Belief(const httplib::Request&);
+  Reply Reset(const httplib::Request&);
+};
+
+Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
+  if (options.max_body_bytes < 16) ThrowInput("--max-body must be at least 16 bytes");
+  if (options.threads < 2) ThrowInput("--threads must be at least 2");
+  if (options.json_depth < 2) ThrowInput("the JSON depth limit must be at least 2");
+  if (!(options.query_timeout > 0)) ThrowInput("--query-timeout must be > 0 seconds");
+  if (!options.kb_path.empty())
+    kb = std::make_unique<SharedKnowledgeBase>(options.kb_path, options.query_readers);
+  if (!options.map_path.empty()) {
+    map = std::make_unique<map::Map>(map::LoadMap(options.map_path));
+    std::unique_ptr<filter::DetectionFilter> detection_filter;
+    if (!options.no_filter) {
+      filter::PlausibilityFilter::Options fo;
+      fo.rules_dir = options.rules_dir;
+      detection_filter = std::make_unique<filter::PlausibilityFilter>(*map, fo);
+    }
+    session =
+        std::make_unique<LocalizerSession>(*map, options.localizer, std::move(detection_filter));
+    NoteBelief();
+  }
+  AddRoutes();
+
+  int threads = options.threads;
+  http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
+  http.set_payload_max_length(options.max_body_bytes);
+  http.set_keep_alive_max_count(1000);
+  http.set_keep_alive_timeout(2);
+  http.set_tcp_nodelay(true);
+  auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
+    Dispatch(req, res);
+  };
+  // Every method and path goes to Dispatch, which knows 404 from 405.
+  http.Get(".*", dispatch);
+  http.Post(".*", dispatch);
+  http.Put(".*", dispatch);
+  http.Patch(".*", dispatch);
+  http.Delete(".*", dispatch);
+  http.Options(".*", dispatch);
+  // Errors httplib answers itself (413 before the body is read, a bad
+  // request line): give them the same JSON shape.
+  http.set_error_handler([this](const httplib::Request&, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    std::string detail = res.status == 413 ? "the request body exceeds the limit of " +
+                                                 std::to_string(options.max_body_bytes) + " bytes"
+                                           : "the request could not be handled (HTTP " +
+                                                 std::to_string(res.status) + ")";
+    res.set_content(ErrorJson(CodeOfStatus(res.status), detail, std::nullopt).dump() + "\n",
+                    "application/json");
+    metrics.Record("(transport)", res.status, 0);
+  });
+  http.set_exception_handler(
+      [this](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        res.status = 500;
+        res.set_content(ErrorJson("internal", "internal error", std::nullopt).dump() + "\n",
+                        "application/json");
+        metrics.Record("(transport)", 500, 0);
+      });
+}
+
+void Server::Impl::NoteBelief() {
+  particles = session->filter().particles().size();
+  entropy = session->filter().Entropy();
+}
+
+void Server::Impl::AddRoutes() {
+  auto add = [this](std::string method, std::string path, bool changes, Handler h) {
+    routes.push_back({std::move(method), std::move(path), changes, std::move(h)});
+  };
+  using R = const httplib::Request&;
+  add("GET", "/health", false, [this](R r) { return Health(r); });
+  add("GET", "/version", false, [this](R r) { return Version(r); });
+  add("GET", "/metrics", false, [this](R r) { return MetricsText(r); });
+  add("POST", "/query", false, [this](R r) { return Query(r); });
+  add("GET", "/explain", false, [this](R r) { return Explain(r); });
+  add("POST", "/facts", true, [this](R r) { return Facts(r, false); });
+  add("DELETE", "/facts", true, [this](R r) { return Facts(r, true); });
+  add("POST", "/frames", true, [this](R r) { return Frames(r); });
+  add("GET", "/belief", false, [this](R r) { return Belief(r); });
+  add("POST", "/reset", true, [this](R r) { return Reset(r); });
+}
+
+void Server::Impl::Authorize(const httplib::Request& req) const {
+  if (!options.token) {
+    if (options.allow_unauthenticated) return;
+    throw RequestError(403, "writes_refused",
+                       "state-changing requests are refused: start the server with --token-file "
+                       "FILE (clients send \"Authorization: Bearer <token>\") or "
+                       "--allow-unauthenticated");
+  }
+  std::string header = req.get_header_value("Authorization");
+  const std::string prefix = "Bearer ";
+  if (header.rfind(prefix, 0) != 0 || !SameToken(header.substr(prefix.size()), *options.token))
+    throw RequestError(401, "unauthorized",
+                       "this request changes state: send \"Authorization: Bearer <token>\" with "
+                       "the server's token");
+}
+
+json Server::Impl::Body(const httplib::Request& req, bool required) const {
+  if (req.body.empty() && !required) return json::object();
+  std::string type = req.get_header_value("Content-Type");
+  std::string media = type.substr(0, type.find(';'));
+  while (!media.empty() && media.back() == ' ') media.pop_back();
+  for (char& c : media) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (media != "application/json")
+    throw RequestError(415, "unsupported_media_type",
+                       "the body must be JSON sent with \"Content-Type: application/json\"" +
+                           std::string(type.empty() ? "" : ", not \"" + type + "\""));
+  return ParseJsonBody(req.body, options.json_depth);
+}
+
+void Server::Impl::RequireKb() const {
+  if (!kb)
+    throw RequestError(503, "not_configured", "the server was started without a knowledge base");
+}
+
+void Server::Impl::RequireLocalizer() const {
+  if (!session) throw RequestError(503, "not_configured", "the server was started without a map");
+}
+
+void Server::Impl::Dispatch(const httplib::Request& req, httplib::Response& res) {
+  auto start = std::chrono::steady_clock::now();
+  in_flight++;
+  std::string endpoint = "(unknown)";
+  Reply reply;
+  try {
+    std::string method = req.method == "HEAD" ? "GET" : req.method;
+    const Route* route = nullptr;
+    std::string allowed;
+    for (const Route& r : routes) {
+      if (r.path != req.path) continue;
+      allowed += (allowed.empty() ? "" : ", ") + r.method;
+      if (r.method == method) route = &r;
+    }
+    if (!route && allowed.empty()) {
+      std::vector<std::string> paths;
+      for (const Route& r : routes) paths.push_back(r.path);
+      std::string path = IsValidUtf8(req.path) ? req.path : "(not UTF-8)";
+      throw RequestError(
+          404, "not_found",
+          "no endpoint " + path + DidYouMean(req.path, paths) + "; see schema/openapi.json");
+    }
+    if (!route) {
+      res.set_header("Allow", allowed);
+      throw RequestError(405, "method_not_allowed",
+                         req.path + " accepts " + allowed + ", not " + req.method);
+    }
+    endpoint = route->method + " " + route->path;
+    if (route->changes_state) Authorize(req);
+    reply = route->handler(req);
+  } catch (const RequestError& e) {
+    reply.status = e.status();
+    reply.body = ErrorJson(e.code(), e.what(), e.line(), e.path());
+    if (e.status() == 401) res.set_header("WWW-Authenticate", "Bearer");
+  } catch (const Error& e) {
+    switch (e.kind()) {
+      case Error::Kind::kInput:
+        reply.status = 400;
+        reply.body = ErrorJson("bad_input", e.what(), LineOf(e.what()));
+        break;
+      case Error::Kind::kLimit:
+        reply.status = 422;
+        reply.body = ErrorJson("limit_exceeded", e.what(), std::nullopt);
+        break;
+      case Error::Kind::kRuntime:
+        reply.status = 500;
+        reply.body = ErrorJson("internal", e.what(), std::nullopt);
+        break;
+    }
+  } catch (const std::bad_alloc&) {
+    reply.status = 503;
+    reply.body =
+        ErrorJson("out_of_memory", "the server ran out of memory for this request", std::nullopt);
+  } catch (const std::exception& e) {
+    reply.status = 500;
+    reply.body = ErrorJson("internal", std::string("internal error: ") + e.what(), std::nullopt);
+  }
+  res.status = reply.status;
+  if (reply.content_type == "application/json") {
+    // Replace, never throw, on bytes that are not UTF-8 (echoed input).
+    res.set_content(reply.body.dump(-1, ' ', false, json::error_handler_t::replace) + "\n",
+                    "application/json");
+  } else {
+    res.set_content(reply.text, reply.content_type.c_str());
+  }
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  metrics.Record(endpoint, reply.status, seconds);
+  in_flight--;
+}
+
+namespace {
+
+// Query-string parameters: only `names` are known (400 with did-you-mean).
+void CheckParams(const httplib::Request& req, const std::vector<std::string>& names) {
+  for (const auto& [key, value] : req.params) {
+    if (!IsValidUtf8(key) || !IsValidUtf8(value))
+      throw RequestError(400, "bad_field", "query parameters must be UTF-8", "query");
+    bool known = false;
+    for (const std::string& n : names) known = known || n == key;
+    if (!known) {
+      std::string expected;
+      for (const std::string& n : names) expected += (expected.empty() ? "" : ", ") + n;
+      ThrowBadField("query." + key,
+                    "unknown parameter" + DidYouMean(key, names) + " (expected " + expected + ")");
+    }
+    if (req.params.count(key) > 1) ThrowBadField("query." + key, "given more than once");
+  }
+}
+
+int64_t IntParam(const httplib::Request& req, const std::string& name, int64_t fallback, int64_t lo,
+                 int64_t hi) {
+  if (!req.has_param(name)) return fallback;
+  std::string v = req.get_param_value(name);
+  size_t used = 0;
+  int64_t i = 0;
+  try {
+    i = std::stoll(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || v.empty() || i < lo || i > hi)
+    ThrowBadField("query." + name,
+                  "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return i;
+}
+
+}  // namespace
+
+Reply Server::Impl::Health(const httplib::Request& req) {
+  CheckParams(req, {});
+  return {200, {{"status", "ok"}}, "", "application/json"};
+}
+
+Reply Server::Impl::Version(const httplib::Request& req) {
+  CheckParams(req, {});
+  return {200,
+          {{"name", "semloc"},
+           {"version", SEMLOC_VERSION},
+           {"api", 1},
+           {"httplib", CPPHTTPLIB_VERSION},
+           {"map", map ? json(map->name) : json(nullptr)},
+           {"kb", kb ? json(kb->path()) : json(nullptr)}},
+          "",
+          "application/json"};
+}
+
+Reply Server::Impl::MetricsText(const httplib::Request& req) {
+  CheckParams(req, {});
+  std::vector<Gauge> gauges = {
+      {"semloc_requests_in_flight", "Requests being handled.", double(in_flight.load()), false},
+      {"semloc_facts", "Facts stored in the knowledge base.", kb ? double(kb->facts()) : 0, false},
+      {"semloc_kb_writes_total", "Fact writes that changed the knowledge base.",
+       kb ? double(kb->writes()) : 0, true},
+      {"semloc_particles", "Particles of the localizer's belief.", double(particles.load()), false},
+      {"semloc_belief_entropy_nats", "Entropy of the belief (eq 15).", entropy.load(), false},
+      {"semloc_frames_total", "Frames processed.", double(frames_total.load()), true},
+      {"semloc_detections_accepted_total", "Detections the plausibility filter accepted.",
+       double(accepted_total.load()), true},
+      {"semloc_detections_rejected_total", "Detections the plausibility filter rejected.",
+       double(rejected_total.load()), true},
+  };
+  Reply r;
+  r.content_type = "text/plain; version=0.0.4";
+  r.text = metrics.RenderPrometheus(gauges);
+  return r;
+}
+
+Reply Server::Impl::Query(const httplib::Request& req) {
+  CheckParams(req, {});
+  json body = Body(req, true);
+  FieldReader r(body, "");
+  std::string q = r.RequiredString("q");
+  int64_t limit = r.Integer("limit", static_cast<int64_t>(options.max_rows), 1,
+                            static_cast<int64_t>(options.max_rows));
+  r.Finish();
+  RequireKb();
+  // One set of limits for every query: the KB caches its evaluation of the
+  // stored rules per set of limits.
+  rules::EngineOptions engine;
+  engine.timeout_seconds = options.query_timeout;
+  engine.max_tuples = options.max_tuples;
+  return {200, kb->Query(q, engine, static_cast<size_t>(limit)), "", "application/json"};
+}
+
+Reply Server::Impl::Explain(const httplib::Request& req) {
+  CheckParams(req, {"fact", "depth", "limit"});
+  if (!req.has_param("fact"))
+    ThrowBadField("query.fact", "missing (required), e.g. ?fact=near(o2,robot)");
+  std::string fact = req.get_param_value("fact");
+  if (fact.empty()) ThrowBadField("query.fact", "must not be empty");
+  int depth = static_cast<int>(IntParam(req, "depth", 16, 1, 64));
+  size_t limit = static_cast<size_t>(IntParam(req, "limit", 10, 1, 100));
+  RequireKb();
+  return {
+      200, {{"fact", fact}, {"proofs", kb->Explain(fact, depth, limit)}}, "", "application/json"};
+}
+
+Reply Server::Impl::Facts(const httplib::Request& req, bool retract) {
+  CheckParams(req, {});
+  json body = Body(req, true);
+  FieldReader r(body, "");
+  const json& facts = r.Required("facts");
+  r.Finish();
+  if (!facts.is_array()) ThrowBadField("facts", "must be an array, got " + DescribeType(facts));
+  if (facts.empty()) ThrowBadField("facts", "must hold at least one fact");
+  std::string jsonl;
+  for (size_t i = 0; i < facts.size(); ++i) {
+    std::string path = JoinPath("facts", i);
+    FieldReader f(facts[i], path);
+    std::string relation = f.RequiredString("relation");
+    if (!IsIdentifier(relation))
+      ThrowBadField(f.PathOf("relation"),
+                    "must be a relation name (letters, digits, _; not starting with a digit)");
+    const json& args = f.Required("args");
+    f.Finish();
+    if (!args.is_array() || args.empty())
+      ThrowBadField(f.PathOf("args"), "must be a non-empty array of strings and numbers");
+    for (size_t k = 0; k < args.size(); ++k) {
+      if (!args[k].is_string() && !args[k].is_number())
+        ThrowBadField(JoinPath(f.PathOf("args"), k),
+                      "must be a string (symbol) or a number, got " + DescribeType(args[k]));
+    }
+    jsonl += json{{"relation", relation}, {"args", args}}.dump() + "\n";
+  }
+  RequireKb();
+  size_t n = 0;
+  try {
+    n = retract ? kb->Retract(jsonl) : kb->Assert(jsonl);
+  } catch (const Error& e) {
+    if (e.kind() != Error::Kind::kInput) throw;
+    // "<request>:3: ..." names the request's third fact.
+    std::string what = e.what();
+    std::optional<int> line = LineOf(what);
+    if (line && *line >= 1 && static_cast<size_t>(*line) <= facts.size()) {
+      std::string path = JoinPath("facts", static_cast<size_t>(*line - 1));
+      std::string rest = what.substr(what.find(": ") + 2);
+      throw RequestError(400, "bad_fact", path + ": " + rest, path);
+    }
+    throw RequestError(400, "bad_fact", what, "facts");
+  }
+  return {
+      200, {{retract ? "removed" : "added", n}, {"facts", kb->facts()}}, "", "application/json"};
+}
+
+Reply Server::Impl::Frames(const httplib::Request& req) {
+  CheckParams(req, {});
+  json body = Body(req, true);
+  RequireLocalizer();
+  log::Frame frame;
+  try {
+    frame = log::FrameFromJson(body, "frame");
+  } catch (const Error& e) {
+    // "frame: detections[2].range: must be ..." -> path detections[2].range
+    std::string what = e.what();
+    if (what.rfind("frame: ", 0) == 0) what = what.substr(7);
+    std::string path;
+    size_t colon = what.find(": ");
+    if (colon != std::string::npos && what.substr(0, colon).find(' ') == std::string::npos)
+      path = what.substr(0, colon);
+    throw RequestError(400, "bad_field", what, path);
+  }
+  if (!frame.extra.empty()) {
+    std::string key = frame.extra.begin().key();
+    ThrowBadField(key, "unknown field" + DidYouMean(key, {"t", "odom", "detections", "truth"}) +
+                           " (expected t, odom, detections, truth)");
+  }
+  json out;
+  {
+    std::lock_guard lock(session_mu);
+    FrameStep step = session->Step(frame);
+    out = FrameStepJson(step);
+    out["belief"] = session->Summary();
+    NoteBelief();
+    frames_total++;
+    accepted_total += step.filtered.accepted.size();
+    rejected_total += step.filtered.rejected.size();
+  }
+  return {200, std::move(out), "", "application/json"};
+}
+
+Reply Server::Impl::Belief(const httplib::Request& req) {
+  CheckParams(req, {"view"});
+  std::string view = req.has_param("view") ? req.get_param_value("view") : "particles";
+  if (view != "particles" && view != "summary")
+    ThrowBadField("query.view", "must be particles or summary");
+  RequireLocalizer();
+  std::lock_guard lock(session_mu);
+  if (view == "summary") return {200, session->Summary(), "", "application/json"};
+  return {200, localize::BeliefToJson(session->Belief()), "", "application/json"};
+}
+
+Reply Server::Impl::Reset(const httplib::Request& req) {
+  CheckParams(req, {});
+  json body = Body(req, false);
+  FieldReader r(body, "");
+  std::string init = r.OptionalString("init").value_or("global");
+  const json* pose_json = r.Optional("pose");
+  double sigma_xy = r.Number("sigma_xy", options.localizer.init_sigma_xy, 0, 1e6);
+  double sigma_theta = r.Number("sigma_theta", options.localizer.init_sigma_theta, 0, 10);
+  r.Finish();
+  std::optional<Pose2> pose;
+  if (init == "pose") {
+    if (!pose_json) ThrowBadField("pose", "missing (required with \"init\": \"pose\")");
+    FieldReader p(*pose_json, "pose");
+    pose = Pose2{p.Number("x", 0, -1e9, 1e9), p.Number("y", 0, -1e9, 1e9),
+                 p.Number("theta", 0, -1e3, 1e3)};
+    p.Required("x"), p.Required("y"), p.Required("theta");
+    p.Finish();
+  } else if (init == "global") {
+    if (pose_json) ThrowBadField("pose", "only with \"init\": \"pose\"");
+  } else {
+    ThrowBadField("init", "must be global or pose, got \"" + init + "\"");
+  }
+  RequireLocalizer();
+  std::lock_guard lock(session_mu);
+  if (pose) {
+    session->InitAround(*pose, sigma_xy, sigma_theta);
+  } else {
+    session->InitGlobal();
+  }
+  NoteBelief();
+  return {200, session->Summary(), "", "application/json"};
+}
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+Server::~Server() = default;
+
+int Server::Bind() {
+  const ServerOptions& o = impl_->options;
+  if (o.port < 0 || o.port > 65535) ThrowInput("the port must be in 0..65535");
+  int port = o.port;
+  if (port == 0) {
+    port = impl_->http.bind_to_any_port(o.host);
+    if (port < 0) ThrowRuntime("cannot listen on " + o.host + " (any port)");
+  } else if (!impl_->http.bind_to_port(o.host, port)) {
+    ThrowRuntime("cannot listen on " + o.host + ":" + std::to_string(port) +
+                 " (in use, or not an address of this machine)");
+  }
+  return port;
+}
+
+void Server::Run() {
+  Impl& s = *impl_;
+  // httplib's stop() is a no-op until its loop runs, so a Stop() that comes
+  // early is repeated by this watcher until the loop has seen it.
+  std::thread watcher([&s] {
+    std::unique_lock lock(s.stop_mu);
+    s.stop_cv.wait(lock, [&s] { return s.stop_requested || s.run_done; });
+    while (!s.run_done) {
+      lock.unlock();
+      s.http.stop();
+      lock.lock();
+      s.stop_cv.wait_for(lock, std::chrono::milliseconds(20), [&s] { return s.run_done; });
+    }
+  });
+  s.http.listen_after_bind();
+  {
+    std::lock_guard lock(s.stop_mu);
+    s.run_done = true;
+  }
+  s.stop_cv.notify_all();
+  watcher.join();
+}
+
+void Server::Stop() {
+  {
+    std::lock_guard lock(impl_->stop_mu);
+    impl_->stop_requested = true;
+  }
+  impl_->stop_cv.notify_all();
+}
+
+bool Server::IsLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+}  // namespace semloc::service

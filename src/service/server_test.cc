@@ -1,0 +1,400 @@
+// The service end to end over real HTTP: a Server on a free loopback port
+// in-process, and httplib's client.
+#include "service/server.h"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <chrono>
+#include <fstream>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rules/knowledge_base.h"
+#include "service/service_test_support.h"
+#include "support/process.h"
+
+namespace semloc::service {
+namespace {
+
+using nlohmann::json;
+using semloc::testing::MakeTempDir;
+using semloc::testing::SourcePath;
+using testing::InProcessServer;
+using testing::MakeTestKb;
+using testing::TestOptions;
+
+const httplib::Headers kAuth = {{"Authorization", "Bearer s3cret"}};
+
+// Lines of the MRCLAM sample log, as request bodies.
+std::vector<std::string> LogLines(size_t n) {
+  std::ifstream in(SourcePath("data/logs/mrclam6_robot1_60s.jsonl"));
+  std::vector<std::string> lines;
+  std::string line;
+  while (lines.size() < n && std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir("semloc-server-test");
+    kb_path_ = dir_ + "/kb.sqlite";
+    MakeTestKb(kb_path_);
+  }
+  void Start(ServerOptions options) {
+    server_ = std::make_unique<InProcessServer>(std::move(options));
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
+    client_->set_read_timeout(10, 0);
+  }
+  void Start() { Start(TestOptions(kb_path_)); }
+
+  httplib::Result Post(const std::string& path, const std::string& body,
+                       const httplib::Headers& headers = kAuth) {
+    return client_->Post(path.c_str(), headers, body, "application/json");
+  }
+  json Json(const httplib::Result& r) { return json::parse(r->body); }
+  // What the state is: the facts, the belief and the counters.
+  std::string Snapshot() {
+    std::string s;
+    for (const char* q : {"edge(X, Y)", "n(X)", "path(X, Y)"})
+      s += Post("/query", json{{"q", q}}.dump())->body;
+    s += client_->Get("/belief")->body;
+    std::string metrics = client_->Get("/metrics")->body;
+    for (const char* name : {"semloc_facts ", "semloc_frames_total ", "semloc_kb_writes_total "}) {
+      size_t at = metrics.find(std::string("\n") + name);
+      EXPECT_NE(at, std::string::npos) << name;
+      s += metrics.substr(at, metrics.find('\n', at + 1) - at);
+    }
+    return s;
+  }
+
+  std::string dir_, kb_path_;
+  std::unique_ptr<InProcessServer> server_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+TEST_F(ServerTest, HealthVersionMetrics) {
+  Start();
+  auto h = client_->Get("/health");
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->status, 200);
+  EXPECT_EQ(Json(h)["status"], "ok");
+  auto v = client_->Get("/version");
+  EXPECT_EQ(Json(v)["name"], "semloc");
+  EXPECT_EQ(Json(v)["map"], "mrclam");
+  auto m = client_->Get("/metrics");
+  EXPECT_EQ(m->status, 200);
+  EXPECT_NE(m->get_header_value("Content-Type").find("text/plain"), std::string::npos);
+  EXPECT_NE(m->body.find("semloc_requests_total{endpoint=\"GET /health\",code=\"200\"} 1\n"),
+            std::string::npos)
+      << m->body;
+  // 2 edges + 100 numbers.
+  EXPECT_NE(m->body.find("\nsemloc_facts 102\n"), std::string::npos) << m->body;
+  EXPECT_NE(m->body.find("\nsemloc_particles 300\n"), std::string::npos);
+}
+
+TEST_F(ServerTest, QueryExplainAndFactsRoundTrip) {
+  Start();
+  auto q = Post("/query", R"j({"q": "path(a, X)"})j");
+  ASSERT_EQ(q->status, 200) << q->body;
+  json rows = Json(q);
+  EXPECT_EQ(rows["columns"], json::array({"X"}));
+  EXPECT_EQ(rows["rows"], json::parse(R"j([["b"], ["c"]])j"));
+  EXPECT_EQ(Json(Post("/query", R"j({"q": "n(X), X > 97"})j"))["rows"],
+            json::parse("[[98], [99]]"));
+  EXPECT_EQ(Json(Post("/query", R"j({"q": "path(a, c)"})j"))["holds"], true);
+  json limited = Json(Post("/query", R"j({"q": "n(X)", "limit": 3})j"));
+  EXPECT_EQ(limited["rows"].size(), 3u);
+  EXPECT_EQ(limited["count"], 100);
+  EXPECT_EQ(limited["truncated"], true);
+
+  // A write, then derived facts follow it.
+  auto w = Post("/facts", R"j({"facts": [{"relation": "edge", "args": ["c", "d"]}]})j");
+  ASSERT_EQ(w->status, 200) << w->body;
+  EXPECT_EQ(Json(w)["added"], 1);
+  EXPECT_EQ(Json(w)["facts"], 103);
+  EXPECT_EQ(Json(Post("/query", R"j({"q": "path(a, d)"})j"))["holds"], true);
+  auto e = client_->Get("/explain?fact=path(a,%20d)");
+  ASSERT_EQ(e->status, 200) << e->body;
+  EXPECT_FALSE(Json(e)["proofs"].empty());
+  EXPECT_NE(e->body.find("edge"), std::string::npos);
+
+  auto d =
+      client_->Delete("/facts", kAuth, R"j({"facts": [{"relation": "edge", "args": ["c", "d"]}]})j",
+                      "application/json");
+  ASSERT_EQ(d->status, 200) << d->body;
+  EXPECT_EQ(Json(d)["removed"], 1);
+  EXPECT_EQ(Json(Post("/query", R"j({"q": "path(a, d)"})j"))["holds"], false);
+
+  // Committed: a fresh open of the file sees the write.
+  Post("/facts", R"j({"facts": [{"relation": "edge", "args": ["x", "y"]}]})j");
+  server_->Stop();
+  auto kb = rules::KnowledgeBase::Open(kb_path_, true);
+  EXPECT_TRUE(kb->Query("edge(x, y)").rows.size() == 1);
+  EXPECT_TRUE(kb->Query("edge(c, d)").rows.empty());
+}
+
+TEST_F(ServerTest, FramesBeliefAndReset) {
+  Start();
+  std::vector<std::string> lines = LogLines(20);
+  json last;
+  for (const std::string& line : lines) {
+    auto r = Post("/frames", line);
+    ASSERT_EQ(r->status, 200) << r->body;
+    last = Json(r);
+  }
+  EXPECT_TRUE(last["accepted"].is_array());
+  EXPECT_TRUE(last["rejected"].is_array());
+  EXPECT_EQ(last["belief"]["frames"], 20);
+  EXPECT_TRUE(last["belief"]["location"]["node"].is_string());
+  EXPECT_GT(last["belief"]["entropy"].get<double>(), 0);
+  // A detection the rules find implausible comes back rejected with a reason.
+  json frame = json::parse(lines[5]);
+  frame["detections"].push_back(
+      {{"id", "fake1"}, {"label", "unicorn"}, {"score", 0.9}, {"range", 2.0}, {"bearing", 0.1}});
+  json f = Json(Post("/frames", frame.dump()));
+  bool rejected = false;
+  for (const json& r : f["rejected"]) {
+    if (r["id"] != "fake1") continue;
+    rejected = true;
+    EXPECT_NE(r["reason"].get<std::string>().find("unicorn"), std::string::npos);
+  }
+  EXPECT_TRUE(rejected) << f.dump();
+  for (const json& id : f["accepted"]) EXPECT_NE(id, "fake1");
+
+  json belief = Json(client_->Get("/belief"));
+  EXPECT_EQ(belief["map"], "mrclam");
+  EXPECT_EQ(belief["particles"].size(), last["belief"]["particles"].get<size_t>());
+  EXPECT_EQ(Json(client_->Get("/belief?view=summary"))["frames"], 21);
+
+  auto reset = Post("/reset", R"j({"init": "pose", "pose": {"x": 1, "y": -2, "theta": 0.5},
+                                  "sigma_xy": 0.05})j");
+  ASSERT_EQ(reset->status, 200) << reset->body;
+  EXPECT_NEAR(Json(reset)["estimate"]["x"].get<double>(), 1, 0.1);
+  EXPECT_EQ(Json(reset)["frames"], 0);
+  EXPECT_EQ(Post("/reset", "")->status, 200);  // no body: global
+}
+
+TEST_F(ServerTest, ErrorsAreJsonWithTheRightStatus) {
+  ServerOptions o = TestOptions(kb_path_);
+  o.max_body_bytes = 4096;
+  Start(o);
+  auto nf = client_->Get("/helth");
+  EXPECT_EQ(nf->status, 404);
+  EXPECT_EQ(Json(nf)["error"], "not_found");
+  EXPECT_NE(Json(nf)["detail"].get<std::string>().find("did you mean '/health'"),
+            std::string::npos);
+  EXPECT_TRUE(Json(nf)["line"].is_null());
+  auto na = client_->Get("/facts");
+  EXPECT_EQ(na->status, 405);
+  EXPECT_EQ(na->get_header_value("Allow"), "POST, DELETE");
+  auto big = Post("/query", json{{"q", std::string(5000, 'x')}}.dump());
+  EXPECT_EQ(big->status, 413);
+  EXPECT_EQ(Json(big)["error"], "body_too_large");
+  auto type = client_->Post("/query", R"j({"q": "n(X)"})j", "text/plain");
+  EXPECT_EQ(type->status, 415);
+  auto bad = Post("/query", "{\n\"q\": \"n(X)\",\n\"limit\": [}");
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_EQ(Json(bad)["line"], 3);
+  auto field = Post("/facts", R"j({"facts": [{"relation": "edge", "args": ["a", "b"]},
+                                            {"relation": "edge", "args": ["a", true]}]})j");
+  EXPECT_EQ(field->status, 400);
+  EXPECT_EQ(Json(field)["path"], "facts[1].args[1]");
+  auto query = Post("/query", R"j({"q": "pth(X, Y)"})j");
+  EXPECT_EQ(query->status, 400);
+  EXPECT_NE(Json(query)["detail"].get<std::string>().find("path"), std::string::npos);
+  auto frame = Post("/frames", R"j({"t": 1, "odom": null, "detections": [{"id": "d1",
+      "label": "tube_15", "score": 0.5, "range": -1, "bearing": 0}]})j");
+  EXPECT_EQ(frame->status, 400);
+  EXPECT_EQ(Json(frame)["path"], "detections[0].range");
+}
+
+TEST_F(ServerTest, StateChangesNeedTheToken) {
+  Start();
+  const std::string fact = R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j";
+  auto none = Post("/facts", fact, {});
+  EXPECT_EQ(none->status, 401);
+  EXPECT_EQ(none->get_header_value("WWW-Authenticate"), "Bearer");
+  EXPECT_EQ(Post("/facts", fact, {{"Authorization", "Bearer s3cre"}})->status, 401);
+  EXPECT_EQ(Post("/frames", LogLines(1)[0], {{"Authorization", "s3cret"}})->status, 401);
+  EXPECT_EQ(Post("/reset", "", {})->status, 401);
+  // Reads need none.
+  EXPECT_EQ(Post("/query", R"j({"q": "edge(p, q)"})j", {})->status, 200);
+  EXPECT_EQ(Json(Post("/query", R"j({"q": "edge(p, q)"})j", {}))["holds"], false);
+}
+
+TEST_F(ServerTest, WithoutATokenWritesAreRefusedUnlessAllowed) {
+  ServerOptions o = TestOptions(kb_path_);
+  o.token.reset();
+  Start(o);
+  auto r = Post("/facts", R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j", {});
+  EXPECT_EQ(r->status, 403);
+  EXPECT_EQ(Json(r)["error"], "writes_refused");
+  EXPECT_EQ(Post("/query", R"j({"q": "n(1)"})j", {})->status, 200);
+  server_.reset();
+  o.allow_unauthenticated = true;
+  Start(o);
+  EXPECT_EQ(
+      Post("/facts", R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j", {})->status,
+      200);
+}
+
+// The corpus of malformed requests: each gets a 4xx, the server stays up,
+// and nothing changes.
+TEST_F(ServerTest, MalformedCorpusGets4xxAndChangesNothing) {
+  ServerOptions o = TestOptions(kb_path_);
+  o.max_body_bytes = 64 * 1024;
+  Start(o);
+  std::string frame_line = LogLines(1)[0];
+  Post("/frames", frame_line);  // some state to keep
+  const std::string before = Snapshot();
+
+  struct Case {
+    std::string method, path, body;
+    httplib::Headers headers = kAuth;
+    std::string type = "application/json";
+  };
+  std::string deep = "{\"q\": " + std::string(5000, '[') + std::string(5000, ']') + "}";
+  std::vector<Case> corpus = {
+      {"POST", "/query", R"j({"q": "path(X)"})j"},  // arity
+      {"POST", "/query", R"j({"q": "path(X, Y")j"},
+      {"POST", "/query", R"j({"q": 5})j"},
+      {"POST", "/query", R"j({"q": "n(X)", "extra": 1})j"},
+      {"POST", "/query", R"j({})j"},
+      {"POST", "/query", R"j(["n(X)"])j"},
+      {"POST", "/query", R"j({"q": "n(X)", "limit": 1e999})j"},
+      {"POST", "/query", R"j({"q": "n(X)", "limit": 99999999999999999999999})j"},
+      {"POST", "/query", R"j({"q": "n(X)", "limit": -5})j"},
+      {"POST", "/query", R"j({"q": NaN})j"},
+      {"POST", "/query", deep},
+      {"POST", "/query", "{\"q\": \"n(\xff\xfe)\"}"},
+      {"POST", "/query", R"j({"q": "path(X, Y). path(a, a)."})j"},
+      {"POST", "/query", R"j({"q": "evil(X) :- edge(X, Y)"})j"},
+      {"POST", "/query", R"j({"q": ".decl evil(x: number)"})j"},
+      {"POST", "/query", R"j({"q": "n(X)\n.output n"})j"},
+      {"POST", "/query", R"j({"q": "nosuch(X)"})j"},
+      {"POST", "/query", R"j({"q": ""})j"},
+      {"POST", "/query", R"j({"q": "n(X)"})j", kAuth, "text/plain"},
+      {"POST", "/query", R"j({"q": "n(X)", "q": "edge(X, Y)"})j"},
+      {"POST", "/query", "{\"q\": \"n(X)\"} trailing"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "edge", "args": ["a"]}]})j"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "path", "args": ["x", "y"]}]})j"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "edge", "args": ["a", null]}]})j"},
+      {"POST", "/facts",
+       R"j({"facts": [{"relation": "x); DROP TABLE rel_edge; --", "args": [1]}]})j"},
+      {"POST", "/facts",
+       R"j({"facts": [{"relation": "edge", "args": ["d", "e"]}, {"relation": "edge", "args": [1, 2]}]})j"},
+      {"POST", "/facts", R"j({"facts": []})j"},
+      {"POST", "/facts", R"j({"facts": {"relation": "edge", "args": ["a", "b"]}})j"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "n", "args": [1e400]}]})j"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "n", "args": [2.5]}], "force": true})j"},
+      {"POST", "/facts", R"j({"facts": [{"relation": "edge", "args": ["d", "e"]}]})j", {}},
+      {"POST",
+       "/facts",
+       R"j({"facts": [{"relation": "edge", "args": ["d", "e"]}]})j",
+       {{"Authorization", "Bearer wrong"}}},
+      {"DELETE", "/facts", R"j({"facts": [{"relation": "nosuch", "args": ["a"]}]})j"},
+      {"DELETE", "/facts", R"j({"facts": [{"relation": "path", "args": ["a", "b"]}]})j"},
+      {"POST", "/frames", R"j({"t": 1})j"},
+      {"POST", "/frames", R"j({"t": "x", "odom": null, "detections": []})j"},
+      {"POST", "/frames", R"j({"t": 1, "odom": {"v": 1}, "detections": []})j"},
+      {"POST", "/frames", R"j({"t": 1, "odom": null, "detections": [], "colour": "red"})j"},
+      {"POST", "/frames", R"j({"t": 1, "odom": null, "detections": [
+          {"id": "d", "label": "tube_15", "score": 0.5, "range": 1, "bearing": 0},
+          {"id": "d", "label": "tube_15", "score": 0.5, "range": 1, "bearing": 0}]})j"},
+      {"POST", "/frames", R"j({"t": 1, "odom": null, "detections": [
+          {"id": "d", "label": "tube_15", "score": 7, "range": 1, "bearing": 0}]})j"},
+      {"POST", "/frames", "null"},
+      {"POST", "/frames", frame_line.substr(0, frame_line.size() / 2)},
+      {"POST", "/reset", R"j({"init": "teleport"})j"},
+      {"POST", "/reset", R"j({"init": "pose"})j"},
+      {"POST", "/reset", R"j({"init": "pose", "pose": {"x": 1, "y": 2}})j"},
+      {"POST", "/reset", R"j({"init": "global", "pose": {"x": 1, "y": 2, "theta": 0}})j"},
+      {"GET", "/explain", ""},
+      {"GET", "/explain?fact=path(a,b)&depth=abc", ""},
+      {"GET", "/explain?fact=path(a,b)&colour=red", ""},
+      {"GET", "/explain?fact=%FF%FE", ""},
+      {"GET", "/explain?fact=path(X,%20Y)%20:-%20edge(X,%20Y)", ""},
+      {"GET", "/belief?view=everything", ""},
+      {"GET", "/nosuch", ""},
+      {"PUT", "/facts", R"j({"facts": []})j"},
+      {"POST", "/query", json{{"q", std::string(70000, 'x')}}.dump()},
+  };
+  ASSERT_GE(corpus.size(), 30u);
+  for (const Case& c : corpus) {
+    httplib::Result r = [&] {
+      if (c.method == "GET") return client_->Get(c.path.c_str(), c.headers);
+      if (c.method == "POST")
+        return client_->Post(c.path.c_str(), c.headers, c.body, c.type.c_str());
+      if (c.method == "DELETE")
+        return client_->Delete(c.path.c_str(), c.headers, c.body, c.type.c_str());
+      return client_->Put(c.path.c_str(), c.headers, c.body, c.type.c_str());
+    }();
+    std::string label = c.method + " " + c.path + " " + c.body.substr(0, 80);
+    ASSERT_TRUE(r) << label;
+    EXPECT_GE(r->status, 400) << label << "\n" << r->body;
+    EXPECT_LT(r->status, 500) << label << "\n" << r->body;
+    json e = json::parse(r->body, nullptr, false);
+    ASSERT_FALSE(e.is_discarded()) << label << "\n" << r->body;
+    EXPECT_TRUE(e.contains("error") && e.contains("detail") && e.contains("line")) << r->body;
+    EXPECT_EQ(client_->Get("/health")->status, 200) << label;
+  }
+  EXPECT_EQ(Snapshot(), before);
+}
+
+// A slow query holds a query reader, not the server: /health still answers
+// at once, and two slow queries run side by side.
+TEST_F(ServerTest, SlowQueriesRunInParallelAndDoNotBlockHealth) {
+  ServerOptions o = TestOptions(kb_path_);
+  o.query_timeout = 1.0;
+  o.max_tuples = 100'000'000;
+  Start(o);
+  const std::string slow = R"j({"q": "n(A), n(B), n(C), n(D), n(E), A + B + C + D + E < 0"})j";
+  auto run = [&] {
+    httplib::Client c("127.0.0.1", server_->port());
+    c.set_read_timeout(20, 0);
+    auto r = c.Post("/query", slow, "application/json");
+    return r ? r->status : -1;
+  };
+  auto start = std::chrono::steady_clock::now();
+  auto a = std::async(std::launch::async, run);
+  auto b = std::async(std::launch::async, run);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  auto h0 = std::chrono::steady_clock::now();
+  auto h = client_->Get("/health");
+  double health_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+  EXPECT_EQ(h->status, 200);
+  EXPECT_LT(health_s, 0.5);
+  EXPECT_EQ(a.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "the slow query finished before /health was asked";
+  EXPECT_EQ(a.get(), 422);
+  EXPECT_EQ(b.get(), 422);
+  double both = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // Serialized they would take 2 timeouts.
+  EXPECT_LT(both, 1.9);
+}
+
+TEST_F(ServerTest, StopFinishesRequestsInFlight) {
+  ServerOptions o = TestOptions(kb_path_);
+  o.query_timeout = 0.8;
+  o.max_tuples = 100'000'000;
+  Start(o);
+  auto slow = std::async(std::launch::async, [&] {
+    httplib::Client c("127.0.0.1", server_->port());
+    auto r = c.Post("/query", R"j({"q": "n(A), n(B), n(C), n(D), n(E), A + B + C + D + E < 0"})j",
+                    "application/json");
+    return r ? r->status : -1;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  server_->Stop();
+  EXPECT_EQ(slow.get(), 422);  // answered, not cut off
+  httplib::Client late("127.0.0.1", server_->port());
+  late.set_connection_timeout(1, 0);
+  EXPECT_FALSE(late.Get("/health"));
+}
+
+}  // namespace
+}  // namespace semloc::service

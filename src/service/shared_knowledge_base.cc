@@ -1,0 +1,143 @@
+#include "service/shared_knowledge_base.h"
+
+#include "common/error.h"
+#include "kb/value.h"
+
+namespace semloc::service {
+
+using nlohmann::json;
+
+SharedKnowledgeBase::SharedKnowledgeBase(std::string path, int readers) : path_(std::move(path)) {
+  if (readers < 1) ThrowInput("query readers must be at least 1");
+  writer_ = rules::KnowledgeBase::Open(path_, false);
+  readers_.resize(static_cast<size_t>(readers));
+  for (Reader& r : readers_) r.kb = rules::KnowledgeBase::Open(path_, true);
+  CountFacts();
+}
+
+SharedKnowledgeBase::~SharedKnowledgeBase() = default;
+
+void SharedKnowledgeBase::CountFacts() {
+  const kb::Database& db = writer_->facts();
+  size_t n = 0;
+  for (const std::string& name : db.RelationNames()) n += db.Find(name)->size();
+  facts_ = n;
+}
+
+SharedKnowledgeBase::Reader& SharedKnowledgeBase::Acquire() {
+  Reader* reader = nullptr;
+  {
+    std::unique_lock lock(pool_mu_);
+    pool_cv_.wait(lock, [&] {
+      for (Reader& r : readers_)
+        if (!r.busy) return true;
+      return false;
+    });
+    for (Reader& r : readers_) {
+      if (!r.busy) {
+        reader = &r;
+        break;
+      }
+    }
+    reader->busy = true;
+  }
+  try {
+    std::shared_lock file(file_mu_);
+    uint64_t now = generation_.load();
+    if (reader->generation != now) {
+      reader->kb.reset();
+      reader->kb = rules::KnowledgeBase::Open(path_, true);
+      reader->generation = now;
+    }
+  } catch (...) {
+    Release(*reader);
+    throw;
+  }
+  return *reader;
+}
+
+void SharedKnowledgeBase::Release(Reader& reader) {
+  {
+    std::lock_guard lock(pool_mu_);
+    reader.busy = false;
+  }
+  pool_cv_.notify_one();
+}
+
+namespace {
+
+// Releases a reader at scope exit, also when the engine throws.
+template <typename F>
+struct OnExit {
+  F f;
+  ~OnExit() { f(); }
+};
+template <typename F>
+OnExit(F) -> OnExit<F>;
+
+}  // namespace
+
+json SharedKnowledgeBase::Query(std::string_view query, const rules::EngineOptions& options,
+                                size_t max_rows) {
+  Reader& reader = Acquire();
+  OnExit release{[&] { Release(reader); }};
+  rules::QueryResult result = reader.kb->Query(query, options);
+  const kb::SymbolTable& symbols = reader.kb->facts().symbols();
+  json types = json::array();
+  for (kb::ColumnType t : result.types) types.push_back(std::string(kb::ColumnTypeName(t)));
+  json rows = json::array();
+  for (size_t i = 0; i < result.rows.size() && i < max_rows; ++i) {
+    json row = json::array();
+    const auto& words = result.rows[i];
+    for (size_t c = 0; c < words.size(); ++c) {
+      switch (result.types[c]) {
+        case kb::ColumnType::kSymbol:
+          row.push_back(std::string(symbols.Text(kb::ToSymbol(words[c]))));
+          break;
+        case kb::ColumnType::kNumber:
+          row.push_back(kb::ToNumber(words[c]));
+          break;
+        case kb::ColumnType::kFloat:
+          row.push_back(kb::ToFloat(words[c]));
+          break;
+      }
+    }
+    rows.push_back(std::move(row));
+  }
+  json out = {{"columns", result.columns},
+              {"types", std::move(types)},
+              {"rows", std::move(rows)},
+              {"count", result.rows.size()},
+              {"truncated", result.rows.size() > max_rows}};
+  if (result.columns.empty()) out["holds"] = !result.rows.empty();
+  return out;
+}
+
+json SharedKnowledgeBase::Explain(std::string_view goal, int depth, size_t limit) {
+  Reader& reader = Acquire();
+  OnExit release{[&] { Release(reader); }};
+  std::string text = reader.kb->Explain(goal, depth, limit, true);
+  json proofs = json::parse(text, nullptr, false);
+  if (proofs.is_discarded()) ThrowRuntime("the knowledge base's explanation is not valid JSON");
+  return proofs;
+}
+
+size_t SharedKnowledgeBase::Assert(std::string_view jsonl) {
+  std::lock_guard write(write_mu_);
+  std::unique_lock file(file_mu_);
+  size_t added = writer_->Assert(jsonl, "<request>");
+  if (added > 0) generation_++;
+  CountFacts();
+  return added;
+}
+
+size_t SharedKnowledgeBase::Retract(std::string_view jsonl) {
+  std::lock_guard write(write_mu_);
+  std::unique_lock file(file_mu_);
+  size_t removed = writer_->Retract(jsonl, "<request>");
+  if (removed > 0) generation_++;
+  CountFacts();
+  return removed;
+}
+
+}  // namespace semloc::service
