@@ -12,6 +12,17 @@ namespace {
 // exp(-1): eq 9's value for an observed class the pose cannot see.
 const double kNotVisible = std::exp(-1.0);
 
+double Cross(Vec2 o, Vec2 a, Vec2 b) {
+  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+
+// p inside or on the triangle abc (either orientation).
+bool InTriangle(Vec2 p, Vec2 a, Vec2 b, Vec2 c) {
+  double d1 = Cross(a, b, p), d2 = Cross(b, c, p), d3 = Cross(c, a, p);
+  bool neg = d1 < 0 || d2 < 0 || d3<0, pos = d1> 0 || d2 > 0 || d3 > 0;
+  return !(neg && pos);
+}
+
 }  // namespace
 
 LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
@@ -27,6 +38,13 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
   double cone_half = map.camera.fov / 2 + 3 * map.symbols.sigma_omega;
   cone_cos_ = cone_half >= std::numbers::pi ? -1.0 : std::cos(cone_half);
   min_range2_ = map.camera.min_range * map.camera.min_range;
+  walls_near_.resize(map.landmarks.size());
+  walls_near_done_.assign(map.landmarks.size(), 0);
+  for (const map::Landmark& l : map.landmarks)
+    facing_dir_.push_back({std::cos(l.facing), std::sin(l.facing)});
+  tan_half_hfov_ = map.camera.fov < std::numbers::pi ? std::tan(map.camera.fov / 2) : -1;
+  tan_half_vfov_ =
+      map.camera.vertical_fov < std::numbers::pi ? std::tan(map.camera.vertical_fov / 2) : -1;
 }
 
 int LandmarkModel::BeginFrame(std::span<const log::Detection> detections) {
@@ -39,30 +57,78 @@ int LandmarkModel::BeginFrame(std::span<const log::Detection> detections) {
     class_observed_[it->second] = 1;
   }
   cell_cache_.clear();
+  last_cell_ = nullptr;
   PrepareFrame();
   return matched();
 }
 
-const std::vector<int>& LandmarkModel::CellCandidates(const Pose2& pose) {
+const std::vector<LandmarkModel::CellEntry>& LandmarkModel::CellCandidates(const Pose2& pose) {
   double cell = options_.cache_cell;
   int64_t cx = static_cast<int64_t>(std::floor(pose.x / cell));
   int64_t cy = static_cast<int64_t>(std::floor(pose.y / cell));
   int64_t key = (cx << 32) ^ (cy & 0xffffffff);
+  // Consecutive particles often share a cell (resampling copies neighbours
+  // next to each other); element references of an unordered_map stay valid.
+  if (last_cell_ && key == last_key_) return *last_cell_;
   auto [it, added] = cell_cache_.try_emplace(key);
+  last_key_ = key;
+  last_cell_ = &it->second;
   if (added) {
     Vec2 centre{(cx + 0.5) * cell, (cy + 0.5) * cell};
     double radius = map_.camera.max_range + cell * std::numbers::sqrt2 / 2;
-    for (int i : map_.LandmarksNear(centre, radius))
-      if (class_observed_[landmark_class_[i]]) it->second.push_back(i);
+    // The cell's bounds, widened a little so that rounding in floor() never
+    // leaves a pose of this cell outside them.
+    const double slack = 1e-6 * (1 + std::abs(centre.x) + std::abs(centre.y));
+    for (int i : map_.LandmarksNear(centre, radius)) {
+      if (!class_observed_[landmark_class_[i]]) continue;
+      bool clear = sight_needed_ && options_.cache_sight &&
+                   SightClearFromCell(cx * cell - slack, cy * cell - slack, (cx + 1) * cell + slack,
+                                      (cy + 1) * cell + slack, i);
+      it->second.push_back({i, clear});
+    }
   }
   return it->second;
 }
 
+const std::vector<int>& LandmarkModel::WallsNear(int i) {
+  if (!walls_near_done_[i]) {
+    walls_near_done_[i] = 1;
+    const map::Landmark& l = map_.landmarks[i];
+    double reach = map_.camera.max_range + 2 * options_.cache_cell * std::numbers::sqrt2;
+    for (size_t w = 0; w < map_.walls.size(); ++w)
+      if (PointSegmentDistance({l.x, l.y}, map_.walls[w].a, map_.walls[w].b) <= reach)
+        walls_near_[i].push_back(static_cast<int>(w));
+  }
+  return walls_near_[i];
+}
+
+bool LandmarkModel::SightClearFromCell(double x0, double y0, double x1, double y1, int i) {
+  // Every sight line of Map::Visible runs from a pose in the cell towards the
+  // landmark and stops short of it, so it lies in the convex hull of the cell
+  // and the landmark. That hull is covered by the fan of triangles (landmark,
+  // corner k, corner k+1); a wall meets the fan only if it crosses one of
+  // the fan's edges or has an end inside a triangle.
+  const map::Landmark& l = map_.landmarks[i];
+  Vec2 p{l.x, l.y};
+  const Vec2 corner[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  for (int w : WallsNear(i)) {
+    Vec2 a = map_.walls[w].a, b = map_.walls[w].b;
+    for (int k = 0; k < 4; ++k) {
+      Vec2 c = corner[k], d = corner[(k + 1) % 4];
+      if (SegmentsIntersect(a, b, p, c) || SegmentsIntersect(a, b, c, d) ||
+          InTriangle(a, p, c, d) || InTriangle(b, p, c, d))
+        return false;
+    }
+  }
+  return true;
+}
+
 void LandmarkModel::FindCandidates(const Pose2& pose) {
   candidates_.clear();
-  const std::vector<int>& cell = CellCandidates(pose);
+  const std::vector<CellEntry>& cell = CellCandidates(pose);
   double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  for (int i : cell) {
+  for (const CellEntry& e : cell) {
+    int i = e.landmark;
     const map::Landmark& l = map_.landmarks[i];
     double wx = l.x - pose.x, wy = l.y - pose.y;
     double r2 = wx * wx + wy * wy;
@@ -73,8 +139,27 @@ void LandmarkModel::FindCandidates(const Pose2& pose) {
     bool in_cone = cone_cos_ >= 0 ? lx > 0 && lx * lx >= cone_cos_ * cone_cos_ * r2
                                   : lx >= 0 || lx * lx <= cone_cos_ * cone_cos_ * r2;
     if (!in_cone) continue;
-    candidates_.push_back({i, landmark_class_[i], wx, wy, lx, ly, r2});
+    candidates_.push_back({i, landmark_class_[i], wx, wy, lx, ly, r2, e.sight_clear});
   }
+}
+
+bool LandmarkModel::CandidateVisible(const Pose2& pose, const Candidate& c) const {
+  if (!c.sight_clear) return map_.Visible(pose, c.landmark);
+  // Map::Visible's other tests on the candidate's robot-frame vector, in
+  // squared / tangent form (equal up to rounding at the boundaries).
+  const map::Landmark& l = map_.landmarks[c.landmark];
+  const map::Camera& cam = map_.camera;
+  if (c.r2 < cam.min_range * cam.min_range || c.r2 > cam.max_range * cam.max_range) return false;
+  if (tan_half_hfov_ >= 0) {
+    if (c.lx <= 0 || std::abs(c.ly) > tan_half_hfov_ * c.lx) return false;
+  } else if (std::abs(std::atan2(c.ly, c.lx)) > cam.fov / 2) {
+    return false;
+  }
+  double dz = l.z - cam.mount_height;
+  if (tan_half_vfov_ >= 0 && dz * dz > tan_half_vfov_ * tan_half_vfov_ * c.r2) return false;
+  const Vec2& n = facing_dir_[c.landmark];
+  if (l.has_facing && -(c.wx * n.x + c.wy * n.y) <= 0) return false;
+  return true;
 }
 
 // ---------------------------------------------------------------------------
@@ -85,10 +170,20 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
   for (double u : map.symbols.relation_upper) band_upper2_.push_back(u * u);
   tan_half_fov_ = map.camera.fov < std::numbers::pi ? std::tan(map.camera.fov / 2) : -1;
   class_visible_.assign(class_observed_.size(), -1);
+  sight_needed_ = true;
 }
 
 void ContextualModel::PrepareFrame() {
   size_t n = dets_.size();
+  // One slot per distinct class among the frame's detections.
+  slot_of_class_.assign(class_observed_.size(), -1);
+  slot_classes_ = 0;
+  det_slot_.resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    int& slot = slot_of_class_[dets_[j].cls];
+    if (slot < 0) slot = static_cast<int>(slot_classes_++);
+    det_slot_[j] = slot;
+  }
   e_dist_.assign(n * nd_, 0);
   e_bear_.assign(n, {});
   e_rel_.assign(n * n, {});
@@ -122,23 +217,37 @@ double ContextualModel::Likelihood(const Pose2& pose) {
     bsym_[i] = context::SymbolModel::BearingSectorOfVector(candidates_[i].lx, candidates_[i].ly);
   }
   for (const MatchedDetection& d : dets_) class_visible_[d.cls] = -1;
+  // Candidates grouped by the slot of their class (counting sort, stable so
+  // the sums below run in candidate order): the loops over a and b visit
+  // only landmarks of the class they need.
+  size_t slots = slot_classes_;
+  slot_begin_.assign(slots + 1, 0);
+  for (size_t i = 0; i < nc; ++i) ++slot_begin_[slot_of_class_[candidates_[i].cls] + 1];
+  for (size_t q = 0; q < slots; ++q) slot_begin_[q + 1] += slot_begin_[q];
+  slot_items_.resize(nc);
+  slot_fill_.assign(slot_begin_.begin(), slot_begin_.end() - 1);
+  for (size_t i = 0; i < nc; ++i)
+    slot_items_[slot_fill_[slot_of_class_[candidates_[i].cls]]++] = static_cast<int>(i);
 
   size_t n = dets_.size();
   double weight = 1.0;
   for (size_t j = 0; j < n; ++j) {
     const MatchedDetection& d = dets_[j];
+    const int sj = det_slot_[j];
     // Context term, eq 10 (symbol term folded in as expectations).
     double context = 0;
-    for (size_t a = 0; a < nc; ++a) {
+    for (int ia = slot_begin_[sj]; ia < slot_begin_[sj + 1]; ++ia) {
+      const int a = slot_items_[ia];
       const Candidate& ca = candidates_[a];
-      if (ca.cls != d.cls) continue;
       double term = e_dist_[j * nd_ + dsym_[a]] * e_bear_[j][bsym_[a]];
       for (size_t k = 0; k < n && term > 0; ++k) {
         if (k == j) continue;
+        const int sk = det_slot_[k];
         double best = -1;
-        for (size_t b = 0; b < nc; ++b) {
+        for (int ib = slot_begin_[sk]; ib < slot_begin_[sk + 1]; ++ib) {
+          const int b = slot_items_[ib];
+          if (b == a) continue;
           const Candidate& cb = candidates_[b];
-          if (b == a || cb.cls != dets_[k].cls) continue;
           // Side of b relative to a from the sign of the cross product of
           // their directions (no atan2), band from the landmarks' distance.
           bool left = ca.wx * cb.wy - ca.wy * cb.wx > 0;
@@ -156,11 +265,11 @@ double ContextualModel::Likelihood(const Pose2& pose) {
     signed char& visible = class_visible_[d.cls];
     if (visible < 0) {
       visible = 0;
-      for (size_t a = 0; a < nc && !visible; ++a) {
-        const Candidate& ca = candidates_[a];
-        if (ca.cls != d.cls || ca.r2 < min_range2_) continue;
+      for (int ia = slot_begin_[sj]; ia < slot_begin_[sj + 1] && !visible; ++ia) {
+        const Candidate& ca = candidates_[slot_items_[ia]];
+        if (ca.r2 < min_range2_) continue;
         if (tan_half_fov_ >= 0 && (ca.lx <= 0 || std::abs(ca.ly) > tan_half_fov_ * ca.lx)) continue;
-        visible = map_.Visible(pose, ca.landmark) ? 1 : 0;
+        visible = CandidateVisible(pose, ca) ? 1 : 0;
       }
     }
     double object = visible ? 1.0 : kNotVisible;

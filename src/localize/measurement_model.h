@@ -15,6 +15,11 @@
 //    pose for the frame (radius max_range + the cell's half diagonal), so the
 //    cost per particle depends on the local landmark density, not on the
 //    map's size.
+//  - Line of sight is cached per cache cell too: a landmark whose sight
+//    lines from every point of the cell are clear of walls (no wall meets the
+//    convex hull of the cell and the landmark) needs no wall test per
+//    particle; the other pairs call Map::Visible as before, so the cached
+//    answer equals Map::Visible's (see MeasurementOptions::cache_sight).
 //  - Outlier floor, as AMCL's z_rand: each detection contributes
 //    z_rand + p(o|z) * term(x), term in [0, 1], so one bad detection scales a
 //    particle's weight by at most 1/z_rand instead of zeroing it, and a low
@@ -43,6 +48,9 @@ namespace semloc::localize {
 struct MeasurementOptions {
   double z_rand = 0.05;     // outlier floor per detection (see above)
   double cache_cell = 1.0;  // metres; candidate cache cell
+  // Per frame and cache cell, decide once per landmark whether walls can
+  // block its sight lines (exact; false tests every pose with Map::Visible).
+  bool cache_sight = true;
 };
 
 class MeasurementModel {
@@ -79,6 +87,9 @@ class LandmarkModel : public MeasurementModel {
     double wx = 0, wy = 0;  // landmark - pose, world frame
     double lx = 0, ly = 0;  // robot frame
     double r2 = 0;          // squared range
+    // No wall can block the sight line from anywhere in the pose's cache
+    // cell (only computed when sight_needed_).
+    bool sight_clear = false;
   };
   // Hook for the models' per-frame tables.
   virtual void PrepareFrame() {}
@@ -93,11 +104,33 @@ class LandmarkModel : public MeasurementModel {
   std::vector<char> class_observed_;
   std::vector<Candidate> candidates_;
   double max_range2_ = 0, min_range2_ = 0;
-  double cone_cos_ = -1;  // cos of the candidate cone's half angle
+  double cone_cos_ = -1;       // cos of the candidate cone's half angle
+  bool sight_needed_ = false;  // set by models that use Candidate::sight_clear
+
+  // Map::Visible(pose, candidate.landmark) for a candidate found by
+  // FindCandidates(pose), skipping the wall test when sight_clear.
+  bool CandidateVisible(const Pose2& pose, const Candidate& candidate) const;
 
  private:
-  const std::vector<int>& CellCandidates(const Pose2& pose);
-  std::unordered_map<int64_t, std::vector<int>> cell_cache_;
+  struct CellEntry {
+    int landmark = 0;
+    bool sight_clear = false;
+  };
+  const std::vector<CellEntry>& CellCandidates(const Pose2& pose);
+  // True when no wall meets the convex hull of the cell [x0, x1] x [y0, y1]
+  // and landmark i.
+  bool SightClearFromCell(double x0, double y0, double x1, double y1, int i);
+  // Walls that can meet a sight line to landmark i (within max range plus
+  // two cell diagonals of it), computed on first use.
+  const std::vector<int>& WallsNear(int i);
+  std::unordered_map<int64_t, std::vector<CellEntry>> cell_cache_;
+  int64_t last_key_ = 0;                               // cell of the previous query
+  const std::vector<CellEntry>* last_cell_ = nullptr;  // its entry (null: none)
+  std::vector<std::vector<int>> walls_near_;
+  std::vector<char> walls_near_done_;
+  std::vector<Vec2> facing_dir_;  // unit front normal per landmark
+  double tan_half_hfov_ = -1;     // < 0: horizontal field of view >= pi
+  double tan_half_vfov_ = -1;     // < 0: vertical field of view >= pi
 };
 
 // Eq 13: w = prod_j [p(o|z) p(s|o,z) p(o|x,m) p(s|x,o,m)], per detection j:
@@ -136,6 +169,12 @@ class ContextualModel : public LandmarkModel {
   // Per-pose scratch.
   std::vector<int> dsym_, bsym_;
   std::vector<signed char> class_visible_;  // -1 unknown, 0, 1
+  // Per frame: a slot per distinct observed class; per pose: candidate
+  // indices grouped by slot (slot q holds slot_items_[slot_begin_[q] ..
+  // slot_begin_[q + 1])).
+  std::vector<int> slot_of_class_, det_slot_;
+  size_t slot_classes_ = 0;
+  std::vector<int> slot_begin_, slot_fill_, slot_items_;
 };
 
 // Baseline: per detection, a mixture over the candidate landmarks of its

@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "common/error.h"
+#include "support/process.h"
 
 namespace semloc::localize {
 namespace {
@@ -75,6 +77,65 @@ TEST(ContextualModelTest, ObjectTermIsExpMinusOneWhenClassNotVisible) {
   // Both predict near + left_front; only eq 9 differs:
   // (w_hidden - 0.05) / (w_visible - 0.05) = exp(-1).
   EXPECT_NEAR((hidden_pose - 0.05) / (visible_pose - 0.05), std::exp(-1.0), 1e-9);
+}
+
+TEST(ContextualModelTest, WallBetweenHidesTheClassInEq9) {
+  // A tube 3 m ahead; a wall across the sight line at x = 1.5 hides it. The
+  // sight cache must see the wall from the pose's cell (it crosses the hull
+  // of the cell and the tube) and give eq 9's exp(-1).
+  map::Map open_map = TestMap({{"tube", {3, 0}}});
+  map::Map walled = open_map;
+  walled.walls.push_back({{1.5, -1}, {1.5, 1}});
+  walled.BuildIndex();
+  std::vector<log::Detection> dets = {Det("tube", 3.0, 0.0)};
+  ContextualModel open_model(open_map), walled_model(walled);
+  open_model.BeginFrame(dets);
+  walled_model.BeginFrame(dets);
+  double seen = open_model.Likelihood({0.2, 0.1, 0});
+  double hidden = walled_model.Likelihood({0.2, 0.1, 0});
+  EXPECT_NEAR((hidden - 0.05) / (seen - 0.05), std::exp(-1.0), 1e-9);
+  // Beyond the wall (same cell size, other cell) the tube is seen again.
+  EXPECT_NEAR(walled_model.Likelihood({2.0, 0.1, 0}), open_model.Likelihood({2.0, 0.1, 0}), 1e-12);
+}
+
+TEST(ContextualModelTest, SightCacheAgreesWithMapVisibleOnAMapWithWalls) {
+  // The paper corridor: walls, wall-mounted doorplates with facings. The
+  // cached line of sight must give exactly what Map::Visible gives for every
+  // pose; the poses include some whose landmarks are hidden only by walls.
+  map::Map m = map::LoadMap(semloc::testing::SourcePath("data/maps/paper_corridor.json"));
+  MeasurementOptions cached, uncached;
+  uncached.cache_sight = false;
+  ContextualModel a(m, cached), b(m, uncached);
+  std::vector<log::Detection> dets;
+  for (size_t i = 0; i < m.landmarks.size(); i += 3)
+    dets.push_back(Det(m.landmarks[i].cls, 1.0 + 0.5 * static_cast<double>(i % 5), 0.1 * (i % 4)));
+  ASSERT_GT(a.BeginFrame(dets), 2);
+  b.BeginFrame(dets);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(m.min.x, m.max.x), uy(m.min.y, m.max.y),
+      ut(-std::numbers::pi, std::numbers::pi);
+  int mismatches = 0, wall_hidden = 0, distinct = 0;
+  double first = -1;
+  for (int k = 0; k < 4000; ++k) {
+    Pose2 pose{ux(rng), uy(rng), ut(rng)};
+    double wa = a.Likelihood(pose), wb = b.Likelihood(pose);
+    if (std::abs(wa - wb) > 1e-12 * wb) ++mismatches;
+    if (first < 0) first = wa;
+    if (wa != first) ++distinct;
+    for (size_t i = 0; i < m.landmarks.size(); ++i) {
+      const map::Landmark& l = m.landmarks[i];
+      double r = std::hypot(l.x - pose.x, l.y - pose.y);
+      bool in_view = r >= m.camera.min_range && r <= m.camera.max_range &&
+                     std::abs(BearingTo(pose, {l.x, l.y})) <= m.camera.fov / 2;
+      if (in_view && !m.LineOfSight(pose.position(), {l.x, l.y})) {
+        ++wall_hidden;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(wall_hidden, 100);  // the walls matter on this map
+  EXPECT_GT(distinct, 1000);    // the likelihood varies over the poses
 }
 
 TEST(ContextualModelTest, RelationTermDistinguishesMirroredViews) {

@@ -6,25 +6,53 @@
 
 namespace semloc::localize {
 
-Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNoise& noise,
-                     std::mt19937_64& rng) {
-  std::normal_distribution<double> unit(0.0, 1.0);
-  double trans = std::hypot(increment.x, increment.y);
+OdometryStep MakeOdometryStep(const Pose2& increment, const OdometryNoise& noise) {
+  OdometryStep s;
+  s.trans = std::hypot(increment.x, increment.y);
   // Below a millimetre the direction of travel is noise: treat it as a turn
   // on the spot.
-  double rot1 = trans < 1e-3 ? 0.0 : std::atan2(increment.y, increment.x);
-  double rot2 = AngleDiff(increment.theta, rot1);
+  s.rot1 = s.trans < 1e-3 ? 0.0 : std::atan2(increment.y, increment.x);
+  s.rot2 = AngleDiff(increment.theta, s.rot1);
   auto fold = [](double a) { return std::min(std::abs(a), std::numbers::pi - std::abs(a)); };
-  double r1 = fold(rot1), r2 = fold(rot2);
-  double sd_rot1 = std::sqrt(noise.alpha1 * r1 * r1 + noise.alpha2 * trans * trans);
-  double sd_rot2 = std::sqrt(noise.alpha1 * r2 * r2 + noise.alpha2 * trans * trans);
-  double sd_trans = std::sqrt(noise.alpha3 * trans * trans + noise.alpha4 * (r1 * r1 + r2 * r2));
-  double h_rot1 = rot1 - sd_rot1 * unit(rng);
-  double h_trans = trans - sd_trans * unit(rng);
-  double h_rot2 = rot2 - sd_rot2 * unit(rng);
+  double r1 = fold(s.rot1), r2 = fold(s.rot2), t2 = s.trans * s.trans;
+  s.sd_rot1 = std::sqrt(noise.alpha1 * r1 * r1 + noise.alpha2 * t2);
+  s.sd_rot2 = std::sqrt(noise.alpha1 * r2 * r2 + noise.alpha2 * t2);
+  s.sd_trans = std::sqrt(noise.alpha3 * t2 + noise.alpha4 * (r1 * r1 + r2 * r2));
+  return s;
+}
+
+double StandardNormal::operator()(std::mt19937_64& rng) {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };  // [0, 1)
+  double u, v, s;
+  do {
+    u = 2 * uniform() - 1;
+    v = 2 * uniform() - 1;
+    s = u * u + v * v;
+  } while (s >= 1 || s == 0);
+  double f = std::sqrt(-2 * std::log(s) / s);
+  spare_ = v * f;
+  has_spare_ = true;
+  return u * f;
+}
+
+Pose2 SampleOdometry(const Pose2& pose, const OdometryStep& step, std::mt19937_64& rng,
+                     StandardNormal& unit) {
+  double h_rot1 = step.rot1 - step.sd_rot1 * unit(rng);
+  double h_trans = step.trans - step.sd_trans * unit(rng);
+  double h_rot2 = step.rot2 - step.sd_rot2 * unit(rng);
   double heading = pose.theta + h_rot1;
   return {pose.x + h_trans * std::cos(heading), pose.y + h_trans * std::sin(heading),
           NormalizeAngle(heading + h_rot2)};
+}
+
+Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNoise& noise,
+                     std::mt19937_64& rng) {
+  StandardNormal unit;
+  return SampleOdometry(pose, MakeOdometryStep(increment, noise), rng, unit);
 }
 
 }  // namespace semloc::localize

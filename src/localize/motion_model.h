@@ -25,5 +25,30 @@ struct OdometryNoise {
 // One sample of the pose after moving by `increment` (robot frame) from `pose`.
 Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNoise& noise,
                      std::mt19937_64& rng);
+// The decomposition and noise of one increment, the same for every particle:
+// computed once per prediction by MakeOdometryStep.
+struct OdometryStep {
+  double rot1 = 0, trans = 0, rot2 = 0;
+  double sd_rot1 = 0, sd_trans = 0, sd_rot2 = 0;
+};
+OdometryStep MakeOdometryStep(const Pose2& increment, const OdometryNoise& noise);
+
+// Standard normal draws (Marsaglia's polar method on 53-bit uniforms taken
+// straight from the generator's bits); keeps the pair's second value for the
+// next call. Deterministic for a given generator state. Cheaper than
+// std::normal_distribution with std::generate_canonical, which is most of the
+// prediction's cost at 10,000 particles.
+class StandardNormal {
+ public:
+  double operator()(std::mt19937_64& rng);
+
+ private:
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
+// One sample for a prepared step.
+Pose2 SampleOdometry(const Pose2& pose, const OdometryStep& step, std::mt19937_64& rng,
+                     StandardNormal& unit);
 
 }  // namespace semloc::localize

@@ -58,8 +58,8 @@ void ParticleFilter::SetParticles(std::vector<Particle> particles) {
 
 void ParticleFilter::Predict(const Pose2& increment) {
   if (increment.x == 0 && increment.y == 0 && increment.theta == 0) return;
-  for (Particle& p : particles_)
-    p.pose = SampleOdometry(p.pose, increment, options_.odometry, rng_);
+  OdometryStep step = MakeOdometryStep(increment, options_.odometry);
+  for (Particle& p : particles_) p.pose = SampleOdometry(p.pose, step, rng_, unit_normal_);
 }
 
 void ParticleFilter::Normalize() {
@@ -108,13 +108,9 @@ UpdateResult ParticleFilter::Update(MeasurementModel& model) {
   if (r.ess < options_.ess_threshold * particles_.size()) {
     double inject = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
     // KLD: size the new set from the bins a same-size resample occupies.
-    int current = static_cast<int>(particles_.size());
-    std::vector<Particle> before = particles_;
-    Resample(current, 0.0);
-    int k = OccupiedBins();
+    int k = OccupiedBinsAfterResample(static_cast<int>(particles_.size()));
     int target = std::clamp(KldBound(k, options_.kld_epsilon, options_.kld_z),
                             options_.min_particles, options_.max_particles);
-    particles_ = std::move(before);
     r.injected = Resample(target, inject);
     r.resampled = true;
   }
@@ -143,6 +139,27 @@ int ParticleFilter::Resample(int count, double inject) {
   }
   particles_.swap(scratch_);
   return injected;
+}
+
+int ParticleFilter::OccupiedBinsAfterResample(int count) {
+  // The same pass as Resample(count, 0) (and the same draw from rng_), but
+  // only the bins of the particles it would pick are collected.
+  size_t n = particles_.size();
+  cumulative_.resize(n);
+  double acc = 0;
+  for (size_t i = 0; i < n; ++i) cumulative_[i] = acc += particles_[i].weight;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  double step = acc / count;
+  double u = u01(rng_) * step;
+  bin_keys_.clear();
+  size_t i = 0, last = n;
+  for (int m = 0; m < count; ++m, u += step) {
+    while (i + 1 < n && cumulative_[i] < u) ++i;
+    if (i != last) bin_keys_.push_back(BinKey(particles_[i].pose));
+    last = i;
+  }
+  std::sort(bin_keys_.begin(), bin_keys_.end());
+  return static_cast<int>(std::unique(bin_keys_.begin(), bin_keys_.end()) - bin_keys_.begin());
 }
 
 int ParticleFilter::KldBound(int k, double epsilon, double z) {

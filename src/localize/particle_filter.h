@@ -102,6 +102,9 @@ class ParticleFilter {
   static int KldBound(int k, double epsilon, double z);
   // Number of occupied bins of the particles (xy x theta histogram).
   int OccupiedBins() const;
+  // OccupiedBins() of the set Resample(count, 0) would produce, without
+  // producing it (draws the same random number from the filter's generator).
+  int OccupiedBinsAfterResample(int count);
 
  private:
   int64_t BinKey(const Pose2& p) const;
@@ -111,9 +114,11 @@ class ParticleFilter {
   const map::Map& map_;
   ParticleFilterOptions options_;
   std::mt19937_64 rng_;
+  StandardNormal unit_normal_;  // motion noise
   std::vector<Particle> particles_;
   std::vector<double> cumulative_;  // scratch for resampling
   std::vector<Particle> scratch_;
+  std::vector<int64_t> bin_keys_;  // scratch for OccupiedBinsAfterResample
   double w_slow_ = 0, w_fast_ = 0;
 };
 

@@ -141,6 +141,32 @@ TEST(ParticleFilterTest, KldShrinksAConcentratedSet) {
   EXPECT_EQ(wide.particles().size(), 2000u);
 }
 
+TEST(ParticleFilterTest, BinsAfterResampleMatchAnActualResample) {
+  // The KLD sizing pass counts the bins a same-size resample would occupy
+  // without resampling; it must agree with resampling and counting, for
+  // uneven weights and for counts other than the set's size.
+  map::Map m = MakeArena({});
+  for (int count : {2000, 700, 3000}) {
+    ParticleFilterOptions o = Options(3000);
+    o.particles = 2000;
+    ParticleFilter a(m, o), b(m, o);
+    a.InitGlobal();
+    b.InitGlobal();
+    FunctionModel peaked([](const Pose2& p) { return std::exp(-std::hypot(p.x - 3, p.y - 2)); });
+    std::vector<log::Detection> one(1);
+    peaked.BeginFrame(one);
+    std::vector<Particle> weighted = a.particles();
+    for (Particle& p : weighted) p.weight = peaked.Likelihood(p.pose);
+    a.SetParticles(weighted);
+    b.SetParticles(weighted);
+    int predicted = a.OccupiedBinsAfterResample(count);
+    b.Resample(count, 0.0);
+    EXPECT_EQ(predicted, b.OccupiedBins()) << count;
+    EXPECT_LT(predicted, 2000);  // the peak drew repeated picks
+    EXPECT_GT(predicted, 50);
+  }
+}
+
 TEST(ParticleFilterTest, InjectsRandomParticlesWhenLikelihoodCollapses) {
   map::Map m = MakeArena({});
   ParticleFilter pf(m, Options(500));

@@ -4,7 +4,10 @@
 #   - one update (motion + 8 detections) at 10,000 particles, contextual: <= 2 ms
 #   - contextual / metric cost at 1,000 and 10,000 particles (reported)
 #   - cost at 1,500 vs 15 landmarks (constant density), both models: <= 2x
-# Exits 1 when a target is missed.
+# Exits 1 when a target is missed. The targets are checked on CPU time (the
+# benchmark is single-threaded and pinned to one core, so its CPU time is
+# the one-core cost even when other jobs share the machine and inflate wall
+# time); wall times are printed beside them.
 #
 #   BENCH=build/default/tools/bench/localize_bench tools/results/localize_bench.sh
 set -euo pipefail
@@ -20,15 +23,16 @@ taskset -c 0 "$BENCH" --benchmark_format=json --benchmark_repetitions=3 \
 python3 - "$json" <<'PY'
 import json, sys
 data = json.load(open(sys.argv[1]))
-ms = {}
+ms, wall = {}, {}
 for b in data["benchmarks"]:
     if b.get("aggregate_name") != "median": continue
     name = b["run_name"]
-    t = b["real_time"]
-    unit = b["time_unit"]
-    ms[name] = t * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[unit]
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
+    ms[name] = b["cpu_time"] * scale
+    wall[name] = b["real_time"] * scale
+print(f"{'benchmark (medians of 3)':45s} {'cpu ms':>9s} {'wall ms':>9s}")
 for k, v in sorted(ms.items()):
-    print(f"{k:45s} {v:9.3f} ms")
+    print(f"{k:45s} {v:9.3f} {wall[k]:9.3f}")
 ok = True
 def check(text, value, limit):
     global ok
@@ -36,7 +40,7 @@ def check(text, value, limit):
     ok &= good
     print(f"{'PASS' if good else 'FAIL'}  {text}: {value:.3f} (target <= {limit})")
 ctx10k = ms["BM_Update/contextual/10000"]
-check("contextual update, 10,000 particles, ms", ctx10k, 2.0)
+check("contextual update, 10,000 particles, cpu ms", ctx10k, 2.0)
 for n in (1000, 10000):
     r = ms[f"BM_Update/contextual/{n}"] / ms[f"BM_Update/metric/{n}"]
     print(f"INFO  contextual / metric cost at {n} particles: {r:.2f}")

@@ -55,7 +55,8 @@ end=$(date +%s.%N)
 
 # 3. One whole robot log alone, for wall time and peak memory (longest log,
 #    robot 3, contextual model, global init).
-/usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$SEMLOC" localize \
+cut -d' ' -f1 /proc/loadavg > "$OUT/load.txt"
+/usr/bin/time -f "%e %M %U" -o "$OUT/time.txt" "$SEMLOC" localize \
   --map "$ROOT/data/maps/mrclam.json" --log "$OUT/mrclam_robot3.jsonl" --model contextual \
   --init global --particles "$PARTICLES" --seed "$SEED" --out "$OUT/single.json" > /dev/null
 
@@ -65,7 +66,8 @@ python3 - "$OUT" "$DOC" "$PARTICLES" "$SEED" "$start" "$end" "$ROOT/tools/result
 import json, os, sys
 out, doc, particles, seed, start, end = sys.argv[1:7]
 rows = json.load(open(f"{out}/results.json"))
-wall, rss_kb = open(f"{out}/time.txt").read().split()[-2:]
+wall, rss_kb, user_s = open(f"{out}/time.txt").read().split()[-3:]
+load = open(f"{out}/load.txt").read().strip()
 single = json.load(open(f"{out}/single.json"))
 def get(m, model, init):
     return [r for r in rows if r["name"].startswith(f"{m}/{model}/{init}/")]
@@ -133,7 +135,9 @@ w("## Speed of a whole log")
 w("")
 w(f"Robot 3 (the longest log: {single['frames']} frames, {single['detections_in']} detections,")
 w(f"about 15 minutes of log time), contextual model, global init, {particles} particles,")
-w(f"run by itself: **{wall} s wall time, peak memory {int(rss_kb)/1024:.1f} MB** (`/usr/bin/time`),")
+w(f"run by itself: **{wall} s wall time ({user_s} s user CPU), peak memory {int(rss_kb)/1024:.1f} MB**")
+w(f"(`/usr/bin/time`; machine load average {load} when it started: wall time is inflated when")
+w("other jobs share the cores),")
 w(f"mean update {single['mean_update_ms']:.3f} ms, p99 {single['p99_update_ms']:.3f} ms.")
 w(f"The 40 runs of the table took {float(end)-float(start):.1f} s together.")
 w("")
