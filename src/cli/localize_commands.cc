@@ -15,6 +15,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "cli/commands.h"
@@ -23,15 +24,21 @@
 #include "common/text.h"
 #include "context/context_facts.h"
 #include "filter/plausibility_filter.h"
+#include "localize/belief_file.h"
 #include "localize/runner.h"
 #include "log/detection_log.h"
 #include "map/map.h"
+#include "vision/detector.h"
+#include "vision/image_sequence.h"
 
 namespace semloc::cli {
 namespace {
 
 struct LocalizeArgs {
   std::string map_path, log_path, manifest_path, out_path, trajectory_path, rules_dir;
+  std::string belief_out;                                    // final particle set
+  std::string image_list, models_dir, camera_path, log_out;  // images in place of a log
+  double period = 1.0;
   std::string model = "contextual", init = "global";
   int particles = 2000;
   int min_particles = 0, max_particles = 0;  // 0: derived from --particles
@@ -117,32 +124,74 @@ void WriteText(const std::string& path, const std::string& text) {
   if (!out) ThrowRuntime(path + ": write failed");
 }
 
+// The frames of one run: the detection log, or the detections of the image
+// list (the same frames `semloc detect --images` writes, so both ways give
+// the same result), written to --log-out when asked.
+std::vector<log::Frame> ReadRunFrames(const LocalizeArgs& a) {
+  if (a.image_list.empty()) return log::ReadDetectionLog(a.log_path);
+  if (a.models_dir.empty() || a.camera_path.empty())
+    ThrowInput("localize: --images needs --models MODEL_DIR and --camera CAMERA.json");
+  std::vector<vision::ImageFrame> images = vision::ReadImageList(a.image_list, a.period);
+  vision::Detector detector(vision::LoadModelDirectory(a.models_dir),
+                            vision::Camera::Load(a.camera_path));
+  std::vector<log::Frame> frames = vision::DetectSequence(detector, images);
+  if (!a.log_out.empty()) {
+    std::ostringstream text;
+    for (const log::Frame& f : frames) log::WriteFrame(text, f);
+    WriteText(a.log_out, text.str());
+  }
+  return frames;
+}
+
 void RunOne(const LocalizeArgs& a) {
-  if (a.map_path.empty() || a.log_path.empty())
-    ThrowInput("localize: --map and --log are required (or --manifest FILE.json)");
+  if (a.map_path.empty() || (a.log_path.empty() && a.image_list.empty()))
+    ThrowInput(
+        "localize: --map and --log (or --images with --models and --camera) are required, or "
+        "--manifest FILE.json");
+  if (!a.log_path.empty() && !a.image_list.empty())
+    ThrowInput("localize: give either --log or --images, not both");
+  if (a.image_list.empty() && !a.log_out.empty())
+    ThrowInput("localize: --log-out writes the detections of --images; there are none with --log");
   if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
   localize::RunOptions o =
       MakeRunOptions(a.model, a.init, a.particles, a.min_particles, a.max_particles, a.seed);
   map::Map map = map::LoadMap(a.map_path);
-  std::vector<log::Frame> frames = log::ReadDetectionLog(a.log_path);
+  const std::string source = a.image_list.empty() ? a.log_path : a.image_list;
+  std::vector<log::Frame> frames = ReadRunFrames(a);
+  if (!a.belief_out.empty() && frames.empty())
+    ThrowInput(source + ": no frames, so no belief to write to --belief-out");
   std::unique_ptr<std::ofstream> csv;
   if (!a.trajectory_path.empty()) {
     csv = std::make_unique<std::ofstream>(a.trajectory_path, std::ios::binary | std::ios::trunc);
     if (!*csv) ThrowInput(a.trajectory_path + ": cannot create the trajectory file");
   }
   localize::RunMetrics m;
+  localize::BeliefFile belief;
+  belief.map = map.name;
   {
     ProgressBar bar;
     std::unique_ptr<filter::DetectionFilter> detection_filter = MakeDetectionFilter(map, a);
-    m = localize::RunLocalization(
-        map, frames, a.log_path, o, detection_filter.get(), csv.get(),
-        [&bar](const localize::FrameProgress& p) { bar(p.done, p.total); });
+    m = localize::RunLocalization(map, frames, source, o, detection_filter.get(), csv.get(),
+                                  [&](const localize::FrameProgress& p) {
+                                    bar(p.done, p.total);
+                                    // The belief after the last frame.
+                                    if (!a.belief_out.empty() && p.done == p.total) {
+                                      belief.t = p.frame.t;
+                                      belief.particles = p.filter.particles();
+                                    }
+                                  });
   }
   if (csv) {
     csv->close();
     if (!*csv) ThrowRuntime(a.trajectory_path + ": write failed");
   }
-  std::string text = ResultJson(a.map_path, a.log_path, o, m).dump(2) + "\n";
+  if (!a.belief_out.empty()) localize::WriteBeliefFile(a.belief_out, belief);
+  nlohmann::json result = ResultJson(a.map_path, a.log_path, o, m);
+  if (!a.image_list.empty()) {
+    result["images"] = a.image_list;
+    result["log"] = a.log_out;  // "" when the detections were not saved
+  }
+  std::string text = result.dump(2) + "\n";
   WriteText(a.out_path, text);
   std::cout << text;
 }
@@ -316,10 +365,21 @@ void RegisterLocalize(CLI::App& app) {
       "Monte Carlo localization over a detection log (paper II.B). Prints the run's metrics\n"
       "as JSON (ate_rmse_m, converged, time_to_converge_s, ate_rmse_converged_m,\n"
       "node_accuracy, frames, detections_in, detections_rejected, detections_unmatched,\n"
-      "mean_update_ms, p99_update_ms) and writes them to --out. With --manifest, runs many\n"
-      "logs in parallel and prints one table.");
+      "mean_update_ms, p99_update_ms) and writes them to --out. With --images (and --models,\n"
+      "--camera) it detects the landmarks in camera images first, as `semloc detect --images`\n"
+      "does, and localizes on those detections. With --manifest, runs many logs in parallel\n"
+      "and prints one table.");
   cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)");
   cmd->add_option("--log", args->log_path, "detection log (JSON Lines)");
+  cmd->add_option("--images", args->image_list,
+                  "camera images in place of --log: a folder, or a JSON Lines list of {t, image, "
+                  "odom, truth} (docs/vision.md \"Image lists\")");
+  cmd->add_option("--models", args->models_dir, "with --images: folder of object models (*.yml)");
+  cmd->add_option("--camera", args->camera_path, "with --images: the camera file");
+  cmd->add_option("--period", args->period,
+                  "with --images FOLDER: seconds between images (default 1)");
+  cmd->add_option("--log-out", args->log_out,
+                  "with --images: also write the detections as a detection log here");
   cmd->add_option("--model", args->model, "measurement model: contextual (eq 13) or metric")
       ->check(CLI::IsMember({"contextual", "metric"}));
   cmd->add_option("--particles", args->particles, "initial (and by default maximum) particles")
@@ -342,14 +402,19 @@ void RegisterLocalize(CLI::App& app) {
   cmd->add_option("--trajectory", args->trajectory_path,
                   "per-frame estimates as CSV: t,x,y,theta,node,edge,rho,theta_edge,entropy,"
                   "n_particles,truth_x,truth_y,truth_theta,error");
+  cmd->add_option("--belief-out", args->belief_out,
+                  "write the final particle set here (belief file: {map, t, particles: [[x, y, "
+                  "theta, weight], ...]}, for `semloc plan --belief`)");
   cmd->add_option("--manifest", args->manifest_path,
                   "JSON manifest {\"runs\": [{\"map\", \"log\", ...}]}: run them all in parallel");
   cmd->add_option("--threads", args->threads, "worker threads for --manifest (default: cores)");
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] {
     if (!args->manifest_path.empty()) {
-      if (!args->log_path.empty())
-        ThrowInput("localize: give either --log or --manifest, not both");
+      if (!args->log_path.empty() || !args->image_list.empty())
+        ThrowInput("localize: give either --log/--images or --manifest, not both");
+      if (!args->belief_out.empty())
+        ThrowInput("localize: --belief-out works with one run (--log or --images), not --manifest");
       RunManifest(*args);
     } else {
       RunOne(*args);

@@ -14,19 +14,12 @@
 #include "common/error.h"
 #include "log/detection_log.h"
 #include "vision/detector.h"
+#include "vision/image_sequence.h"
 
 namespace semloc::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-bool IsImageFile(const fs::path& p) {
-  static const std::set<std::string> kExtensions = {".png", ".jpg", ".jpeg", ".bmp",
-                                                    ".pgm", ".ppm", ".tif",  ".tiff"};
-  std::string ext = p.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return kExtensions.count(ext) > 0;
-}
 
 struct TrainArgs {
   std::string images;
@@ -43,7 +36,7 @@ void RunTrain(const TrainArgs& args) {
   std::set<fs::path> masks;
   for (const auto& entry : fs::directory_iterator(args.images, ec)) {
     if (!entry.is_regular_file()) continue;
-    if (IsImageFile(entry.path())) images.push_back(entry.path());
+    if (vision::IsImageFileName(entry.path())) images.push_back(entry.path());
   }
   std::sort(images.begin(), images.end());
   std::vector<std::pair<fs::path, vision::TrainingSpec>> jobs;
@@ -87,6 +80,7 @@ struct DetectArgs {
   std::string models;
   std::string camera;
   std::vector<std::string> images;
+  std::string image_list;
   std::string out;
   std::string annotate;
   double period = 1.0;
@@ -96,45 +90,44 @@ struct DetectArgs {
 };
 
 void RunDetect(const DetectArgs& args) {
-  if (!(args.period >= 0)) ThrowInput("--period must be >= 0 seconds");
-  vision::Camera camera = vision::Camera::Load(args.camera);
+  if (args.images.empty() == args.image_list.empty()) {
+    ThrowInput("detect: give the images either as arguments or as --images LIST (not both)");
+  }
+  // The list is read and checked before the (slow) models are loaded.
+  std::vector<vision::ImageFrame> images =
+      args.image_list.empty() ? vision::ImageFramesFromPaths(args.images, args.period)
+                              : vision::ReadImageList(args.image_list, args.period);
   vision::DetectorOptions options;
   options.min_inliers = args.min_inliers;
   options.seed = args.seed;
-  vision::Detector detector(vision::LoadModelDirectory(args.models), camera, options);
+  vision::Detector detector(vision::LoadModelDirectory(args.models),
+                            vision::Camera::Load(args.camera), options);
   std::error_code ec;
   if (!args.annotate.empty()) {
     fs::create_directories(args.annotate, ec);
     if (ec) ThrowInput(args.annotate + ": cannot create the directory: " + ec.message());
   }
-
-  // The whole log is built before anything is written: a bad image fails the
-  // run without leaving a partial log behind.
-  std::ostringstream log_text;
   Table table{{"image", "id", "label", "score", "range_m", "bearing_rad", "height_px", "inliers"},
               {}};
-  int next_id = 1;
-  for (size_t i = 0; i < args.images.size(); ++i) {
-    const std::string& path = args.images[i];
-    cv::Mat image = vision::ReadGreyImage(path);
-    auto found = detector.DetectObjects(image, path);
-    log::Frame frame;
-    frame.t = static_cast<double>(i) * args.period;
-    for (const auto& d : found) {
-      log::Detection det = vision::ToLogDetection(d);
-      det.id = "d" + std::to_string(next_id++);
-      det.extra["image"] = fs::path(path).filename().string();
-      table.rows.push_back({path, det.id, det.label, det.score, det.range, det.bearing, d.height_px,
-                            static_cast<int64_t>(d.inliers)});
-      frame.detections.push_back(std::move(det));
+  // The whole log is built before anything is written: a bad image fails the
+  // run without leaving a partial log behind.
+  std::vector<log::Frame> frames = vision::DetectSequence(
+      detector, images,
+      [&](size_t i, const cv::Mat& image, const std::vector<vision::ObjectDetection>& found) {
+        if (args.annotate.empty()) return;
+        fs::path out =
+            fs::path(args.annotate) / (fs::path(images[i].image).stem().string() + ".png");
+        if (!cv::imwrite(out.string(), vision::DrawDetections(image, found))) {
+          ThrowRuntime(out.string() + ": cannot write the annotated image");
+        }
+      });
+  std::ostringstream log_text;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (const auto& d : frames[i].detections) {
+      table.rows.push_back({images[i].image, d.id, d.label, d.score, d.range, d.bearing,
+                            d.height_px.value_or(0), d.extra.value("inliers", int64_t{0})});
     }
-    log::WriteFrame(log_text, frame);
-    if (!args.annotate.empty()) {
-      fs::path out = fs::path(args.annotate) / (fs::path(path).stem().string() + ".png");
-      if (!cv::imwrite(out.string(), vision::DrawDetections(image, found))) {
-        ThrowRuntime(out.string() + ": cannot write the annotated image");
-      }
-    }
+    log::WriteFrame(log_text, frames[i]);
   }
   if (args.out.empty()) {
     std::cout << log_text.str();
@@ -177,19 +170,27 @@ void RegisterVisionCommands(CLI::App& app) {
       "Recognise trained objects in images (SIFT, ratio test, RANSAC homography) and\n"
       "measure them: range = reference distance x reference height / pixel height,\n"
       "bearing = -atan((u - cx) / fx) in the robot frame (left positive), score p(o|z).\n"
-      "Writes a detection log, one frame per image (t = index x --period); to stdout\n"
-      "unless --out is given, then a table of the detections is printed.");
+      "Writes a detection log, one frame per image, to stdout unless --out is given (then\n"
+      "a table of the detections is printed). Images come as arguments (t = index x\n"
+      "--period, no odometry) or as --images LIST: a folder (sorted by name) or a JSON Lines\n"
+      "file {\"t\", \"image\", \"odom\", \"truth\"} a line, whose odometry and truth go into\n"
+      "the log (docs/vision.md \"Image lists\").");
   detect->add_option("--models", detect_args->models, "Directory of model files (*.yml)")
       ->required();
   detect
       ->add_option("--camera", detect_args->camera,
                    "Camera file: width, height, fx, fy, cx, cy, optional distortion")
       ->required();
-  detect->add_option("images", detect_args->images, "Images, in time order")->required();
-  detect->add_option("--out", detect_args->out, "Write the detection log (JSON Lines) here");
+  detect->add_option("images", detect_args->images, "Images, in time order");
+  detect->add_option("--images", detect_args->image_list,
+                     "Image list: a folder of images, or a JSON Lines file with t, image, odom "
+                     "and optional truth per line");
+  detect->add_option("--out,--log-out", detect_args->out,
+                     "Write the detection log (JSON Lines) here");
   detect->add_option("--annotate", detect_args->annotate,
                      "Write each image with outlines and labels drawn into this directory");
-  detect->add_option("--period", detect_args->period, "Seconds between images (default 1)");
+  detect->add_option("--period", detect_args->period,
+                     "Seconds between images given as arguments or as a folder (default 1)");
   detect
       ->add_option("--min-inliers", detect_args->min_inliers,
                    "RANSAC inliers an object needs (default 10)")

@@ -1,8 +1,9 @@
-# Vision: object models from training images, SIFT detection, range/bearing.
+# Vision: object models from training images, SIFT detection, range/bearing,
+# image sequences (image lists -> detection-log frames).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs flann)
 
 semloc_library(vision
-  SOURCES camera.cc json_file.cc object_model.cc detector.cc
+  SOURCES camera.cc json_file.cc object_model.cc detector.cc image_sequence.cc
   DEPS semloc_common semloc_log ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # SYSTEM: OpenCV's headers trip C++20 deprecation warnings we cannot fix.
 target_include_directories(semloc_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -11,5 +12,6 @@ target_include_directories(semloc_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 semloc_library(vision_testdata SOURCES vision_test_support.cc DEPS semloc_vision)
 
 semloc_test(semloc_vision_test
-  SOURCES camera_test.cc object_model_test.cc detector_test.cc vision_cli_test.cc
+  SOURCES camera_test.cc object_model_test.cc detector_test.cc image_sequence_test.cc
+          vision_cli_test.cc localize_images_cli_test.cc
   DEPS semloc_vision semloc_vision_testdata semloc_test_support)

@@ -45,6 +45,15 @@ double MatchScore(int inliers, double inlier_ratio) {
   return Logistic(0.5 * (inliers - 12)) * Logistic(12.0 * (inlier_ratio - 0.2));
 }
 
+int RansacIterations(int matches, int inliers, double confidence, int max_iterations) {
+  if (matches <= 0 || inliers >= matches) return 1;
+  const double w = static_cast<double>(inliers) / matches;
+  const double all_inliers = w * w * w * w;  // one sample of 4 is all inliers
+  const double iterations = std::log(1 - confidence) / std::log1p(-all_inliers);
+  if (!(iterations < max_iterations)) return max_iterations;
+  return std::max(1, static_cast<int>(std::ceil(iterations)));
+}
+
 struct Detector::Index {
   cv::Mat descriptors;        // all models' descriptors, CV_32F, stacked
   std::vector<int> model;     // row -> model index
@@ -141,8 +150,17 @@ std::vector<ObjectDetection> Detector::Match(const Features& features) const {
         to.push_back(features.points[i]);
       }
       std::vector<unsigned char> mask;
-      cv::Mat h =
-          cv::findHomography(from, to, cv::RANSAC, options_.ransac_threshold_px, mask, 2000, 0.995);
+      // A second instance is searched among the matches the first did not
+      // explain, mostly outliers: bounding the iterations by what the weakest
+      // acceptable instance needs keeps that search from always running the
+      // full budget (docs/vision.md "Speed").
+      const int iterations =
+          options_.ransac_iterations_for_min_inliers
+              ? RansacIterations(static_cast<int>(pairs.size()), options_.min_inliers,
+                                 options_.ransac_confidence, options_.ransac_max_iterations)
+              : options_.ransac_max_iterations;
+      cv::Mat h = cv::findHomography(from, to, cv::RANSAC, options_.ransac_threshold_px, mask,
+                                     iterations, options_.ransac_confidence);
       if (h.empty()) break;
       int inliers = 0;
       for (unsigned char v : mask) inliers += v != 0;

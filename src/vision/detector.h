@@ -38,6 +38,12 @@ struct DetectorOptions {
   int min_matches = 10;     // ratio-test matches a model needs for RANSAC
   int min_inliers = 10;     // RANSAC inliers an object needs
   double ransac_threshold_px = 5.0;
+  int ransac_max_iterations = 2000;
+  double ransac_confidence = 0.995;
+  // Stop RANSAC after the iterations that find an instance of min_inliers
+  // among the model's n matches with ransac_confidence (see RansacIterations);
+  // false: always up to ransac_max_iterations (the benchmark's baseline).
+  bool ransac_iterations_for_min_inliers = true;
   int max_instances_per_model = 2;
   double min_side_px = 8.0;        // shortest outline side
   double min_area_px = 300.0;      // outline area (pixels^2)
@@ -71,6 +77,13 @@ struct ObjectDetection {
 // p(o|z): the calibrated match score (see docs/vision.md "Score"),
 //   logistic(0.5 * (inliers - 12)) * logistic(12 * (inlier_ratio - 0.2)).
 double MatchScore(int inliers, double inlier_ratio);
+
+// RANSAC iterations that draw, with probability `confidence`, at least one
+// all-inlier sample of 4 from `matches` of which `inliers` are inliers:
+// log(1 - confidence) / log(1 - (inliers / matches)^4), in [1, max_iterations].
+// With inliers = min_inliers this is what finding the weakest acceptable
+// instance needs; a stronger one ends RANSAC earlier by its own adaptive rule.
+int RansacIterations(int matches, int inliers, double confidence, int max_iterations);
 
 class Detector {
  public:

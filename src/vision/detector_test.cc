@@ -225,5 +225,35 @@ TEST(DetectorTest, ScoreIsAProbabilityIncreasingWithEvidence) {
   EXPECT_LT(MatchScore(40, 0.05), MatchScore(40, 0.5));
 }
 
+TEST(DetectorTest, RansacIterationsFindTheWeakestAcceptableInstance) {
+  // 10 inliers among 20: a sample of 4 is all inliers with p = 1/16, and
+  // 1 - (15/16)^83 = 0.9953 >= 0.995 > 1 - (15/16)^82.
+  EXPECT_EQ(RansacIterations(20, 10, 0.995, 2000), 83);
+  EXPECT_EQ(RansacIterations(10, 10, 0.995, 2000), 1);      // every sample is all inliers
+  EXPECT_EQ(RansacIterations(100, 10, 0.995, 2000), 2000);  // needs ~53,000: the cap
+  EXPECT_EQ(RansacIterations(0, 10, 0.995, 2000), 1);
+  int last = 0;
+  for (int n = 10; n <= 60; n += 5) {  // more matches to sift: more iterations
+    int it = RansacIterations(n, 10, 0.995, 2000);
+    EXPECT_GE(it, last);
+    last = it;
+  }
+}
+
+// The bound on the iterations changes no detection of the fixtures: the
+// same boxes, with the same inliers, as the full 2000-iteration budget.
+TEST(DetectorTest, BoundedRansacFindsWhatTheFullBudgetFinds) {
+  DetectorOptions full;
+  full.ransac_iterations_for_min_inliers = false;
+  const Camera camera(512, 384, 450, 450, 255.5, 191.5);
+  Detector bounded({BoxModel()}, camera), reference({BoxModel()}, camera, full);
+  cv::Mat scene = ReadGreyImage(testdata::DataPath("images/box_in_scene.png"));
+  auto a = bounded.DetectObjects(scene), b = reference.DetectObjects(scene);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].inliers, b[0].inliers);
+  EXPECT_NEAR(a[0].range_m, b[0].range_m, 1e-3 * b[0].range_m);
+}
+
 }  // namespace
 }  // namespace semloc::vision

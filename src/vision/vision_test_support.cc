@@ -1,6 +1,12 @@
 #include "vision/vision_test_support.h"
 
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
 
 namespace semloc::vision::testdata {
 
@@ -52,6 +58,38 @@ cv::Mat PasteObject(const cv::Mat& background, const cv::Mat& object, double sca
     f.convertTo(out, CV_8U);  // saturates
   }
   return out;
+}
+
+std::vector<Pose2> WriteApproachSequence(const std::string& dir) {
+  const Camera camera = Camera::Load(DataPath("camera.json"));
+  const cv::Mat box = ReadGreyImage(DataPath("training/box.png"));
+  const cv::Mat background = BackgroundWithoutBox();
+  const double reference_distance_m = 0.5;  // training/box.json
+  const Vec2 box_at{4.0, 1.1};
+  std::ofstream list(dir + "/images.jsonl", std::ios::binary);
+  std::vector<Pose2> poses;
+  for (int i = 0; i < 5; ++i) {
+    const Pose2 pose{2.0 + 0.25 * i, 1.0, 0.0};
+    // The box in the camera frame: depth along the optical axis, lateral
+    // offset to the left; apparent size goes with 1 / depth (pinhole).
+    const double depth = box_at.x - pose.x, left = box_at.y - pose.y;
+    const double u = camera.cx() - camera.fx() * left / depth;
+    const cv::Mat image = PasteObject(background, box, reference_distance_m / depth,
+                                      {u, camera.cy()}, 0.0, 0.6, 2.0, 100 + i);
+    const std::string name = "frame_" + std::to_string(i) + ".jpg";
+    if (!cv::imwrite(dir + "/" + name, image, {cv::IMWRITE_JPEG_QUALITY, 92})) {
+      ThrowRuntime(dir + "/" + name + ": cannot write");
+    }
+    nlohmann::json line = {{"t", 1.0 * i},
+                           {"image", name},
+                           {"truth", {{"x", pose.x}, {"y", pose.y}, {"theta", pose.theta}}}};
+    line["odom"] =
+        i == 0 ? nlohmann::json(nullptr) : nlohmann::json{{"v", 0.25}, {"w", 0.0}, {"dt", 1.0}};
+    list << line.dump() << "\n";
+    poses.push_back(pose);
+  }
+  if (!list) ThrowRuntime(dir + "/images.jsonl: cannot write");
+  return poses;
 }
 
 }  // namespace semloc::vision::testdata

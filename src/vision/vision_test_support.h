@@ -6,7 +6,9 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
+#include "common/geometry.h"
 #include "vision/camera.h"
 #include "vision/object_model.h"
 
@@ -26,5 +28,14 @@ cv::Mat BackgroundWithoutBox();
 cv::Mat PasteObject(const cv::Mat& background, const cv::Mat& object, double scale,
                     cv::Point2d centre, double rotation_deg, double blur, double noise,
                     unsigned seed);
+
+// The approach sequence of data/vision/sequence/ (its README): a robot on the
+// map corridor.json drives along y = 1 m from x = 2 m towards the box
+// (box.png, reference distance 0.5 m) standing at (4, 1.1), 0.25 m a frame,
+// 5 frames; each image is the box pasted into BackgroundWithoutBox() at the
+// depth and column the pinhole camera camera.json gives, with blur and noise
+// (seeded), saved as JPEG (quality 92) as <dir>/frame_<i>.jpg, listed with
+// odometry and truth in <dir>/images.jsonl. Returns the true poses.
+std::vector<Pose2> WriteApproachSequence(const std::string& dir);
 
 }  // namespace semloc::vision::testdata

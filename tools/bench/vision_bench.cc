@@ -6,6 +6,13 @@
 // ratio, not a machine-dependent number. Target (issue 8): <= 150 ms a frame
 // with 16 models.
 //
+// A second baseline in the same run: BM_MatchFullRansacBaseline, matching
+// with RANSAC always allowed its full 2000 iterations
+// (DetectorOptions::ransac_iterations_for_min_inliers off). The allocator's
+// share (SIFT allocates and frees ~50 MB of pyramid a frame, which glibc
+// returns to the kernel and page-faults back) is measured by running this
+// binary with and without GLIBC_TUNABLES (docs/vision.md "Speed").
+//
 //   build/<dir>/tools/bench/vision_bench --benchmark_counters_tabular=true
 //
 // Every benchmark checks that the box is found in the frame: a faster but
@@ -105,6 +112,23 @@ void BM_Match(benchmark::State& state) {
   state.counters["detections"] = static_cast<double>(found.size());
 }
 BENCHMARK(BM_Match)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond);
+
+// Baseline: RANSAC always given its full iteration budget.
+void BM_MatchFullRansacBaseline(benchmark::State& state) {
+  DetectorOptions options;
+  options.ransac_iterations_for_min_inliers = false;
+  Detector detector(Models(static_cast<int>(state.range(0))), FrameCamera(), options);
+  Features features = detector.ExtractFeatures(Frame());
+  std::vector<ObjectDetection> found;
+  for (auto _ : state) {
+    found = detector.Match(features);
+    benchmark::DoNotOptimize(found.data());
+  }
+  if (!FoundBox(found)) state.SkipWithError("the box was not found in the frame");
+  state.counters["models"] = static_cast<double>(state.range(0));
+  state.counters["detections"] = static_cast<double>(found.size());
+}
+BENCHMARK(BM_MatchFullRansacBaseline)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond);
 
 // Baseline: exhaustive k-NN of the same descriptors against the same models.
 void BM_MatchExhaustiveBaseline(benchmark::State& state) {
