@@ -2,7 +2,10 @@
 // the stages exist — the contextual map of the paper's corridor (node
 // contexts derived by rules), then plausibility filtering and Monte Carlo
 // localization from a global start on a real minute of MRCLAM robot 1, with
-// pictures of the belief before and after.
+// pictures of the belief before and after, then the paper's active-planning
+// scene (figs 5 and 6) on the corridor: a Type A doorplate leaves one mode per
+// Type A doorplate, the planner picks the action of largest information gain,
+// and the next view collapses the belief.
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -17,6 +20,7 @@
 #include "map/map.h"
 #include "render/belief_picture.h"
 #include "rules/query.h"
+#include "sim/paper_scene.h"
 
 namespace semloc::cli {
 namespace {
@@ -125,11 +129,42 @@ void ShowLocalization(const DemoArgs& a) {
   PrintTable(t, OutputFormat::kTable, std::cout);
 }
 
+// Stage 3: the paper's figs 5 and 6 (sim/paper_scene.h), with pictures.
+void ShowActivePlanning(const DemoArgs& a) {
+  map::Map m = map::LoadMap(DataPath(a, "maps/paper_corridor.json"));
+  sim::PaperSceneOptions o;
+  o.seed = a.seed;
+  o.particles = std::max(1000, a.particles);
+  o.out_dir = a.out_dir;
+  sim::PaperSceneResult r = sim::RunPaperScene(m, o);
+  auto join = [](const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+    return out.empty() ? std::string("nothing") : out;
+  };
+  std::cout << "\n== 3. Active planning (paper III, eqs 15-20) on " << m.name << "\n"
+            << "The robot stands at node " << r.start_node << " facing " << r.start_heading_name
+            << " and sees " << join(r.first_view) << ".\n"
+            << "Belief (fig 5): " << r.modes_before << " modes (the contextual map predicts "
+            << r.expected_modes << ": one per " << o.first_class
+            << " seen alone from some node), entropy " << r.entropy_before << " nats.\n"
+            << "The planner's ranking, best first:\n";
+  Table t;
+  t.columns = {"action", "expected_entropy", "information_gain", "cost", "utility", "outcomes"};
+  for (const auto& s : r.ranking)
+    t.rows.push_back({s.action.name, s.expected_entropy, s.information_gain, s.action.cost,
+                      s.utility, static_cast<int64_t>(s.outcomes)});
+  PrintTable(t, OutputFormat::kTable, std::cout);
+  std::cout << "Chosen: " << r.chosen_action << "; the robot then sees " << join(r.second_view)
+            << ".\nBelief (fig 6): " << r.modes_after << " mode(s), entropy " << r.entropy_after
+            << " nats, estimate " << r.error_after << " m from the truth.\n"
+            << "belief pictures: " << r.before_png << ", " << r.after_png << "\n";
+}
+
 void RunDemo(const DemoArgs& a) {
   ShowContextualMap(a);
   ShowLocalization(a);
-  std::cout << "\n== 3. Active planning (paper III): not built yet; `semloc demo` will pick "
-               "actions by information gain once the planner lands.\n";
+  ShowActivePlanning(a);
 }
 
 }  // namespace
@@ -140,7 +175,8 @@ void RegisterDemoCommands(CLI::App& app) {
       "demo",
       "Run the main job on the bundled data: the contextual map of the paper's corridor, then\n"
       "plausibility filtering and localization of a real MRCLAM minute from a global start,\n"
-      "printing the results and writing belief pictures (PNG) to --out-dir");
+      "then the paper's active-planning scene (figs 5 and 6), printing the results and\n"
+      "writing belief pictures (PNG) to --out-dir");
   cmd->add_option("--data", args->data_dir, "folder of the bundled data")->capture_default_str();
   cmd->add_option("--out-dir", args->out_dir, "where the pictures go")->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")

@@ -66,7 +66,8 @@ void RunImportMrclam(const MrclamArgs& args) {
   std::vector<log::Frame> frames = log::ImportMrclam(args.options, map, &s);
   WriteLog(frames, args.out_path);
   std::cerr << "semloc import mrclam: wrote " << s.frames << " frames (" << s.frames_with_truth
-            << " with ground truth) to " << args.out_path << "\n"
+            << " with ground truth, " << s.odometry_frames << " odometry-only) to "
+            << args.out_path << "\n"
             << "  detections: " << s.detections << " = " << s.landmark_detections << " landmark + "
             << s.robot_detections << " robot + " << s.unknown_barcode_detections
             << " unknown barcode\n";
@@ -106,6 +107,12 @@ void RegisterImportCommands(CLI::App& app) {
                      "Excerpt length in seconds (default: to the end)");
   mrclam->add_option("--max-truth-gap", args->options.max_truth_gap,
                      "Omit truth where ground-truth samples are further apart (s, default 1)");
+  mrclam
+      ->add_option("--max-odometry-step", args->options.max_odometry_step,
+                   "Add frames without detections every S seconds inside longer gaps between\n"
+                   "measurements, so the filter follows curved paths (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   mrclam->callback([args] { RunImportMrclam(*args); });
 }
 

@@ -22,8 +22,10 @@ using semloc::testing::WriteFile;
 std::string Tiny() { return SourcePath("data/logs/mrclam_tiny"); }
 
 std::vector<std::string> TinyArgs(const std::string& out) {
-  return {"import", "mrclam", "--dataset",          Tiny(),  "--robot",
-          "1",      "--map",  Tiny() + "/map.json", "--out", out};
+  // Frames at measurements only: these cases check the format (the
+  // odometry-only frames have their own unit test in src/log).
+  return {"import", "mrclam", "--dataset", Tiny(), "--robot", "1", "--map", Tiny() + "/map.json",
+          "--out", out, "--max-odometry-step", "0"};
 }
 
 TEST(ImportMrclam, WritesAValidLogAndASummary) {
@@ -31,7 +33,8 @@ TEST(ImportMrclam, WritesAValidLogAndASummary) {
   auto r = RunSemloc(TinyArgs(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
-  EXPECT_NE(r.err.find("wrote 3 frames (2 with ground truth)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("wrote 3 frames (2 with ground truth, 0 odometry-only)"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("detections: 4 = 2 landmark + 1 robot + 1 unknown barcode"),
             std::string::npos)
       << r.err;

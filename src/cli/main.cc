@@ -1,5 +1,7 @@
 // semloc: the command-line entry point. Exit codes: 0 ok, 1 runtime failure,
 // 2 bad usage or bad input, 3 a configured limit was exceeded.
+#include <malloc.h>
+
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +14,12 @@
 #endif
 
 int main(int argc, char** argv) {
+  // SIFT allocates and frees ~50 MB of image pyramid per frame; glibc's
+  // defaults hand that back to the kernel each time and page-fault it in
+  // again (~20% of a frame, docs/vision.md "Speed"). Keep freed memory in
+  // the heap instead; the process then holds its peak.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{
       "semloc: a reasoning service for active semantic localization.\n"
       "Qualitative facts from camera detections, plausibility rules, a particle-filter\n"

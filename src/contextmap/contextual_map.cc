@@ -11,10 +11,6 @@
 
 namespace semloc::contextmap {
 
-namespace {
-
-// The camera intrinsics are not among map::AddMapFacts' relations; the
-// apparent-size rule needs fy.
 void AddCameraIntrinsics(const map::Map& map, kb::Database& db) {
   using kb::ColumnType;
   constexpr ColumnType F = ColumnType::kFloat;
@@ -24,8 +20,6 @@ void AddCameraIntrinsics(const map::Map& map, kb::Database& db) {
                                kb::FromFloat(c.cy)};
   rel.Insert(row);
 }
-
-}  // namespace
 
 ContextualMap::ContextualMap(const map::Map& map)
     : map_(map), db_(std::make_unique<kb::Database>()), geometry_(map) {}

@@ -73,6 +73,11 @@ class ContextualMap {
   std::string warnings_;
 };
 
+// Declares camera_intrinsics(fx, fy, cx, cy) with the map camera's row: the
+// camera facts of map::AddMapFacts leave out the intrinsics, and the
+// apparent-size rule of rules/plausibility.dl needs fy.
+void AddCameraIntrinsics(const map::Map& map, kb::Database& db);
+
 // The rules folder a command uses when none is given: $SEMLOC_RULES_DIR, else
 // the source tree's rules/.
 std::string DefaultRulesDir();

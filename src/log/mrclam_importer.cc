@@ -250,12 +250,28 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
        ReadMrclamTable(truth_path, {"time [s]", "x [m]", "y [m]", "theta [rad]"}, true)) {
     samples.push_back({row.values[0], {row.values[1], row.values[2], row.values[3]}});
   }
+  if (!(options.max_odometry_step >= 0) || !std::isfinite(options.max_odometry_step))
+    ThrowInput("max_odometry_step must be a finite number >= 0 (0: off)");
   TruthInterpolator truth(std::move(samples), options.max_truth_gap);
   std::vector<MrclamRow> measurements = ReadMrclamTable(
       measurement_path, {"time [s]", "barcode", "range [m]", "bearing [rad]"}, true);
 
   MrclamSummary s;
   std::vector<Frame> frames;
+  // A frame at time t: odometry since the previous frame, truth at t.
+  auto make_frame = [&](double t) {
+    Frame f;
+    f.t = t;
+    if (!frames.empty()) {
+      Pose2 inc = odometry.Between(frames.back().t, t);
+      f.odom.kind = Odometry::Kind::kIncrement;
+      f.odom.dx = inc.x;
+      f.odom.dy = inc.y;
+      f.odom.dtheta = inc.theta;
+    }
+    f.truth = truth.At(t);
+    return f;
+  };
   if (!measurements.empty()) {
     const double begin = measurements.front().values[0] + options.start;
     const double end = options.duration ? begin + *options.duration : HUGE_VAL;
@@ -268,17 +284,16 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       if (t < begin || t >= end) continue;
       // Rows with exactly the same time stamp are one frame.
       if (frames.empty() || frames.back().t != t) {
-        Frame f;
-        f.t = t;
-        if (!frames.empty()) {
-          Pose2 inc = odometry.Between(frames.back().t, t);
-          f.odom.kind = Odometry::Kind::kIncrement;
-          f.odom.dx = inc.x;
-          f.odom.dy = inc.y;
-          f.odom.dtheta = inc.theta;
+        if (!frames.empty() && options.max_odometry_step > 0) {
+          // Odometry-only frames inside a long gap (see the header comment).
+          const double last = frames.back().t;
+          const int steps = static_cast<int>(std::ceil((t - last) / options.max_odometry_step));
+          for (int i = 1; i < steps; ++i) {
+            frames.push_back(make_frame(last + i * options.max_odometry_step));
+            ++s.odometry_frames;
+          }
         }
-        f.truth = truth.At(t);
-        frames.push_back(std::move(f));
+        frames.push_back(make_frame(t));
       }
       Detection d;
       d.id = "r" + std::to_string(options.robot) + "_" + std::to_string(k + 1);

@@ -15,6 +15,12 @@
 //   frame: the exact unicycle integral of the piecewise-constant commands
 //   (each holds from its time stamp to the next one; at rest before the first
 //   and after the last). The first frame has "odom": null.
+// - Between two measurement times more than max_odometry_step apart, frames
+//   without detections are added every max_odometry_step seconds (odom and
+//   truth as above): MRCLAM robots go up to a minute without a measurement,
+//   and a filter fed one net increment for a whole curved path gets the
+//   noise of the straight chord (the odometry noise scales with the motion),
+//   so it leaves the gap in the wrong place. 0 turns this off.
 // - truth is the 100 Hz ground truth interpolated linearly at t (heading on
 //   the circle); absent when t is outside the ground truth or its bracketing
 //   samples are more than max_truth_gap apart.
@@ -88,10 +94,12 @@ struct MrclamOptions {
   double start = 0;
   std::optional<double> duration;
   double max_truth_gap = 1.0;  // seconds
+  double max_odometry_step = 0.25;  // seconds; 0: frames only at measurements
 };
 
 struct MrclamSummary {
   int frames = 0;
+  int odometry_frames = 0;  // frames without detections (max_odometry_step)
   int detections = 0;
   int landmark_detections = 0;
   int robot_detections = 0;

@@ -25,10 +25,12 @@ map::Map TinyMap() {
   return m;
 }
 
+// Frames at measurements only (the odometry-only frames have their own test).
 MrclamOptions TinyOptions() {
   MrclamOptions o;
   o.dataset_dir = TinyDataset();
   o.robot = 1;
+  o.max_odometry_step = 0;
   return o;
 }
 
@@ -80,6 +82,37 @@ TEST(MrclamImporter, GroupsSharedTimestampsIntoFrames) {
   EXPECT_EQ(s.frames_with_truth, 2);
   EXPECT_EQ(s.first_t, 10.0);
   EXPECT_EQ(s.last_t, 11.25);
+}
+
+TEST(MrclamImporter, FillsLongGapsWithOdometryOnlyFrames) {
+  MrclamOptions o = TinyOptions();
+  o.max_odometry_step = 0.25;
+  MrclamSummary s;
+  std::vector<Frame> frames = ImportMrclam(o, TinyMap(), &s);
+  // 10.0 | 10.25 | 10.5 | 10.75 11.0 | 11.25: one frame inside the first gap
+  // (0.5 s), two inside the second (0.75 s).
+  std::vector<double> times;
+  for (const Frame& f : frames) times.push_back(f.t);
+  EXPECT_EQ(times, (std::vector<double>{10.0, 10.25, 10.5, 10.75, 11.0, 11.25}));
+  EXPECT_EQ(s.odometry_frames, 3);
+  EXPECT_EQ(s.detections, 4);
+  EXPECT_TRUE(frames[1].detections.empty());
+  EXPECT_EQ(frames[2].detections.size(), 1u);
+  // The steps chain to the same motion as the single increment: compose the
+  // robot-frame increments 10.5 -> 10.75 -> 11.0 -> 11.25.
+  double x = 0, y = 0, th = 0;
+  for (int i = 3; i <= 5; ++i) {
+    ASSERT_EQ(frames[i].odom.kind, Odometry::Kind::kIncrement);
+    x += frames[i].odom.dx * std::cos(th) - frames[i].odom.dy * std::sin(th);
+    y += frames[i].odom.dx * std::sin(th) + frames[i].odom.dy * std::cos(th);
+    th += frames[i].odom.dtheta;
+  }
+  EXPECT_NEAR(x, 0.158208082664, 1e-11);
+  EXPECT_NEAR(y, 0.017865404350, 1e-11);
+  EXPECT_NEAR(th, 0.425, 1e-12);
+  // Negative steps are refused.
+  o.max_odometry_step = -1;
+  EXPECT_THROW(ImportMrclam(o, TinyMap(), nullptr), Error);
 }
 
 TEST(MrclamImporter, LabelsLandmarksRobotsAndUnknownBarcodes) {

@@ -25,3 +25,12 @@ target_link_libraries(localize_bench PRIVATE semloc_localize benchmark::benchmar
 # facts, 20 detections a frame (src/rules; driven by tools/bench/rules/run.sh).
 add_executable(rules_frame_bench rules/frame_bench.cc)
 target_link_libraries(rules_frame_bench PRIVATE semloc_rules benchmark::benchmark)
+
+# plan_bench: the active planner, 12 actions x 5,000 particles on
+# paper_corridor.json against the brute-force eq 19 (src/plan; prints the
+# ratio to the 10 ms target and the speedup).
+if(TARGET semloc_plan)
+  add_executable(plan_bench plan_bench.cc)
+  target_link_libraries(plan_bench PRIVATE semloc_plan benchmark::benchmark)
+  target_compile_definitions(plan_bench PRIVATE SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
