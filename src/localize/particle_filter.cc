@@ -89,7 +89,12 @@ UpdateResult ParticleFilter::Update(MeasurementModel& model) {
   }
   double mean = 0;
   for (Particle& p : particles_) {
+    // p(z | x, m) times the map prior: a particle the odometry carried out of
+    // the free space (through a wall, off the corridors) is not a place the
+    // robot can be.
     double l = model.Likelihood(p.pose);
+    if (options_.outside_free_space_weight < 1 && !map_.InFreeSpace(p.pose.position()))
+      l *= options_.outside_free_space_weight;
     mean += p.weight * l;
     p.weight *= l;
   }

@@ -1,8 +1,9 @@
 // ParticleFilter: Monte Carlo localization (paper section II.B, eqs 12-14)
 // on a map, with the machinery AMCL users expect:
 //  - prediction with the odometry model (motion_model.h);
-//  - importance weights from a MeasurementModel (eq 13), multiplied into
-//    the particles' weights and normalised;
+//  - importance weights from a MeasurementModel (eq 13), times the map
+//    prior (outside_free_space_weight for a pose outside the free space),
+//    multiplied into the particles' weights and normalised;
 //  - low-variance (systematic) resampling, only when the effective sample
 //    size 1 / sum w^2 falls below ess_threshold * N;
 //  - KLD-adaptive particle count (Fox 2003): at each resampling the number of
@@ -50,6 +51,10 @@ struct ParticleFilterOptions {
   double kld_epsilon = 0.05;                         // KLD error bound
   double kld_z = 2.326;  // upper 1 - delta quantile of N(0,1) (delta = 0.01)
   double alpha_slow = 0.001, alpha_fast = 0.1;
+  // Map prior applied with each measurement update: the weight factor of a
+  // particle outside the map's free space (Map::InFreeSpace). Not 0, so that
+  // a belief entirely outside (a robot off the mapped corridors) survives.
+  double outside_free_space_weight = 0.01;
   OdometryNoise odometry;
   uint64_t seed = 1;
 };

@@ -199,7 +199,17 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
         qlogq += q * std::log(q);
       }
     }
-    if (z > 0) expected += z * std::log(z) - qlogq;
+    if (z <= 0) continue;
+    if (o < groups && predictor_.observation(outcome_ids[o]).sightings.empty()) {
+      // Seeing nothing: the filter leaves the belief as it is (a frame
+      // without detections does not weight, localize/particle_filter.h), so
+      // this outcome's posterior is the moved belief. Counting the missed
+      // sightings as evidence here would promise a gain the filter never
+      // takes, and a greedy robot would turn back and forth forever.
+      expected += z * moved_entropy;
+    } else {
+      expected += z * std::log(z) - qlogq;
+    }
   }
   score.expected_entropy = expected;
   score.moved_entropy = moved_entropy;

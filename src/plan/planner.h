@@ -11,6 +11,11 @@
 // positives); the posterior after o has weights w_i p(o | o_i), and its
 // entropy is the histogram entropy of eq 15 over the moved poses (the same
 // histogram as localize::ParticleFilter::Entropy). E[H] = sum_o p(o) H(o).
+// One exception keeps the planner honest about the filter it plans for: the
+// empty observation leaves the filter's belief unchanged (a frame without
+// detections does not weight), so its posterior is the moved belief; were
+// missed sightings counted as evidence, the planner would expect a gain the
+// filter never realises, and a greedy robot would turn back and forth.
 // Lumping the unlisted outcomes can only raise E[H] (a coarser observation
 // carries less information): the gain is a lower bound.
 //

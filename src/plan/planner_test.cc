@@ -105,6 +105,10 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
       p_o += posterior[i].weight;
     }
     if (p_o <= 0) continue;
+    // An empty observation leaves the filter's belief unchanged.
+    if (o < outcomes.size() && p.predictor.observation(outcomes[o]).sightings.empty()) {
+      for (size_t i = 0; i < moved.size(); ++i) posterior[i].weight = moved[i].weight;
+    }
     filter.SetParticles(posterior);
     expected += p_o * filter.Entropy();
   }

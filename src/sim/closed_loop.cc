@@ -85,6 +85,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   sim.Reset(r.start);
   localize::ParticleFilterOptions fo = o.filter;
   fo.seed = TrialSeed(o.seed, trial, 1);
+  if (o.filter_knows_odometry_noise) fo.odometry = FilterOdometryNoise(o.simulator.odometry);
   localize::ParticleFilter pf(map, fo);
   pf.InitGlobal();
   localize::ContextualModel model(map);
@@ -155,6 +156,12 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
   TrialResult r = RunTrial(map, o, actions, planner.get(), worker, 0, &frames);
   if (result) *result = r;
   return frames;
+}
+
+localize::OdometryNoise FilterOdometryNoise(const localize::OdometryNoise& actual) {
+  auto at_least = [](double a) { return std::max(a, kMinFilterOdometryNoise); };
+  return {at_least(actual.alpha1), at_least(actual.alpha2), at_least(actual.alpha3),
+          at_least(actual.alpha4)};
 }
 
 Policy ParsePolicy(const std::string& name) {

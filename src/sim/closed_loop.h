@@ -61,9 +61,20 @@ struct ClosedLoopOptions {
   std::string rules_dir;  // empty: contextmap::DefaultRulesDir()
   SimulatorOptions simulator;
   localize::ParticleFilterOptions filter;  // its seed is replaced per trial
+  // The filter's motion model uses the simulator's odometry noise (as a
+  // localizer is configured with its robot's calibrated noise) instead of
+  // filter.odometry; see FilterOdometryNoise.
+  bool filter_knows_odometry_noise = true;
   plan::PlannerOptions planner;
   SuccessCriterion success;
 };
+
+// The odometry noise a filter uses for a simulated robot with `actual`
+// noise: the same, but each coefficient at least kMinFilterOdometryNoise,
+// so that a noise-free robot still keeps its particle set diverse (a filter
+// without motion noise collapses to copies of one particle).
+inline constexpr double kMinFilterOdometryNoise = 0.01;
+localize::OdometryNoise FilterOdometryNoise(const localize::OdometryNoise& actual);
 
 struct TrialResult {
   int trial = 0;
