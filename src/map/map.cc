@@ -52,6 +52,12 @@ bool EdgeContains(const Map& m, const Edge& e, Vec2 p) {
 
 }  // namespace
 
+double Camera::DetectionProbability(double range) const {
+  double span = max_range - min_range;
+  double f = span > 0 ? std::clamp((range - min_range) / span, 0.0, 1.0) : 0.0;
+  return p_detect_near + f * (p_detect_far - p_detect_near);
+}
+
 SymbolDefinitions DefaultSymbols() {
   SymbolDefinitions s;
   s.distance = {{"nearby", 1.5, 1.0}, {"near", 4.0, 2.5}, {"far", kInf, 6.0}};

@@ -62,6 +62,14 @@ struct Camera {
   double fx = 525, fy = 525, cx = 320, cy = 240;
   int image_width = 640, image_height = 480;
   std::vector<double> distortion;
+  // Probability that a landmark in view is reported in one frame, falling
+  // linearly with range from p_detect_near (at min_range) to p_detect_far
+  // (at max_range). Both 0 (the default) mean "not known": the localizer
+  // then draws no information from landmarks it predicts but does not see.
+  double p_detect_near = 0, p_detect_far = 0;
+  bool KnowsDetectionProbability() const { return p_detect_near > 0 || p_detect_far > 0; }
+  // p_detect at `range` (clamped to [min_range, max_range]).
+  double DetectionProbability(double range) const;
 };
 
 // Qualitative symbols (paper II.A) and their metric meaning. Distance and

@@ -151,7 +151,7 @@ std::vector<std::string> Names(const Reader& r, const json& j, const std::string
 Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
   Obj o(r, j, path,
         {"fov", "max_range", "min_range", "mount_height", "vertical_fov", "intrinsics",
-         "image_size", "distortion"});
+         "image_size", "distortion", "p_detect_near", "p_detect_far"});
   Camera c;
   c.fov = o.Positive("fov", c.fov);
   if (c.fov > 2 * std::numbers::pi) r.Fail(o.Path("fov"), "must be at most 2*pi radians");
@@ -163,6 +163,11 @@ Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
   c.vertical_fov = o.Positive("vertical_fov", c.vertical_fov);
   if (c.vertical_fov >= std::numbers::pi)
     r.Fail(o.Path("vertical_fov"), "must be below pi radians");
+  for (auto [key, field] : {std::pair{"p_detect_near", &c.p_detect_near},
+                             std::pair{"p_detect_far", &c.p_detect_far}}) {
+    *field = o.NonNegative(key, *field);
+    if (*field > 1) r.Fail(o.Path(key), "must be a probability in [0, 1]");
+  }
   if (o.Has("intrinsics")) {
     Obj in(r, o.Get("intrinsics"), o.Path("intrinsics"), {"fx", "fy", "cx", "cy"});
     c.fx = in.Positive("fx", c.fx);

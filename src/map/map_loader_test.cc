@@ -249,6 +249,20 @@ TEST(MapLoaderTest, GeometryAndSymbolChecks) {
   EXPECT_EQ(ErrorOf(doc), "bad.json: $.walls[1]: wall has zero length");
 }
 
+TEST(MapLoaderTest, DetectionProbabilityFallsLinearlyWithRange) {
+  json doc = SmallMapJson();
+  EXPECT_FALSE(ParseMap(doc.dump(), "m.json").camera.KnowsDetectionProbability());
+  doc["camera"] = {{"min_range", 1}, {"max_range", 5}, {"p_detect_near", 0.9},
+                   {"p_detect_far", 0.5}};
+  Camera c = ParseMap(doc.dump(), "m.json").camera;
+  EXPECT_TRUE(c.KnowsDetectionProbability());
+  EXPECT_DOUBLE_EQ(c.DetectionProbability(0.2), 0.9);  // clamped below min_range
+  EXPECT_DOUBLE_EQ(c.DetectionProbability(3), 0.7);
+  EXPECT_DOUBLE_EQ(c.DetectionProbability(7), 0.5);  // clamped beyond max_range
+  doc["camera"]["p_detect_far"] = 1.5;
+  EXPECT_EQ(ErrorOf(doc), "bad.json: $.camera.p_detect_far: must be a probability in [0, 1]");
+}
+
 TEST(MapLoaderTest, KeysGivenTwiceAreRejected) {
   std::string text = R"({"name": "x", "bounds": {"min": [0, 0], "max": [1, 1], "min": [2, 2]}})";
   EXPECT_EQ(ErrorOf(text), "bad.json: $.bounds.min: key given twice in one object");
