@@ -17,6 +17,15 @@ std::string ReadFile(const std::string& path) {
   return buffer.str();
 }
 
+std::string JoinStrings(const std::vector<std::string>& parts, std::string_view separator) {
+  std::string out;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i) out += separator;
+    out += parts[i];
+  }
+  return out;
+}
+
 size_t EditDistance(std::string_view a, std::string_view b) {
   // Optimal string alignment distance: a swap of two neighbours costs one
   // edit, the most common typo ("naer" for "near").

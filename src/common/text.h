@@ -12,6 +12,9 @@ namespace semloc {
 // Reads a whole file; throws Error(kInput) naming the path when it cannot.
 std::string ReadFile(const std::string& path);
 
+// The parts separated by `separator` ("a|b|c").
+std::string JoinStrings(const std::vector<std::string>& parts, std::string_view separator);
+
 // Edit distance (insertions, deletions, substitutions, adjacent swaps).
 size_t EditDistance(std::string_view a, std::string_view b);
 

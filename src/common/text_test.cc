@@ -7,6 +7,12 @@
 namespace semloc {
 namespace {
 
+TEST(JoinStrings, SeparatesPartsOnly) {
+  EXPECT_EQ(JoinStrings({}, "|"), "");
+  EXPECT_EQ(JoinStrings({"a"}, "|"), "a");
+  EXPECT_EQ(JoinStrings({"a", "", "c"}, ", "), "a, , c");
+}
+
 TEST(EditDistance, Classic) {
   EXPECT_EQ(EditDistance("kitten", "sitting"), 3u);
   EXPECT_EQ(EditDistance("", "abc"), 3u);

@@ -67,16 +67,7 @@ std::unique_ptr<ContextualMap> ContextualMap::Build(const map::Map& map,
 }
 
 std::vector<std::vector<std::string>> ContextualMap::Rows(const std::string& relation) const {
-  std::vector<std::vector<std::string>> out;
-  const kb::Relation* rel = db_->Find(relation);
-  if (rel == nullptr) return out;
-  for (uint32_t r = 0; r < rel->size(); ++r) {
-    auto row = rel->Row(r);
-    std::vector<std::string> cells;
-    for (size_t c = 0; c < rel->arity(); ++c) cells.push_back(db_->Format(row[c], rel->types()[c]));
-    out.push_back(std::move(cells));
-  }
-  return out;
+  return db_->FormattedRows(relation);
 }
 
 std::string DefaultRulesDir() {

@@ -84,6 +84,19 @@ void Database::Rollback(const Checkpoint& checkpoint) {
   }
 }
 
+std::vector<std::vector<std::string>> Database::FormattedRows(const std::string& name) const {
+  std::vector<std::vector<std::string>> out;
+  const Relation* rel = Find(name);
+  if (rel == nullptr) return out;
+  for (uint32_t r = 0; r < rel->size(); ++r) {
+    auto row = rel->Row(r);
+    std::vector<std::string> cells;
+    for (size_t c = 0; c < rel->arity(); ++c) cells.push_back(Format(row[c], rel->types()[c]));
+    out.push_back(std::move(cells));
+  }
+  return out;
+}
+
 std::string Database::Format(Word w, ColumnType type) const {
   switch (type) {
     case ColumnType::kSymbol: {

@@ -50,6 +50,9 @@ class Database {
   // Renders a cell for display: symbols as their text, numbers and floats
   // in their shortest round-trip decimal form.
   std::string Format(Word w, ColumnType type) const;
+  // Every row of relation `name` with its cells rendered by Format(), in
+  // insertion order; empty when the relation does not exist.
+  std::vector<std::vector<std::string>> FormattedRows(const std::string& name) const;
 
  private:
   SymbolTable symbols_;

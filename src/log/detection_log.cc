@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/json_lines.h"
 #include "common/json_text.h"
 
 namespace semloc::log {
@@ -263,41 +264,25 @@ json FrameToJson(const Frame& frame) {
 void WriteFrame(std::ostream& out, const Frame& frame) { out << FrameToJson(frame).dump() << '\n'; }
 
 struct DetectionLogReader::Impl {
-  std::string path;
-  std::ifstream in;
-  int line = 0;
+  explicit Impl(const std::string& path) : lines(path, "detection log", "frame") {}
+  JsonLinesReader lines;
   bool have_previous = false;
   double previous_t = 0;
   int previous_line = 0;
   std::unordered_map<std::string, int> id_lines;  // id -> line of first use
 };
 
-DetectionLogReader::DetectionLogReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
-  impl_->path = path;
-  impl_->in.open(path, std::ios::binary);
-  if (!impl_->in) ThrowInput(path + ": cannot open detection log");
-}
+DetectionLogReader::DetectionLogReader(const std::string& path)
+    : impl_(std::make_unique<Impl>(path)) {}
 
 DetectionLogReader::~DetectionLogReader() = default;
 
 bool DetectionLogReader::Next(Frame& frame) {
   Impl& s = *impl_;
-  std::string text;
-  while (std::getline(s.in, text)) {
-    ++s.line;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;  // blank line
-    std::string where = s.path + ":" + std::to_string(s.line);
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error& e) {
-      // e.byte is the 1-based byte offset in the line where parsing stopped.
-      ThrowInput(where + ":" + std::to_string(e.byte) + ": not valid JSON: " + e.what());
-    } catch (const json::exception& e) {
-      // nlohmann rejects numbers beyond double range (1e999) this way.
-      ThrowInput(where + ": not a valid frame: " + e.what());
-    }
+  json j;
+  while (s.lines.Next(j)) {
+    const int line = s.lines.line();
+    const std::string where = s.lines.where();
     Frame f = FrameFromJson(j, where);
     if (s.have_previous && f.t < s.previous_t) {
       Fail(where, "t",
@@ -306,7 +291,7 @@ bool DetectionLogReader::Next(Frame& frame) {
                "); frames must be in non-decreasing time order");
     }
     for (size_t i = 0; i < f.detections.size(); ++i) {
-      auto [it, inserted] = s.id_lines.emplace(f.detections[i].id, s.line);
+      auto [it, inserted] = s.id_lines.emplace(f.detections[i].id, line);
       if (!inserted) {
         Fail(where, "detections[" + std::to_string(i) + "].id",
              "duplicate id '" + f.detections[i].id + "' (first used at line " +
@@ -315,12 +300,11 @@ bool DetectionLogReader::Next(Frame& frame) {
     }
     s.have_previous = true;
     s.previous_t = f.t;
-    s.previous_line = s.line;
-    f.line = s.line;
+    s.previous_line = line;
+    f.line = line;
     frame = std::move(f);
     return true;
   }
-  if (s.in.bad()) ThrowRuntime(s.path + ": read error");
   return false;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "common/text.h"
 
 namespace semloc::ontology {
 namespace {
@@ -13,15 +14,8 @@ namespace {
 // Rows of `name` rendered as "a|b|c".
 std::vector<std::string> Rows(const kb::Database& db, const std::string& name) {
   std::vector<std::string> out;
-  const kb::Relation* rel = db.Find(name);
-  if (!rel) return out;
-  for (uint32_t r = 0; r < rel->size(); ++r) {
-    std::string row;
-    auto cells = rel->Row(r);
-    for (size_t c = 0; c < cells.size(); ++c)
-      row += (c ? "|" : "") + db.Format(cells[c], rel->types()[c]);
-    out.push_back(row);
-  }
+  for (const std::vector<std::string>& cells : db.FormattedRows(name))
+    out.push_back(JoinStrings(cells, "|"));
   return out;
 }
 

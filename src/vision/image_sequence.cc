@@ -6,6 +6,7 @@
 #include <set>
 
 #include "common/error.h"
+#include "common/json_lines.h"
 
 namespace semloc::vision {
 namespace {
@@ -28,25 +29,14 @@ std::vector<ImageFrame> ReadImageFolder(const std::string& dir, double period) {
 }
 
 std::vector<ImageFrame> ReadImageJsonLines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInput(path + ": cannot open the image list");
+  JsonLinesReader lines(path, "the image list", "image-list line");
   const fs::path base = fs::path(path).parent_path();
   std::vector<ImageFrame> out;
-  std::string text;
-  int line = 0, previous_line = 0;
-  while (std::getline(in, text)) {
-    ++line;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;  // blank line
-    const std::string where = path + ":" + std::to_string(line);
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error& e) {
-      ThrowInput(where + ":" + std::to_string(e.byte) + ": not valid JSON: " + e.what());
-    } catch (const json::exception& e) {
-      ThrowInput(where + ": not a valid image-list line: " + e.what());
-    }
+  int previous_line = 0;
+  json j;
+  while (lines.Next(j)) {
+    const int line = lines.line();
+    const std::string where = lines.where();
     if (!j.is_object()) {
       ThrowInput(where + ": an image-list line must be a JSON object {\"t\", \"image\", \"odom\"}");
     }
@@ -81,7 +71,6 @@ std::vector<ImageFrame> ReadImageJsonLines(const std::string& path) {
     previous_line = line;
     out.push_back(std::move(f));
   }
-  if (in.bad()) ThrowRuntime(path + ": read error");
   if (out.empty()) ThrowInput(path + ": the image list holds no images");
   return out;
 }

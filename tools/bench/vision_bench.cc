@@ -99,24 +99,8 @@ void BM_ExtractFeatures(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 
-void BM_Match(benchmark::State& state) {
-  Detector detector(Models(static_cast<int>(state.range(0))), FrameCamera());
-  Features features = detector.ExtractFeatures(Frame());
-  std::vector<ObjectDetection> found;
-  for (auto _ : state) {
-    found = detector.Match(features);
-    benchmark::DoNotOptimize(found.data());
-  }
-  if (!FoundBox(found)) state.SkipWithError("the box was not found in the frame");
-  state.counters["models"] = static_cast<double>(state.range(0));
-  state.counters["detections"] = static_cast<double>(found.size());
-}
-BENCHMARK(BM_Match)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond);
-
-// Baseline: RANSAC always given its full iteration budget.
-void BM_MatchFullRansacBaseline(benchmark::State& state) {
-  DetectorOptions options;
-  options.ransac_iterations_for_min_inliers = false;
+// Matches the frame's features against state.range(0) models.
+void MatchWith(benchmark::State& state, const DetectorOptions& options) {
   Detector detector(Models(static_cast<int>(state.range(0))), FrameCamera(), options);
   Features features = detector.ExtractFeatures(Frame());
   std::vector<ObjectDetection> found;
@@ -127,6 +111,16 @@ void BM_MatchFullRansacBaseline(benchmark::State& state) {
   if (!FoundBox(found)) state.SkipWithError("the box was not found in the frame");
   state.counters["models"] = static_cast<double>(state.range(0));
   state.counters["detections"] = static_cast<double>(found.size());
+}
+
+void BM_Match(benchmark::State& state) { MatchWith(state, DetectorOptions{}); }
+BENCHMARK(BM_Match)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond);
+
+// Baseline: RANSAC always given its full iteration budget.
+void BM_MatchFullRansacBaseline(benchmark::State& state) {
+  DetectorOptions options;
+  options.ransac_iterations_for_min_inliers = false;
+  MatchWith(state, options);
 }
 BENCHMARK(BM_MatchFullRansacBaseline)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond);
 
