@@ -163,8 +163,8 @@ Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
   c.vertical_fov = o.Positive("vertical_fov", c.vertical_fov);
   if (c.vertical_fov >= std::numbers::pi)
     r.Fail(o.Path("vertical_fov"), "must be below pi radians");
-  for (auto [key, field] : {std::pair{"p_detect_near", &c.p_detect_near},
-                             std::pair{"p_detect_far", &c.p_detect_far}}) {
+  for (auto [key, field] :
+       {std::pair{"p_detect_near", &c.p_detect_near}, std::pair{"p_detect_far", &c.p_detect_far}}) {
     *field = o.NonNegative(key, *field);
     if (*field > 1) r.Fail(o.Path(key), "must be a probability in [0, 1]");
   }

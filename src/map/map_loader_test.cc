@@ -252,8 +252,8 @@ TEST(MapLoaderTest, GeometryAndSymbolChecks) {
 TEST(MapLoaderTest, DetectionProbabilityFallsLinearlyWithRange) {
   json doc = SmallMapJson();
   EXPECT_FALSE(ParseMap(doc.dump(), "m.json").camera.KnowsDetectionProbability());
-  doc["camera"] = {{"min_range", 1}, {"max_range", 5}, {"p_detect_near", 0.9},
-                   {"p_detect_far", 0.5}};
+  doc["camera"] = {
+      {"min_range", 1}, {"max_range", 5}, {"p_detect_near", 0.9}, {"p_detect_far", 0.5}};
   Camera c = ParseMap(doc.dump(), "m.json").camera;
   EXPECT_TRUE(c.KnowsDetectionProbability());
   EXPECT_DOUBLE_EQ(c.DetectionProbability(0.2), 0.9);  // clamped below min_range
