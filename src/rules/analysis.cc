@@ -160,10 +160,9 @@ class ClauseChecker {
   void CheckAtom(const Atom& atom, bool is_head) {
     const RelationInfo* rel = Relation(atom);
     if (rel == nullptr) {
-      std::vector<std::string> names;
-      for (const RelationInfo& r : program_.relations) names.push_back(r.name);
       Error(atom.location,
-            "relation '" + atom.relation + "' is not declared" + DidYouMean(atom.relation, names),
+            "relation '" + atom.relation + "' is not declared" +
+                program_.DidYouMeanRelation(atom.relation),
             "declare it, e.g. .decl " + atom.relation + "(" +
                 std::string(atom.args.empty() ? "" : "x: symbol") + ")" +
                 (is_head ? "" : ", or fix the name"));
@@ -265,22 +264,36 @@ class ClauseChecker {
     }
   }
 
-  // Type of an expression without reporting errors (nullopt if not yet known).
-  std::optional<Type> Peek(const Expr& e) {
+  // Type of a variable, wildcard or literal, shared by Peek and Check:
+  // nullopt for a wildcard or a variable not typed yet (Check reports those
+  // as kUnknown). Literal numbers are kPoly: they fit number and float.
+  static bool IsLeaf(const Expr& e) {
+    return e.kind == Expr::Kind::kVariable || e.kind == Expr::Kind::kWildcard ||
+           e.kind == Expr::Kind::kNumber || e.kind == Expr::Kind::kFloat ||
+           e.kind == Expr::Kind::kString;
+  }
+  std::optional<Type> LeafType(const Expr& e) const {
     switch (e.kind) {
       case Expr::Kind::kVariable: {
         auto it = var_types_.find(e.name);
         if (it == var_types_.end()) return std::nullopt;
         return it->second;
       }
-      case Expr::Kind::kWildcard:
-        return std::nullopt;
       case Expr::Kind::kNumber:
         return Type::kPoly;
       case Expr::Kind::kFloat:
         return Type::kFloat;
       case Expr::Kind::kString:
         return Type::kSymbol;
+      default:
+        return std::nullopt;
+    }
+  }
+
+  // Type of an expression without reporting errors (nullopt if not yet known).
+  std::optional<Type> Peek(const Expr& e) {
+    if (IsLeaf(e)) return LeafType(e);
+    switch (e.kind) {
       case Expr::Kind::kUnary:
         return Peek(*e.args[0]);
       case Expr::Kind::kBinary: {
@@ -312,25 +325,16 @@ class ClauseChecker {
         if (e.aggregate_op == AggregateOp::kMean) return Type::kFloat;
         return Peek(*e.args[0]);
       }
+      default:  // leaves: answered by LeafType above
+        break;
     }
     return std::nullopt;
   }
 
   // Checks an expression bottom-up, reports errors, returns its type.
   Type Check(const Expr& e) {
+    if (IsLeaf(e)) return LeafType(e).value_or(Type::kUnknown);
     switch (e.kind) {
-      case Expr::Kind::kVariable: {
-        auto it = var_types_.find(e.name);
-        return it == var_types_.end() ? Type::kUnknown : it->second;
-      }
-      case Expr::Kind::kWildcard:
-        return Type::kUnknown;
-      case Expr::Kind::kNumber:
-        return Type::kPoly;
-      case Expr::Kind::kFloat:
-        return Type::kFloat;
-      case Expr::Kind::kString:
-        return Type::kSymbol;
       case Expr::Kind::kUnary: {
         Type t = Check(*e.args[0]);
         if (t == Type::kSymbol) {
@@ -380,6 +384,8 @@ class ClauseChecker {
         if (e.aggregate_op == AggregateOp::kMean) return t == Type::kUnknown ? t : Type::kFloat;
         return t;
       }
+      default:  // leaves: answered by LeafType above
+        break;
     }
     return Type::kUnknown;
   }
@@ -919,11 +925,9 @@ class Analyzer {
     for (const IoDirective& io : out_.program.directives) {
       int id = out_.RelationId(io.relation);
       if (id < 0) {
-        std::vector<std::string> names;
-        for (const RelationInfo& r : out_.relations) names.push_back(r.name);
         diagnostics_.AddError(
             io.location,
-            "relation '" + io.relation + "' is not declared" + DidYouMean(io.relation, names),
+            "relation '" + io.relation + "' is not declared" + out_.DidYouMeanRelation(io.relation),
             "declare it with .decl before using it in a directive");
         continue;
       }
@@ -1140,6 +1144,13 @@ class Analyzer {
 };
 
 }  // namespace
+
+std::string AnalyzedProgram::DidYouMeanRelation(std::string_view name) const {
+  std::vector<std::string> names;
+  names.reserve(relations.size());
+  for (const RelationInfo& r : relations) names.push_back(r.name);
+  return DidYouMean(name, names);
+}
 
 AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
                         const AnalyzeOptions& options) {

@@ -71,6 +71,9 @@ struct AnalyzedProgram {
     auto it = relation_ids.find(name);
     return it == relation_ids.end() ? -1 : it->second;
   }
+  // " (did you mean 'x'?)" naming the declared relation closest to `name`,
+  // or "" (common/text.h DidYouMean over the relation names).
+  std::string DidYouMeanRelation(std::string_view name) const;
 };
 
 struct AnalyzeOptions {

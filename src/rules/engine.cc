@@ -76,6 +76,7 @@ Engine::Engine(const AnalyzedProgram& program, kb::Database& db, EngineOptions o
     indexed_.emplace_back(p.versions.size(), false);
   }
   regs_.assign(registers + 1, 0);
+  pending_.assign(kBatch * kMaxArity, 0);
   rows_.assign(positives + 1, 0);
   accumulators_.assign(aggregates + 1, {});
   stratum_reads_.resize(program_.strata.size());
@@ -147,8 +148,8 @@ void Engine::EvaluateStratum(int stratum, std::span<const size_t> base, bool run
   const Stratum& st = program_.strata[stratum];
   const std::vector<int>& reads = stratum_reads_[stratum];
   stratum_ = stratum;
-  std::vector<bool> own(relations_.size(), false);
-  for (int r : st.relations) own[r] = true;
+  // A relation is the stratum's own if its clauses are evaluated here.
+  auto own = [&](int r) { return program_.relations[r].stratum == stratum; };
   for (int r : reads) {
     lo_[r] = static_cast<uint32_t>(std::min(base[r], relations_[r]->size()));
     hi_[r] = static_cast<uint32_t>(relations_[r]->size());
@@ -179,9 +180,9 @@ void Engine::EvaluateStratum(int stratum, std::span<const size_t> base, bool run
     bool more = false;
     for (int r : reads) {
       uint32_t size = static_cast<uint32_t>(relations_[r]->size());
-      lo_[r] = own[r] ? hi_[r] : size;
+      lo_[r] = own(r) ? hi_[r] : size;
       hi_[r] = size;
-      if (own[r] && lo_[r] < hi_[r]) more = true;
+      if (own(r) && lo_[r] < hi_[r]) more = true;
     }
     if (!st.recursive || !more) break;
   }
@@ -202,7 +203,6 @@ void Engine::RunVersion(const ClausePlan& plan, const PlanVersion& version) {
   } catch (...) {
     // A limit stopped the rule: what it derived but did not insert is dropped.
     pending_count_ = 0;
-    pending_.clear();
     pending_rows_.clear();
     throw;
   }
@@ -210,14 +210,16 @@ void Engine::RunVersion(const ClausePlan& plan, const PlanVersion& version) {
 }
 
 void Engine::Emit(const PlanOp& op) {
-  Word tuple[32];
-  size_t arity = op.args.size();
-  for (size_t i = 0; i < arity; ++i) {
-    if (!Eval(op.args[i], tuple[i])) return;
-  }
+  // A version derives into one head relation, so the check below flushes
+  // only between versions; the tuple is evaluated straight into the batch
+  // and counted once every argument evaluated.
   if (pending_count_ > 0 && pending_relation_ != op.relation) Flush();
+  const size_t arity = op.args.size();
+  Word* tuple = pending_.data() + pending_count_ * arity;
+  for (size_t i = 0; i < arity; ++i) {
+    if (!Value(op.args[i], tuple[i])) return;
+  }
   pending_relation_ = op.relation;
-  pending_.insert(pending_.end(), tuple, tuple + arity);
   if (options_.provenance) {
     pending_rows_.insert(pending_rows_.end(), rows_.begin(),
                          rows_.begin() + static_cast<std::ptrdiff_t>(plan_->atom_relations.size()));
@@ -231,8 +233,8 @@ void Engine::Flush() {
   pending_count_ = 0;
   kb::Relation& head = *relations_[pending_relation_];
   auto row = static_cast<uint32_t>(head.size());
-  head.InsertBatch(pending_, count, pending_new_);
-  pending_.clear();
+  head.InsertBatch(std::span<const Word>(pending_.data(), count * head.arity()), count,
+                   pending_new_);
   const size_t premises = plan_->atom_relations.size();
   for (size_t i = 0; i < count; ++i) {
     if (!pending_new_[i]) continue;
@@ -251,13 +253,58 @@ void Engine::Flush() {
   pending_rows_.clear();
 }
 
-bool Engine::MatchRow(const PlanOp& op, const kb::Relation& rel, uint32_t row) {
+void Engine::FreezeStatic(const std::vector<bool>& frozen) {
+  static_indexes_.assign(relations_.size(), {});
+  for (const ClausePlan& plan : plans_) {
+    for (const PlanVersion& version : plan.versions) {
+      for (const auto& [relation, mask] : version.indexes) {
+        if (mask == 0 || relation >= static_cast<int>(frozen.size()) || !frozen[relation]) continue;
+        std::vector<StaticIndex>& built = static_indexes_[relation];
+        bool have = false;
+        for (const StaticIndex& s : built) have |= s.mask() == mask;
+        if (!have) built.emplace_back(*relations_[relation], mask);
+      }
+    }
+  }
+}
+
+size_t Engine::StaticIndexBytes() const {
+  size_t bytes = 0;
+  for (const auto& built : static_indexes_) {
+    for (const StaticIndex& s : built) bytes += s.Bytes();
+  }
+  return bytes;
+}
+
+const StaticIndex* Engine::StaticFor(const PlanOp& op, const kb::Relation& rel) const {
+  if (static_indexes_.empty()) return nullptr;
+  for (const StaticIndex& s : static_indexes_[op.relation]) {
+    if (s.mask() == op.mask) return s.size() == rel.size() ? &s : nullptr;
+  }
+  return nullptr;
+}
+
+// Registers and constants are most of the expressions the hot loops
+// evaluate (keys, checks, head arguments): answer them without the switch.
+inline bool Engine::Value(int expr, Word& out) {
+  const CompiledExpr& e = plan_->exprs[expr];
+  if (e.op == CompiledExpr::Op::kRegister) {
+    out = regs_[e.reg];
+    return true;
+  }
+  if (e.op == CompiledExpr::Op::kConst) {
+    out = e.value;
+    return true;
+  }
+  return Eval(expr, out);
+}
+
+bool Engine::MatchRow(const PlanOp& op, const Word* t, uint32_t row) {
   Tick();
-  std::span<const Word> t = rel.Row(row);
   for (const auto& [column, reg] : op.binds) regs_[reg] = t[column];
   for (const auto& [column, expr] : op.checks) {
     Word v;
-    if (!Eval(expr, v) || v != t[column]) return false;
+    if (!Value(expr, v) || v != t[column]) return false;
   }
   if (op.row_slot >= 0) rows_[op.row_slot] = row;
   return true;
@@ -281,18 +328,30 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
       }
       if (op.mask == 0) {
         for (uint32_t r = lo; r < hi; ++r) {
-          if (MatchRow(op, rel, r)) Exec(ops, i + 1);
+          if (MatchRow(op, rel.Row(r).data(), r)) Exec(ops, i + 1);
         }
         return;
       }
       Word key[32];
       for (size_t j = 0; j < op.key.size(); ++j) {
-        if (!Eval(op.key[j], key[j])) return;
+        if (!Value(op.key[j], key[j])) return;
       }
-      rel.Lookup(op.mask, std::span<const Word>(key, op.key.size()), [&](uint32_t r) -> bool {
-        if (r >= hi) return true;  // newer than this iteration's snapshot
-        if (r < lo) return false;  // rows come newest first: the rest are older still
-        if (MatchRow(op, rel, r)) Exec(ops, i + 1);
+      const std::span<const Word> k(key, op.key.size());
+      // Both lookups yield rows newest first: rows >= hi are newer than this
+      // iteration's snapshot; once a row is < lo, the rest are older still.
+      if (const StaticIndex* frozen = StaticFor(op, rel)) {
+        frozen->Lookup(k, [&](uint32_t r, const Word* t) -> bool {
+          if (r >= hi) return true;
+          if (r < lo) return false;
+          if (MatchRow(op, t, r)) Exec(ops, i + 1);
+          return true;
+        });
+        return;
+      }
+      rel.Lookup(op.mask, k, [&](uint32_t r) -> bool {
+        if (r >= hi) return true;
+        if (r < lo) return false;
+        if (MatchRow(op, rel.Row(r).data(), r)) Exec(ops, i + 1);
         return true;
       });
       return;
@@ -301,7 +360,7 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
       const kb::Relation& rel = *relations_[op.relation];
       Word key[32];
       for (size_t j = 0; j < op.key.size(); ++j) {
-        if (!Eval(op.key[j], key[j])) return;
+        if (!Value(op.key[j], key[j])) return;
       }
       std::span<const Word> k(key, op.key.size());
       bool found = false;
@@ -309,6 +368,11 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
         found = rel.Contains(k);
       } else if (op.mask == 0) {
         found = !rel.empty();
+      } else if (const StaticIndex* frozen = StaticFor(op, rel)) {
+        frozen->Lookup(k, [&](uint32_t, const Word*) -> bool {
+          found = true;
+          return false;
+        });
       } else {
         rel.Lookup(op.mask, k, [&](uint32_t) -> bool {
           found = true;
@@ -320,7 +384,7 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
     }
     case PlanOp::Kind::kFilter: {
       Word a, b;
-      if (!Eval(op.lhs, a) || !Eval(op.rhs, b)) return;
+      if (!Value(op.lhs, a) || !Value(op.rhs, b)) return;
       bool pass = false;
       switch (op.compare_type) {
         case ColumnType::kNumber:
@@ -343,7 +407,7 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
     }
     case PlanOp::Kind::kAssign: {
       Word v;
-      if (!Eval(op.rhs, v)) return;
+      if (!Value(op.rhs, v)) return;
       regs_[op.reg] = v;
       Exec(ops, i + 1);
       return;
@@ -382,7 +446,7 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
         return;
       }
       Word v;
-      if (!Eval(op.target, v)) return;
+      if (!Value(op.target, v)) return;
       ++acc.count;
       bool is_float = op.aggregate_type == ColumnType::kFloat;
       switch (op.aggregate) {

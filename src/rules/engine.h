@@ -28,6 +28,9 @@
 //    the rule not fire for that binding.
 //  - With provenance on, each derived tuple records its clause and premise
 //    rows (rules/provenance.h).
+//  - FreezeStatic() lets lookups into relations that no longer change read
+//    a StaticIndex (rules/static_index.h) instead of the kb::Relation index;
+//    the results and their order are the same.
 //  - Not thread-safe; one Engine per database at a time.
 #pragma once
 
@@ -42,6 +45,7 @@
 #include "rules/functors.h"
 #include "rules/plan.h"
 #include "rules/provenance.h"
+#include "rules/static_index.h"
 
 namespace semloc::rules {
 
@@ -82,6 +86,16 @@ class Engine {
   void EvaluateStratum(int stratum, std::span<const size_t> base, bool run_unconditional);
   // Restarts the limit counters and the clock (FrameSession: per frame).
   void ResetLimits();
+  // Builds a StaticIndex for every lookup mask the plans use on each
+  // relation r with frozen[r] (FrameSession: the relations frames never
+  // change, after Materialize) and serves those lookups from it while the
+  // relation keeps as many rows as it has now: should it grow or shrink
+  // after all, its lookups go back to the kb::Relation index. A relation
+  // emptied and refilled to the same size is not noticed, so freeze only
+  // relations nothing writes to any more.
+  void FreezeStatic(const std::vector<bool>& frozen);
+  // Bytes held by the static indexes (tools/bench/rules/frame_bench.cc).
+  size_t StaticIndexBytes() const;
 
  private:
   struct Accumulator {
@@ -94,7 +108,11 @@ class Engine {
 
   void RunVersion(const ClausePlan& plan, const PlanVersion& version);
   void Exec(const std::vector<PlanOp>& ops, size_t i);
-  bool MatchRow(const PlanOp& op, const kb::Relation& rel, uint32_t row);
+  // Binds and checks the row's words `t` (row id `row`) against op.
+  bool MatchRow(const PlanOp& op, const kb::Word* t, uint32_t row);
+  // The static index serving op's lookup, or nullptr.
+  const StaticIndex* StaticFor(const PlanOp& op, const kb::Relation& rel) const;
+  bool Value(int expr, kb::Word& out);  // Eval with a fast path for registers, constants
   bool Eval(int expr, kb::Word& out);
   bool EvalBuiltin(const CompiledExpr& e, kb::Word& out);
   void Emit(const PlanOp& op);
@@ -112,6 +130,7 @@ class Engine {
   std::vector<ClausePlan> plans_;                // by clause id
   std::vector<std::vector<bool>> indexed_;       // by clause id, version: its indexes are built
   std::vector<std::vector<int>> stratum_reads_;  // relations read by positive atoms
+  std::vector<std::vector<StaticIndex>> static_indexes_;  // by relation; empty until frozen
   Provenance provenance_;
   EngineStats stats_;
 
@@ -126,9 +145,10 @@ class Engine {
   // Derived tuples awaiting insertion into relation pending_relation_
   // (arity words each) and, with provenance, their premise rows.
   static constexpr size_t kBatch = 64;
+  static constexpr size_t kMaxArity = 32;  // kb::ColumnMask has 32 bits
   int pending_relation_ = -1;
   size_t pending_count_ = 0;
-  std::vector<kb::Word> pending_;
+  std::vector<kb::Word> pending_;  // kBatch x kMaxArity words, filled from the front
   std::vector<uint32_t> pending_rows_;
   bool pending_new_[kBatch] = {};
   uint64_t ticks_ = 0;

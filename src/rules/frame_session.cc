@@ -115,6 +115,14 @@ void FrameSession::Materialize() {
       }
     }
   }
+  // Frames never change the relations that are not volatile: their lookups
+  // can read compact read-only indexes (rules/static_index.h), which touch
+  // two cache lines per hit where a kb index walk touches four; that is what
+  // a frame pays once the static indexes outgrow the caches.
+  std::vector<bool> frozen(n);
+  for (size_t r = 0; r < n; ++r) frozen[r] = !volatile_[r];
+  engine_.FreezeStatic(frozen);
+  zeros_.assign(n, 0);
   materialized_ = true;
 }
 
@@ -136,7 +144,6 @@ bool FrameSession::Insert(const std::string& name, std::span<const kb::Word> tup
 
 void FrameSession::Evaluate() {
   if (!in_frame_) ThrowRuntime("FrameSession::Evaluate called outside a frame");
-  std::vector<size_t> zeros(program_.relations.size(), 0);
   for (size_t s = 0; s < program_.strata.size(); ++s) {
     switch (stratum_mode_[s]) {
       case Mode::kStatic:
@@ -149,7 +156,7 @@ void FrameSession::Evaluate() {
           engine_.relation(r).Truncate(0);
           engine_.mutable_provenance().Truncate(static_cast<uint32_t>(r), 0);
         }
-        engine_.EvaluateStratum(static_cast<int>(s), zeros, true);
+        engine_.EvaluateStratum(static_cast<int>(s), zeros_, true);
         break;
     }
   }

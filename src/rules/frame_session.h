@@ -21,10 +21,12 @@
 //    evaluated incrementally: semi-naive with the frame's rows as the first
 //    delta, so the work per frame follows the frame's consequences, not the
 //    size of the static database (lookups into static relations go through
-//    the indexes the rules need). Strata that negate or aggregate a volatile
-//    relation, or read such a stratum, are recomputed in full for the frame
-//    (their static content is saved by Materialize() and restored by
-//    EndFrame(); keep such relations small or empty in the static state).
+//    the indexes the rules need; Materialize() freezes the relations frames
+//    never change into read-only indexes, Engine::FreezeStatic). Strata
+//    that negate or aggregate a volatile relation, or read such a stratum,
+//    are recomputed in full for the frame (their static content is saved by
+//    Materialize() and restored by EndFrame(); keep such relations small or
+//    empty in the static state).
 //  - EndFrame() restores every relation to its static content: volatile
 //    relations are truncated to their pre-frame sizes
 //    (kb::Relation::Truncate, cost proportional to the rows removed).
@@ -79,6 +81,7 @@ class FrameSession {
   std::vector<Mode> stratum_mode_;
   std::vector<size_t> static_sizes_;
   std::vector<std::vector<kb::Word>> saved_;  // static rows of recomputed relations
+  std::vector<size_t> zeros_;                 // base of recomputed strata
   bool materialized_ = false;
   bool in_frame_ = false;
 };

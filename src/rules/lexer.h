@@ -6,8 +6,13 @@
 // are skipped. String literals are returned unescaped (\" \\ \n \t \r).
 // Number literals keep their text; the parser converts them (so that
 // -9223372036854775808 can be read through the unary minus).
+//
+// TokenCursor: the read position over Tokenize()'s output that the rule
+// parser and the .test file parser (authoring/test_file.h) share. The token
+// list always ends with one kEnd token; reading past it keeps returning it.
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,5 +42,41 @@ struct Token {
 };
 
 std::vector<Token> Tokenize(std::string_view text);
+
+class TokenCursor {
+ public:
+  explicit TokenCursor(std::string_view text) : tokens_(Tokenize(text)) {}
+
+  // The token `ahead` positions after the current one (the kEnd token past
+  // the end).
+  const Token& Peek(size_t ahead = 0) const {
+    return tokens_[std::min(pos_ + ahead, tokens_.size() - 1)];
+  }
+  bool AtEnd() const { return Peek().kind == TokenKind::kEnd; }
+  // Returns the current token and moves past it (never past kEnd).
+  const Token& Take() {
+    const Token& t = tokens_[pos_];
+    if (pos_ + 1 < tokens_.size()) ++pos_;
+    return t;
+  }
+  bool IsPunct(std::string_view p, size_t ahead = 0) const {
+    const Token& t = Peek(ahead);
+    return t.kind == TokenKind::kPunct && t.text == p;
+  }
+  bool IsIdent(std::string_view word, size_t ahead = 0) const {
+    const Token& t = Peek(ahead);
+    return t.kind == TokenKind::kIdentifier && t.text == word;
+  }
+
+  // Absolute positions, for backtracking and look-ahead scans.
+  size_t position() const { return pos_; }
+  void Seek(size_t position) { pos_ = std::min(position, tokens_.size() - 1); }
+  size_t token_count() const { return tokens_.size(); }
+  const Token& TokenAt(size_t i) const { return tokens_[std::min(i, tokens_.size() - 1)]; }
+
+ private:
+  std::vector<Token> tokens_;  // ends with kEnd
+  size_t pos_ = 0;
+};
 
 }  // namespace semloc::rules

@@ -64,5 +64,31 @@ TEST(LexerTest, ReportsBadCharactersAndUnterminatedTexts) {
   EXPECT_EQ(Tokenize("\"a\\qb\"")[0].kind, TokenKind::kError);
 }
 
+TEST(TokenCursorTest, PeeksTakesAndStopsAtTheEnd) {
+  TokenCursor c("p(x) :- q.");
+  EXPECT_TRUE(c.IsIdent("p"));
+  EXPECT_TRUE(c.IsPunct("(", 1));
+  EXPECT_FALSE(c.IsPunct("p"));
+  EXPECT_EQ(c.Take().text, "p");
+  EXPECT_EQ(c.position(), 1u);
+  size_t save = c.position();
+  c.Take();
+  c.Take();
+  EXPECT_TRUE(c.IsPunct(")"));
+  c.Seek(save);  // backtracking
+  EXPECT_TRUE(c.IsPunct("("));
+  EXPECT_EQ(c.TokenAt(4).text, ":-");
+  EXPECT_EQ(c.Peek(100).kind, TokenKind::kEnd);  // past the end: the kEnd token
+  while (!c.AtEnd()) c.Take();
+  EXPECT_EQ(c.position(), c.token_count() - 1);
+  EXPECT_EQ(c.Take().kind, TokenKind::kEnd);  // never moves past kEnd
+  EXPECT_EQ(c.position(), c.token_count() - 1);
+  c.Seek(1000);
+  EXPECT_TRUE(c.AtEnd());
+  TokenCursor empty("");
+  EXPECT_TRUE(empty.AtEnd());
+  EXPECT_EQ(empty.token_count(), 1u);
+}
+
 }  // namespace
 }  // namespace semloc::rules

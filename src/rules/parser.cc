@@ -42,21 +42,21 @@ std::string NormalizeSpace(std::string_view text) {
   return out;
 }
 
-class Parser {
+class Parser : private TokenCursor {
  public:
   Parser(std::string_view text, std::string file, bool query_syntax, DiagnosticList& diagnostics)
-      : text_(text),
+      : TokenCursor(text),
+        text_(text),
         file_(std::move(file)),
         query_syntax_(query_syntax),
-        diagnostics_(diagnostics),
-        tokens_(Tokenize(text)) {}
+        diagnostics_(diagnostics) {}
 
   // Program mode: parses statements into `program`; includes are handled
   // through `include` (path, location) callbacks.
   template <typename IncludeFn>
   void ParseProgram(Program& program, IncludeFn&& include) {
     while (!AtEnd()) {
-      size_t start = pos_;
+      size_t start = position();
       try {
         Statement(program, include);
       } catch (const SyntaxError& e) {
@@ -99,25 +99,7 @@ class Parser {
   }
 
  private:
-  // ---- token helpers -------------------------------------------------------
-  const Token& Peek(size_t ahead = 0) const {
-    size_t i = std::min(pos_ + ahead, tokens_.size() - 1);
-    return tokens_[i];
-  }
-  bool AtEnd() const { return Peek().kind == TokenKind::kEnd; }
-  const Token& Take() {
-    const Token& t = tokens_[pos_];
-    if (pos_ + 1 < tokens_.size()) ++pos_;
-    return t;
-  }
-  bool IsPunct(std::string_view p, size_t ahead = 0) const {
-    const Token& t = Peek(ahead);
-    return t.kind == TokenKind::kPunct && t.text == p;
-  }
-  bool IsIdent(std::string_view word, size_t ahead = 0) const {
-    const Token& t = Peek(ahead);
-    return t.kind == TokenKind::kIdentifier && t.text == word;
-  }
+  // ---- token helpers (Peek, Take, IsPunct, ... come from TokenCursor) -------
   SourceLocation Where(const Token& t) const { return {file_, t.line, t.column}; }
 
   static std::string Describe(const Token& t) {
@@ -162,9 +144,9 @@ class Parser {
   // Skips to just after the '.' ending the broken statement, or to the next
   // directive, so that parsing resumes at a statement boundary.
   void Recover(size_t start) {
-    if (pos_ == start) Take();
+    if (position() == start) Take();
     while (!AtEnd()) {
-      if (Peek().kind == TokenKind::kDirective && pos_ != start) return;
+      if (Peek().kind == TokenKind::kDirective && position() != start) return;
       if (IsPunct(".")) {
         Take();
         return;
@@ -468,7 +450,7 @@ class Parser {
     if (IsPunct("(")) {
       // Either a parenthesised disjunction or a comparison starting with a
       // parenthesised expression: try the first, fall back to the second.
-      size_t save = pos_;
+      size_t save = position();
       try {
         Take();
         Disjunction inner = Body();
@@ -478,7 +460,7 @@ class Parser {
         }
       } catch (const SyntaxError&) {
       }
-      pos_ = save;
+      Seek(save);
     }
     if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text)) {
       Literal lit;
@@ -750,8 +732,6 @@ class Parser {
   std::string file_;
   bool query_syntax_;
   DiagnosticList& diagnostics_;
-  std::vector<Token> tokens_;
-  size_t pos_ = 0;
 };
 
 class ProgramReader {

@@ -4,7 +4,6 @@
 #include <map>
 
 #include "common/error.h"
-#include "common/text.h"
 #include "rules/diagnostics.h"
 #include "rules/facts_io.h"
 #include "rules/parser.h"
@@ -85,12 +84,10 @@ std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::str
   DiagnosticList diagnostics;
   int id = program.RelationId(goal.relation);
   if (id < 0) {
-    std::vector<std::string> names;
-    for (const RelationInfo& r : program.relations) names.push_back(r.name);
-    diagnostics.AddError(
-        goal.location,
-        "relation '" + goal.relation + "' is not declared" + DidYouMean(goal.relation, names),
-        "ask about a relation of the program");
+    diagnostics.AddError(goal.location,
+                         "relation '" + goal.relation + "' is not declared" +
+                             program.DidYouMeanRelation(goal.relation),
+                         "ask about a relation of the program");
     diagnostics.ThrowIfErrors(sources);
   }
   const kb::Relation& rel = engine.relation(id);

@@ -18,10 +18,10 @@ namespace fs = std::filesystem;
 // statement's end and goes on, so that one run reports every broken line.
 struct StatementError {};
 
-class TestParser {
+class TestParser : private TokenCursor {
  public:
   TestParser(const std::string& text, const std::string& path)
-      : text_(text), path_(path), tokens_(Tokenize(text)) {
+      : TokenCursor(text), text_(text), path_(path) {
     folder_ = fs::path(path).parent_path();
   }
 
@@ -33,14 +33,14 @@ class TestParser {
     std::set<std::string> names;
     while (!AtEnd()) {
       try {
-        if (IsWord("case") && Peek(1).kind == TokenKind::kString) {
+        if (IsIdent("case") && Peek(1).kind == TokenKind::kString) {
           TestCase c = ParseCase(common);
           if (!names.insert(c.name).second) {
             diagnostics_.AddError(c.location, "a second case named \"" + c.name + "\"",
                                   "give every case of a file its own name");
           }
           file.cases.push_back(std::move(c));
-        } else if (IsWord("expect") || IsWord("expect_not") || IsWord("expect_count")) {
+        } else if (IsIdent("expect") || IsIdent("expect_not") || IsIdent("expect_count")) {
           Fail(Peek(), "an expectation outside a case",
                "put expectations inside case \"name\" { ... }");
         } else {
@@ -72,24 +72,7 @@ class TestParser {
   }
 
  private:
-  // ---- tokens --------------------------------------------------------------
-  const Token& Peek(size_t ahead = 0) const {
-    return tokens_[std::min(pos_ + ahead, tokens_.size() - 1)];
-  }
-  bool AtEnd() const { return Peek().kind == TokenKind::kEnd; }
-  const Token& Take() {
-    const Token& t = tokens_[pos_];
-    if (pos_ + 1 < tokens_.size()) ++pos_;
-    return t;
-  }
-  bool IsPunct(std::string_view p, size_t ahead = 0) const {
-    const Token& t = Peek(ahead);
-    return t.kind == TokenKind::kPunct && t.text == p;
-  }
-  bool IsWord(std::string_view w, size_t ahead = 0) const {
-    const Token& t = Peek(ahead);
-    return t.kind == TokenKind::kIdentifier && t.text == w;
-  }
+  // ---- tokens (Peek, Take, IsPunct, IsIdent come from TokenCursor) ---------
   SourceLocation Where(const Token& t) const { return {path_, t.line, t.column}; }
 
   [[noreturn]] void Fail(const Token& t, std::string message, std::string help = "") {
@@ -154,11 +137,11 @@ class TestParser {
         throw StatementError{};
       }
       try {
-        if (IsWord("case") && Peek(1).kind == TokenKind::kString) {
+        if (IsIdent("case") && Peek(1).kind == TokenKind::kString) {
           Fail(Peek(), "a case inside case \"" + c.name + "\"",
                "close the case with '}' before the next one");
         }
-        if (IsWord("expect") || IsWord("expect_not") || IsWord("expect_count")) {
+        if (IsIdent("expect") || IsIdent("expect_not") || IsIdent("expect_count")) {
           c.expectations.push_back(ParseExpectation());
         } else {
           ParseSetupStatement(own);
@@ -292,8 +275,8 @@ class TestParser {
   // the current position (or fails at the end of the case/file).
   size_t FindAtDepth0(std::string_view stop, const std::string& what) {
     int depth = 0;
-    for (size_t i = pos_; i < tokens_.size(); ++i) {
-      const Token& t = tokens_[i];
+    for (size_t i = position(); i < token_count(); ++i) {
+      const Token& t = TokenAt(i);
       if (t.kind == TokenKind::kError) Fail(t, t.text);
       if (t.kind == TokenKind::kEnd || (t.kind == TokenKind::kPunct && t.text == "}")) {
         // The statement is unfinished: let the atom parser say where it
@@ -311,8 +294,8 @@ class TestParser {
 
   Atom ParseAtomStatement() {
     size_t dot = FindAtDepth0(".", "to end the fact");
-    Atom atom = ParseAtomText(Peek().offset, tokens_[dot].end);
-    pos_ = dot + 1;
+    Atom atom = ParseAtomText(Peek().offset, TokenAt(dot).end);
+    Seek(dot + 1);
     return atom;
   }
 
@@ -328,14 +311,14 @@ class TestParser {
         Fail(Peek(),
              "expected a relation or an atom after expect_count, found " + Describe(Peek()));
       }
-      if (eq == pos_ + 1) {
+      if (eq == position() + 1) {
         e.whole_relation = true;
         e.atom.relation = Peek().text;
         e.atom.location = Where(Peek());
       } else {
-        e.atom = ParseAtomText(start, tokens_[eq].offset);
+        e.atom = ParseAtomText(start, TokenAt(eq).offset);
       }
-      pos_ = eq + 1;
+      Seek(eq + 1);
       bool negative = IsPunct("-");
       if (negative) Take();
       const Token& n = Peek();
@@ -360,17 +343,15 @@ class TestParser {
            "write e.g. " + keyword.text + " rejected(d1, _).");
     }
     size_t dot = FindAtDepth0(".", "to end the expectation");
-    e.atom = ParseAtomText(start, tokens_[dot].end);
-    e.text = keyword.text + " " + text_.substr(start, tokens_[dot].end - start);
-    pos_ = dot + 1;
+    e.atom = ParseAtomText(start, TokenAt(dot).end);
+    e.text = keyword.text + " " + text_.substr(start, TokenAt(dot).end - start);
+    Seek(dot + 1);
     return e;
   }
 
   const std::string& text_;
   std::string path_;
   fs::path folder_;
-  std::vector<Token> tokens_;
-  size_t pos_ = 0;
   DiagnosticList diagnostics_;
 };
 

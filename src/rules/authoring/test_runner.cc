@@ -8,7 +8,6 @@
 #include <set>
 
 #include "common/error.h"
-#include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "contextmap/geometry_functors.h"
 #include "map/map.h"
@@ -63,12 +62,10 @@ void InsertFact(Engine& engine, const Atom& fact, const std::string& file_text) 
   std::map<std::string, std::string> sources = {{fact.location.file, file_text}};
   int id = program.RelationId(fact.relation);
   if (id < 0) {
-    std::vector<std::string> names;
-    for (const RelationInfo& r : program.relations) names.push_back(r.name);
     diagnostics.AddError(fact.location,
                          "relation '" + fact.relation +
                              "' is not declared by the case's rule sets" +
-                             DidYouMean(fact.relation, names),
+                             program.DidYouMeanRelation(fact.relation),
                          "give facts of relations the rule sets declare");
     diagnostics.ThrowIfErrors(sources);
   }

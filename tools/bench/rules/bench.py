@@ -253,6 +253,7 @@ def main():
         r = subprocess.run([frame_bench, "--benchmark_format=json"], capture_output=True, text=True)
         if r.returncode != 0:
             problems.append(f"frame bench failed: {r.stderr[-2000:]}")
+            results["frame"] = f"failed (exit {r.returncode}; see DISAGREE/FAIL below)"
         else:
             results["frame"] = frame_summary(json.loads(r.stdout))
             for entry in results["frame"]:
@@ -286,7 +287,7 @@ def frame_summary(doc):
     for b in doc.get("benchmarks", []):
         entry = {"name": b.get("name")}
         for key in ("static_facts", "frames", "p50_us", "p99_us", "cpu_p50_us", "cpu_p99_us",
-                    "max_us", "accepted_per_frame"):
+                    "max_us", "accepted_per_frame", "static_index_mib"):
             if key in b:
                 entry[key] = b[key]
         out.append(entry)
@@ -353,11 +354,13 @@ def print_table(results, tc, join):
     else:
         print("\n(c) frame-scoped evaluation, 50 rules, 20 detections a frame (target p99 <= 200 us)")
         print(f"{'static facts':>12} {'frames':>7} {'p50 wall':>9} {'p99 wall':>9} "
-              f"{'p50 CPU':>9} {'p99 CPU':>9}  (microseconds)")
+              f"{'p50 CPU':>9} {'p99 CPU':>9}  (microseconds)  static index MiB")
         for e in frame:
+            mib = e.get("static_index_mib")
             print(f"{e.get('static_facts', 0):12.0f} {e.get('frames', 0):7.0f} "
                   f"{e.get('p50_us', 0):9.1f} {e.get('p99_us', 0):9.1f} "
-                  f"{e.get('cpu_p50_us', 0):9.1f} {e.get('cpu_p99_us', 0):9.1f}")
+                  f"{e.get('cpu_p50_us', 0):9.1f} {e.get('cpu_p99_us', 0):9.1f}  "
+                  f"{'' if mib is None else f'{mib:.2f}'}")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -267,6 +267,10 @@ void BM_FrameScoped(benchmark::State& state) {
   state.counters["cpu_p99_us"] = Percentile(frame_cpu_us, 0.99);
   state.counters["frames"] = static_cast<double>(frame_us.size());
   state.counters["static_facts"] = static_facts;
+  // Memory the frames' static lookups read (rules/static_index.h): against
+  // the per-core cache size, it explains how the frame cost grows.
+  state.counters["static_index_mib"] =
+      static_cast<double>(session.engine().StaticIndexBytes()) / (1 << 20);
   state.counters["accepted_per_frame"] =
       static_cast<double>(accepted_total) / static_cast<double>(state.iterations() * kFrames);
 }
