@@ -24,6 +24,8 @@ struct PlanArgs {
   std::string map_path, belief_path, rules_dir;
   plan::PlannerOptions options;
   double bin_theta_degrees = 10.0;
+  double p_detect = plan::kDefaultPDetect;
+  bool p_detect_given = false;  // --p-detect overrides the map's camera
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -31,6 +33,7 @@ void RunPlan(PlanArgs a) {
   if (!std::isfinite(a.bin_theta_degrees) || a.bin_theta_degrees <= 0)
     ThrowInput("plan: --bin-theta must be a number of degrees > 0");
   a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
+  if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
   map::Map map = map::LoadMap(a.map_path);
   localize::BeliefFile belief = localize::ReadBeliefFile(a.belief_path);
   if (!belief.map.empty() && belief.map != map.name)
@@ -56,9 +59,19 @@ void RunPlan(PlanArgs a) {
                       static_cast<int64_t>(s.outcomes), s.moved_entropy, s.blocked_weight,
                       predictor.Describe(s.likely_observation)});
   }
-  if (a.format == OutputFormat::kTable)
+  if (a.format == OutputFormat::kTable) {
     std::cout << "belief: " << belief.particles.size() << " particles, entropy "
               << planner.Entropy(belief.particles) << " nats; planned in " << ms << " ms\n";
+    const plan::ConfusionModel& c = planner.confusion();
+    std::cout << "sensor: p_detect (" << c.DetectSource() << ")";
+    for (size_t d = 0; d < map.symbols.distance.size(); ++d)
+      std::cout << " " << map.symbols.distance[d].name << " "
+                << c.DetectProbability(static_cast<int>(d));
+    std::cout << "; an empty frame "
+              << (c.EmptyObservationInforms() ? "is evidence (negative information)"
+                                              : "leaves the belief unchanged")
+              << "\n";
+  }
   PrintTable(t, a.format, std::cout);
 }
 
@@ -86,9 +99,11 @@ void RegisterPlanCommands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--alpha", args->options.alpha, "weight of the information gain (eq 20)")
       ->capture_default_str();
-  cmd->add_option("--p-detect", args->options.confusion.p_detect,
-                  "sensor model: probability that a visible landmark is detected")
-      ->capture_default_str();
+  CLI::Option* p_detect = cmd->add_option(
+      "--p-detect", args->p_detect,
+      "sensor model: probability that a visible landmark is detected, for every distance\n"
+      "(default: the map camera's p_detect_near/far at each distance symbol's reference\n"
+      "distance when the map gives them, else 0.9)");
   cmd->add_option("--p-symbol", args->options.confusion.p_symbol_correct,
                   "sensor model: probability that a distance/bearing/relation symbol is right")
       ->capture_default_str();
@@ -101,7 +116,10 @@ void RegisterPlanCommands(CLI::App& app) {
                   "entropy histogram heading bin, degrees (eq 15)")
       ->capture_default_str();
   AddFormatOption(cmd, &args->format);
-  cmd->callback([args] { RunPlan(*args); });
+  cmd->callback([args, p_detect] {
+    args->p_detect_given = p_detect->count() > 0;
+    RunPlan(*args);
+  });
 }
 
 }  // namespace semloc::cli

@@ -38,7 +38,8 @@ struct SimArgs {
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0;
   int forward_steps = 3;
   uint64_t seed = 1;
-  bool json = false, no_filter = false, noise_free = false;
+  bool json = false, no_filter = false, noise_free = false, no_negative = false;
+  double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -54,6 +55,9 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.plausibility_filter = !a.no_filter;
   o.rules_dir = a.rules_dir;
   if (a.noise_free) o.simulator = sim::SimulatorOptions::NoiseFree();
+  if (a.p_detect_near >= 0) o.simulator.p_detect_near = a.p_detect_near;
+  if (a.p_detect_far >= 0) o.simulator.p_detect_far = a.p_detect_far;
+  o.measurement.negative_information = !a.no_negative;
   o.filter.particles = o.filter.max_particles = a.particles;
   o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
   o.planner.actions.max_forward_steps = a.forward_steps;
@@ -176,6 +180,7 @@ struct SceneArgs {
   std::string map_path, out_dir, rules_dir, first_class = "doorplate_a", node;
   int heading = -1, particles = 5000, observations = 3;
   uint64_t seed = 1;
+  bool no_negative = false;
 };
 
 void RegisterScene(CLI::App* sim) {
@@ -197,6 +202,8 @@ void RegisterScene(CLI::App* sim) {
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
+  cmd->add_flag("--no-negative-information", args->no_negative,
+                "the filter ignores landmarks it predicts in view but the frame lacks");
   cmd->callback([args] {
     map::Map map = map::LoadMap(args->map_path);
     sim::PaperSceneOptions o;
@@ -208,6 +215,7 @@ void RegisterScene(CLI::App* sim) {
     o.seed = args->seed;
     o.rules_dir = args->rules_dir;
     o.out_dir = args->out_dir;
+    o.measurement.negative_information = !args->no_negative;
     std::cout << sim::RunPaperScene(map, o).ToJson().dump(2) << "\n";
   });
 }
@@ -243,6 +251,17 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--no-filter", args->no_filter,
                 "skip the plausibility filter: every detection reaches the localizer");
   cmd->add_flag("--noise-free", args->noise_free, "exact motion and detections, nothing else");
+  cmd->add_option("--p-detect-near", args->p_detect_near,
+                  "simulated camera: p_detect at min range (default: the map camera's "
+                  "p_detect_near, else 0.95)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--p-detect-far", args->p_detect_far,
+                  "simulated camera: p_detect at max range (default: the map camera's "
+                  "p_detect_far, else 0.6)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--no-negative-information", args->no_negative,
+                "the filter ignores landmarks it predicts in view but the frame lacks, even "
+                "when the map knows p_detect (for comparisons)");
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");

@@ -29,6 +29,9 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
     : map_(map), options_(options) {
   if (!(options_.z_rand > 0)) ThrowInput("measurement model: z_rand must be positive");
   if (!(options_.cache_cell > 0)) ThrowInput("measurement model: cache cell must be positive");
+  if (!(options_.miss_floor > 0 && options_.miss_floor <= 1))
+    ThrowInput("measurement model: miss_floor must lie in (0, 1]");
+  negative_ = options_.negative_information && map.camera.KnowsDetectionProbability();
   for (const map::Landmark& l : map.landmarks) {
     auto [it, added] = class_of_.emplace(l.cls, static_cast<int>(class_of_.size()));
     landmark_class_.push_back(it->second);
@@ -80,11 +83,14 @@ const std::vector<LandmarkModel::CellEntry>& LandmarkModel::CellCandidates(const
     // leaves a pose of this cell outside them.
     const double slack = 1e-6 * (1 + std::abs(centre.x) + std::abs(centre.y));
     for (int i : map_.LandmarksNear(centre, radius)) {
-      if (!class_observed_[landmark_class_[i]]) continue;
-      bool clear = sight_needed_ && options_.cache_sight &&
+      // Landmarks of unreported classes matter only to negative information,
+      // which always asks whether they are visible.
+      bool observed = class_observed_[landmark_class_[i]] != 0;
+      if (!observed && !negative_) continue;
+      bool clear = (observed ? sight_needed_ : true) && options_.cache_sight &&
                    SightClearFromCell(cx * cell - slack, cy * cell - slack, (cx + 1) * cell + slack,
                                       (cy + 1) * cell + slack, i);
-      it->second.push_back({i, clear});
+      it->second.push_back({i, clear, observed});
     }
   }
   return it->second;
@@ -125,6 +131,7 @@ bool LandmarkModel::SightClearFromCell(double x0, double y0, double x1, double y
 
 void LandmarkModel::FindCandidates(const Pose2& pose) {
   candidates_.clear();
+  unreported_.clear();
   const std::vector<CellEntry>& cell = CellCandidates(pose);
   double c = std::cos(pose.theta), s = std::sin(pose.theta);
   for (const CellEntry& e : cell) {
@@ -139,8 +146,47 @@ void LandmarkModel::FindCandidates(const Pose2& pose) {
     bool in_cone = cone_cos_ >= 0 ? lx > 0 && lx * lx >= cone_cos_ * cone_cos_ * r2
                                   : lx >= 0 || lx * lx <= cone_cos_ * cone_cos_ * r2;
     if (!in_cone) continue;
-    candidates_.push_back({i, landmark_class_[i], wx, wy, lx, ly, r2, e.sight_clear});
+    (e.observed ? candidates_ : unreported_)
+        .push_back({i, landmark_class_[i], wx, wy, lx, ly, r2, e.sight_clear});
   }
+}
+
+double LandmarkModel::MissFactor(const Pose2& pose) const {
+  // Eq 9, p(o | x, m) = exp(-||o - o_x||^2), compares the whole class
+  // vector: a class the pose predicts but the frame lacks counts as much as
+  // one reported but not predicted. With the camera's detection probability
+  // known, that component is the probability of the miss itself: a landmark
+  // in view at range r goes unreported with 1 - p_detect(r), mixed with
+  // miss_floor for "hidden by something unmapped, or gone" (the header
+  // comment), so that a map error costs a pose a bounded factor.
+  // Each landmark in view is reported independently with p_detect(r) (the
+  // camera's sensor model), so the probability that none of the unreported
+  // ones was reported is the product over landmarks, not over classes: two
+  // look-alikes in view and neither reported is less likely than one.
+  // Landmarks of reported classes are left out: the detections are
+  // associated by mixture, so which of them went unreported is unknown.
+  const double floor = options_.miss_floor;
+  double factor = 1.0;
+  for (const Candidate& c : unreported_) {
+    if (!CandidateVisible(pose, c)) continue;
+    double p_detect = map_.camera.DetectionProbability(std::sqrt(c.r2));
+    factor *= floor + (1 - floor) * (1 - p_detect);
+  }
+  return factor;
+}
+
+LikelihoodTerms LandmarkModel::Terms(const Pose2& pose) {
+  LikelihoodTerms t;
+  if (!informative()) return t;
+  FindCandidates(pose);
+  if (!dets_.empty()) t.detections = DetectionLikelihood(pose);
+  if (negative_) t.negative = MissFactor(pose);
+  return t;
+}
+
+double LandmarkModel::Likelihood(const Pose2& pose) {
+  LikelihoodTerms t = Terms(pose);
+  return t.detections * t.negative;
 }
 
 bool LandmarkModel::CandidateVisible(const Pose2& pose, const Candidate& c) const {
@@ -206,9 +252,7 @@ void ContextualModel::PrepareFrame() {
   }
 }
 
-double ContextualModel::Likelihood(const Pose2& pose) {
-  if (dets_.empty()) return 1.0;
-  FindCandidates(pose);
+double ContextualModel::DetectionLikelihood(const Pose2& pose) {
   size_t nc = candidates_.size();
   dsym_.resize(nc);
   bsym_.resize(nc);
@@ -292,9 +336,7 @@ void MetricModel::PrepareFrame() {
     inv_sigma_r_.push_back(1.0 / (map_.symbols.sigma_r0 + map_.symbols.sigma_r_per_m * d.range));
 }
 
-double MetricModel::Likelihood(const Pose2& pose) {
-  if (dets_.empty()) return 1.0;
-  FindCandidates(pose);
+double MetricModel::DetectionLikelihood(const Pose2& /*pose*/) {
   double weight = 1.0;
   for (size_t j = 0; j < dets_.size(); ++j) {
     const MatchedDetection& d = dets_[j];

@@ -24,6 +24,20 @@
 //    z_rand + p(o|z) * term(x), term in [0, 1], so one bad detection scales a
 //    particle's weight by at most 1/z_rand instead of zeroing it, and a low
 //    recognition score p(o|z) flattens the detection's influence.
+//  - Negative information (eq 9 over the whole class vector), only when the
+//    map's camera knows its detection probability p_detect(r)
+//    (map::Camera::KnowsDetectionProbability): every landmark that the map
+//    says is visible from the pose (Map::Visible: fov, range, height, facing,
+//    walls) but whose class the frame did not report multiplies the pose's
+//    likelihood by the probability of missing it,
+//        miss_floor + (1 - miss_floor) * (1 - p_detect(r_a)),
+//    the mixture of "the landmark is hidden by something the map does not
+//    hold (a person, an open door) or gone, and then missed for certain"
+//    (probability miss_floor) and "in view and missed" (1 - p_detect). One
+//    missed landmark thus scales a weight by at least miss_floor, never to 0
+//    (the same role z_rand plays for detections). The factor is applied on
+//    frames with no detection too (informative()). Without p_detect the
+//    models draw nothing from unreported landmarks, as before.
 // Parameters (sigmas, symbol thresholds, field of view, range) come from the
 // map's camera and symbol definitions.
 //
@@ -46,11 +60,24 @@
 namespace semloc::localize {
 
 struct MeasurementOptions {
-  double z_rand = 0.05;     // outlier floor per detection (see above)
+  double z_rand = 0.05;  // outlier floor per detection (see above)
+  // Probability that a landmark the map shows in view is hidden or gone (see
+  // above): the floor of the factor of one missed landmark, in (0, 1].
+  double miss_floor = 0.05;
+  // Apply negative information when the map knows p_detect (false: never,
+  // for comparisons).
+  bool negative_information = true;
   double cache_cell = 1.0;  // metres; candidate cache cell
   // Per frame and cache cell, decide once per landmark whether walls can
   // block its sight lines (exact; false tests every pose with Map::Visible).
   bool cache_sight = true;
+};
+
+// The two factors of p(z | x, m): the matched detections' terms and the
+// negative information of the landmarks in view that were not reported.
+struct LikelihoodTerms {
+  double detections = 1;
+  double negative = 1;
 };
 
 class MeasurementModel {
@@ -61,8 +88,15 @@ class MeasurementModel {
   virtual int BeginFrame(std::span<const log::Detection> detections) = 0;
   // Number of matched detections of the current frame.
   virtual int matched() const = 0;
-  // p(z | x, m) of the current frame's matched detections (1 when none).
+  // True when the current frame can tell poses apart: it has matched
+  // detections, or the model applies negative information (then a frame
+  // with no detection says which landmarks the robot does not see).
+  virtual bool informative() const { return matched() > 0; }
+  // p(z | x, m) of the current frame (1 when it is not informative).
   virtual double Likelihood(const Pose2& pose) = 0;
+  // Likelihood(pose) split into its factors (product = Likelihood); the
+  // default has no negative information.
+  virtual LikelihoodTerms Terms(const Pose2& pose) { return {Likelihood(pose), 1.0}; }
 };
 
 // Common part: class table, detection matching, candidate landmarks.
@@ -71,16 +105,23 @@ class LandmarkModel : public MeasurementModel {
   LandmarkModel(const map::Map& map, MeasurementOptions options);
   int BeginFrame(std::span<const log::Detection> detections) override;
   int matched() const override { return static_cast<int>(dets_.size()); }
+  bool informative() const override { return !dets_.empty() || negative_; }
+  // Terms(pose).detections * Terms(pose).negative.
+  double Likelihood(const Pose2& pose) final;
+  LikelihoodTerms Terms(const Pose2& pose) final;
 
   const map::Map& map() const { return map_; }
+  // True when the model applies negative information (the map knows
+  // p_detect and the options allow it).
+  bool negative_information() const { return negative_; }
 
  protected:
   struct MatchedDetection {
     int cls = 0;  // class index
     double score = 1, range = 0, bearing = 0;
   };
-  // A landmark of an observed class within max range of the pose, in the
-  // robot frame (x forward, y left).
+  // A landmark within max range of the pose, in the robot frame (x
+  // forward, y left).
   struct Candidate {
     int landmark = 0;
     int cls = 0;
@@ -93,8 +134,15 @@ class LandmarkModel : public MeasurementModel {
   };
   // Hook for the models' per-frame tables.
   virtual void PrepareFrame() {}
-  // Fills candidates_ for `pose`.
+  // The matched detections' factor of p(z | x, m) for `pose` (dets_ not
+  // empty); candidates_ already holds FindCandidates(pose).
+  virtual double DetectionLikelihood(const Pose2& pose) = 0;
+  // Fills candidates_ (landmarks of observed classes inside the widened
+  // view cone) and, with negative information, unreported_ (landmarks of
+  // the other classes inside the field of view) for `pose`.
   void FindCandidates(const Pose2& pose);
+  // The negative-information factor (header comment) over unreported_.
+  double MissFactor(const Pose2& pose) const;
 
   const map::Map& map_;
   MeasurementOptions options_;
@@ -103,6 +151,8 @@ class LandmarkModel : public MeasurementModel {
   std::vector<MatchedDetection> dets_;
   std::vector<char> class_observed_;
   std::vector<Candidate> candidates_;
+  std::vector<Candidate> unreported_;  // per pose, with negative information
+  bool negative_ = false;
   double max_range2_ = 0, min_range2_ = 0;
   double cone_cos_ = -1;       // cos of the candidate cone's half angle
   bool sight_needed_ = false;  // set by models that use Candidate::sight_clear
@@ -115,6 +165,7 @@ class LandmarkModel : public MeasurementModel {
   struct CellEntry {
     int landmark = 0;
     bool sight_clear = false;
+    bool observed = false;  // its class is among the frame's detections
   };
   const std::vector<CellEntry>& CellCandidates(const Pose2& pose);
   // True when no wall meets the convex hull of the cell [x0, x1] x [y0, y1]
@@ -148,16 +199,20 @@ class LandmarkModel : public MeasurementModel {
 //    sum over a is capped at 1.
 //  - object term eq 9: exp(-||o - o_x||^2) on the observed class: 1 when the
 //    map says a landmark of class c is visible from the pose (Map::Visible:
-//    field of view, range, height, facing, walls), exp(-1) when not. Classes
-//    visible but not observed are not penalised: cameras miss detections.
+//    field of view, range, height, facing, walls), exp(-1) when not. The
+//    classes the pose predicts but the frame does not report are eq 9's
+//    other components: with p_detect known they are the negative-information
+//    factor of LandmarkModel (per landmark, 1 - p_detect(r) instead of a
+//    fixed exp(-1)); without it they are not penalised (cameras miss
+//    detections at a rate nobody stated).
 class ContextualModel : public LandmarkModel {
  public:
   ContextualModel(const map::Map& map, MeasurementOptions options = {});
-  double Likelihood(const Pose2& pose) override;
   const context::SymbolModel& symbols() const { return symbols_; }
 
  private:
   void PrepareFrame() override;
+  double DetectionLikelihood(const Pose2& pose) override;
   context::SymbolModel symbols_;
   int nd_ = 0;  // distance symbols
   // Per matched detection: E f_c tables over the predicted symbol.
@@ -182,13 +237,14 @@ class ContextualModel : public LandmarkModel {
 // capped at 1, with sigma_r = sigma_r0 + sigma_r_per_m * r~ and sigma_w =
 // sigma_omega from the map's symbol noise (the same noise the contextual
 // model's eqs 6-7 use), and the same recognition weight and floor.
+// With p_detect known it applies the same negative information.
 class MetricModel : public LandmarkModel {
  public:
   MetricModel(const map::Map& map, MeasurementOptions options = {});
-  double Likelihood(const Pose2& pose) override;
 
  private:
   void PrepareFrame() override;
+  double DetectionLikelihood(const Pose2& pose) override;
   std::vector<double> inv_sigma_r_;
   double inv_sigma_w_ = 0;
 };

@@ -83,35 +83,47 @@ double ParticleFilter::EffectiveSampleSize() const {
 UpdateResult ParticleFilter::Update(MeasurementModel& model) {
   UpdateResult r;
   int n_det = model.matched();
-  if (n_det == 0 || particles_.empty()) {
+  if (!model.informative() || particles_.empty()) {
     r.ess = EffectiveSampleSize();
     return r;
   }
-  double mean = 0;
+  double mean = 0, mean_detections = 0;
   for (Particle& p : particles_) {
     // p(z | x, m) times the map prior: a particle the odometry carried out of
     // the free space (through a wall, off the corridors) is not a place the
     // robot can be.
-    double l = model.Likelihood(p.pose);
+    LikelihoodTerms t = model.Terms(p.pose);
+    double l = t.detections;
     if (options_.outside_free_space_weight < 1 && !map_.InFreeSpace(p.pose.position()))
       l *= options_.outside_free_space_weight;
+    mean_detections += p.weight * l;
+    l *= t.negative;
     mean += p.weight * l;
     p.weight *= l;
   }
   r.mean_likelihood = mean;
   Normalize();
-  // Per-detection geometric mean so that w_slow / w_fast compare frames with
-  // different numbers of detections on one scale.
-  double w_avg = std::pow(mean, 1.0 / n_det);
-  if (w_slow_ == 0) {
-    w_slow_ = w_fast_ = w_avg;
-  } else {
-    w_slow_ += options_.alpha_slow * (w_avg - w_slow_);
-    w_fast_ += options_.alpha_fast * (w_avg - w_fast_);
+  // Recovery statistics from the detections only: per detection, as a
+  // geometric mean, so that w_slow / w_fast compare frames with different
+  // numbers of detections on one scale. The negative-information factor
+  // stays out: its size depends on how many landmarks the particles predict
+  // in view, not on how well the belief explains the frame, and a robot
+  // turning towards a blank wall must not look kidnapped. A frame with no
+  // detection (only negative information) leaves w_slow, w_fast alone and
+  // injects no random particle when it resamples.
+  double inject = 0;
+  if (n_det > 0) {
+    double w_avg = std::pow(mean_detections, 1.0 / n_det);
+    if (w_slow_ == 0) {
+      w_slow_ = w_fast_ = w_avg;
+    } else {
+      w_slow_ += options_.alpha_slow * (w_avg - w_slow_);
+      w_fast_ += options_.alpha_fast * (w_avg - w_fast_);
+    }
+    inject = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
   }
   r.ess = EffectiveSampleSize();
   if (r.ess < options_.ess_threshold * particles_.size()) {
-    double inject = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
     // KLD: size the new set from the bins a same-size resample occupies.
     int k = OccupiedBinsAfterResample(static_cast<int>(particles_.size()));
     int target = std::clamp(KldBound(k, options_.kld_epsilon, options_.kld_z),

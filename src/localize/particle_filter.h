@@ -1,9 +1,12 @@
 // ParticleFilter: Monte Carlo localization (paper section II.B, eqs 12-14)
 // on a map, with the machinery AMCL users expect:
 //  - prediction with the odometry model (motion_model.h);
-//  - importance weights from a MeasurementModel (eq 13), times the map
-//    prior (outside_free_space_weight for a pose outside the free space),
-//    multiplied into the particles' weights and normalised;
+//  - importance weights from a MeasurementModel (eq 13, with the negative
+//    information of eq 9 when the model has it), times the map prior
+//    (outside_free_space_weight for a pose outside the free space),
+//    multiplied into the particles' weights and normalised, on every frame
+//    the model calls informative() (a frame with no detection is when the
+//    model applies negative information);
 //  - low-variance (systematic) resampling, only when the effective sample
 //    size 1 / sum w^2 falls below ess_threshold * N;
 //  - KLD-adaptive particle count (Fox 2003): at each resampling the number of
@@ -11,10 +14,13 @@
 //    (bin_xy x bin_xy x bin_theta) of the resampled set, clamped to
 //    [min_particles, max_particles];
 //  - recovery (AMCL's augmented MCL): running averages w_slow, w_fast of the
-//    frame's mean likelihood (taken per detection, as a geometric mean, so
-//    that frames with many detections do not look "worse"); at resampling
+//    frame's mean likelihood of its detections (taken per detection, as a
+//    geometric mean, so that frames with many detections do not look
+//    "worse"; without the negative-information factor, whose size depends
+//    on how many landmarks the particles predict in view); at resampling
 //    each particle is replaced with probability max(0, 1 - w_fast / w_slow)
-//    by a uniform draw from the map's free space.
+//    by a uniform draw from the map's free space. Frames with no detection
+//    neither update w_slow, w_fast nor inject.
 // Entropy (eq 15) is the discrete entropy -sum p log p (nats) of the weights
 // on the same histogram (xy cells of bin_xy, theta bins of bin_theta).
 // The estimate is the weighted mean of the heaviest cluster: xy cells of
@@ -71,7 +77,7 @@ struct Estimate {
 };
 
 struct UpdateResult {
-  double mean_likelihood = 0;  // sum_i w_i p(z | x_i) before normalising
+  double mean_likelihood = 0;  // sum_i w_i p(z | x_i) before normalising (all factors)
   double ess = 0;              // after the update, before any resampling
   bool resampled = false;
   int injected = 0;  // random particles injected
@@ -86,8 +92,9 @@ class ParticleFilter {
   void InitAround(const Pose2& pose, double sigma_xy, double sigma_theta);
 
   void Predict(const Pose2& increment);
-  // Weights the particles by `model` for its current frame (a frame with no
-  // matched detection changes nothing) and resamples when the ESS is low.
+  // Weights the particles by `model` for its current frame (a frame the
+  // model says is not informative changes nothing) and resamples when the
+  // ESS is low.
   UpdateResult Update(MeasurementModel& model);
 
   double EffectiveSampleSize() const;

@@ -5,5 +5,6 @@ semloc_library(plan
   SOURCES candidate_grid.cc actions.cc observation_predictor.cc sensor_confusion.cc histogram_entropy.cc planner.cc
   DEPS semloc_common semloc_map semloc_contextmap semloc_localize)
 semloc_test(semloc_plan_test
-  SOURCES actions_test.cc observation_predictor_test.cc planner_test.cc plan_cli_test.cc
+  SOURCES actions_test.cc observation_predictor_test.cc sensor_confusion_test.cc planner_test.cc
+          plan_cli_test.cc
   DEPS semloc_plan semloc_test_support)

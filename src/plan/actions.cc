@@ -1,5 +1,6 @@
 #include "plan/actions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -84,6 +85,16 @@ std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, i
   return out;
 }
 
+double TurnedHeading(double theta, int sector) {
+  constexpr double kPi = std::numbers::pi;
+  const double a = theta + sector * kPi / 4;
+  // With theta in (-pi, pi] and sector in 0..7, a lies in (-pi, 3 pi):
+  // std::remainder(a, 2 pi) is a itself up to pi and a - 2 pi beyond, a
+  // subtraction that is exact (Sterbenz: a is within a factor 2 of 2 pi).
+  if (theta > -kPi && theta <= kPi && sector >= 0 && sector <= 7) return a > kPi ? a - 2 * kPi : a;
+  return NormalizeAngle(a);
+}
+
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action) {
   if (action.kind == Action::Kind::kTurn)
     return {{pose.x, pose.y, NormalizeAngle(pose.theta + action.sector * std::numbers::pi / 4)},
@@ -100,6 +111,11 @@ ActionModel::ActionModel(const map::Map& map, int max_forward_steps)
     : map_(map), max_steps_(std::max(0, max_forward_steps)) {
   ForwardSamples(map.step_length, max_steps_, samples_, step_end_);
   if (map.edges.empty()) return;
+  for (const map::Edge& e : map.edges)
+    segments_.push_back({{map.nodes[e.from].x, map.nodes[e.from].y},
+                         {map.nodes[e.to].x, map.nodes[e.to].y},
+                         e.width / 2,
+                         (e.width / 2) * (e.width / 2)});
   // The raster covers every corridor: outside it nothing is free.
   Vec2 lo{map.nodes.empty() ? 0 : map.nodes[0].x, map.nodes.empty() ? 0 : map.nodes[0].y};
   Vec2 hi = lo;
@@ -131,14 +147,26 @@ bool ActionModel::InFreeSpace(Vec2 p, double* clearance) const {
   if (!corridors_.Contains(p)) return false;
   bool inside = false;
   for (int i : corridors_.At(p)) {
-    const map::Edge& e = map_.edges[i];
-    // Map::InFreeSpace's test, term for term.
-    const double d = PointSegmentDistance(p, {map_.nodes[e.from].x, map_.nodes[e.from].y},
-                                          {map_.nodes[e.to].x, map_.nodes[e.to].y});
-    if (d <= e.width / 2) {
-      inside = true;
-      *clearance = std::max(*clearance, e.width / 2 - d);
+    const Segment& e = segments_[i];
+    // Map::InFreeSpace's test (distance <= width / 2) on the squared
+    // distance, with the std::hypot distance it uses, term for term, only
+    // where the two could disagree (within 1e-12 of the corridor's edge).
+    const Vec2 ab = e.b - e.a;
+    const double len2 = ab.Dot(ab);
+    const double t = len2 > 0 ? std::clamp((p - e.a).Dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec2 off = p - (e.a + ab * t);
+    const double d2 = off.Dot(off);
+    double d;
+    if (d2 > e.half2 * (1 + 1e-12)) {
+      continue;
+    } else if (d2 < e.half2 * (1 - 1e-12)) {
+      d = std::sqrt(d2);  // a clearance estimate only: ForwardWalk keeps a margin
+    } else {
+      d = PointSegmentDistance(p, e.a, e.b);
+      if (!(d <= e.half)) continue;
     }
+    inside = true;
+    *clearance = std::max(*clearance, e.half - d);
   }
   return inside;
 }

@@ -52,6 +52,11 @@ inline constexpr double kForwardSample = 0.1;
 
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action);
 
+// The heading after turn `sector`: NormalizeAngle(theta + sector * pi/4),
+// bit for bit, without std::remainder when theta is already in (-pi, pi]
+// (then one exact subtraction normalises the sum).
+double TurnedHeading(double theta, int sector);
+
 // Outcomes of forward 1..max_steps from `pose` (out[k - 1] is forward k).
 std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps);
 // The same into `out` (resized), without allocating when it has the capacity.
@@ -90,6 +95,11 @@ class ActionModel {
   int max_steps_;
   std::vector<double> samples_;
   std::vector<int> step_end_;
+  struct Segment {
+    Vec2 a, b;           // the edge's centre line
+    double half, half2;  // width / 2 and its square
+  };
+  std::vector<Segment> segments_;  // by edge index
   CandidateGrid corridors_;
 };
 

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "common/error.h"
 
@@ -195,6 +199,37 @@ TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
         ASSERT_EQ(fast.pose.y, slow.pose.y);
         ASSERT_EQ(fast.blocked, slow.blocked);
       }
+    }
+}
+
+}  // namespace
+}  // namespace semloc::plan
+
+namespace semloc::plan {
+namespace {
+
+// The planner's fast turn equals ApplyAction's NormalizeAngle bit for bit,
+// on random headings, the edges of (-pi, pi] and headings outside it.
+TEST(ActionsTest, TurnedHeadingIsNormalizeAngleBitForBit) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> inside(-kPi, kPi), outside(-20, 20);
+  std::vector<double> thetas = {kPi,
+                                -kPi,
+                                std::nextafter(-kPi, 0.0),
+                                std::nextafter(kPi, 0.0),
+                                0.0,
+                                -0.0,
+                                kPi / 4,
+                                -3 * kPi / 4,
+                                3 * kPi / 4,
+                                std::nextafter(kPi / 4, 1.0)};
+  for (int i = 0; i < 20000; ++i) thetas.push_back(i % 4 == 0 ? outside(rng) : inside(rng));
+  for (double theta : thetas)
+    for (int sector = 0; sector < 8; ++sector) {
+      const double expected = NormalizeAngle(theta + sector * kPi / 4);
+      const double got = TurnedHeading(theta, sector);
+      EXPECT_EQ(std::bit_cast<uint64_t>(got), std::bit_cast<uint64_t>(expected))
+          << theta << " " << sector;
     }
 }
 

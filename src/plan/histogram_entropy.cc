@@ -6,11 +6,15 @@
 
 namespace semloc::plan {
 
-int64_t HistogramBinKey(const Pose2& p, const HistogramBins& bins) {
+int64_t HistogramXYKey(Vec2 p, const HistogramBins& bins) {
   int64_t bx = static_cast<int64_t>(std::floor(p.x / bins.bin_xy)) & 0x1fffff;
   int64_t by = static_cast<int64_t>(std::floor(p.y / bins.bin_xy)) & 0x1fffff;
-  int64_t bt = static_cast<int64_t>(std::floor((p.theta + std::numbers::pi) / bins.bin_theta));
-  return (bx << 42) | (by << 21) | (bt & 0x1fffff);
+  return (bx << 42) | (by << 21);
+}
+
+int64_t HistogramThetaKey(double theta, const HistogramBins& bins) {
+  int64_t bt = static_cast<int64_t>(std::floor((theta + std::numbers::pi) / bins.bin_theta));
+  return bt & 0x1fffff;
 }
 
 double HistogramEntropy(std::vector<std::pair<int64_t, double>>& keyed) {

@@ -25,8 +25,14 @@ struct HistogramBins {
   double bin_theta = 10.0 * 3.14159265358979 / 180;  // radians
 };
 
-// The bin of a pose (ParticleFilter::BinKey's packing).
-int64_t HistogramBinKey(const Pose2& pose, const HistogramBins& bins);
+// The bin of a pose (ParticleFilter::BinKey's packing): the xy part and the
+// heading part or-ed together, so that poses sharing a position (turns)
+// can share the xy part.
+int64_t HistogramXYKey(Vec2 position, const HistogramBins& bins);
+int64_t HistogramThetaKey(double theta, const HistogramBins& bins);
+inline int64_t HistogramBinKey(const Pose2& pose, const HistogramBins& bins) {
+  return HistogramXYKey(pose.position(), bins) | HistogramThetaKey(pose.theta, bins);
+}
 
 // Eq 15 over (bin key, weight) pairs; sorts `keyed` in place.
 double HistogramEntropy(std::vector<std::pair<int64_t, double>>& keyed);

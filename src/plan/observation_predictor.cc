@@ -195,7 +195,9 @@ ObservationPredictor::ObservationPredictor(contextmap::ContextualMap& contextual
 }
 
 int ObservationPredictor::NearestSector(double theta) {
-  long k = std::lround(NormalizeAngle(theta) / (std::numbers::pi / 4));
+  // NormalizeAngle is the identity on (-pi, pi]; skip its std::remainder.
+  if (!(theta > -std::numbers::pi && theta <= std::numbers::pi)) theta = NormalizeAngle(theta);
+  long k = std::lround(theta / (std::numbers::pi / 4));
   return static_cast<int>(((k % 8) + 8) % 8);
 }
 
@@ -204,12 +206,25 @@ int ObservationPredictor::NearestNode(const Pose2& pose) const {
   if (!node_grid_.Contains(p)) return map_.NearestNode(p);
   std::span<const int> candidates = node_grid_.At(p);
   if (candidates.size() == 1) return candidates[0];  // most cells: one Voronoi region
-  int best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
+  // Map::NearestNode's order (std::hypot distance, ties to the lower index)
+  // on squared distances; hypot itself only where the two could disagree
+  // (squared distances within 1e-12 of each other).
+  int best = -1;
+  Vec2 best_off;
+  double best_d2 = 0;
   for (int i : candidates) {
-    // Map::NearestNode's comparison, term for term.
-    const double d = (Vec2{map_.nodes[i].x, map_.nodes[i].y} - p).Norm();
-    if (d < best_d || (d == best_d && i < best)) best_d = d, best = i;
+    const Vec2 off = Vec2{map_.nodes[i].x, map_.nodes[i].y} - p;
+    const double d2 = off.Dot(off);
+    bool better;
+    if (best < 0 || d2 < best_d2 * (1 - 1e-12)) {
+      better = true;
+    } else if (d2 > best_d2 * (1 + 1e-12)) {
+      better = false;
+    } else {
+      const double d = off.Norm(), best_d = best_off.Norm();
+      better = d < best_d || (d == best_d && i < best);
+    }
+    if (better) best = i, best_off = off, best_d2 = d2;
   }
   return best;
 }

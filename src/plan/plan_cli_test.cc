@@ -2,8 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
+#include "common/text.h"
 #include "support/process.h"
 
 namespace semloc::plan {
@@ -55,6 +59,59 @@ TEST(PlanCliTest, PrintsEveryActionBestFirst) {
   // Two equally likely modes: no action can gain more than log 2.
   EXPECT_LE(rows[0]["information_gain"].get<double>(), std::log(2.0) + 1e-9);
   EXPECT_GT(rows[0]["information_gain"].get<double>(), 0.0);
+}
+
+// The table's sensor line says where p_detect came from and whether an
+// empty frame is evidence; a map that knows p_detect changes the gains.
+TEST(PlanCliTest, PDetectComesFromTheMapUnlessGiven) {
+  const std::string dir = MakeTempDir("plan_cli_pdetect");
+  WriteFile(dir + "/belief.json", TwoModeBelief());
+  // Copies of paper_corridor.json without and with the camera's p_detect.
+  nlohmann::json doc = nlohmann::json::parse(ReadFile(SourcePath("data/maps/paper_corridor.json")));
+  doc.erase("$schema");
+  doc["camera"].erase("p_detect_near");
+  doc["camera"].erase("p_detect_far");
+  WriteFile(dir + "/plain.json", doc.dump());
+  doc["camera"]["p_detect_near"] = 0.95;
+  doc["camera"]["p_detect_far"] = 0.5;
+  WriteFile(dir + "/known.json", doc.dump());
+  const std::string plain = dir + "/plain.json", known = dir + "/known.json";
+  auto run = [&](const std::string& map, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"plan", "--map", map, "--belief", dir + "/belief.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return RunSemloc(args);
+  };
+  auto r = run(plain, {});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("p_detect (default) nearby 0.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("leaves the belief unchanged"), std::string::npos) << r.out;
+  r = run(known, {});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("p_detect (map)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("is evidence"), std::string::npos) << r.out;
+  r = run(known, {"--p-detect", "0.9"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("p_detect (set) nearby 0.9 near 0.9 far 0.9"), std::string::npos) << r.out;
+
+  // Same p_detect (0.9) on both maps: only the empty outcome's treatment
+  // differs. The belief has two bins, so every posterior's entropy is at
+  // most the moved belief's: the Bayes update can only add information.
+  auto gains = [&](const std::string& map) {
+    auto res = run(map, {"--p-detect", "0.9", "--format", "json"});
+    EXPECT_EQ(res.exit_code, 0) << res.err;
+    std::map<std::string, double> out;
+    for (const auto& row : nlohmann::json::parse(res.out))
+      out[row["action"].get<std::string>()] = row["information_gain"].get<double>();
+    return out;
+  };
+  auto without = gains(plain), with = gains(known);
+  ASSERT_EQ(without.size(), with.size());
+  bool some_larger = false;
+  for (const auto& [action, g] : without) {
+    EXPECT_GE(with[action], g - 1e-9) << action;
+    some_larger = some_larger || with[action] > g + 1e-6;
+  }
+  EXPECT_TRUE(some_larger);
 }
 
 TEST(PlanCliTest, BadInputExitsTwoWithTheFieldPath) {

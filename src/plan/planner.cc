@@ -13,29 +13,58 @@ namespace semloc::plan {
 struct Planner::Moved {
   int64_t key = 0;  // histogram bin of the moved pose
   int observation = 0;
-  double weight = 0;  // normalised
+  int particle = 0;  // index into the Rank call's weights
   bool blocked = false;
 };
 
-// p(o | o') for the observations of one Rank call, computed once per pair.
+// Per-particle numbers of one Rank / Score call, shared by every action.
+struct Planner::Weights {
+  std::vector<double> w;      // normalised weights
+  std::vector<double> wlogw;  // w log w (w > 0); empty: computed per bin
+};
+
+// p(o | o') and log p(o | o') for the observations of one Rank call,
+// computed once per pair (the log only when asked for: eq 15's q log q).
 class Planner::LikelihoodCache {
  public:
-  LikelihoodCache(const ConfusionModel& model, int observation_count, const std::vector<int>& ids)
-      : model_(model), compact_(observation_count, -1), size_(static_cast<int>(ids.size())) {
+  LikelihoodCache(const ConfusionModel& model, int observation_count, const std::vector<int>& ids,
+                  bool cache_logs)
+      : model_(model),
+        compact_(observation_count, -1),
+        size_(static_cast<int>(ids.size())),
+        cache_logs_(cache_logs),
+        ids_(ids) {
     for (int i = 0; i < size_; ++i) compact_[ids[i]] = i;
-    values_.assign(static_cast<size_t>(size_) * size_, -1.0);
+    values_.assign(static_cast<size_t>(size_) * size_, {-1.0, 0.0});
   }
-  double Get(int observed, int predicted) {
-    double& v = values_[static_cast<size_t>(compact_[observed]) * size_ + compact_[predicted]];
-    if (v < 0) v = model_.Likelihood(observed, predicted);
-    return v;
+  int Compact(int id) const { return compact_[id]; }
+  // By compact ids.
+  double Get(int observed, int predicted) { return Entry(observed, predicted).value; }
+  double Log(int observed, int predicted) {
+    if (!cache_logs_) return std::log(Get(observed, predicted));
+    Value& v = Entry(observed, predicted);
+    if (!v.has_log) v.log = std::log(v.value), v.has_log = true;
+    return v.log;
   }
 
  private:
+  struct Value {
+    double value, log;
+    bool has_log = false;
+  };
+  Value& Entry(int observed, int predicted) {
+    Value& v = values_[static_cast<size_t>(observed) * size_ + predicted];
+    if (v.value < 0) v.value = model_.Likelihood(ids_of(observed), ids_of(predicted));
+    return v;
+  }
+  int ids_of(int compact) const { return ids_[compact]; }
+
   const ConfusionModel& model_;
   std::vector<int> compact_;
   int size_;
-  std::vector<double> values_;
+  bool cache_logs_;
+  std::vector<int> ids_;
+  std::vector<Value> values_;
 };
 
 namespace {
@@ -78,7 +107,7 @@ double Planner::Entropy(std::span<const localize::Particle> particles) const {
 }
 
 ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& moved,
-                              LikelihoodCache& cache) const {
+                              const Weights& weights, LikelihoodCache& cache) const {
   ActionScore score;
   score.action = action;
   // Local outcome ids in order of first appearance (deterministic).
@@ -91,6 +120,7 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
   struct Slot {
     int64_t key = -1;  // bin keys are >= 0
     int outcome = 0;
+    int first = -1;  // the bin's particle while it holds only one, else -1
     double mass = 0;
     int extra = -1;  // first further cell of the bin in `extra`
   };
@@ -105,36 +135,41 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
   std::vector<Extra> extra;
   const int shift = 64 - std::countr_zero(capacity);
   for (const Moved& m : moved) {
-    if (m.blocked) score.blocked_weight += m.weight;
+    const double w = weights.w[m.particle];
+    if (m.blocked) score.blocked_weight += w;
     int& o = local[m.observation];
     if (o < 0) {
       o = static_cast<int>(outcome_ids.size());
       outcome_ids.push_back(m.observation);
       outcome_mass.push_back(0);
     }
-    outcome_mass[o] += m.weight;
+    outcome_mass[o] += w;
     size_t h = static_cast<size_t>((static_cast<uint64_t>(m.key) * 0x9E3779B97F4A7C15ull) >> shift);
     while (table[h].key != -1 && table[h].key != m.key) h = (h + 1) & (capacity - 1);
     Slot& slot = table[h];
     if (slot.key == -1) {
       slot.key = m.key;
       slot.outcome = o;
-      slot.mass = m.weight;
-    } else if (slot.outcome == o) {
-      slot.mass += m.weight;
+      slot.first = m.particle;
+      slot.mass = w;
+      continue;
+    }
+    slot.first = -1;
+    if (slot.outcome == o) {
+      slot.mass += w;
     } else {
       int* link = &slot.extra;
       while (*link >= 0 && extra[*link].outcome != o) link = &extra[*link].next;
       if (*link >= 0) {
-        extra[*link].mass += m.weight;
+        extra[*link].mass += w;
       } else {
         *link = static_cast<int>(extra.size());
-        extra.push_back({o, m.weight, -1});
+        extra.push_back({o, w, -1});
       }
     }
   }
-  const int group_count = static_cast<int>(outcome_ids.size());
-  std::vector<double> pure_mass(group_count, 0.0), pure_mlogm(group_count, 0.0);
+  const int groups = static_cast<int>(outcome_ids.size());
+  std::vector<double> pure_mass(groups, 0.0), pure_mlogm(groups, 0.0);
   struct Cell {
     int outcome;
     double mass;
@@ -146,7 +181,10 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
     if (slot.key == -1) continue;
     if (slot.extra < 0) {
       if (slot.mass > 0) {
-        const double mlogm = slot.mass * std::log(slot.mass);
+        // A bin of one particle: its w log w, computed once for all actions.
+        const double mlogm = slot.first >= 0 && !weights.wlogw.empty()
+                                 ? weights.wlogw[slot.first]
+                                 : slot.mass * std::log(slot.mass);
         moved_entropy -= mlogm;
         pure_mass[slot.outcome] += slot.mass;
         pure_mlogm[slot.outcome] += mlogm;
@@ -163,17 +201,18 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
     if (bin_mass > 0) moved_entropy -= bin_mass * std::log(bin_mass);
   }
   mixed_bounds.push_back(mixed.size());
-  const int groups = static_cast<int>(outcome_ids.size());
 
   // Likelihood rows: L[o][g] = p(o | g) for the listed outcomes, then the
   // lumped rest 1 - sum_o p(o | g).
+  std::vector<int> compact(groups);
+  for (int g = 0; g < groups; ++g) compact[g] = cache.Compact(outcome_ids[g]);
   std::vector<double> rest(groups, 1.0);
   std::vector<double> row(groups);
   double expected = 0;
   for (int o = 0; o <= groups; ++o) {
     for (int g = 0; g < groups; ++g) {
       if (o < groups) {
-        row[g] = cache.Get(outcome_ids[o], outcome_ids[g]);
+        row[g] = cache.Get(compact[o], compact[g]);
         rest[g] -= row[g];
       } else {
         row[g] = std::max(0.0, rest[g]);
@@ -187,8 +226,9 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
     for (int g = 0; g < groups; ++g) {
       const double l = row[g];
       if (l <= 0 || pure_mass[g] <= 0) continue;
+      const double log_l = o < groups ? cache.Log(compact[o], compact[g]) : std::log(l);
       z += l * pure_mass[g];
-      qlogq += l * (pure_mlogm[g] + pure_mass[g] * std::log(l));
+      qlogq += l * (pure_mlogm[g] + pure_mass[g] * log_l);
     }
     for (size_t b = 0; b + 1 < mixed_bounds.size(); ++b) {
       double q = 0;
@@ -200,12 +240,16 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
       }
     }
     if (z <= 0) continue;
-    if (o < groups && predictor_.observation(outcome_ids[o]).sightings.empty()) {
-      // Seeing nothing: the filter leaves the belief as it is (a frame
-      // without detections does not weight, localize/particle_filter.h), so
-      // this outcome's posterior is the moved belief. Counting the missed
-      // sightings as evidence here would promise a gain the filter never
-      // takes, and a greedy robot would turn back and forth forever.
+    if (!confusion_.EmptyObservationInforms() && o < groups &&
+        predictor_.observation(outcome_ids[o]).sightings.empty()) {
+      // Seeing nothing, on a map that does not know p_detect: the filter
+      // leaves the belief as it is (no negative information,
+      // localize/measurement_model.h), so this outcome's posterior is the
+      // moved belief. Counting the missed sightings as evidence here would
+      // promise a gain the filter never takes, and a greedy robot would turn
+      // back and forth forever. When the map knows p_detect the filter
+      // weights an empty frame by the misses, and so does the Bayes update
+      // below (sensor_confusion.h).
       expected += z * moved_entropy;
     } else {
       expected += z * std::log(z) - qlogq;
@@ -223,39 +267,61 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
   return score;
 }
 
-std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> particles) const {
+Planner::Weights Planner::MakeWeights(std::span<const localize::Particle> particles) const {
   const double total = CheckedTotal(particles);
+  Weights weights;
+  weights.w.reserve(particles.size());
+  for (const localize::Particle& p : particles) weights.w.push_back(p.weight / total);
+  if (options_.share_work) {
+    weights.wlogw.reserve(particles.size());
+    for (double w : weights.w) weights.wlogw.push_back(w > 0 ? w * std::log(w) : 0.0);
+  }
+  return weights;
+}
+
+std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> particles) const {
+  const Weights weights = MakeWeights(particles);
   const HistogramBins b = bins();
+  const bool share = options_.share_work;
 
   // Every particle moved by every action: one forward walk serves 1..K, and
   // the nearest node is found once per distinct position (turns stay put).
   std::vector<std::vector<Moved>> moved(actions_.size());
   for (auto& m : moved) m.reserve(particles.size());
   std::vector<ActionOutcome> walk;
-  for (const localize::Particle& p : particles) {
-    const double w = p.weight / total;
-    motion_.ForwardWalk(p.pose, walk);
-    const int here = predictor_.NearestNode(p.pose);
-    Vec2 last_position = p.pose.position();
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const Pose2& pose = particles[i].pose;
+    const int particle = static_cast<int>(i);
+    motion_.ForwardWalk(pose, walk);
+    const int here = predictor_.NearestNode(pose);
+    // A turn keeps the position: its xy bin is the start's (shared work).
+    const int64_t here_xy = HistogramXYKey(pose.position(), b);
+    Vec2 last_position = pose.position();
     int last_node = here;
     for (size_t a = 0; a < actions_.size(); ++a) {
       const Action& action = actions_[a];
-      ActionOutcome out;
-      int node = here;
       if (action.kind == Action::Kind::kForward) {
-        out = walk[action.steps - 1];
+        const ActionOutcome& out = walk[action.steps - 1];
         if (out.pose.x != last_position.x || out.pose.y != last_position.y) {
           last_position = out.pose.position();
           last_node = predictor_.NearestNode(out.pose);
         }
-        node = last_node;
+        moved[a].push_back(
+            {HistogramBinKey(out.pose, b),
+             predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
+             particle, out.blocked});
+      } else if (share) {
+        const double theta = TurnedHeading(pose.theta, action.sector);
+        moved[a].push_back({here_xy | HistogramThetaKey(theta, b),
+                            predictor_.PredictAt(here, ObservationPredictor::NearestSector(theta)),
+                            particle, false});
       } else {
-        out = ApplyAction(predictor_.map(), p.pose, action);
+        const ActionOutcome out = ApplyAction(predictor_.map(), pose, action);
+        moved[a].push_back(
+            {HistogramBinKey(out.pose, b),
+             predictor_.PredictAt(here, ObservationPredictor::NearestSector(out.pose.theta)),
+             particle, out.blocked});
       }
-      moved[a].push_back(
-          {HistogramBinKey(out.pose, b),
-           predictor_.PredictAt(node, ObservationPredictor::NearestSector(out.pose.theta)), w,
-           out.blocked});
     }
   }
   std::vector<char> seen(predictor_.observation_count(), 0);
@@ -263,12 +329,12 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
   for (const auto& m : moved)
     for (const Moved& x : m)
       if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
-  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, share);
 
   std::vector<ActionScore> scores;
   scores.reserve(actions_.size());
   for (size_t a = 0; a < actions_.size(); ++a)
-    scores.push_back(Evaluate(actions_[a], moved[a], cache));
+    scores.push_back(Evaluate(actions_[a], moved[a], weights, cache));
   std::stable_sort(scores.begin(), scores.end(), [](const ActionScore& x, const ActionScore& y) {
     return x.utility > y.utility;
   });
@@ -277,21 +343,21 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
 
 ActionScore Planner::Score(std::span<const localize::Particle> particles,
                            const Action& action) const {
-  const double total = CheckedTotal(particles);
+  const Weights weights = MakeWeights(particles);
   const HistogramBins b = bins();
   std::vector<Moved> moved;
   moved.reserve(particles.size());
   std::vector<char> seen(predictor_.observation_count(), 0);
   std::vector<int> ids;
-  for (const localize::Particle& p : particles) {
-    ActionOutcome out = motion_.Apply(p.pose, action);
-    Moved m{HistogramBinKey(out.pose, b), predictor_.Predict(out.pose), p.weight / total,
+  for (size_t i = 0; i < particles.size(); ++i) {
+    ActionOutcome out = motion_.Apply(particles[i].pose, action);
+    Moved m{HistogramBinKey(out.pose, b), predictor_.Predict(out.pose), static_cast<int>(i),
             out.blocked};
     if (!seen[m.observation]) seen[m.observation] = 1, ids.push_back(m.observation);
     moved.push_back(m);
   }
-  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids);
-  return Evaluate(action, moved, cache);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
+  return Evaluate(action, moved, weights, cache);
 }
 
 }  // namespace semloc::plan

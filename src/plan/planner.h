@@ -11,11 +11,16 @@
 // positives); the posterior after o has weights w_i p(o | o_i), and its
 // entropy is the histogram entropy of eq 15 over the moved poses (the same
 // histogram as localize::ParticleFilter::Entropy). E[H] = sum_o p(o) H(o).
-// One exception keeps the planner honest about the filter it plans for: the
-// empty observation leaves the filter's belief unchanged (a frame without
-// detections does not weight), so its posterior is the moved belief; were
-// missed sightings counted as evidence, the planner would expect a gain the
-// filter never realises, and a greedy robot would turn back and forth.
+// Every outcome's posterior, "nothing seen" included, is that Bayes update
+// p(x' | o) = p(o | o'(x')) w(x') / p(o) when the map's camera knows p_detect: the
+// filter then uses negative information (a pose predicting a visible
+// landmark the frame did not report is weighted by 1 - p_detect(range)), an
+// empty frame included. On a map that does not know p_detect the filter
+// ignores empty frames, and the planner does too: the empty observation's
+// posterior is the moved belief (ConfusionModel::EmptyObservationInforms);
+// were missed sightings counted as evidence there, the planner would expect
+// a gain the filter never realises, and a greedy robot would turn back and
+// forth.
 // Lumping the unlisted outcomes can only raise E[H] (a coarser observation
 // carries less information): the gain is a lower bound.
 //
@@ -48,6 +53,12 @@ struct PlannerOptions {
   double alpha = 1.0;  // eq 20 weight of the information gain
   // Histogram of the entropy (eq 15); same meaning as the filter's bins.
   double bin_xy = 0.5, bin_theta = 10.0 * 3.14159265358979 / 180;
+  // Share per-call work across the actions: log p(o | o') cached with
+  // p(o | o'), each particle's w log w computed once (bins of one particle),
+  // a turn's bin and heading from the start pose's. The results are the same
+  // (tested to 1e-12); false recomputes them per action as the first planner
+  // did, kept as plan_bench's baseline.
+  bool share_work = true;
 };
 
 struct ActionScore {
@@ -83,9 +94,11 @@ class Planner {
 
  private:
   struct Moved;  // one particle after an action
+  struct Weights;
   class LikelihoodCache;
+  Weights MakeWeights(std::span<const localize::Particle> particles) const;
   ActionScore Evaluate(const Action& action, const std::vector<Moved>& moved,
-                       LikelihoodCache& cache) const;
+                       const Weights& weights, LikelihoodCache& cache) const;
 
   const ObservationPredictor& predictor_;
   PlannerOptions options_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "common/error.h"
@@ -20,11 +21,23 @@ std::string Source(const std::string& relative) {
   return std::string(SEMLOC_SOURCE_DIR) + "/" + relative;
 }
 
+// paper_corridor.json; p_near, p_far > 0 give its camera a known detection
+// probability (map::Camera::p_detect_near/far), as a map file could.
+map::Map PaperMap(double p_near, double p_far) {
+  map::Map m = map::LoadMap(Source("data/maps/paper_corridor.json"));
+  m.camera.p_detect_near = p_near;
+  m.camera.p_detect_far = p_far;
+  return m;
+}
+
 struct Paper {
-  map::Map map = map::LoadMap(Source("data/maps/paper_corridor.json"));
-  std::unique_ptr<contextmap::ContextualMap> cm =
-      contextmap::ContextualMap::Build(map, Source("rules"));
-  ObservationPredictor predictor{*cm};
+  explicit Paper(double p_near = 0, double p_far = 0)
+      : map(PaperMap(p_near, p_far)),
+        cm(contextmap::ContextualMap::Build(map, Source("rules"))),
+        predictor(*cm) {}
+  map::Map map;
+  std::unique_ptr<contextmap::ContextualMap> cm;
+  ObservationPredictor predictor;
 };
 
 std::vector<localize::Particle> RandomParticles(const map::Map& m, int count, uint64_t seed) {
@@ -105,8 +118,10 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
       p_o += posterior[i].weight;
     }
     if (p_o <= 0) continue;
-    // An empty observation leaves the filter's belief unchanged.
-    if (o < outcomes.size() && p.predictor.observation(outcomes[o]).sightings.empty()) {
+    // Without negative information an empty observation leaves the
+    // filter's belief unchanged.
+    if (!planner.confusion().EmptyObservationInforms() && o < outcomes.size() &&
+        p.predictor.observation(outcomes[o]).sightings.empty()) {
       for (size_t i = 0; i < moved.size(); ++i) posterior[i].weight = moved[i].weight;
     }
     filter.SetParticles(posterior);
@@ -116,21 +131,58 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
 }
 
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
-  Paper p;
-  Planner planner(p.predictor);
-  std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
-                                                       Straddling(p.map, 2, 3, 300, 8),
-                                                       Straddling(p.map, 20, 21, 300, 9)};
-  for (const auto& particles : sets) {
-    std::vector<ActionScore> ranked = planner.Rank(particles);
-    ASSERT_EQ(ranked.size(), planner.actions().size());
-    for (const ActionScore& s : ranked) {
-      double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
-      EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
-      ActionScore one = planner.Score(particles, s.action);
-      EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
-      EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
-      EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+  for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
+    Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+    Planner planner(p.predictor);
+    ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
+    std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
+                                                         Straddling(p.map, 2, 3, 300, 8),
+                                                         Straddling(p.map, 20, 21, 300, 9)};
+    for (const auto& particles : sets) {
+      std::vector<ActionScore> ranked = planner.Rank(particles);
+      ASSERT_EQ(ranked.size(), planner.actions().size());
+      for (const ActionScore& s : ranked) {
+        double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
+        EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
+        ActionScore one = planner.Score(particles, s.action);
+        EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
+        EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
+        EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+      }
+    }
+  }
+}
+
+// The shared per-call work (cached log-likelihoods, per-particle w log w,
+// turns from the start's bin) changes no result: the same ranking and the
+// same numbers to 1e-12 as recomputing everything per action, on a uniform
+// and a clustered belief, with p_detect unknown and known.
+TEST(PlannerTest, SharedWorkGivesTheSameRanking) {
+  for (double p_far : {0.0, 0.6}) {
+    Paper p(p_far > 0 ? 0.9 : 0.0, p_far);
+    PlannerOptions fast, slow;
+    fast.actions.max_forward_steps = slow.actions.max_forward_steps = 5;
+    slow.share_work = false;
+    Planner with(p.predictor, fast), without(p.predictor, slow);
+    auto uniform = RandomParticles(p.map, 2000, 21);
+    for (auto& x : uniform) x.weight = 1.0;  // many equal w log w
+    std::vector<std::vector<localize::Particle>> sets = {uniform, RandomParticles(p.map, 1500, 22),
+                                                         Straddling(p.map, 2, 3, 800, 23)};
+    // Headings outside (-pi, pi] take the general path.
+    for (auto& x : sets[1]) x.pose.theta += 2 * kPi;
+    for (const auto& particles : sets) {
+      std::vector<ActionScore> a = with.Rank(particles), b = without.Rank(particles);
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].action.name, b[i].action.name) << i;
+        EXPECT_NEAR(a[i].expected_entropy, b[i].expected_entropy, 1e-12) << a[i].action.name;
+        EXPECT_NEAR(a[i].information_gain, b[i].information_gain, 1e-12) << a[i].action.name;
+        EXPECT_NEAR(a[i].moved_entropy, b[i].moved_entropy, 1e-12) << a[i].action.name;
+        EXPECT_NEAR(a[i].utility, b[i].utility, 1e-12) << a[i].action.name;
+        EXPECT_EQ(a[i].outcomes, b[i].outcomes);
+        EXPECT_EQ(a[i].likely_observation, b[i].likely_observation);
+        EXPECT_EQ(a[i].blocked_weight, b[i].blocked_weight);
+      }
     }
   }
 }
@@ -230,6 +282,106 @@ TEST(PlannerTest, ConfusionIsADistributionAndExactWithoutNoise) {
       EXPECT_NEAR(noisy.Likelihood(0, g), std::exp(-0.05) * (1 - 0.9), 1e-12);
       break;
     }
+}
+
+// Two hypotheses A, B (one pose each, weight 1/2) and a turn after which A
+// predicts one landmark and B nothing. With an exact symbol model and no
+// false positives: p(seen | A) = pd, p(nothing | A) = 1 - pd, p(nothing | B)
+// = 1. Seeing the landmark leaves A (entropy 0) either way; "nothing seen"
+// leaves the moved belief (log 2) when the filter ignores empty frames, and
+// the Bayes posterior (1 - pd, 1) / (2 - pd) when it uses negative information.
+TEST(PlannerTest, AnEmptyObservationInformsExactlyWhenTheMapKnowsPDetect) {
+  Paper unknown;
+  Paper known(0.95, 0.5);
+  const Action* turn = nullptr;
+  Pose2 pa, pb;
+  int sighting_distance = -1;
+  {
+    Planner planner(unknown.predictor);
+    for (size_t a = 0; a < unknown.map.nodes.size() && !turn; ++a)
+      for (size_t b = 0; b < unknown.map.nodes.size() && !turn; ++b)
+        for (const Action& act : planner.actions()) {
+          if (act.kind != Action::Kind::kTurn) continue;
+          const int oa = unknown.predictor.PredictAt(static_cast<int>(a), act.sector);
+          const int ob = unknown.predictor.PredictAt(static_cast<int>(b), act.sector);
+          if (unknown.predictor.observation(oa).sightings.size() != 1 || ob != 0) continue;
+          turn = &act;
+          pa = {unknown.map.nodes[a].x, unknown.map.nodes[a].y, 0.0};
+          pb = {unknown.map.nodes[b].x, unknown.map.nodes[b].y, 0.0};
+          sighting_distance = unknown.predictor.observation(oa).sightings[0].distance;
+          break;
+        }
+  }
+  ASSERT_NE(turn, nullptr);
+  const Action action = *turn;
+  std::vector<localize::Particle> particles;
+  for (int i = 0; i < 10; ++i) particles.push_back({pa, 1.0}), particles.push_back({pb, 1.0});
+
+  auto gain = [&](const Paper& p, std::optional<double> p_detect, bool negative) {
+    PlannerOptions o;
+    o.confusion.p_detect = p_detect;
+    o.confusion.p_symbol_correct = 1.0;
+    o.confusion.p_false_positive = 0.0;
+    o.confusion.negative_information = negative;
+    Planner planner(p.predictor, o);
+    ActionScore s = planner.Score(particles, action);
+    EXPECT_NEAR(s.moved_entropy, std::log(2.0), 1e-12);
+    EXPECT_EQ(s.outcomes, 2);
+    return std::pair{s.information_gain, planner.confusion().DetectProbability(sighting_distance)};
+  };
+  auto old_gain = [](double pd) { return pd / 2 * std::log(2.0); };
+  auto bayes_gain = [](double pd) {
+    const double p_nothing = 1 - pd / 2, a = (1 - pd) / (2 - pd), b = 1 / (2 - pd);
+    return std::log(2.0) - p_nothing * -(a * std::log(a) + b * std::log(b));
+  };
+
+  // Unknown p_detect: the old answer, with the default p_detect.
+  auto [g_unknown, pd_unknown] = gain(unknown, std::nullopt, true);
+  EXPECT_EQ(pd_unknown, kDefaultPDetect);
+  EXPECT_NEAR(g_unknown, old_gain(kDefaultPDetect), 1e-12);
+  // Known: p_detect from the camera at the symbol's reference distance, and
+  // "nothing seen" carries information too.
+  auto [g_known, pd_known] = gain(known, std::nullopt, true);
+  EXPECT_DOUBLE_EQ(pd_known, known.map.camera.DetectionProbability(
+                                 known.map.symbols.distance[sighting_distance].reference));
+  EXPECT_NEAR(g_known, bayes_gain(pd_known), 1e-12);
+  EXPECT_GT(g_known, old_gain(pd_known) + 1e-3);
+  // --p-detect overrides the map's value; the filter still uses misses.
+  auto [g_set, pd_set] = gain(known, 0.7, true);
+  EXPECT_EQ(pd_set, 0.7);
+  EXPECT_NEAR(g_set, bayes_gain(0.7), 1e-12);
+  // The filter told not to use negative information: the old answer.
+  auto [g_off, pd_off] = gain(known, std::nullopt, false);
+  EXPECT_NEAR(g_off, old_gain(pd_off), 1e-12);
+}
+
+TEST(PlannerTest, DetectProbabilityComesFromTheMapsCameraBySymbol) {
+  Paper known(0.95, 0.5);
+  ConfusionModel from_map(known.predictor, {});
+  EXPECT_STREQ(from_map.DetectSource(), "map");
+  EXPECT_TRUE(from_map.EmptyObservationInforms());
+  double previous = 2;
+  for (size_t d = 0; d < known.map.symbols.distance.size(); ++d) {
+    const double pd = from_map.DetectProbability(static_cast<int>(d));
+    EXPECT_DOUBLE_EQ(
+        pd, known.map.camera.DetectionProbability(known.map.symbols.distance[d].reference));
+    EXPECT_LT(pd, previous);  // farther symbols are detected less often
+    previous = pd;
+  }
+  // A single predicted sighting missed: 1 - p_detect of its symbol.
+  for (int g = 1; g < known.predictor.observation_count(); ++g) {
+    const PredictedObservation& o = known.predictor.observation(g);
+    if (o.sightings.size() != 1) continue;
+    EXPECT_NEAR(from_map.Likelihood(0, g),
+                std::exp(-0.05) * (1 - from_map.DetectProbability(o.sightings[0].distance)), 1e-12);
+  }
+  ConfusionModel set(known.predictor, {0.6});
+  EXPECT_STREQ(set.DetectSource(), "set");
+  EXPECT_EQ(set.DetectProbability(0), 0.6);
+  Paper unknown;
+  ConfusionModel fallback(unknown.predictor, {});
+  EXPECT_STREQ(fallback.DetectSource(), "default");
+  EXPECT_FALSE(fallback.EmptyObservationInforms());
 }
 
 TEST(PlannerTest, BadInputIsAnInputError) {

@@ -88,7 +88,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   if (o.filter_knows_odometry_noise) fo.odometry = FilterOdometryNoise(o.simulator.odometry);
   localize::ParticleFilter pf(map, fo);
   pf.InitGlobal();
-  localize::ContextualModel model(map);
+  localize::ContextualModel model(map, o.measurement);
   PolicyRunner policy(o.policy, actions, planner, TrialSeed(o.seed, trial, 2));
 
   auto process = [&](const log::Frame& frame) {
@@ -138,6 +138,13 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
 
 }  // namespace
 
+plan::PlannerOptions PlannerFor(const plan::PlannerOptions& planner,
+                                const localize::MeasurementOptions& measurement) {
+  plan::PlannerOptions p = planner;
+  p.confusion.negative_information = measurement.negative_information;
+  return p;
+}
+
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
                                   const ClosedLoopOptions& o, TrialResult* result) {
   if (o.max_steps < 1) ThrowInput("sim: --steps must be at least 1");
@@ -145,7 +152,8 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
     ThrowInput("sim: the active policy needs the observation predictor");
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
-  if (o.policy == Policy::kActive) planner = std::make_unique<plan::Planner>(*predictor, o.planner);
+  if (o.policy == Policy::kActive)
+    planner = std::make_unique<plan::Planner>(*predictor, PlannerFor(o.planner, o.measurement));
   Worker worker;
   if (o.plausibility_filter) {
     filter::PlausibilityFilter::Options fo;
@@ -211,7 +219,8 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
     ThrowInput("sim: the active policy needs the observation predictor");
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
-  if (o.policy == Policy::kActive) planner = std::make_unique<plan::Planner>(*predictor, o.planner);
+  if (o.policy == Policy::kActive)
+    planner = std::make_unique<plan::Planner>(*predictor, PlannerFor(o.planner, o.measurement));
 
   ClosedLoopSummary summary;
   summary.policy = PolicyName(o.policy);

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "localize/measurement_model.h"
 #include "localize/particle_filter.h"
 #include "map/map.h"
 #include "plan/observation_predictor.h"
@@ -61,6 +62,8 @@ struct ClosedLoopOptions {
   std::string rules_dir;  // empty: contextmap::DefaultRulesDir()
   SimulatorOptions simulator;
   localize::ParticleFilterOptions filter;  // its seed is replaced per trial
+  // The contextual model's options (negative information, floors).
+  localize::MeasurementOptions measurement;
   // The filter's motion model uses the simulator's odometry noise (as a
   // localizer is configured with its robot's calibrated noise) instead of
   // filter.odometry; see FilterOdometryNoise.
@@ -116,6 +119,12 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
 // localize` can replay. `result` (optional) gets the trial's outcome.
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
                                   const ClosedLoopOptions& options, TrialResult* result = nullptr);
+
+// `planner` with its sensor model told whether the filter applies negative
+// information (measurement.negative_information), so that the planner
+// expects from an empty view what the filter will take from it.
+plan::PlannerOptions PlannerFor(const plan::PlannerOptions& planner,
+                                const localize::MeasurementOptions& measurement);
 
 // Median and the p-quantile (nearest rank) of values (empty -> 0).
 double Median(std::vector<double> values);

@@ -137,6 +137,16 @@ TEST_F(ClosedLoopTest, BadOptionsAreInputErrors) {
   EXPECT_EQ(ParsePolicy("forward"), Policy::kForward);
 }
 
+TEST(PlannerForTest, ThePlannerExpectsWhatTheFilterDoesWithAnEmptyView) {
+  plan::PlannerOptions planner;
+  planner.alpha = 2.5;
+  localize::MeasurementOptions off;
+  off.negative_information = false;
+  EXPECT_FALSE(PlannerFor(planner, off).confusion.negative_information);
+  EXPECT_TRUE(PlannerFor(planner, {}).confusion.negative_information);
+  EXPECT_EQ(PlannerFor(planner, off).alpha, 2.5);  // the rest is kept
+}
+
 TEST(StatisticsTest, MedianAndQuantile) {
   EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2);
   EXPECT_DOUBLE_EQ(Median({4, 1, 2, 3}), 2.5);

@@ -13,6 +13,7 @@
 #include "localize/measurement_model.h"
 #include "plan/observation_predictor.h"
 #include "render/belief_picture.h"
+#include "sim/closed_loop.h"
 #include "sim/simulator.h"
 
 namespace semloc::sim {
@@ -187,7 +188,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   fo.seed = o.seed;
   localize::ParticleFilter pf(map, fo);
   pf.InitGlobal();
-  localize::ContextualModel model(map);
+  localize::ContextualModel model(map, o.measurement);
   auto update = [&](const log::Frame& frame) {
     if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
     model.BeginFrame(frame.detections);
@@ -218,7 +219,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
         r.before_png);
   }
 
-  plan::Planner planner(predictor, o.planner);
+  plan::Planner planner(predictor, PlannerFor(o.planner, o.measurement));
   r.ranking = planner.Rank(pf.particles());
   if (r.ranking.empty()) ThrowRuntime("scene: the planner ranked no action");
   const plan::ActionScore& best = r.ranking.front();

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "localize/measurement_model.h"
 #include "localize/particle_filter.h"
 #include "map/map.h"
 #include "plan/planner.h"
@@ -47,6 +48,7 @@ struct PaperSceneOptions {
   std::string rules_dir;  // empty: contextmap::DefaultRulesDir()
   std::string out_dir;    // empty: no pictures; else fig5_belief.png, fig6_belief.png
   plan::PlannerOptions planner;
+  localize::MeasurementOptions measurement;  // the contextual model's
 };
 
 struct SceneMode {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "common/error.h"
@@ -26,11 +28,21 @@ TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) 
   ASSERT_EQ(r.first_view.size(), 1u);
   EXPECT_EQ(r.first_view[0].substr(0, 2), "da");
   // Expected modes: the map's Type A doorplates that some node view shows
-  // alone. The belief is ambiguous, with several modes; the paper's exact
-  // "one mode per doorplate" is not reached yet (9-11 counted against 6:
-  // docs/simulator.md, "Known gaps"), so only the ambiguity is asserted.
+  // alone. The belief is ambiguous, with several modes; the paper's "one
+  // mode per doorplate" counts node views, while the filter's continuous
+  // poses see most doorplates alike from either side along the corridor (7
+  // to 13 modes over seeds 1-3, with or without negative information:
+  // docs/simulator.md, "Known gaps"), so the ambiguity is asserted, and that
+  // every mode is a place a Type A doorplate can be seen from.
   EXPECT_GT(r.expected_modes, 1);
   EXPECT_GT(r.modes_before, 1);
+  for (const SceneMode& mode : r.before) {
+    double nearest = 1e9;
+    for (const map::Landmark& l : m.landmarks)
+      if (l.cls == "doorplate_a")
+        nearest = std::min(nearest, std::hypot(l.x - mode.mean.x, l.y - mode.mean.y));
+    EXPECT_LT(nearest, m.camera.max_range) << mode.mean.x << ", " << mode.mean.y;
+  }
   // The planner's choice reveals another landmark and the belief collapses.
   EXPECT_FALSE(r.chosen_action.empty());
   EXPECT_GT(r.information_gain, 0);

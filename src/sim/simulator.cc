@@ -56,9 +56,14 @@ const char* ImplausibleKindName(ImplausibleKind kind) {
 }
 
 Simulator::Simulator(const map::Map& map, SimulatorOptions options, uint64_t seed)
-    : map_(map), options_(options), rng_(seed) {
-  CheckProbability(options_.p_detect_near, "p_detect_near");
-  CheckProbability(options_.p_detect_far, "p_detect_far");
+    : map_(map), options_(options), sensor_(map.camera), rng_(seed) {
+  if (options_.p_detect_near) CheckProbability(*options_.p_detect_near, "p_detect_near");
+  if (options_.p_detect_far) CheckProbability(*options_.p_detect_far, "p_detect_far");
+  bool map_knows = map.camera.KnowsDetectionProbability();
+  sensor_.p_detect_near =
+      options_.p_detect_near.value_or(map_knows ? map.camera.p_detect_near : kDefaultPDetectNear);
+  sensor_.p_detect_far =
+      options_.p_detect_far.value_or(map_knows ? map.camera.p_detect_far : kDefaultPDetectFar);
   CheckProbability(options_.p_misclass, "p_misclass");
   CheckProbability(options_.p_implausible, "p_implausible");
   CheckProbability(options_.score_min, "score_min");
@@ -108,7 +113,6 @@ log::Detection Simulator::NewDetection(const std::string& label, double range, d
 }
 
 void Simulator::AddLandmarkDetections(log::Frame& frame) {
-  const map::Camera& cam = map_.camera;
   const map::SymbolDefinitions& sym = map_.symbols;
   std::normal_distribution<double> unit(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -116,10 +120,7 @@ void Simulator::AddLandmarkDetections(log::Frame& frame) {
     const map::Landmark& l = map_.landmarks[i];
     Vec2 target{l.x, l.y};
     double r = (target - pose_.position()).Norm();
-    double span = std::max(1e-9, cam.max_range - cam.min_range);
-    double f = std::clamp((r - cam.min_range) / span, 0.0, 1.0);
-    double p_detect = options_.p_detect_near + f * (options_.p_detect_far - options_.p_detect_near);
-    if (uniform(rng_) >= p_detect) continue;
+    if (uniform(rng_) >= sensor_.DetectionProbability(r)) continue;
     std::string label = l.cls;
     if (options_.p_misclass > 0 && classes_.size() > 1 && uniform(rng_) < options_.p_misclass) {
       // Another class of the map, uniformly.

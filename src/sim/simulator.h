@@ -14,7 +14,12 @@
 //
 // Sensor, per landmark Map::Visible from the true pose:
 //  - detected with probability falling linearly with range, from
-//    p_detect_near at min_range to p_detect_far at max_range;
+//    p_detect_near at min_range to p_detect_far at max_range
+//    (map::Camera::DetectionProbability). Each of the two is taken from
+//    SimulatorOptions when set there, else from the map's camera when the map
+//    knows it (KnowsDetectionProbability), else 0.95 / 0.6 — so that on a map
+//    that states its camera's p_detect, the simulated sensor and the
+//    localizer's negative information agree by construction;
 //  - range and bearing with the map's symbol noise (the noise eqs 6-7 assume):
 //    sigma_r = sigma_r0 + sigma_r_per_m * r, sigma_omega; height z with
 //    sigma_z; score uniform in [score_min, score_max];
@@ -34,6 +39,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -48,7 +54,8 @@ namespace semloc::sim {
 
 struct SimulatorOptions {
   localize::OdometryNoise odometry{0.05, 0.02, 0.05, 0.02};
-  double p_detect_near = 0.95, p_detect_far = 0.6;
+  // Unset: the map camera's (when it knows it), else kDefaultPDetect*.
+  std::optional<double> p_detect_near, p_detect_far;
   double range_noise_scale = 1.0;    // x the map's sigma_r
   double bearing_noise_scale = 1.0;  // x the map's sigma_omega
   double sigma_z = 0.05;             // metres
@@ -60,6 +67,8 @@ struct SimulatorOptions {
 
   static SimulatorOptions NoiseFree();
 };
+
+inline constexpr double kDefaultPDetectNear = 0.95, kDefaultPDetectFar = 0.6;
 
 // The kinds of implausible false positives (see the header comment).
 enum class ImplausibleKind {
@@ -98,6 +107,9 @@ class Simulator {
   const Pose2& pose() const { return pose_; }
   const map::Map& map() const { return map_; }
   const SimulatorOptions& options() const { return options_; }
+  // The camera the simulator uses: the map's, with the detection
+  // probability resolved as in the header comment.
+  const map::Camera& sensor() const { return sensor_; }
   // Counts of what was emitted so far (tests, reports).
   int true_detections() const { return true_detections_; }
   int misclassified() const { return misclassified_; }
@@ -113,6 +125,7 @@ class Simulator {
 
   const map::Map& map_;
   SimulatorOptions options_;
+  map::Camera sensor_;
   std::mt19937_64 rng_;
   Pose2 pose_;
   double t_ = 0;

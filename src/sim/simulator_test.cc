@@ -185,6 +185,53 @@ TEST(SimulatorTest, DetectionProbabilityFallsWithRange) {
   EXPECT_GT(static_cast<double>(near_hits) / near_seen, static_cast<double>(far_hits) / far_seen);
 }
 
+TEST(SimulatorTest, DetectionProbabilityComesFromTheMapUnlessOverridden) {
+  map::Map m = PaperMap();
+  m.camera.p_detect_near = 0.8;
+  m.camera.p_detect_far = 0.3;
+  Simulator from_map(m, {}, 1);
+  EXPECT_DOUBLE_EQ(from_map.sensor().p_detect_near, 0.8);
+  EXPECT_DOUBLE_EQ(from_map.sensor().p_detect_far, 0.3);
+  SimulatorOptions o;
+  o.p_detect_near = 1.0;  // an option overrides the map, field by field
+  Simulator overridden(m, o, 1);
+  EXPECT_DOUBLE_EQ(overridden.sensor().p_detect_near, 1.0);
+  EXPECT_DOUBLE_EQ(overridden.sensor().p_detect_far, 0.3);
+  map::Map unknown = m;
+  unknown.camera.p_detect_near = unknown.camera.p_detect_far = 0;
+  Simulator defaults(unknown, {}, 1);
+  EXPECT_DOUBLE_EQ(defaults.sensor().p_detect_near, kDefaultPDetectNear);
+  EXPECT_DOUBLE_EQ(defaults.sensor().p_detect_far, kDefaultPDetectFar);
+  // Noise-free mode sets both to 1 explicitly: it detects everything on any map.
+  Simulator exact(m, SimulatorOptions::NoiseFree(), 1);
+  EXPECT_DOUBLE_EQ(exact.sensor().p_detect_far, 1.0);
+  o.p_detect_far = 1.5;
+  EXPECT_THROW(Simulator(m, o, 1), Error);
+}
+
+TEST(SimulatorTest, DetectsWithTheMapsProbability) {
+  // The map says 0.3 at every range; an otherwise noise-free camera reports
+  // about 30% of the landmarks in view.
+  map::Map m = PaperMap();
+  m.camera.p_detect_near = m.camera.p_detect_far = 0.3;
+  SimulatorOptions o = SimulatorOptions::NoiseFree();
+  o.p_detect_near.reset();
+  o.p_detect_far.reset();
+  Simulator sim(m, o, 9);
+  int seen = 0, reported = 0;
+  for (int n = 0; n < static_cast<int>(m.nodes.size()); ++n)
+    for (int k = 0; k < 8; ++k) {
+      Pose2 pose{m.nodes[n].x, m.nodes[n].y, k * std::numbers::pi / 4};
+      sim.Reset(pose);
+      for (int rep = 0; rep < 10; ++rep) {
+        seen += static_cast<int>(m.VisibleLandmarks(pose).size());
+        reported += static_cast<int>(sim.Observe().detections.size());
+      }
+    }
+  ASSERT_GT(seen, 1000);
+  EXPECT_NEAR(static_cast<double>(reported) / seen, 0.3, 0.04);
+}
+
 TEST(SimulatorTest, EveryImplausibleKindIsProduced) {
   map::Map m = PaperMap();
   SimulatorOptions o = SimulatorOptions::NoiseFree();

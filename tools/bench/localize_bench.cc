@@ -33,7 +33,9 @@ struct Setup {
   std::vector<log::Detection> detections;
 };
 
-Setup MakeSetup(int tiles_x, int tiles_y, int classes) {
+// `negative_information`: the camera declares its detection probability, so
+// the models also weight the landmarks in view that the frame did not report.
+Setup MakeSetup(int tiles_x, int tiles_y, int classes, bool negative_information = false) {
   ArenaSpec spec;
   spec.width = 6;
   spec.height = 11;
@@ -54,6 +56,10 @@ Setup MakeSetup(int tiles_x, int tiles_y, int classes) {
         s.map.landmarks.push_back(l);
       }
   s.map.max = {tiles_x * (spec.width + gap), tiles_y * (spec.height + gap)};
+  if (negative_information) {
+    s.map.camera.p_detect_near = 0.95;
+    s.map.camera.p_detect_far = 0.6;
+  }
   s.map.BuildIndex();
   s.pose = {spec.width / 2, spec.height / 2, 0};
   // 8 detections: the 8 landmarks nearest to the pose, with exact range and
@@ -120,6 +126,22 @@ BENCHMARK_CAPTURE(BM_Update, contextual, "contextual")
     ->Arg(10000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Update, metric, "metric")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+
+// The same with negative information (paper eq 9 over the whole class
+// vector): its cost is the ratio to BM_Update in the same run.
+void BM_UpdateNegativeInformation(benchmark::State& state, const char* model) {
+  static const Setup s = MakeSetup(1, 1, 15, true);
+  if (s.detections.size() != 8) state.SkipWithError("setup needs 8 detections");
+  RunUpdates(state, s, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK_CAPTURE(BM_UpdateNegativeInformation, contextual, "contextual")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_UpdateNegativeInformation, metric, "metric")
     ->Arg(1000)
     ->Arg(10000)
     ->Unit(benchmark::kMillisecond);

@@ -1,16 +1,21 @@
 // plan_bench: planning time of the active planner (issue 7 target: 12 actions
-// x 5,000 particles <= 10 ms on one core) on paper_corridor.json, for two
-// beliefs: "global" (uniform over the free space, as after global
-// initialisation) and "modes" (six clusters at the Type A doorplates' nodes,
-// as in the paper's fig 5). The baseline in the same run is the brute-force
-// expectation of eq 19 on the same particles and the same predictions: for
-// every action and every outcome, the posterior's histogram entropy over all
-// particles (O(actions x outcomes x N log N)) instead of the grouped sums.
+// x 5,000 particles <= 10 ms on one core), for three beliefs: "global"
+// (uniform over the free space of paper_corridor.json, as after global
+// initialisation), "modes" (six clusters at its Type A doorplates' nodes, as
+// in the paper's fig 5) and "mrclam" (uniform over mrclam_semantic.json).
+// Baselines in the same run:
+//  - BM_RankUnshared: Rank with PlannerOptions::share_work off (every action
+//    recomputes its logs and turned poses, as the planner did before the
+//    shared work; the same results, tested to 1e-12 in planner_test);
+//  - BM_BruteForce: eq 19 the slow way on the same particles and the same
+//    predictions: for every action and every outcome, the posterior's
+//    histogram entropy over all particles (O(actions x outcomes x N log N)).
 //
-// Before timing, every benchmark checks that the grouped and the brute-force
-// expected entropies agree (1e-9) and fails otherwise. After the run the
-// program prints each Rank time as a ratio to the 10 ms target and as a
-// speedup over the baseline (both measured in this run).
+// Before timing, every Rank benchmark checks that the grouped and the
+// brute-force expected entropies agree (1e-9) and fails otherwise. After the
+// run the program prints each Rank time as a ratio to the 10 ms target and
+// the speedups over both baselines (all measured in this run, CPU time).
+// Run pinned to one core: `taskset -c 1 build/<dir>/tools/bench/plan_bench`.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -33,34 +38,50 @@ namespace {
 constexpr int kParticles = 5000;
 constexpr double kTargetMs = 10.0;
 
-struct Setup {
+struct MapSetup {
   map::Map map;
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<ObservationPredictor> predictor;
-  std::unique_ptr<Planner> planner;
-  std::vector<localize::Particle> global, modes;
+  std::unique_ptr<Planner> planner, unshared;
+
+  explicit MapSetup(const std::string& relative) {
+    map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/" + relative);
+    cm = contextmap::ContextualMap::Build(map, std::string(SEMLOC_SOURCE_DIR) + "/rules");
+    predictor = std::make_unique<ObservationPredictor>(*cm);
+    PlannerOptions o;
+    o.actions.max_forward_steps = 5;  // 5 forward + 7 turns = 12 actions
+    planner = std::make_unique<Planner>(*predictor, o);
+    o.share_work = false;
+    unshared = std::make_unique<Planner>(*predictor, o);
+  }
+  std::vector<localize::Particle> Uniform(std::mt19937_64& rng) const {
+    std::uniform_real_distribution<double> theta(-std::numbers::pi, std::numbers::pi);
+    std::vector<localize::Particle> out;
+    for (int i = 0; i < kParticles; ++i) {
+      Vec2 p = map.SampleFreeSpace(rng);
+      out.push_back({{p.x, p.y, theta(rng)}, 1.0});
+    }
+    return out;
+  }
+};
+
+struct Setup {
+  MapSetup paper{"data/maps/paper_corridor.json"};
+  MapSetup mrclam{"data/maps/mrclam_semantic.json"};
+  std::vector<localize::Particle> global, modes, mrclam_global;
 };
 
 Setup& Shared() {
   static Setup* setup = [] {
     auto* s = new Setup;
-    s->map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/paper_corridor.json");
-    s->cm = contextmap::ContextualMap::Build(s->map, std::string(SEMLOC_SOURCE_DIR) + "/rules");
-    s->predictor = std::make_unique<ObservationPredictor>(*s->cm);
-    PlannerOptions o;
-    o.actions.max_forward_steps = 5;  // 5 forward + 7 turns = 12 actions
-    s->planner = std::make_unique<Planner>(*s->predictor, o);
     std::mt19937_64 rng(42);
-    std::uniform_real_distribution<double> theta(-std::numbers::pi, std::numbers::pi);
-    for (int i = 0; i < kParticles; ++i) {
-      Vec2 p = s->map.SampleFreeSpace(rng);
-      s->global.push_back({{p.x, p.y, theta(rng)}, 1.0});
-    }
+    s->global = s->paper.Uniform(rng);
     // Nodes nearest to each Type A doorplate, heading towards it.
+    const map::Map& m = s->paper.map;
     std::vector<Pose2> centres;
-    for (const map::Landmark& l : s->map.landmarks) {
+    for (const map::Landmark& l : m.landmarks) {
       if (l.cls != "doorplate_a") continue;
-      const map::Node& n = s->map.nodes[s->map.NearestNode({l.x, l.y})];
+      const map::Node& n = m.nodes[m.NearestNode({l.x, l.y})];
       centres.push_back({n.x, n.y, std::atan2(l.y - n.y, l.x - n.x)});
     }
     std::normal_distribution<double> xy(0, 0.3), th(0, 0.15);
@@ -68,14 +89,18 @@ Setup& Shared() {
       const Pose2& c = centres[i % centres.size()];
       s->modes.push_back({{c.x + xy(rng), c.y + xy(rng), NormalizeAngle(c.theta + th(rng))}, 1.0});
     }
+    s->mrclam_global = s->mrclam.Uniform(rng);
     return s;
   }();
   return *setup;
 }
 
-const std::vector<localize::Particle>& Belief(Setup& s, int which) {
-  return which == 0 ? s.global : s.modes;
+const char* kBeliefNames[] = {"global", "modes", "mrclam"};
+
+const std::vector<localize::Particle>& Particles(Setup& s, int which) {
+  return which == 0 ? s.global : which == 1 ? s.modes : s.mrclam_global;
 }
+MapSetup& MapOf(Setup& s, int which) { return which == 2 ? s.mrclam : s.paper; }
 
 // Eq 19 the slow way (see the header comment).
 double BruteForce(const Planner& planner, std::span<const localize::Particle> particles,
@@ -117,14 +142,20 @@ double BruteForce(const Planner& planner, std::span<const localize::Particle> pa
       keyed[i] = {keys[i], w[i] * li};
       p_o += w[i] * li;
     }
-    if (p_o > 0) expected += p_o * HistogramEntropy(keyed);
+    if (p_o <= 0) continue;
+    // Without negative information "nothing seen" leaves the moved belief.
+    if (!planner.confusion().EmptyObservationInforms() && o < outcomes.size() &&
+        planner.predictor().observation(outcomes[o]).sightings.empty())
+      for (size_t i = 0; i < particles.size(); ++i) keyed[i].second = w[i];
+    expected += p_o * HistogramEntropy(keyed);
   }
   return expected;
 }
 
-bool Agree(benchmark::State& state, Setup& s, int which) {
-  for (const ActionScore& a : s.planner->Rank(Belief(s, which))) {
-    double brute = BruteForce(*s.planner, Belief(s, which), a.action);
+bool Agree(benchmark::State& state, const Planner& planner,
+           const std::vector<localize::Particle>& particles) {
+  for (const ActionScore& a : planner.Rank(particles)) {
+    double brute = BruteForce(planner, particles, a.action);
     if (std::abs(brute - a.expected_entropy) > 1e-9) {
       state.SkipWithError(("grouped and brute-force eq 19 differ for " + a.action.name).c_str());
       return false;
@@ -133,36 +164,44 @@ bool Agree(benchmark::State& state, Setup& s, int which) {
   return true;
 }
 
-void BM_Rank(benchmark::State& state) {
+void RunRank(benchmark::State& state, bool shared) {
   Setup& s = Shared();
   const int which = static_cast<int>(state.range(0));
-  if (!Agree(state, s, which)) return;
+  const MapSetup& m = MapOf(s, which);
+  const Planner& planner = shared ? *m.planner : *m.unshared;
+  const std::vector<localize::Particle>& particles = Particles(s, which);
+  if (!Agree(state, planner, particles)) return;
   for (auto _ : state) {
-    std::vector<ActionScore> ranked = s.planner->Rank(Belief(s, which));
+    std::vector<ActionScore> ranked = planner.Rank(particles);
     if (ranked.size() != 12 || !std::isfinite(ranked[0].utility)) {
       state.SkipWithError("Rank returned a bad ranking");
       return;
     }
     benchmark::DoNotOptimize(ranked.data());
   }
-  state.SetLabel(which == 0 ? "global" : "modes");
-  state.counters["particles"] = kParticles;
-  state.counters["actions"] = static_cast<double>(s.planner->actions().size());
+  state.SetLabel(kBeliefNames[which]);
+  state.counters["particles"] = static_cast<double>(particles.size());
+  state.counters["actions"] = static_cast<double>(planner.actions().size());
 }
+
+void BM_Rank(benchmark::State& state) { RunRank(state, true); }
+void BM_RankUnshared(benchmark::State& state) { RunRank(state, false); }
 
 void BM_BruteForce(benchmark::State& state) {
   Setup& s = Shared();
   const int which = static_cast<int>(state.range(0));
+  const Planner& planner = *MapOf(s, which).planner;
   for (auto _ : state) {
     double sum = 0;
-    for (const Action& a : s.planner->actions()) sum += BruteForce(*s.planner, Belief(s, which), a);
+    for (const Action& a : planner.actions()) sum += BruteForce(planner, Particles(s, which), a);
     benchmark::DoNotOptimize(sum);
   }
-  state.SetLabel(which == 0 ? "global" : "modes");
+  state.SetLabel(kBeliefNames[which]);
 }
 
-BENCHMARK(BM_Rank)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BruteForce)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_Rank)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RankUnshared)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BruteForce)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Keeps the CPU time per iteration of every run for the summary.
 class SummaryReporter : public benchmark::ConsoleReporter {
@@ -192,12 +231,17 @@ int main(int argc, char** argv) {
   std::printf(
       "\nplan_bench summary, CPU time (12 actions x %d particles, one core, target %.0f ms):\n",
       semloc::plan::kParticles, semloc::plan::kTargetMs);
-  for (const char* belief : {"0", "1"}) {
-    auto rank = reporter.ms_.find(std::string("BM_Rank/") + belief);
-    auto brute = reporter.ms_.find(std::string("BM_BruteForce/") + belief);
+  for (int which = 0; which < 3; ++which) {
+    const std::string arg = "/" + std::to_string(which);
+    auto rank = reporter.ms_.find("BM_Rank" + arg);
     if (rank == reporter.ms_.end()) continue;
-    std::printf("  %-6s Rank %.3f ms = %.3f x target", belief[0] == '0' ? "global" : "modes",
+    std::printf("  %-6s Rank %.3f ms = %.3f x target", semloc::plan::kBeliefNames[which],
                 rank->second, rank->second / semloc::plan::kTargetMs);
+    auto unshared = reporter.ms_.find("BM_RankUnshared" + arg);
+    if (unshared != reporter.ms_.end())
+      std::printf("; unshared %.3f ms, speedup %.2f x", unshared->second,
+                  unshared->second / rank->second);
+    auto brute = reporter.ms_.find("BM_BruteForce" + arg);
     if (brute != reporter.ms_.end())
       std::printf("; brute-force eq 19 %.1f ms, speedup %.1f x", brute->second,
                   brute->second / rank->second);

@@ -142,7 +142,7 @@ def paper_corridor():
         # A consumer webcam on a ~1.1 m mast of a Pioneer 3-AT.
         "camera": {"fov": r(fov), "max_range": 8.0, "min_range": 0.3, "mount_height": 1.1,
                    "vertical_fov": vfov, "intrinsics": intrinsics,
-                   "image_size": {"width": 640, "height": 480}},
+                   "image_size": {"width": 640, "height": 480}, "p_detect_near": 0.95, "p_detect_far": 0.6},
         "symbols": default_symbols(),
         "landmarks": landmarks,
         "walls": [[[r(a) for a in p] for p in seg] for seg in walls],

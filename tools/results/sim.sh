@@ -12,7 +12,10 @@
 #
 # Environment: SEMLOC (binary), OUT (work folder, default build/results/sim),
 # TRIALS (default 200), MAX_STEPS (default 40), PARTICLES (default 2000),
-# SEED (default 1), THREADS (default: cores; results do not depend on it).
+# SEED (default 1), THREADS (default: cores; results do not depend on it),
+# SIM_ARGS (extra arguments of `semloc sim` and `semloc sim scene`, e.g.
+# --no-negative-information to measure without the localizer's negative
+# information on maps whose camera states p_detect).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SEMLOC=${SEMLOC:-$ROOT/build/default/bin/semloc}
@@ -22,6 +25,7 @@ MAX_STEPS=${MAX_STEPS:-40}
 PARTICLES=${PARTICLES:-2000}
 SEED=${SEED:-1}
 THREADS=${THREADS:-$(nproc)}
+read -r -a EXTRA <<< "${SIM_ARGS:-}"
 
 [[ -x $SEMLOC ]] || { echo "sim.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
 mkdir -p "$OUT"
@@ -30,9 +34,9 @@ for map in paper_corridor mrclam_semantic; do
   echo "== $map: $TRIALS trials, max $MAX_STEPS steps, $PARTICLES particles, seed $SEED"
   "$SEMLOC" sim --map "$ROOT/data/maps/$map.json" --policy all --trials "$TRIALS" \
     --max-steps "$MAX_STEPS" --particles "$PARTICLES" --seed "$SEED" --threads "$THREADS" \
-    --trials-csv "$OUT/${map}_trials.csv" | tee "$OUT/${map}_summary.txt"
+    --trials-csv "$OUT/${map}_trials.csv" "${EXTRA[@]}" | tee "$OUT/${map}_summary.txt"
 done
 
 echo "== paper scene (figs 5 and 6)"
 "$SEMLOC" sim scene --map "$ROOT/data/maps/paper_corridor.json" --out-dir "$OUT/scene" \
-  --seed "$SEED" | tee "$OUT/scene.json"
+  --seed "$SEED" "${EXTRA[@]}" | tee "$OUT/scene.json"
