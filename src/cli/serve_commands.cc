@@ -23,7 +23,7 @@ struct ServeArgs {
   std::string kb, map, rules, listen = "127.0.0.1:8080", token_file;
   bool allow_unauthenticated = false, no_filter = false;
   size_t max_body = 1 << 20;
-  int threads = 32, query_readers = 2;
+  int threads = 32, query_readers = 2, keep_alive_timeout = 10;
   double query_timeout = 10;
   uint64_t max_tuples = 1'000'000;
   int particles = 2000;
@@ -80,6 +80,7 @@ void Serve(const ServeArgs& a) {
   o.allow_unauthenticated = a.allow_unauthenticated;
   o.max_body_bytes = a.max_body;
   o.threads = a.threads;
+  o.keep_alive_timeout = a.keep_alive_timeout;
   o.query_readers = a.query_readers;
   o.query_timeout = a.query_timeout;
   o.max_tuples = a.max_tuples;
@@ -164,6 +165,11 @@ void RegisterServeCommands(CLI::App& app) {
   serve->add_option("--max-body", args->max_body, "Largest request body in bytes (else 413)")
       ->capture_default_str();
   serve->add_option("--threads", args->threads, "HTTP worker threads")->capture_default_str();
+  serve
+      ->add_option("--keep-alive-timeout", args->keep_alive_timeout,
+                   "Seconds an idle keep-alive connection stays open (longer than the gaps\n"
+                   "between a client's requests, or its next request may meet a closed socket)")
+      ->capture_default_str();
   serve
       ->add_option("--query-readers", args->query_readers,
                    "Queries evaluated in parallel (each holds a copy of the KB in memory)")

@@ -1,11 +1,9 @@
 #include "localize/runner.h"
 
-#include <chrono>
-#include <cmath>
 #include <ostream>
 
 #include "common/error.h"
-#include "localize/topology.h"
+#include "localize/frame_step.h"
 
 namespace semloc::localize {
 namespace {
@@ -55,41 +53,28 @@ RunMetrics RunLocalization(const map::Map& map, const std::vector<log::Frame>& f
   for (size_t fi = 0; fi < frames.size(); ++fi) {
     const log::Frame& frame = frames[fi];
     metrics.detections_in += static_cast<int>(frame.detections.size());
-    std::vector<log::Detection> accepted;
-    std::span<const log::Detection> used = frame.detections;
-    if (detection_filter) {
-      filter::FilterResult fr = detection_filter->Filter(frame);
-      metrics.detections_rejected += static_cast<int>(fr.rejected.size());
-      accepted = std::move(fr.accepted);
-      used = accepted;
-    }
-    auto start = std::chrono::steady_clock::now();
-    pf.Predict(frame.odom.AsIncrement());
-    int matched = model->BeginFrame(used);
-    metrics.detections_unmatched += static_cast<int>(used.size()) - matched;
-    pf.Update(*model);
-    auto stop = std::chrono::steady_clock::now();
+    FrameOutcome step = StepFrame(map, frame, detection_filter, *model, pf);
+    metrics.detections_rejected += static_cast<int>(step.filtered.rejected.size());
+    metrics.detections_unmatched += step.unmatched();
+    const Estimate& est = step.estimate;
+    const EstimateLocation& loc = step.location;
 
     FrameRecord rec;
     rec.t = frame.t;
-    rec.update_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-    Estimate est = pf.ComputeEstimate();
-    TopoLocation topo = ProjectToGraph(map, est.pose);
-    int est_node = map.nodes.empty() ? -1 : map.NearestNode(est.pose.position());
+    rec.update_ms = step.update_ms;
     if (frame.truth) {
       rec.has_truth = true;
       rec.error = (est.pose.position() - frame.truth->position()).Norm();
-      rec.node_correct = est_node >= 0 && est_node == map.NearestNode(frame.truth->position());
+      rec.node_correct =
+          loc.nearest_node >= 0 && loc.nearest_node == map.NearestNode(frame.truth->position());
     }
     records.push_back(rec);
     if (trajectory_csv) {
       std::ostream& o = *trajectory_csv;
-      double theta_edge = topo.edge >= 0 ? AngleDiff(est.pose.theta, EdgeDirection(map, topo.edge))
-                                         : est.pose.theta;
       o << frame.t << ',' << est.pose.x << ',' << est.pose.y << ',' << est.pose.theta << ','
-        << (est_node >= 0 ? map.nodes[est_node].id : "") << ',' << EdgeName(map, topo.edge) << ','
-        << topo.rho << ',' << theta_edge << ',' << pf.Entropy() << ',' << pf.particles().size()
-        << ',';
+        << (loc.nearest_node >= 0 ? map.nodes[loc.nearest_node].id : "") << ','
+        << EdgeName(map, loc.topo.edge) << ',' << loc.topo.rho << ',' << loc.theta_edge << ','
+        << pf.Entropy() << ',' << pf.particles().size() << ',';
       if (frame.truth)
         o << frame.truth->x << ',' << frame.truth->y << ',' << frame.truth->theta << ','
           << rec.error;

@@ -7,6 +7,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 semloc_library(service
   SOURCES request.cc metrics.cc localizer_session.cc shared_knowledge_base.cc server.cc
   DEPS semloc_common semloc_rules semloc_map semloc_log semloc_filter semloc_localize
+       semloc_contextmap semloc_plan
        PkgConfig::HTTPLIB Threads::Threads nlohmann_json::nlohmann_json)
 target_compile_definitions(semloc_service PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
 

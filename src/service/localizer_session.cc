@@ -29,16 +29,9 @@ void LocalizerSession::InitAround(const Pose2& pose, double sigma_xy, double sig
   t_ = 0;
 }
 
-FrameStep LocalizerSession::Step(const log::Frame& frame) {
-  FrameStep step;
-  if (detection_filter_) {
-    step.filtered = detection_filter_->Filter(frame);
-  } else {
-    step.filtered.accepted = frame.detections;
-  }
-  pf_.Predict(frame.odom.AsIncrement());
-  step.matched = model_->BeginFrame(step.filtered.accepted);
-  step.update = pf_.Update(*model_);
+localize::FrameOutcome LocalizerSession::Step(const log::Frame& frame) {
+  localize::FrameOutcome step =
+      localize::StepFrame(map_, frame, detection_filter_.get(), *model_, pf_);
   frames_++;
   t_ = frame.t;
   return step;
@@ -47,16 +40,23 @@ FrameStep LocalizerSession::Step(const log::Frame& frame) {
 localize::BeliefFile LocalizerSession::Belief() const { return {map_.name, t_, pf_.particles()}; }
 
 json LocalizerSession::Summary() const {
-  localize::Estimate est = pf_.ComputeEstimate();
-  localize::TopoLocation topo = localize::ProjectToGraph(map_, est.pose);
+  localize::Estimate estimate = pf_.ComputeEstimate();
+  return SummaryOf(estimate, localize::LocateEstimate(map_, estimate.pose));
+}
+
+json LocalizerSession::Summary(const localize::FrameOutcome& last) const {
+  return SummaryOf(last.estimate, last.location);
+}
+
+json LocalizerSession::SummaryOf(const localize::Estimate& est,
+                                 const localize::EstimateLocation& loc) const {
   json location = json::object();
-  int node = map_.nodes.empty() ? -1 : map_.NearestNode(est.pose.position());
-  location["node"] = node >= 0 ? json(map_.nodes[node].id) : json(nullptr);
-  if (topo.edge >= 0) {
-    const map::Edge& e = map_.edges[topo.edge];
+  location["node"] = loc.nearest_node >= 0 ? json(map_.nodes[loc.nearest_node].id) : json(nullptr);
+  if (loc.topo.edge >= 0) {
+    const map::Edge& e = map_.edges[loc.topo.edge];
     location["edge"] = map_.nodes[e.from].id + "-" + map_.nodes[e.to].id;
-    location["rho"] = topo.rho;
-    location["theta_edge"] = AngleDiff(est.pose.theta, localize::EdgeDirection(map_, topo.edge));
+    location["rho"] = loc.topo.rho;
+    location["theta_edge"] = loc.theta_edge;
   } else {
     location["edge"] = nullptr;
   }
@@ -77,7 +77,7 @@ json LocalizerSession::Summary() const {
           {"hypotheses", std::move(hypotheses)}};
 }
 
-json FrameStepJson(const FrameStep& step) {
+json FrameStepJson(const localize::FrameOutcome& step) {
   json accepted = json::array();
   for (const log::Detection& d : step.filtered.accepted) accepted.push_back(d.id);
   json rejected = json::array();
@@ -85,7 +85,7 @@ json FrameStepJson(const FrameStep& step) {
     rejected.push_back({{"id", r.detection_id}, {"reason", r.reason}});
   return {{"accepted", std::move(accepted)},
           {"rejected", std::move(rejected)},
-          {"unmatched", static_cast<int>(step.filtered.accepted.size()) - step.matched},
+          {"unmatched", step.unmatched()},
           {"resampled", step.update.resampled}};
 }
 

@@ -1,10 +1,10 @@
 // LocalizerSession: one robot's localizer kept between requests (the
-// service's POST /frames, GET /belief, POST /reset). Step() is the per-frame
-// step of localize/runner.cc as one call: the detection filter splits the
-// frame's detections, only accepted ones go on; the odometry predicts; the
-// measurement model weights (eq 13) and the filter resamples when the ESS is
-// low; then the estimate, its topological location [node, edge, rho, theta]
-// (section II.B) and the entropy (eq 15) are computed.
+// service's POST /frames, GET /belief, POST /plan, POST /reset). Step() is
+// localize::StepFrame (localize/frame_step.h), the same per-frame step as the
+// batch runner: the detection filter splits the frame's detections, only
+// accepted ones go on; the odometry predicts; the measurement model weights
+// (eq 13) and the filter resamples when the ESS is low; then the estimate
+// and its topological location [node, edge, rho, theta] (section II.B).
 //
 // Frames need not arrive in time order (several clients may post): `t` is
 // informative and the belief's t is the last frame's. Deterministic for a
@@ -18,6 +18,7 @@
 
 #include "filter/detection_filter.h"
 #include "localize/belief_file.h"
+#include "localize/frame_step.h"
 #include "localize/measurement_model.h"
 #include "localize/particle_filter.h"
 #include "localize/runner.h"
@@ -26,12 +27,6 @@
 #include "map/map.h"
 
 namespace semloc::service {
-
-struct FrameStep {
-  filter::FilterResult filtered;  // all detections accepted when there is no filter
-  int matched = 0;                // accepted detections whose label names a class of the map
-  localize::UpdateResult update;
-};
 
 class LocalizerSession {
  public:
@@ -43,13 +38,17 @@ class LocalizerSession {
   void InitGlobal();
   void InitAround(const Pose2& pose, double sigma_xy, double sigma_theta);
 
-  FrameStep Step(const log::Frame& frame);
+  localize::FrameOutcome Step(const log::Frame& frame);
 
   // The particle set as a belief file (localize/belief_file.h).
   localize::BeliefFile Belief() const;
   // {"t", "frames", "particles", "entropy", "estimate": {x, y, theta},
   //  "location": {node, edge, rho, theta_edge}, "hypotheses": [...]}
   nlohmann::json Summary() const;
+  // The same from the outcome of the Step() just taken (its estimate, not
+  // computed twice). `last` must be the latest step's outcome.
+  nlohmann::json Summary(const localize::FrameOutcome& last) const;
+  double t() const { return t_; }
 
   const localize::ParticleFilter& filter() const { return pf_; }
   size_t frames() const { return frames_; }
@@ -58,6 +57,9 @@ class LocalizerSession {
   const map::Map& map_;
   localize::RunOptions options_;
   std::unique_ptr<filter::DetectionFilter> detection_filter_;
+  nlohmann::json SummaryOf(const localize::Estimate& estimate,
+                           const localize::EstimateLocation& location) const;
+
   std::unique_ptr<localize::MeasurementModel> model_;
   localize::ParticleFilter pf_;
   size_t frames_ = 0;
@@ -65,7 +67,7 @@ class LocalizerSession {
 };
 
 // The JSON of one step's detections: {"accepted": [ids], "rejected":
-// [{"id", "reason"}], "unmatched": n}.
-nlohmann::json FrameStepJson(const FrameStep& step);
+// [{"id", "reason"}], "unmatched": n, "resampled": bool}.
+nlohmann::json FrameStepJson(const localize::FrameOutcome& step);
 
 }  // namespace semloc::service

@@ -38,8 +38,8 @@ TEST_F(LocalizerSessionTest, StepsLikeTheRunnerAndIsDeterministic) {
   LocalizerSession b(*map_, SmallRun(), nullptr);
   double first_entropy = a.filter().Entropy();
   for (const log::Frame& f : frames_) {
-    FrameStep sa = a.Step(f);
-    FrameStep sb = b.Step(f);
+    localize::FrameOutcome sa = a.Step(f);
+    localize::FrameOutcome sb = b.Step(f);
     EXPECT_EQ(sa.filtered.accepted.size(), f.detections.size());
     EXPECT_EQ(sa.matched, sb.matched);
   }
@@ -65,7 +65,7 @@ TEST_F(LocalizerSessionTest, FilterRejectionsAreReportedAndNotUsed) {
   bogus.label = "no_such_class";
   bogus.range = 2;
   f.detections.push_back(bogus);
-  FrameStep step = s.Step(f);
+  localize::FrameOutcome step = s.Step(f);
   nlohmann::json j = FrameStepJson(step);
   bool rejected = false;
   for (const auto& r : j["rejected"]) rejected = rejected || r["id"] == "bogus1";

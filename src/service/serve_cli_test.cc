@@ -67,6 +67,10 @@ TEST_F(ServeCliTest, HelpAndBadOptions) {
   auto both = RunSemloc({"serve", "--kb", kb_, "--map", SourcePath("data/maps/mrclam.json"),
                          "--token-file", token_file_, "--allow-unauthenticated"});
   EXPECT_EQ(both.exit_code, 2);
+  auto keep_alive = RunSemloc({"serve", "--kb", kb_, "--map", SourcePath("data/maps/mrclam.json"),
+                               "--listen", "127.0.0.1:0", "--keep-alive-timeout", "0"});
+  EXPECT_EQ(keep_alive.exit_code, 2);
+  EXPECT_NE(keep_alive.err.find("--keep-alive-timeout"), std::string::npos) << keep_alive.err;
   auto missing = RunSemloc({"serve", "--kb", dir_ + "/none.sqlite", "--map",
                             SourcePath("data/maps/mrclam.json"), "--listen", "127.0.0.1:0"});
   EXPECT_EQ(missing.exit_code, 2);

@@ -1,23 +1,29 @@
 #include "service/server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <regex>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include "common/error.h"
 #include "common/text.h"
+#include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
 #include "localize/belief_file.h"
 #include "log/detection_log.h"
 #include "map/map.h"
+#include "plan/planner.h"
 #include "service/localizer_session.h"
 #include "service/metrics.h"
 #include "service/request.h"
@@ -104,12 +110,23 @@ bool IsIdentifier(const std::string& s) {
 
 }  // namespace
 
+// What POST /plan needs besides the belief: the contextual map's node
+// contexts (rules/context.dl) read into an observation predictor, and a
+// planner with the default options (`semloc plan`'s). Immutable once built;
+// plans run on many threads (plan/planner.h).
+struct PlanContext {
+  std::unique_ptr<contextmap::ContextualMap> context_map;
+  std::unique_ptr<plan::ObservationPredictor> predictor;
+  std::unique_ptr<plan::Planner> default_planner;
+};
+
 struct Server::Impl {
   ServerOptions options;
   std::unique_ptr<map::Map> map;
   std::unique_ptr<SharedKnowledgeBase> kb;
-  std::mutex session_mu;  // frames and resets, one at a time
+  std::mutex session_mu;  // frames, resets and belief snapshots, one at a time
   std::unique_ptr<LocalizerSession> session;
+  std::unique_ptr<PlanContext> planning;
   Metrics metrics;
   std::atomic<int> in_flight{0};
   std::atomic<uint64_t> frames_total{0}, accepted_total{0}, rejected_total{0};
@@ -117,6 +134,7 @@ struct Server::Impl {
   std::atomic<double> entropy{0};
   std::vector<Route> routes;
   httplib::Server http;
+  socket_t listen_socket = -1;
 
   std::mutex stop_mu;
   std::condition_variable stop_cv;
@@ -131,6 +149,7 @@ struct Server::Impl {
   void RequireKb() const;
   void RequireLocalizer() const;
   void NoteBelief();
+  plan::PlannerOptions PlanDefaults() const;
 
   Reply Health(const httplib::Request&);
   Reply Version(const httplib::Request&);
@@ -141,11 +160,14 @@ struct Server::Impl {
   Reply Frames(const httplib::Request&);
   Reply Belief(const httplib::Request&);
   Reply Reset(const httplib::Request&);
+  Reply Plan(const httplib::Request&);
 };
 
 Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
   if (options.max_body_bytes < 16) ThrowInput("--max-body must be at least 16 bytes");
   if (options.threads < 2) ThrowInput("--threads must be at least 2");
+  if (options.keep_alive_timeout < 1 || options.keep_alive_timeout > 3600)
+    ThrowInput("--keep-alive-timeout must be 1..3600 seconds");
   if (options.json_depth < 2) ThrowInput("the JSON depth limit must be at least 2");
   if (!(options.query_timeout > 0)) ThrowInput("--query-timeout must be > 0 seconds");
   if (!options.kb_path.empty())
@@ -161,6 +183,14 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
     session =
         std::make_unique<LocalizerSession>(*map, options.localizer, std::move(detection_filter));
     NoteBelief();
+    // Built at start, so that a rule error stops `semloc serve` (exit 2)
+    // instead of failing every POST /plan.
+    planning = std::make_unique<PlanContext>();
+    planning->context_map = contextmap::ContextualMap::Build(
+        *map, options.rules_dir.empty() ? contextmap::DefaultRulesDir() : options.rules_dir);
+    planning->predictor = std::make_unique<plan::ObservationPredictor>(*planning->context_map);
+    planning->default_planner =
+        std::make_unique<plan::Planner>(*planning->predictor, PlanDefaults());
   }
   AddRoutes();
 
@@ -168,8 +198,13 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
   http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
   http.set_payload_max_length(options.max_body_bytes);
   http.set_keep_alive_max_count(1000);
-  http.set_keep_alive_timeout(2);
+  http.set_keep_alive_timeout(options.keep_alive_timeout);
   http.set_tcp_nodelay(true);
+  // Remember the listening socket: Bind() raises its backlog.
+  http.set_socket_options([this](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_socket = sock;
+  });
   auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
     Dispatch(req, res);
   };
@@ -206,6 +241,14 @@ void Server::Impl::NoteBelief() {
   entropy = session->filter().Entropy();
 }
 
+// `semloc plan`'s defaults, planning for this server's filter: missed
+// sightings are evidence exactly when the localizer uses negative information.
+plan::PlannerOptions Server::Impl::PlanDefaults() const {
+  plan::PlannerOptions po;
+  po.confusion.negative_information = options.localizer.measurement.negative_information;
+  return po;
+}
+
 void Server::Impl::AddRoutes() {
   auto add = [this](std::string method, std::string path, bool changes, Handler h) {
     routes.push_back({std::move(method), std::move(path), changes, std::move(h)});
@@ -221,6 +264,7 @@ void Server::Impl::AddRoutes() {
   add("POST", "/frames", true, [this](R r) { return Frames(r); });
   add("GET", "/belief", false, [this](R r) { return Belief(r); });
   add("POST", "/reset", true, [this](R r) { return Reset(r); });
+  add("POST", "/plan", false, [this](R r) { return Plan(r); });
 }
 
 void Server::Impl::Authorize(const httplib::Request& req) const {
@@ -510,9 +554,9 @@ Reply Server::Impl::Frames(const httplib::Request& req) {
   json out;
   {
     std::lock_guard lock(session_mu);
-    FrameStep step = session->Step(frame);
+    localize::FrameOutcome step = session->Step(frame);
     out = FrameStepJson(step);
-    out["belief"] = session->Summary();
+    out["belief"] = session->Summary(step);
     NoteBelief();
     frames_total++;
     accepted_total += step.filtered.accepted.size();
@@ -565,6 +609,102 @@ Reply Server::Impl::Reset(const httplib::Request& req) {
   return {200, session->Summary(), "", "application/json"};
 }
 
+Reply Server::Impl::Plan(const httplib::Request& req) {
+  CheckParams(req, {});
+  json body = Body(req, false);
+  FieldReader r(body, "");
+  // The defaults are `semloc plan`'s, so that both rank a belief alike.
+  plan::PlannerOptions po = PlanDefaults();
+  bool custom = false;
+  auto number = [&](std::string_view name, double& field, double lo, double hi) {
+    if (r.Optional(name)) custom = true;
+    field = r.Number(name, field, lo, hi);
+  };
+  if (r.Optional("max_forward")) custom = true;
+  po.actions.max_forward_steps =
+      static_cast<int>(r.Integer("max_forward", po.actions.max_forward_steps, 1, 100));
+  number("forward_cost", po.actions.forward_cost, 0, 1e6);
+  number("turn_cost", po.actions.turn_cost, 0, 1e6);
+  number("alpha", po.alpha, 0, 1e6);
+  if (r.Optional("p_detect")) {
+    // Unset, the planner takes p_detect from the map's camera (as `semloc
+    // plan` does without --p-detect).
+    custom = true;
+    po.confusion.p_detect = r.Number("p_detect", 0, 0, 1);
+  }
+  number("p_symbol", po.confusion.p_symbol_correct, 0, 1);
+  number("false_positives", po.confusion.p_false_positive, 0, 100);
+  number("bin_xy", po.bin_xy, 1e-3, 1e3);
+  double bin_theta_degrees = po.bin_theta * 180 / std::numbers::pi;
+  number("bin_theta", bin_theta_degrees, 1e-3, 360);
+  po.bin_theta = bin_theta_degrees * std::numbers::pi / 180;
+  const json* only = r.OptionalArray("actions");
+  int64_t limit = r.Integer("limit", 1000, 1, 1000);
+  r.Finish();
+  RequireLocalizer();
+
+  std::unique_ptr<plan::Planner> own;
+  if (custom) own = std::make_unique<plan::Planner>(*planning->predictor, po);
+  const plan::Planner& planner = custom ? *own : *planning->default_planner;
+  std::vector<std::string> names;
+  for (const plan::Action& a : planner.actions()) names.push_back(a.name);
+  std::set<std::string> wanted;
+  if (only) {
+    if (only->empty()) ThrowBadField("actions", "must name at least one action");
+    for (size_t i = 0; i < only->size(); ++i) {
+      const json& name = (*only)[i];
+      std::string path = JoinPath("actions", i);
+      if (!name.is_string())
+        ThrowBadField(path, "must be an action name, got " + DescribeType(name));
+      std::string n = name.get<std::string>();
+      if (std::find(names.begin(), names.end(), n) == names.end())
+        ThrowBadField(path, "no action '" + n + "'" + DidYouMean(n, names) + " (the actions are " +
+                                JoinStrings(names, ", ") + ")");
+      wanted.insert(n);
+    }
+  }
+
+  // A snapshot of the belief under the localizer's lock (never a belief in
+  // the middle of a frame's update), then the plan without the lock, so that
+  // planning delays no frame and plans run in parallel.
+  localize::BeliefFile belief;
+  size_t frames = 0;
+  {
+    std::lock_guard lock(session_mu);
+    belief = session->Belief();
+    frames = session->frames();
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<plan::ActionScore> ranked = planner.Rank(belief.particles);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+  json actions = json::array();
+  for (size_t i = 0; i < ranked.size() && actions.size() < static_cast<size_t>(limit); ++i) {
+    const plan::ActionScore& s = ranked[i];
+    if (only && !wanted.count(s.action.name)) continue;
+    actions.push_back({{"rank", i + 1},
+                       {"action", s.action.name},
+                       {"kind", s.action.kind == plan::Action::Kind::kForward ? "forward" : "turn"},
+                       {"expected_entropy", s.expected_entropy},
+                       {"information_gain", s.information_gain},
+                       {"cost", s.action.cost},
+                       {"utility", s.utility},
+                       {"outcomes", s.outcomes},
+                       {"moved_entropy", s.moved_entropy},
+                       {"blocked", s.blocked_weight},
+                       {"likely_observation", planner.predictor().Describe(s.likely_observation)}});
+  }
+  json out = {{"belief",
+               {{"t", belief.t},
+                {"frames", frames},
+                {"particles", belief.particles.size()},
+                {"entropy", planner.Entropy(belief.particles)}}},
+              {"planned_ms", ms},
+              {"actions", std::move(actions)}};
+  return {200, std::move(out), "", "application/json"};
+}
+
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
 
 Server::~Server() = default;
@@ -580,6 +720,10 @@ int Server::Bind() {
     ThrowRuntime("cannot listen on " + o.host + ":" + std::to_string(port) +
                  " (in use, or not an address of this machine)");
   }
+  // httplib listens with a backlog of 5: clients that connect at once beyond
+  // that wait for a SYN-ACK retransmission (1 s) and may see their first
+  // request fail. listen() again on a listening socket only resizes its queue.
+  if (impl_->listen_socket >= 0) ::listen(impl_->listen_socket, SOMAXCONN);
   return port;
 }
 

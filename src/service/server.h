@@ -41,7 +41,12 @@ struct ServerOptions {
   std::optional<std::string> token;
   bool allow_unauthenticated = false;
   size_t max_body_bytes = 1 << 20;
-  int threads = 32;           // HTTP worker threads (keep-alive connections hold one each)
+  int threads = 32;  // HTTP worker threads (keep-alive connections hold one each)
+  // Seconds an idle keep-alive connection stays open. A client that reuses
+  // a connection after about this long races the server's close (its
+  // request meets a closed socket), so it should be longer than the gaps
+  // between a robot's requests; every idle connection holds a thread.
+  int keep_alive_timeout = 10;
   int query_readers = 2;      // queries evaluated at the same time
   double query_timeout = 10;  // seconds, upper bound of a request's "timeout"
   uint64_t max_tuples = 1'000'000;

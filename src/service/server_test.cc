@@ -8,6 +8,7 @@
 #include <chrono>
 #include <fstream>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -21,7 +22,9 @@ namespace {
 
 using nlohmann::json;
 using semloc::testing::MakeTempDir;
+using semloc::testing::RunSemloc;
 using semloc::testing::SourcePath;
+using semloc::testing::WriteFile;
 using testing::InProcessServer;
 using testing::MakeTestKb;
 using testing::TestOptions;
@@ -321,6 +324,20 @@ TEST_F(ServerTest, MalformedCorpusGets4xxAndChangesNothing) {
       {"GET", "/belief?view=everything", ""},
       {"GET", "/nosuch", ""},
       {"PUT", "/facts", R"j({"facts": []})j"},
+      {"POST", "/plan", R"j({"max_forward": 0})j"},
+      {"POST", "/plan", R"j({"max_forward": 2.5})j"},
+      {"POST", "/plan", R"j({"p_detect": 1.5})j"},
+      {"POST", "/plan", R"j({"bin_xy": 0})j"},
+      {"POST", "/plan", R"j({"alpha": "high"})j"},
+      {"POST", "/plan", R"j({"actions": ["forwrd_1"]})j"},
+      {"POST", "/plan", R"j({"actions": [3]})j"},
+      {"POST", "/plan", R"j({"actions": []})j"},
+      {"POST", "/plan", R"j({"actions": "forward_1"})j"},
+      {"POST", "/plan", R"j({"limit": 0})j"},
+      {"POST", "/plan", R"j({"max_steps": 2})j"},
+      {"POST", "/plan", R"j({"limit": 1})j", kAuth, "text/plain"},
+      {"POST", "/plan", "{\"limit\": "},
+      {"GET", "/plan", ""},
       {"POST", "/query", json{{"q", std::string(70000, 'x')}}.dump()},
   };
   ASSERT_GE(corpus.size(), 30u);
@@ -343,6 +360,150 @@ TEST_F(ServerTest, MalformedCorpusGets4xxAndChangesNothing) {
     EXPECT_EQ(client_->Get("/health")->status, 200) << label;
   }
   EXPECT_EQ(Snapshot(), before);
+}
+
+// POST /plan ranks the session's belief exactly as `semloc plan` ranks the
+// same belief saved by GET /belief: same actions in the same order, same
+// expected entropy, gain and cost.
+TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
+  Start();
+  for (const std::string& line : LogLines(15)) ASSERT_EQ(Post("/frames", line)->status, 200);
+  auto belief = client_->Get("/belief");
+  ASSERT_EQ(belief->status, 200);
+  auto plan = Post("/plan", "", {});  // no body, no token: a read
+  ASSERT_EQ(plan->status, 200) << plan->body;
+  json p = Json(plan);
+  EXPECT_EQ(p["belief"]["frames"], 15);
+  EXPECT_EQ(p["belief"]["particles"], Json(belief)["particles"].size());
+  const json& actions = p["actions"];
+  ASSERT_EQ(actions.size(), 10u);  // forward 1..3 and 7 turns
+  for (size_t i = 0; i < actions.size(); ++i) {
+    EXPECT_EQ(actions[i]["rank"], i + 1);
+    // Eq 17 as the planner defines it (planner.h): the gain may be negative
+    // on a map without p_detect, where an empty frame leaves the belief as it
+    // is instead of updating it.
+    EXPECT_NEAR(actions[i]["information_gain"].get<double>(),
+                actions[i]["moved_entropy"].get<double>() -
+                    actions[i]["expected_entropy"].get<double>(),
+                1e-9);
+    EXPECT_GE(actions[i]["expected_entropy"].get<double>(), 0);
+    if (i > 0) {
+      EXPECT_GE(actions[i - 1]["utility"], actions[i]["utility"]) << i;
+    }
+  }
+
+  const std::string belief_path = dir_ + "/belief.json";
+  WriteFile(belief_path, belief->body);
+  auto cli = RunSemloc({"plan", "--map", SourcePath("data/maps/mrclam.json"), "--belief",
+                        belief_path, "--format", "json"});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  json rows = json::parse(cli.out);
+  ASSERT_EQ(rows.size(), actions.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(actions[i]["action"], rows[i]["action"]) << i;
+    for (const char* k : {"expected_entropy", "information_gain", "cost", "utility"})
+      EXPECT_NEAR(actions[i][k].get<double>(), rows[i][k].get<double>(), 1e-12) << i << " " << k;
+    EXPECT_EQ(actions[i]["outcomes"], rows[i]["outcomes"]) << i;
+    EXPECT_EQ(actions[i]["likely_observation"], rows[i]["likely_observation"]) << i;
+  }
+
+  // Options: K = 1 leaves one forward action; `actions` keeps the ranks of
+  // the full ranking; `limit` cuts the list.
+  json one = Json(Post("/plan", R"j({"max_forward": 1, "turn_cost": 0.2})j", {}));
+  ASSERT_EQ(one["actions"].size(), 8u);
+  for (const json& a : one["actions"]) {
+    EXPECT_NE(a["action"], "forward_2");
+    if (a["kind"] == "turn") {
+      EXPECT_DOUBLE_EQ(a["cost"].get<double>(), 0.2);
+    }
+  }
+  std::string last = actions.back()["action"], first = actions.front()["action"];
+  json some = Json(Post("/plan", json{{"actions", {last, first}}}.dump(), {}));
+  ASSERT_EQ(some["actions"].size(), 2u);
+  EXPECT_EQ(some["actions"][0]["action"], first);
+  EXPECT_EQ(some["actions"][0]["rank"], 1);
+  EXPECT_EQ(some["actions"][1]["action"], last);
+  EXPECT_EQ(some["actions"][1]["rank"], 10);
+  EXPECT_EQ(Json(Post("/plan", R"j({"limit": 3})j", {}))["actions"].size(), 3u);
+}
+
+TEST_F(ServerTest, PlanRefusesBadOptionsWithTheirPath) {
+  Start();
+  std::map<std::string, std::string> cases = {
+      {R"j({"max_forward": 0})j", "max_forward"},
+      {R"j({"p_symbol": -0.1})j", "p_symbol"},
+      {R"j({"actions": ["forward_1", "turn_lft"]})j", "actions[1]"},
+      {R"j({"max_steps": 3})j", "max_steps"},
+  };
+  for (const auto& [body, path] : cases) {
+    auto r = Post("/plan", body, {});
+    ASSERT_EQ(r->status, 400) << body;
+    EXPECT_EQ(Json(r)["path"], path) << r->body;
+  }
+  auto typo = Json(Post("/plan", R"j({"actions": ["turn_lft"]})j", {}));
+  EXPECT_NE(typo["detail"].get<std::string>().find("did you mean 'turn_left'"), std::string::npos)
+      << typo.dump();
+  auto unknown = Json(Post("/plan", R"j({"max_steps": 3})j", {}));
+  EXPECT_NE(unknown["detail"].get<std::string>().find("max_forward"), std::string::npos)
+      << unknown.dump();
+}
+
+// Plans read a snapshot of the belief taken under the localizer's lock, so
+// they may run while frames stream in: every plan answers, and the belief it
+// reports is one the frames produced (its frame count only grows).
+TEST_F(ServerTest, PlansRunWhileFramesStream) {
+  Start();
+  std::vector<std::string> lines = LogLines(30);
+  auto frames = std::async(std::launch::async, [&] {
+    httplib::Client c("127.0.0.1", server_->port());
+    c.set_read_timeout(10, 0);
+    int ok = 0;
+    for (const std::string& line : lines)
+      ok += c.Post("/frames", kAuth, line, "application/json")->status == 200;
+    return ok;
+  });
+  httplib::Client c("127.0.0.1", server_->port());
+  c.set_read_timeout(10, 0);
+  int last_frames = -1, plans = 0;
+  while (frames.wait_for(std::chrono::seconds(0)) != std::future_status::ready || plans < 3) {
+    auto r = c.Post("/plan", R"j({"limit": 1})j", "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    json p = json::parse(r->body);
+    int n = p["belief"]["frames"];
+    EXPECT_GE(n, last_frames);
+    EXPECT_LE(n, 30);
+    EXPECT_EQ(p["actions"].size(), 1u);
+    last_frames = n;
+    plans++;
+  }
+  EXPECT_EQ(frames.get(), 30);
+}
+
+// Every path and method schema/openapi.json documents is served (not 404 or
+// 405), and there are as many documented operations as routes.
+TEST_F(ServerTest, OpenApiDocumentsEveryEndpoint) {
+  Start();
+  std::ifstream in(SourcePath("schema/openapi.json"));
+  json api = json::parse(in);
+  int operations = 0;
+  for (const auto& [path, methods] : api["paths"].items()) {
+    for (const auto& [method, spec] : methods.items()) {
+      httplib::Result r = [&, m = method, p = path] {
+        if (m == "get") return client_->Get(p.c_str(), kAuth);
+        if (m == "delete") return client_->Delete(p.c_str(), kAuth, "{}", "application/json");
+        return client_->Post(p.c_str(), kAuth, "{}", "application/json");
+      }();
+      ASSERT_TRUE(r) << method << " " << path;
+      EXPECT_NE(r->status, 404) << method << " " << path;
+      EXPECT_NE(r->status, 405) << method << " " << path;
+      operations++;
+    }
+  }
+  EXPECT_TRUE(api["paths"].contains("/plan"));
+  // As many as the server has routes: health, version, metrics, query, explain,
+  // facts (POST, DELETE), frames, belief, reset, plan.
+  EXPECT_EQ(operations, 11);
 }
 
 // A slow query holds a query reader, not the server: /health still answers

@@ -95,10 +95,16 @@ int main(int argc, char** argv) {
     threads.emplace_back([&, c] {
       httplib::Client client(host, port);
       client.set_keep_alive(true);
+      // httplib writes a request's headers and body in two send() calls;
+      // with Nagle's algorithm on, the body waits for the ACK of the
+      // headers, which the server's kernel delays by up to 40 ms (delayed
+      // ACK): every POST would take ~40 ms whatever the server does.
+      client.set_tcp_nodelay(true);
       client.set_read_timeout(30, 0);
       httplib::Headers auth;
       if (!token.empty()) auth.insert({"Authorization", "Bearer " + token});
       std::vector<Sample>& mine = samples[static_cast<size_t>(c)];
+      auto last_answer = std::chrono::steady_clock::now();  // idle time of the connection
       for (size_t n = static_cast<size_t>(c); std::chrono::steady_clock::now() < deadline; ++n) {
         int kind = 0;
         if (!frames.empty() && frame_every > 0 && n % static_cast<size_t>(frame_every) == 0)
@@ -119,12 +125,17 @@ int main(int argc, char** argv) {
                         .count();
         bool ok = r && r->status / 100 == 2;
         if (!ok && mine.size() < 100000) {
-          std::cerr << "failed: kind " << kind << " "
+          double at = std::chrono::duration<double>(t0 - start).count();
+          double idle = std::chrono::duration<double, std::milli>(t0 - last_answer).count();
+          std::cerr << "failed: client " << c << " request " << mine.size() << " at " << at
+                    << " s (connection idle " << idle << " ms before it), took " << ms
+                    << " ms: kind " << kind << " "
                     << (r ? std::to_string(r->status) + " " + r->body.substr(0, 200)
                           : httplib::to_string(r.error()))
                     << "\n";
         }
         mine.push_back({kind, ms, ok});
+        last_answer = std::chrono::steady_clock::now();
       }
     });
   }
