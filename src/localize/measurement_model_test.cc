@@ -200,6 +200,127 @@ TEST(MetricModelTest, MixtureOverSameClassLandmarks) {
   EXPECT_NEAR(model.Likelihood({0, 0, std::numbers::pi}), 0.95, 1e-9);
 }
 
+// Negative information (eq 9 over the whole class vector). The camera's
+// detection probability falls from 0.9 at 0.3 m to 0.5 at 8 m:
+// p_detect(r) = 0.9 - 0.4 (r - 0.3) / 7.7; a landmark in view and not
+// reported costs miss_floor + (1 - miss_floor)(1 - p_detect(r)), floor 0.05:
+//   r = 3: p = 0.759740, factor 0.05 + 0.95 * 0.240260 = 0.278247;
+//   r = 5: p = 0.655844, factor 0.05 + 0.95 * 0.344156 = 0.376948.
+map::Map CameraKnowsPDetect(map::Map m, double near = 0.9, double far = 0.5) {
+  m.camera.p_detect_near = near;
+  m.camera.p_detect_far = far;
+  return m;
+}
+
+TEST(NegativeInformationTest, EmptyFrameCostsEachLandmarkInViewItsMissProbability) {
+  map::Map m = CameraKnowsPDetect(TestMap({{"tube", {3, 0}}, {"box", {5, 0}}}));
+  ContextualModel model(m);
+  EXPECT_EQ(model.BeginFrame({}), 0);
+  EXPECT_TRUE(model.informative());
+  // Facing +x both are in view: 0.278247 * 0.376948 = 0.104885 (per
+  // landmark; a per-class factor would give the same here, two classes).
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.104885, 1e-6);
+  // From x = -4 only the tube is in view, at 7 m (the box is 9 m away,
+  // beyond max range): p = 0.9 - 0.4 * 6.7 / 7.7 = 0.551948, factor
+  // 0.05 + 0.95 * 0.448052 = 0.475649.
+  EXPECT_NEAR(model.Likelihood({-4, 0, 0}), 0.475649, 1e-6);
+  // Facing away or sideways: nothing predicted, nothing missed.
+  EXPECT_DOUBLE_EQ(model.Likelihood({0, 0, std::numbers::pi}), 1.0);
+  EXPECT_DOUBLE_EQ(model.Likelihood({0, 0, std::numbers::pi / 2}), 1.0);
+  // The metric model applies the same factor.
+  MetricModel metric(m);
+  metric.BeginFrame({});
+  EXPECT_TRUE(metric.informative());
+  EXPECT_NEAR(metric.Likelihood({0, 0, 0}), 0.104885, 1e-6);
+}
+
+TEST(NegativeInformationTest, OnlyLandmarksOfUnreportedClassesCount) {
+  // The tube is reported; the box in view is not; a second tube in view is
+  // not penalised (association is a mixture: which tube was seen is open).
+  map::Map m = CameraKnowsPDetect(TestMap({{"tube", {3, 0}}, {"box", {5, 0}}, {"tube", {5, 1}}}));
+  std::vector<log::Detection> dets = {Det("tube", 3.0, 0.0)};
+  MeasurementOptions off;
+  off.negative_information = false;
+  for (const char* name : {"contextual", "metric"}) {
+    auto with = MakeMeasurementModel(name, m);
+    auto without = MakeMeasurementModel(name, m, off);
+    ASSERT_EQ(with->BeginFrame(dets), 1);
+    without->BeginFrame(dets);
+    LikelihoodTerms t = with->Terms({0, 0, 0});
+    EXPECT_NEAR(t.negative, 0.376948, 1e-6) << name;
+    EXPECT_DOUBLE_EQ(t.detections, without->Likelihood({0, 0, 0})) << name;
+    EXPECT_DOUBLE_EQ(with->Likelihood({0, 0, 0}), t.detections * t.negative) << name;
+    EXPECT_DOUBLE_EQ(without->Terms({0, 0, 0}).negative, 1.0) << name;
+  }
+}
+
+TEST(NegativeInformationTest, PoseThatPredictsAnUnreportedLandmarkLosesWeight) {
+  // Two poses explain the tube detection equally well (3 m straight ahead);
+  // only the first also has the box in view, which the frame lacks.
+  map::Map m = CameraKnowsPDetect(TestMap({{"tube", {3, 0}}, {"box", {5, 0}}, {"tube", {3, 6}}}));
+  ContextualModel model(m);
+  std::vector<log::Detection> dets = {Det("tube", 3.0, 0.0)};
+  model.BeginFrame(dets);
+  double sees_box = model.Likelihood({0, 0, 0});
+  double no_box = model.Likelihood({0, 6, 0});
+  EXPECT_NEAR(sees_box / no_box, 0.376948, 1e-6);
+}
+
+TEST(NegativeInformationTest, FloorBoundsTheFactorOfACertainDetector) {
+  // p_detect = 1 everywhere: a missed landmark is impossible unless hidden
+  // by something unmapped, so the factor is exactly the floor, never 0.
+  map::Map m = CameraKnowsPDetect(TestMap({{"tube", {3, 0}}}), 1.0, 1.0);
+  ContextualModel model(m);
+  model.BeginFrame({});
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.05, 1e-12);
+  MeasurementOptions o;
+  o.miss_floor = 0.2;
+  ContextualModel floored(m, o);
+  floored.BeginFrame({});
+  EXPECT_NEAR(floored.Likelihood({0, 0, 0}), 0.2, 1e-12);
+  o.miss_floor = 0;
+  EXPECT_THROW(ContextualModel(m, o), Error);
+  o.miss_floor = 1.5;
+  EXPECT_THROW(ContextualModel(m, o), Error);
+}
+
+TEST(NegativeInformationTest, FollowsMapVisibleWallsAndFacing) {
+  map::Map open_map = CameraKnowsPDetect(TestMap({{"tube", {3, 0}}}));
+  map::Map walled = open_map;
+  walled.walls.push_back({{1.5, -1}, {1.5, 1}});
+  walled.BuildIndex();
+  ContextualModel open_model(open_map), walled_model(walled);
+  open_model.BeginFrame({});
+  walled_model.BeginFrame({});
+  // r = |(2.8, -0.1)| = 2.801785: factor 0.268465.
+  EXPECT_NEAR(open_model.Likelihood({0.2, 0.1, 0}), 0.268465, 1e-6);
+  EXPECT_DOUBLE_EQ(walled_model.Likelihood({0.2, 0.1, 0}), 1.0);
+  // A plate facing +x is seen from its front only.
+  map::Map plate = open_map;
+  plate.landmarks[0].has_facing = true;
+  plate.landmarks[0].facing = 0;
+  ContextualModel plate_model(plate);
+  plate_model.BeginFrame({});
+  EXPECT_DOUBLE_EQ(plate_model.Likelihood({0, 0, 0}), 1.0);  // sees its back
+  EXPECT_NEAR(plate_model.Likelihood({6, 0, std::numbers::pi}), 0.278247, 1e-6);
+}
+
+TEST(NegativeInformationTest, UnknownDetectionProbabilityChangesNothing) {
+  // Without p_detect in the map the box in view costs nothing: the value is
+  // SingleDetectionMatchesEq13ByHand's, and an empty frame is uninformative.
+  map::Map m = TestMap({{"tube", {2, 0}}, {"box", {3, 0}}});
+  ASSERT_FALSE(m.camera.KnowsDetectionProbability());
+  ContextualModel model(m);
+  EXPECT_FALSE(model.negative_information());
+  std::vector<log::Detection> dets = {Det("tube", 2.0, 0.0)};
+  model.BeginFrame(dets);
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.846215, 1e-5);
+  EXPECT_DOUBLE_EQ(model.Terms({0, 0, 0}).negative, 1.0);
+  model.BeginFrame({});
+  EXPECT_FALSE(model.informative());
+  EXPECT_DOUBLE_EQ(model.Likelihood({0, 0, 0}), 1.0);
+}
+
 TEST(MeasurementModelTest, FactoryNamesModels) {
   map::Map m = TestMap({{"tube", {2, 0}}});
   EXPECT_NE(dynamic_cast<ContextualModel*>(MakeMeasurementModel("contextual", m).get()), nullptr);

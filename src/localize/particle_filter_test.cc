@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "common/error.h"
+#include "localize/measurement_model.h"
 #include "localize/synthetic.h"
 
 namespace semloc::localize {
@@ -33,6 +34,46 @@ class FunctionModel : public MeasurementModel {
   std::function<double(const Pose2&)> f_;
   int n_ = 0;
 };
+
+// A model whose frames carry only negative information (no matched
+// detection, yet informative): Terms = {1, f(pose)}; or, with detections,
+// fixed detection terms times f.
+class NegativeOnlyModel : public MeasurementModel {
+ public:
+  NegativeOnlyModel(std::function<double(const Pose2&)> f, double detections = 1.0)
+      : f_(std::move(f)), detections_(detections) {}
+  int BeginFrame(std::span<const log::Detection> d) override { return n_ = int(d.size()); }
+  int matched() const override { return n_; }
+  bool informative() const override { return true; }
+  double Likelihood(const Pose2& p) override { return detections_ * f_(p); }
+  LikelihoodTerms Terms(const Pose2& p) override { return {detections_, f_(p)}; }
+
+ private:
+  std::function<double(const Pose2&)> f_;
+  double detections_;
+  int n_ = 0;
+};
+
+// 20 x 20 m of open floor (no edges: all of it is free space), one tube at
+// (3, 0) level with the camera, the default camera (0.3..8 m, fov 1.05 rad)
+// with p_detect 0.9 at 0.3 m falling to 0.5 at 8 m.
+map::Map OneTubeMap() {
+  map::Map m;
+  m.symbols = map::DefaultSymbols();
+  m.min = {-10, -10};
+  m.max = {10, 10};
+  map::Landmark l;
+  l.id = "t";
+  l.cls = "tube";
+  l.x = 3;
+  l.z = m.camera.mount_height;
+  l.has_facing = false;
+  m.landmarks.push_back(l);
+  m.camera.p_detect_near = 0.9;
+  m.camera.p_detect_far = 0.5;
+  m.BuildIndex();
+  return m;
+}
 
 std::vector<Particle> Weighted(std::vector<double> w) {
   std::vector<Particle> ps;
@@ -112,6 +153,81 @@ TEST(ParticleFilterTest, FrameWithoutDetectionsChangesNothing) {
   EXPECT_FALSE(r.resampled);
   ASSERT_EQ(pf.particles().size(), before.size());
   for (size_t i = 0; i < before.size(); ++i) EXPECT_EQ(pf.particles()[i].pose.x, before[i].pose.x);
+}
+
+TEST(ParticleFilterTest, EmptyFrameMovesWeightAwayFromPosesThatPredictALandmark) {
+  // Two particles at the origin: one faces the tube 3 m away, one faces away.
+  // A frame with no detection weights them by the negative information of
+  // the contextual model: p_detect(3) = 0.9 - 0.4 * 2.7 / 7.7 = 0.759740,
+  // factor 0.05 + 0.95 * (1 - 0.759740) = 0.278247 for the one facing it.
+  map::Map m = OneTubeMap();
+  ParticleFilter pf(m, Options(2));
+  pf.SetParticles({{{0, 0, 0}, 0.5}, {{0, 0, std::numbers::pi}, 0.5}});
+  ContextualModel model(m);
+  model.BeginFrame({});
+  UpdateResult r = pf.Update(model);
+  EXPECT_FALSE(r.resampled);  // ESS 1.77 of 2
+  EXPECT_EQ(r.injected, 0);
+  const auto& ps = pf.particles();
+  ASSERT_EQ(ps.size(), 2u);
+  EXPECT_NEAR(ps[0].weight / ps[1].weight, 0.278247, 1e-6);
+  EXPECT_NEAR(ps[0].weight + ps[1].weight, 1.0, 1e-12);
+  EXPECT_NEAR(r.mean_likelihood, 0.5 * (0.278247 + 1), 1e-6);
+  // The frame had no detection: the recovery averages are not started.
+  EXPECT_EQ(pf.w_slow(), 0);
+  EXPECT_EQ(pf.w_fast(), 0);
+  // Without p_detect in the map the same frame changes nothing.
+  map::Map unknown = m;
+  unknown.camera.p_detect_near = unknown.camera.p_detect_far = 0;
+  ParticleFilter same(unknown, Options(2));
+  same.SetParticles({{{0, 0, 0}, 0.5}, {{0, 0, std::numbers::pi}, 0.5}});
+  ContextualModel blind(unknown);
+  blind.BeginFrame({});
+  same.Update(blind);
+  EXPECT_DOUBLE_EQ(same.particles()[0].weight, 0.5);
+}
+
+TEST(ParticleFilterTest, NegativeInformationNeverTriggersInjection) {
+  map::Map m = OneTubeMap();
+  ParticleFilter pf(m, Options(500));
+  pf.InitAround({5, 4, 0}, 0.2, 0.05);
+  std::vector<log::Detection> one(1);
+  // Detection frames set w_slow = w_fast = 0.8, then a collapse of the
+  // detection likelihood opens w_fast < w_slow (as a kidnapping would).
+  NegativeOnlyModel good([](const Pose2&) { return 1.0; }, 0.8);
+  good.BeginFrame(one);
+  pf.Update(good);
+  EXPECT_NEAR(pf.w_slow(), 0.8, 1e-12);
+  NegativeOnlyModel bad([](const Pose2&) { return 1.0; }, 0.01);
+  bad.BeginFrame(one);
+  pf.Update(bad);
+  double slow = pf.w_slow(), fast = pf.w_fast();
+  ASSERT_LT(fast, slow);
+  // Frames with negative information only: weights change and the set is
+  // resampled (the ~70% of particles right of x = 4.9 nearly ruled out), but
+  // w_slow, w_fast stay and no random particle comes in.
+  NegativeOnlyModel empty([](const Pose2& p) { return p.x < 4.9 ? 1.0 : 1e-3; });
+  empty.BeginFrame({});
+  int resampled = 0;
+  for (int i = 0; i < 3; ++i) {
+    UpdateResult r = pf.Update(empty);
+    resampled += r.resampled;
+    EXPECT_EQ(r.injected, 0);
+  }
+  EXPECT_GT(resampled, 0);
+  EXPECT_EQ(pf.w_slow(), slow);
+  EXPECT_EQ(pf.w_fast(), fast);
+  double right = 0;
+  for (const Particle& p : pf.particles()) right += p.pose.x < 4.9 ? 0 : p.weight;
+  EXPECT_LT(right, 0.01);
+  // On a frame with detections the averages take the detection terms only:
+  // a negative factor of 1e-3 everywhere leaves w_avg = 0.8.
+  ParticleFilter fresh(m, Options(100));
+  fresh.InitAround({5, 4, 0}, 0.2, 0.05);
+  NegativeOnlyModel mixed([](const Pose2&) { return 1e-3; }, 0.8);
+  mixed.BeginFrame(one);
+  fresh.Update(mixed);
+  EXPECT_NEAR(fresh.w_slow(), 0.8, 1e-12);
 }
 
 TEST(ParticleFilterTest, KldShrinksAConcentratedSet) {
