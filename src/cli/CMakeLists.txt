@@ -12,6 +12,7 @@ add_executable(semloc
   import_commands.cc
   vision_commands.cc
   localize_commands.cc
+  calibrate_commands.cc
   plan_commands.cc
   sim_commands.cc
   serve_commands.cc)
@@ -20,7 +21,7 @@ target_compile_definitions(semloc PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(semloc PRIVATE semloc_cli_output semloc_common)
 # The command line sits on top of every stage library that exists.
-foreach(_stage kb rules rules_authoring ontology map log contextmap vision filter context localize render plan sim service)
+foreach(_stage kb rules rules_authoring ontology map log contextmap vision filter context localize calibrate render plan sim service)
   if(TARGET semloc_${_stage})
     target_link_libraries(semloc PRIVATE semloc_${_stage})
   endif()

@@ -14,6 +14,7 @@ void RegisterMapCommands(CLI::App& app);       // map check, filter
 void RegisterImportCommands(CLI::App& app);    // import mrclam
 void RegisterVisionCommands(CLI::App& app);    // models train, detect
 void RegisterLocalizeCommands(CLI::App& app);  // localize, context
+void RegisterCalibrateCommands(CLI::App& app);  // calibrate
 void RegisterPlanCommands(CLI::App& app);      // plan
 void RegisterSimCommands(CLI::App& app);       // sim
 void RegisterServeCommands(CLI::App& app);     // serve

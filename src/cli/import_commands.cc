@@ -113,6 +113,12 @@ void RegisterImportCommands(CLI::App& app) {
                    "measurements, so the filter follows curved paths (0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  mrclam
+      ->add_option("--same-frame-window", args->options.same_frame_window,
+                   "Rows within S seconds of a frame's first row belong to the same camera\n"
+                   "image and frame (0: only equal time stamps)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   mrclam->callback([args] { RunImportMrclam(*args); });
 }
 

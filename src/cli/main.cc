@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   RegisterImportCommands(app);
   RegisterVisionCommands(app);
   RegisterLocalizeCommands(app);
+  RegisterCalibrateCommands(app);
   RegisterPlanCommands(app);
   RegisterSimCommands(app);
   RegisterServeCommands(app);

@@ -252,6 +252,8 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   }
   if (!(options.max_odometry_step >= 0) || !std::isfinite(options.max_odometry_step))
     ThrowInput("max_odometry_step must be a finite number >= 0 (0: off)");
+  if (!(options.same_frame_window >= 0) || !std::isfinite(options.same_frame_window))
+    ThrowInput("same_frame_window must be a finite number >= 0 (0: equal times only)");
   TruthInterpolator truth(std::move(samples), options.max_truth_gap);
   std::vector<MrclamRow> measurements = ReadMrclamTable(
       measurement_path, {"time [s]", "barcode", "range [m]", "bearing [rad]"}, true);
@@ -282,8 +284,10 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       int code = IntegerColumn(row, 1, measurement_path, "barcode");
       if (row.values[2] < 0) ThrowInput(where + ": column 3 (range [m]): must be >= 0");
       if (t < begin || t >= end) continue;
-      // Rows with exactly the same time stamp are one frame.
-      if (frames.empty() || frames.back().t != t) {
+      // Rows of one camera image are one frame (see the header comment);
+      // frames.back() is the last measurement frame here, since odometry-only
+      // frames are only added just before one.
+      if (frames.empty() || t - frames.back().t > options.same_frame_window) {
         if (!frames.empty() && options.max_odometry_step > 0) {
           // Odometry-only frames inside a long gap (see the header comment).
           const double last = frames.back().t;

@@ -9,8 +9,13 @@
 //   class; robots are labelled "robot"; barcodes in no table
 //   "unknown_barcode_<code>". Nothing is dropped: the plausibility rules, not
 //   the importer, reject robots and false reads.
-// - One frame per distinct measurement time (rows with exactly equal time
-//   stamps form one frame); t is the dataset's own clock (Unix seconds).
+// - One frame per camera image: a row within same_frame_window seconds of
+//   the first row of the current frame joins that frame (MRCLAM logs the
+//   detections of one image up to 3 ms apart: 935 such pairs in dataset 6,
+//   always of different subjects, while images come every 0.23 s); t is the
+//   first row's time on the dataset's own clock (Unix seconds). Split, the
+//   frame would tell a localizer with negative information that the
+//   landmarks reported 1 ms later were in view and not seen.
 // - odom is the robot-frame increment {dx, dy, dtheta} since the previous
 //   frame: the exact unicycle integral of the piecewise-constant commands
 //   (each holds from its time stamp to the next one; at rest before the first
@@ -93,8 +98,9 @@ struct MrclamOptions {
   // Excerpt [first measurement + start, ... + start + duration), seconds.
   double start = 0;
   std::optional<double> duration;
-  double max_truth_gap = 1.0;  // seconds
+  double max_truth_gap = 1.0;       // seconds
   double max_odometry_step = 0.25;  // seconds; 0: frames only at measurements
+  double same_frame_window = 0.01;  // seconds; 0: only equal time stamps share a frame
 };
 
 struct MrclamSummary {

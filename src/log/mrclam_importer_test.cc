@@ -115,6 +115,31 @@ TEST(MrclamImporter, FillsLongGapsWithOdometryOnlyFrames) {
   EXPECT_THROW(ImportMrclam(o, TinyMap(), nullptr), Error);
 }
 
+TEST(MrclamImporter, RowsOfOneImageAFewMillisecondsApartShareAFrame) {
+  // MRCLAM logs one image's detections up to 3 ms apart (dataset 6: 935
+  // pairs, always of different subjects): tube 7 at 10.002 belongs to the
+  // image of 10.000; 10.020 is past the window and starts a frame.
+  MrclamOptions o = TinyOptions();
+  o.dataset_dir = TinyCopyWith("window", "Robot1_Measurement.dat",
+                               "# h\n# h\n# h\n# h\n"
+                               "10.000 63 2.0 0.1\n"
+                               "10.002 81 3.0 0.2\n"
+                               "10.020 14 1.0 0.0\n");
+  MrclamSummary s;
+  std::vector<Frame> frames = ImportMrclam(o, TinyMap(), &s);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].t, 10.0);
+  ASSERT_EQ(frames[0].detections.size(), 2u);
+  EXPECT_EQ(frames[0].detections[1].label, "tube_blue");
+  EXPECT_EQ(frames[1].t, 10.02);
+  EXPECT_EQ(s.detections, 3);
+  // Window 0: only equal stamps are grouped, as before.
+  o.same_frame_window = 0;
+  EXPECT_EQ(ImportMrclam(o, TinyMap(), nullptr).size(), 3u);
+  o.same_frame_window = -0.1;
+  EXPECT_THROW(ImportMrclam(o, TinyMap(), nullptr), Error);
+}
+
 TEST(MrclamImporter, LabelsLandmarksRobotsAndUnknownBarcodes) {
   std::vector<Frame> frames = ImportMrclam(TinyOptions(), TinyMap(), nullptr);
   const Detection& landmark = frames[0].detections[0];

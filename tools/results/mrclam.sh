@@ -32,6 +32,15 @@ for map in mrclam mrclam_semantic; do
   done
 done
 
+# 1b. Calibration (docs/calibration.md): all 5 robots pooled, per map. The
+#     maps' camera p_detect_near/far and noise come from these numbers.
+for map in mrclam mrclam_semantic; do
+  logs=()
+  for robot in 1 2 3 4 5; do logs+=("$OUT/${map}_robot$robot.jsonl"); done
+  "$SEMLOC" calibrate --map "$ROOT/data/maps/$map.json" --log "${logs[@]}" --format json \
+    > "$OUT/calibration_$map.json"
+done
+
 # 2. One manifest of the 40 runs, run in parallel on the local cores.
 python3 - "$ROOT" "$OUT" "$PARTICLES" "$SEED" > "$OUT/manifest.json" <<'PY'
 import json, sys
@@ -56,7 +65,7 @@ end=$(date +%s.%N)
 # 3. One whole robot log alone, for wall time and peak memory (longest log,
 #    robot 3, contextual model, global init).
 cut -d' ' -f1 /proc/loadavg > "$OUT/load.txt"
-/usr/bin/time -f "%e %M %U" -o "$OUT/time.txt" "$SEMLOC" localize \
+/usr/bin/time -f "%e %M %U %S" -o "$OUT/time.txt" "$SEMLOC" localize \
   --map "$ROOT/data/maps/mrclam.json" --log "$OUT/mrclam_robot3.jsonl" --model contextual \
   --init global --particles "$PARTICLES" --seed "$SEED" --out "$OUT/single.json" > /dev/null
 
@@ -66,7 +75,7 @@ python3 - "$OUT" "$DOC" "$PARTICLES" "$SEED" "$start" "$end" "$ROOT/tools/result
 import json, os, sys
 out, doc, particles, seed, start, end = sys.argv[1:7]
 rows = json.load(open(f"{out}/results.json"))
-wall, rss_kb, user_s = open(f"{out}/time.txt").read().split()[-3:]
+wall, rss_kb, user_s, sys_s = open(f"{out}/time.txt").read().split()[-4:]
 load = open(f"{out}/load.txt").read().strip()
 single = json.load(open(f"{out}/single.json"))
 def get(m, model, init):
@@ -135,11 +144,29 @@ w("## Speed of a whole log")
 w("")
 w(f"Robot 3 (the longest log: {single['frames']} frames, {single['detections_in']} detections,")
 w(f"about 15 minutes of log time), contextual model, global init, {particles} particles,")
-w(f"run by itself: **{wall} s wall time ({user_s} s user CPU), peak memory {int(rss_kb)/1024:.1f} MB**")
+w(f"run by itself: **{wall} s wall time ({user_s} s user + {sys_s} s system CPU), peak memory {int(rss_kb)/1024:.1f} MB**")
 w(f"(`/usr/bin/time`; machine load average {load} when it started: wall time is inflated when")
 w("other jobs share the cores),")
 w(f"mean update {single['mean_update_ms']:.3f} ms, p99 {single['p99_update_ms']:.3f} ms.")
 w(f"The 40 runs of the table took {float(end)-float(start):.1f} s together.")
+w("")
+w("")
+w("## Sensor calibration (all 5 robots pooled)")
+w("")
+w("`semloc calibrate --map MAP --log robot1.jsonl ... robot5.jsonl` (docs/calibration.md) on the")
+w("imports above; the maps' camera and noise values are chosen from these (see the analysis).")
+w("")
+w("| map | matched | range robust sigma m | range p99 abs m | range tail share | bearing robust sigma rad | bearing p99 abs rad | fit sigma_r0 | fit sigma_r_per_m | p_detect_near | p_detect_far | in view | false pos / frame | unknown labels / frame | alpha1 | alpha2 | alpha3 | alpha4 | rot gain | trans gain |")
+w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+for m in ["mrclam", "mrclam_semantic"]:
+    c = json.load(open(f"{out}/calibration_{m}.json"))
+    n, o, re_, be = c.get("noise", {}), c["odometry"], c["range_error"], c["bearing_error"]
+    d = c.get("detection", {})
+    w(f"| {m} | {c['matched']} | {re_['robust_sigma']:.3f} | {re_['p99_abs']:.3f} | {re_['tail_share']:.3f} | "
+      f"{be['robust_sigma']:.4f} | {be['p99_abs']:.4f} | {n.get('sigma_r0', 0):.3f} | {n.get('sigma_r_per_m', 0):.4f} | "
+      f"{d.get('p_detect_near', 0):.3f} | {d.get('p_detect_far', 0):.3f} | {c['in_view']} | "
+      f"{c['false_positive_rate']:.4f} | {c['unknown_label_rate']:.4f} | {o['alpha1']:.4f} | {o['alpha2']:.4f} | "
+      f"{o['alpha3']:.4f} | {o['alpha4']:.4f} | {o['rotation_gain']:.3f} | {o['translation_gain']:.3f} |")
 w("")
 w("Per-update costs against particle count and map size: `tools/results/localize_bench.sh`")
 w("(Google Benchmark, `tools/bench/localize_bench.cc`); see docs/localizer.md.")
