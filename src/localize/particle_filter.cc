@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "localize/pose_histogram.h"
 
 namespace semloc::localize {
 
@@ -189,10 +190,7 @@ int ParticleFilter::KldBound(int k, double epsilon, double z) {
 }
 
 int64_t ParticleFilter::BinKey(const Pose2& p) const {
-  int64_t bx = static_cast<int64_t>(std::floor(p.x / options_.bin_xy)) & 0x1fffff;
-  int64_t by = static_cast<int64_t>(std::floor(p.y / options_.bin_xy)) & 0x1fffff;
-  int64_t bt = static_cast<int64_t>(std::floor((p.theta + std::numbers::pi) / options_.bin_theta));
-  return (bx << 42) | (by << 21) | (bt & 0x1fffff);
+  return PoseBinKey(p, {options_.bin_xy, options_.bin_theta});
 }
 
 int ParticleFilter::OccupiedBins() const {
@@ -204,20 +202,7 @@ int ParticleFilter::OccupiedBins() const {
 }
 
 double ParticleFilter::Entropy() const {
-  // Eq 15 on the histogram: H = -sum_bins p log p, p the weight in a bin.
-  std::vector<std::pair<int64_t, double>> bins;
-  bins.reserve(particles_.size());
-  for (const Particle& p : particles_) bins.emplace_back(BinKey(p.pose), p.weight);
-  std::sort(bins.begin(), bins.end());
-  double h = 0;
-  for (size_t i = 0; i < bins.size();) {
-    double w = 0;
-    size_t j = i;
-    for (; j < bins.size() && bins[j].first == bins[i].first; ++j) w += bins[j].second;
-    if (w > 0) h -= w * std::log(w);
-    i = j;
-  }
-  return h;
+  return HistogramEntropy(particles_, {options_.bin_xy, options_.bin_theta});
 }
 
 Estimate ParticleFilter::ComputeEstimate() const {

@@ -103,7 +103,7 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
 }
 
 double Planner::Entropy(std::span<const localize::Particle> particles) const {
-  return HistogramEntropy(particles, bins());
+  return localize::HistogramEntropy(particles, bins());
 }
 
 ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& moved,
@@ -281,7 +281,7 @@ Planner::Weights Planner::MakeWeights(std::span<const localize::Particle> partic
 
 std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> particles) const {
   const Weights weights = MakeWeights(particles);
-  const HistogramBins b = bins();
+  const localize::PoseBins b = bins();
   const bool share = options_.share_work;
 
   // Every particle moved by every action: one forward walk serves 1..K, and
@@ -295,7 +295,7 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
     motion_.ForwardWalk(pose, walk);
     const int here = predictor_.NearestNode(pose);
     // A turn keeps the position: its xy bin is the start's (shared work).
-    const int64_t here_xy = HistogramXYKey(pose.position(), b);
+    const int64_t here_xy = localize::PoseXYKey(pose.position(), b);
     Vec2 last_position = pose.position();
     int last_node = here;
     for (size_t a = 0; a < actions_.size(); ++a) {
@@ -307,18 +307,18 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
           last_node = predictor_.NearestNode(out.pose);
         }
         moved[a].push_back(
-            {HistogramBinKey(out.pose, b),
+            {localize::PoseBinKey(out.pose, b),
              predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
              particle, out.blocked});
       } else if (share) {
         const double theta = TurnedHeading(pose.theta, action.sector);
-        moved[a].push_back({here_xy | HistogramThetaKey(theta, b),
+        moved[a].push_back({here_xy | localize::PoseThetaKey(theta, b),
                             predictor_.PredictAt(here, ObservationPredictor::NearestSector(theta)),
                             particle, false});
       } else {
         const ActionOutcome out = ApplyAction(predictor_.map(), pose, action);
         moved[a].push_back(
-            {HistogramBinKey(out.pose, b),
+            {localize::PoseBinKey(out.pose, b),
              predictor_.PredictAt(here, ObservationPredictor::NearestSector(out.pose.theta)),
              particle, out.blocked});
       }
@@ -344,14 +344,14 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
 ActionScore Planner::Score(std::span<const localize::Particle> particles,
                            const Action& action) const {
   const Weights weights = MakeWeights(particles);
-  const HistogramBins b = bins();
+  const localize::PoseBins b = bins();
   std::vector<Moved> moved;
   moved.reserve(particles.size());
   std::vector<char> seen(predictor_.observation_count(), 0);
   std::vector<int> ids;
   for (size_t i = 0; i < particles.size(); ++i) {
     ActionOutcome out = motion_.Apply(particles[i].pose, action);
-    Moved m{HistogramBinKey(out.pose, b), predictor_.Predict(out.pose), static_cast<int>(i),
+    Moved m{localize::PoseBinKey(out.pose, b), predictor_.Predict(out.pose), static_cast<int>(i),
             out.blocked};
     if (!seen[m.observation]) seen[m.observation] = 1, ids.push_back(m.observation);
     moved.push_back(m);

@@ -40,8 +40,8 @@
 #include <vector>
 
 #include "localize/particle_filter.h"
+#include "localize/pose_histogram.h"
 #include "plan/actions.h"
-#include "plan/histogram_entropy.h"
 #include "plan/observation_predictor.h"
 #include "plan/sensor_confusion.h"
 
@@ -90,7 +90,7 @@ class Planner {
   const ConfusionModel& confusion() const { return confusion_; }
   const ObservationPredictor& predictor() const { return predictor_; }
   const PlannerOptions& options() const { return options_; }
-  HistogramBins bins() const { return {options_.bin_xy, options_.bin_theta}; }
+  localize::PoseBins bins() const { return {options_.bin_xy, options_.bin_theta}; }
 
  private:
   struct Moved;  // one particle after an action

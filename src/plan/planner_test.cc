@@ -9,8 +9,8 @@
 #include <random>
 
 #include "common/error.h"
+#include "localize/pose_histogram.h"
 #include "map/map.h"
-#include "plan/histogram_entropy.h"
 
 namespace semloc::plan {
 namespace {

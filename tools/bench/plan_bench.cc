@@ -28,8 +28,8 @@
 #include <string>
 
 #include "contextmap/contextual_map.h"
+#include "localize/pose_histogram.h"
 #include "map/map.h"
-#include "plan/histogram_entropy.h"
 #include "plan/planner.h"
 
 namespace semloc::plan {
@@ -115,7 +115,7 @@ double BruteForce(const Planner& planner, std::span<const localize::Particle> pa
   std::vector<int64_t> keys(particles.size());
   for (size_t i = 0; i < particles.size(); ++i) {
     Pose2 pose = ApplyAction(map, particles[i].pose, action).pose;
-    keys[i] = HistogramBinKey(pose, planner.bins());
+    keys[i] = localize::PoseBinKey(pose, planner.bins());
     predicted[i] = planner.predictor().Predict(pose);
     w[i] = particles[i].weight / total;
     if (std::find(outcomes.begin(), outcomes.end(), predicted[i]) == outcomes.end())
@@ -147,7 +147,7 @@ double BruteForce(const Planner& planner, std::span<const localize::Particle> pa
     if (!planner.confusion().EmptyObservationInforms() && o < outcomes.size() &&
         planner.predictor().observation(outcomes[o]).sightings.empty())
       for (size_t i = 0; i < particles.size(); ++i) keyed[i].second = w[i];
-    expected += p_o * HistogramEntropy(keyed);
+    expected += p_o * localize::HistogramEntropy(keyed);
   }
   return expected;
 }

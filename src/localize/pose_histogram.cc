@@ -1,18 +1,19 @@
-#include "plan/histogram_entropy.h"
+#include "localize/pose_histogram.h"
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
-namespace semloc::plan {
+#include "localize/particle_filter.h"
 
-int64_t HistogramXYKey(Vec2 p, const HistogramBins& bins) {
+namespace semloc::localize {
+
+int64_t PoseXYKey(Vec2 p, const PoseBins& bins) {
   int64_t bx = static_cast<int64_t>(std::floor(p.x / bins.bin_xy)) & 0x1fffff;
   int64_t by = static_cast<int64_t>(std::floor(p.y / bins.bin_xy)) & 0x1fffff;
   return (bx << 42) | (by << 21);
 }
 
-int64_t HistogramThetaKey(double theta, const HistogramBins& bins) {
+int64_t PoseThetaKey(double theta, const PoseBins& bins) {
   int64_t bt = static_cast<int64_t>(std::floor((theta + std::numbers::pi) / bins.bin_theta));
   return bt & 0x1fffff;
 }
@@ -33,12 +34,11 @@ double HistogramEntropy(std::vector<std::pair<int64_t, double>>& keyed) {
   return h;
 }
 
-double HistogramEntropy(std::span<const localize::Particle> particles, const HistogramBins& bins) {
+double HistogramEntropy(std::span<const Particle> particles, const PoseBins& bins) {
   std::vector<std::pair<int64_t, double>> keyed;
   keyed.reserve(particles.size());
-  for (const localize::Particle& p : particles)
-    keyed.emplace_back(HistogramBinKey(p.pose, bins), p.weight);
+  for (const Particle& p : particles) keyed.emplace_back(PoseBinKey(p.pose, bins), p.weight);
   return HistogramEntropy(keyed);
 }
 
-}  // namespace semloc::plan
+}  // namespace semloc::localize
