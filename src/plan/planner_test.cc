@@ -293,7 +293,8 @@ TEST(PlannerTest, ConfusionIsADistributionAndExactWithoutNoise) {
 TEST(PlannerTest, AnEmptyObservationInformsExactlyWhenTheMapKnowsPDetect) {
   Paper unknown;
   Paper known(0.95, 0.5);
-  const Action* turn = nullptr;
+  // A copy: the planner that lists the actions goes out of scope below.
+  std::optional<Action> turn;
   Pose2 pa, pb;
   int sighting_distance = -1;
   {
@@ -305,14 +306,14 @@ TEST(PlannerTest, AnEmptyObservationInformsExactlyWhenTheMapKnowsPDetect) {
           const int oa = unknown.predictor.PredictAt(static_cast<int>(a), act.sector);
           const int ob = unknown.predictor.PredictAt(static_cast<int>(b), act.sector);
           if (unknown.predictor.observation(oa).sightings.size() != 1 || ob != 0) continue;
-          turn = &act;
+          turn = act;
           pa = {unknown.map.nodes[a].x, unknown.map.nodes[a].y, 0.0};
           pb = {unknown.map.nodes[b].x, unknown.map.nodes[b].y, 0.0};
           sighting_distance = unknown.predictor.observation(oa).sightings[0].distance;
           break;
         }
   }
-  ASSERT_NE(turn, nullptr);
+  ASSERT_TRUE(turn.has_value());
   const Action action = *turn;
   std::vector<localize::Particle> particles;
   for (int i = 0; i < 10; ++i) particles.push_back({pa, 1.0}), particles.push_back({pb, 1.0});
