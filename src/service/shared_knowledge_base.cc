@@ -123,21 +123,20 @@ json SharedKnowledgeBase::Explain(std::string_view goal, int depth, size_t limit
 }
 
 size_t SharedKnowledgeBase::Assert(std::string_view jsonl) {
-  std::lock_guard write(write_mu_);
-  std::unique_lock file(file_mu_);
-  size_t added = writer_->Assert(jsonl, "<request>");
-  if (added > 0) generation_++;
-  CountFacts();
-  return added;
+  return Write([&](rules::KnowledgeBase& kb) { return kb.Assert(jsonl, "<request>"); });
 }
 
 size_t SharedKnowledgeBase::Retract(std::string_view jsonl) {
+  return Write([&](rules::KnowledgeBase& kb) { return kb.Retract(jsonl, "<request>"); });
+}
+
+size_t SharedKnowledgeBase::Write(const std::function<size_t(rules::KnowledgeBase&)>& change) {
   std::lock_guard write(write_mu_);
   std::unique_lock file(file_mu_);
-  size_t removed = writer_->Retract(jsonl, "<request>");
-  if (removed > 0) generation_++;
+  size_t changed = change(*writer_);
+  if (changed > 0) generation_++;
   CountFacts();
-  return removed;
+  return changed;
 }
 
 }  // namespace semloc::service

@@ -14,6 +14,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -62,6 +63,9 @@ class SharedKnowledgeBase {
   Reader& Acquire();
   void Release(Reader& reader);
   void CountFacts();
+  // Runs one write (Assert or Retract) under the writer and file locks; bumps the
+  // generation when it changed anything. Returns what `change` returns.
+  size_t Write(const std::function<size_t(rules::KnowledgeBase&)>& change);
 
   std::string path_;
   std::mutex write_mu_;        // one writer at a time
