@@ -12,6 +12,6 @@ semloc_library(kb
           ${CMAKE_CURRENT_BINARY_DIR}/kb_schema.cc
   DEPS semloc_common SQLite::SQLite3 nlohmann_json::nlohmann_json)
 semloc_test(semloc_kb_test
-  SOURCES relation_test.cc symbol_table_test.cc database_test.cc sqlite_store_test.cc
-          fact_loader_test.cc
+  SOURCES relation_test.cc hash_test.cc large_array_test.cc symbol_table_test.cc
+          database_test.cc sqlite_store_test.cc fact_loader_test.cc
   DEPS semloc_kb semloc_test_support SQLite::SQLite3)

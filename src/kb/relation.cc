@@ -1,13 +1,13 @@
 #include "kb/relation.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <bit>
 #include <cstdlib>
 #include <new>
 
 #include "common/error.h"
+#include "kb/hash.h"
+#include "kb/large_array.h"
 
 namespace semloc::kb {
 namespace {
@@ -24,68 +24,10 @@ constexpr size_t kMinSlots = 16;
 // Tables grow (double) when more than 7/10 of their slots are used.
 constexpr bool OverLoaded(size_t used, size_t slots) { return used * 10 > slots * 7; }
 
-// Allocator of the relation's arrays. Tables of a few megabytes are probed
-// at random, so with 4 KiB pages nearly every probe also misses the TLB;
-// allocations of 2 MiB and more are therefore 2 MiB aligned and marked for
-// transparent huge pages (a hint the kernel may ignore).
+// The relation's arrays: big ones are huge-page mappings returned to the
+// system when freed (kb/large_array.h).
 template <typename T>
-struct LargeArrayAllocator {
-  using value_type = T;
-  static constexpr size_t kHugePage = size_t{2} << 20;
-  LargeArrayAllocator() = default;
-  template <typename U>
-  LargeArrayAllocator(const LargeArrayAllocator<U>&) {}  // NOLINT: allocators convert implicitly
-  T* allocate(size_t n) {
-    const size_t bytes = n * sizeof(T);
-    if (bytes < kHugePage) return std::allocator<T>().allocate(n);
-    const size_t rounded = (bytes + kHugePage - 1) & ~(kHugePage - 1);
-    void* p = std::aligned_alloc(kHugePage, rounded);
-    if (p == nullptr) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    madvise(p, rounded, MADV_HUGEPAGE);
-#endif
-    return static_cast<T*>(p);
-  }
-  void deallocate(T* p, size_t n) {
-    if (n * sizeof(T) < kHugePage) {
-      std::allocator<T>().deallocate(p, n);
-    } else {
-      std::free(p);
-    }
-  }
-  friend bool operator==(const LargeArrayAllocator&, const LargeArrayAllocator&) { return true; }
-};
-template <typename T>
-using Array = std::vector<T, LargeArrayAllocator<T>>;
-
-// Murmur3's 64-bit finalizer: a bijection with full avalanche.
-inline uint64_t Finalize(uint64_t x) {
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdULL;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ULL;
-  x ^= x >> 33;
-  return x;
-}
-constexpr uint64_t kHashSeed = 0x243f6a8885a308d3ULL;
-// Folds one word into a running hash; cheap per word, the finalizer mixes.
-inline uint64_t HashStep(uint64_t h, Word w) {
-  h = (h ^ w) * 0x9e3779b97f4a7c15ULL;
-  return h ^ (h >> 29);
-}
-
-inline uint64_t HashWords(std::span<const Word> words) {
-  uint64_t h = kHashSeed;
-  for (Word w : words) h = HashStep(h, w);
-  return Finalize(h);
-}
-
-// Same value as HashWords of the row's columns listed in `columns`.
-inline uint64_t HashColumns(const Word* row, const std::vector<uint32_t>& columns) {
-  uint64_t h = kHashSeed;
-  for (uint32_t c : columns) h = HashStep(h, row[c]);
-  return Finalize(h);
-}
+using Array = LargeArray<T>;
 
 inline uint32_t TagOf(uint64_t hash) { return static_cast<uint32_t>(hash >> (64 - 5)); }
 inline uint32_t MakeSlot(uint64_t hash, uint32_t row) { return (TagOf(hash) << kRowBits) | row; }

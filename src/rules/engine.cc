@@ -254,11 +254,19 @@ void Engine::Flush() {
 }
 
 void Engine::FreezeStatic(const std::vector<bool>& frozen) {
-  static_indexes_.assign(relations_.size(), {});
+  static_indexes_.clear();
+  static_indexes_.resize(relations_.size());
+  static_storage_ = {};
+  auto is_frozen = [&frozen](int r) {
+    return r >= 0 && r < static_cast<int>(frozen.size()) && frozen[r];
+  };
   for (const ClausePlan& plan : plans_) {
+    // A rule deriving a frozen relation has run for the last time (nothing
+    // changes what it reads): its lookups need no static index.
+    if (is_frozen(plan.head)) continue;
     for (const PlanVersion& version : plan.versions) {
       for (const auto& [relation, mask] : version.indexes) {
-        if (mask == 0 || relation >= static_cast<int>(frozen.size()) || !frozen[relation]) continue;
+        if (mask == 0 || !is_frozen(relation)) continue;
         std::vector<StaticIndex>& built = static_indexes_[relation];
         bool have = false;
         for (const StaticIndex& s : built) have |= s.mask() == mask;
@@ -266,15 +274,24 @@ void Engine::FreezeStatic(const std::vector<bool>& frozen) {
       }
     }
   }
-}
-
-size_t Engine::StaticIndexBytes() const {
+  // One block for all of them (huge pages once it reaches 2 MiB), so that
+  // a frame's lookups touch few pages: see StaticIndex::MoveTablesTo.
   size_t bytes = 0;
   for (const auto& built : static_indexes_) {
     for (const StaticIndex& s : built) bytes += s.Bytes();
   }
-  return bytes;
+  static_storage_ = kb::LargeArray<std::byte>(bytes);
+  std::byte* at = static_storage_.data();
+  for (auto& built : static_indexes_) {
+    for (StaticIndex& s : built) {
+      const size_t size = s.Bytes();
+      s.MoveTablesTo(at);
+      at += size;
+    }
+  }
 }
+
+size_t Engine::StaticIndexBytes() const { return static_storage_.size(); }
 
 const StaticIndex* Engine::StaticFor(const PlanOp& op, const kb::Relation& rel) const {
   if (static_indexes_.empty()) return nullptr;

@@ -35,12 +35,14 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "kb/database.h"
+#include "kb/large_array.h"
 #include "rules/analysis.h"
 #include "rules/functors.h"
 #include "rules/plan.h"
@@ -131,6 +133,7 @@ class Engine {
   std::vector<std::vector<bool>> indexed_;       // by clause id, version: its indexes are built
   std::vector<std::vector<int>> stratum_reads_;  // relations read by positive atoms
   std::vector<std::vector<StaticIndex>> static_indexes_;  // by relation; empty until frozen
+  kb::LargeArray<std::byte> static_storage_;              // the static indexes' tables
   Provenance provenance_;
   EngineStats stats_;
 

@@ -1,9 +1,12 @@
 #include "rules/static_index.h"
 
 #include <bit>
+#include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "common/error.h"
+#include "kb/hash.h"
 
 namespace semloc::rules {
 namespace {
@@ -12,28 +15,16 @@ using kb::Word;
 
 constexpr uint32_t kNoGroup = 0xffffffffu;
 
-// Murmur3's 64-bit finalizer over a cheap per-word fold (full avalanche, so
-// the low bits pick the slot and the product's top bits the filter bit).
-uint64_t Mix(uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
-}
+size_t RoundUp64(size_t bytes) { return (bytes + 63) & ~size_t{63}; }
 
 size_t PowerOfTwoAtLeast(size_t n) { return std::bit_ceil(std::max<size_t>(n, 16)); }
 
 }  // namespace
 
+// kb::HashWords (kb/hash.h): full avalanche, so the low bits pick the slot
+// and the product's top bits the filter bit.
 uint64_t StaticIndex::HashKey(const Word* key) const {
-  uint64_t h = 0x243f6a8885a308d3ULL;
-  for (size_t i = 0; i < columns_.size(); ++i) {
-    h = (h ^ key[i]) * 0x9e3779b97f4a7c15ULL;
-    h ^= h >> 29;
-  }
-  return Mix(h);
+  return kb::HashWords({key, columns_.size()});
 }
 
 StaticIndex::StaticIndex(const kb::Relation& relation, kb::ColumnMask mask)
@@ -100,9 +91,9 @@ StaticIndex::StaticIndex(const kb::Relation& relation, kb::ColumnMask mask)
     cursor[g] = offset;
     offset += uint64_t{group_count[g]} * stride;
   }
-  runs_.resize(offset);
+  own_runs_.resize(offset);
   for (uint32_t r = static_cast<uint32_t>(rows_); r-- > 0;) {
-    Word* entry = runs_.data() + cursor[group_of[r]];
+    Word* entry = own_runs_.data() + cursor[group_of[r]];
     cursor[group_of[r]] += stride;
     entry[0] = r;
     std::span<const Word> t = relation.Row(r);
@@ -110,21 +101,24 @@ StaticIndex::StaticIndex(const kb::Relation& relation, kb::ColumnMask mask)
   }
 
   // Pass 3: the slot table and the filter.
-  slots_.assign(PowerOfTwoAtLeast(2 * keys_), Slot{});
-  const size_t slot_mask = slots_.size() - 1;
-  const size_t bits = slots_.size() * 4;
-  filter_.assign(bits / 64, 0);
+  own_slots_.assign(PowerOfTwoAtLeast(2 * keys_), Slot{});
+  const size_t slot_mask = own_slots_.size() - 1;
+  const size_t bits = own_slots_.size() * 4;
+  own_filter_.assign(bits / 64, 0);
   filter_shift_ = 32 - std::countr_zero(bits);
   offset = 0;
   for (size_t g = 0; g < keys_; ++g) {
     const auto hash = static_cast<uint32_t>(group_hash[g]);
     size_t pos = hash & slot_mask;
-    while (slots_[pos].count != 0) pos = (pos + 1) & slot_mask;
-    slots_[pos] = Slot{offset, hash, group_count[g]};
+    while (own_slots_[pos].count != 0) pos = (pos + 1) & slot_mask;
+    own_slots_[pos] = Slot{offset, hash, group_count[g]};
     offset += uint64_t{group_count[g]} * stride;
     const uint32_t b = FilterBit(hash);
-    filter_[b >> 6] |= uint64_t{1} << (b & 63);
+    own_filter_[b >> 6] |= uint64_t{1} << (b & 63);
   }
+  slots_ = own_slots_.data(), slot_count_ = own_slots_.size();
+  runs_ = own_runs_.data(), run_words_ = own_runs_.size();
+  filter_ = own_filter_.data(), filter_words_ = own_filter_.size();
 }
 
 const StaticIndex::Slot* StaticIndex::Find(std::span<const Word> key) const {
@@ -135,14 +129,14 @@ const StaticIndex::Slot* StaticIndex::Find(std::span<const Word> key) const {
   const auto hash = static_cast<uint32_t>(HashKey(key.data()));
   const uint32_t b = FilterBit(hash);
   if (((filter_[b >> 6] >> (b & 63)) & 1) == 0) return nullptr;
-  const size_t slot_mask = slots_.size() - 1;
+  const size_t slot_mask = slot_count_ - 1;
   for (size_t pos = hash & slot_mask;; pos = (pos + 1) & slot_mask) {
     const Slot& s = slots_[pos];
     if (s.count == 0) return nullptr;
     if (s.hash != hash) continue;
     // The run's first row holds the key; comparing there reads the cache
     // line the lookup reads next anyway.
-    const Word* row = runs_.data() + s.run + 1;
+    const Word* row = runs_ + s.run + 1;
     bool equal = true;
     for (size_t i = 0; i < columns_.size(); ++i) equal &= row[columns_[i]] == key[i];
     if (equal) return &s;
@@ -150,8 +144,24 @@ const StaticIndex::Slot* StaticIndex::Find(std::span<const Word> key) const {
 }
 
 size_t StaticIndex::Bytes() const {
-  return slots_.capacity() * sizeof(Slot) + runs_.capacity() * sizeof(Word) +
-         filter_.capacity() * sizeof(uint64_t);
+  return RoundUp64(slot_count_ * sizeof(Slot)) + RoundUp64(run_words_ * sizeof(Word)) +
+         RoundUp64(filter_words_ * sizeof(uint64_t));
+}
+
+void StaticIndex::MoveTablesTo(std::byte* storage) {
+  auto place = [&storage](const auto* table, size_t count) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(table)>>;
+    if (count > 0) std::memcpy(storage, table, count * sizeof(T));
+    const auto* moved = reinterpret_cast<const T*>(storage);
+    storage += RoundUp64(count * sizeof(T));
+    return moved;
+  };
+  slots_ = place(slots_, slot_count_);
+  runs_ = place(runs_, run_words_);
+  filter_ = place(filter_, filter_words_);
+  own_slots_ = {};
+  own_runs_ = {};
+  own_filter_ = {};
 }
 
 }  // namespace semloc::rules

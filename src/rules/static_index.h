@@ -23,8 +23,15 @@
 //    what made frames slower as the static database outgrew the caches.
 //  - Memory: (1 + arity) 8-byte words per row, 16 bytes per distinct key at
 //    a load factor of at most 1/2, and the filter (4 bits per slot).
+//  - MoveTablesTo(storage) moves the three tables into memory the caller
+//    provides (Bytes() bytes, kept unchanged while the index lives), so that
+//    Engine::FreezeStatic can put every static index of a program into one
+//    block backed by huge pages (kb/large_array.h): a frame whose caches and
+//    TLB another process has just evicted then pays one TLB miss per 2 MiB
+//    instead of one per 4 KiB page it reads.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <type_traits>
@@ -38,12 +45,20 @@ namespace semloc::rules {
 class StaticIndex {
  public:
   StaticIndex(const kb::Relation& relation, kb::ColumnMask mask);
+  StaticIndex(StaticIndex&&) noexcept = default;
+  StaticIndex& operator=(StaticIndex&&) noexcept = default;
+  StaticIndex(const StaticIndex&) = delete;
+  StaticIndex& operator=(const StaticIndex&) = delete;
 
   kb::ColumnMask mask() const { return mask_; }
   size_t arity() const { return arity_; }
   size_t size() const { return rows_; }  // rows covered
   size_t keys() const { return keys_; }  // distinct keys
+  // Bytes of the tables (each rounded up to 64), what MoveTablesTo needs.
   size_t Bytes() const;
+  // Copies the tables to `storage` (Bytes() bytes, 8-byte aligned, alive and
+  // unchanged for the rest of this index's life) and frees its own copies.
+  void MoveTablesTo(std::byte* storage);
 
   template <typename Fn>
   void Lookup(std::span<const kb::Word> key, Fn&& fn) const;
@@ -64,10 +79,17 @@ class StaticIndex {
   size_t arity_;
   size_t rows_ = 0;
   size_t keys_ = 0;
-  std::vector<Slot> slots_;     // open addressing, linear probing, power of two
-  std::vector<kb::Word> runs_;  // per key: count x (row id, arity values), newest first
-  std::vector<uint64_t> filter_;
+  // The tables: in the vectors below until MoveTablesTo, then in its storage.
+  const Slot* slots_ = nullptr;  // open addressing, linear probing, power of two
+  size_t slot_count_ = 0;
+  const kb::Word* runs_ = nullptr;  // per key: count x (row id, arity values), newest first
+  size_t run_words_ = 0;
+  const uint64_t* filter_ = nullptr;
+  size_t filter_words_ = 0;
   int filter_shift_ = 0;
+  std::vector<Slot> own_slots_;
+  std::vector<kb::Word> own_runs_;
+  std::vector<uint64_t> own_filter_;
 };
 
 template <typename Fn>
@@ -75,7 +97,7 @@ void StaticIndex::Lookup(std::span<const kb::Word> key, Fn&& fn) const {
   const Slot* slot = Find(key);
   if (slot == nullptr) return;
   const size_t stride = 1 + arity_;
-  const kb::Word* entry = runs_.data() + slot->run;
+  const kb::Word* entry = runs_ + slot->run;
   for (uint32_t i = 0; i < slot->count; ++i, entry += stride) {
     const auto row = static_cast<uint32_t>(entry[0]);
     if constexpr (std::is_same_v<decltype(fn(row, entry + 1)), bool>) {

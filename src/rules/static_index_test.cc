@@ -90,6 +90,63 @@ TEST(StaticIndexTest, AbsentKeysEarlyStopAndEmptyRelation) {
   EXPECT_EQ(calls, 3);
 }
 
+// The tables moved into storage the caller owns (Engine::FreezeStatic's one
+// block) answer exactly as before, after the index's own copies are gone.
+TEST(StaticIndexTest, TablesMovedToOutsideStorageAnswerTheSame) {
+  kb::Relation rel("r", {kb::ColumnType::kNumber, kb::ColumnType::kNumber});
+  std::mt19937_64 rng(11);
+  for (int i = 0; i < 500; ++i) {
+    Word t[2] = {FromNumber(static_cast<int64_t>(rng() % 30)),
+                 FromNumber(static_cast<int64_t>(rng() % 1000))};
+    rel.Insert(t);
+  }
+  rel.EnsureIndex(1);
+  StaticIndex index(rel, 1);
+  std::vector<Hits> before;
+  for (int64_t key = 0; key < 35; ++key) {
+    Word k[1] = {FromNumber(key)};
+    before.push_back(StaticLookup(index, k));
+  }
+  const size_t bytes = index.Bytes();
+  ASSERT_GT(bytes, 0u);
+  ASSERT_EQ(bytes % 64, 0u);
+  std::vector<uint64_t> storage(bytes / 8 + 1, 0);  // 8-byte aligned
+  auto* at = reinterpret_cast<std::byte*>(storage.data());
+  index.MoveTablesTo(at);
+  StaticIndex moved = std::move(index);  // the vector of indexes may move it
+  EXPECT_EQ(moved.Bytes(), bytes);
+  for (int64_t key = 0; key < 35; ++key) {
+    Word k[1] = {FromNumber(key)};
+    EXPECT_EQ(StaticLookup(moved, k), before[key]) << key;
+    EXPECT_EQ(StaticLookup(moved, k), RelationLookup(rel, 1, k)) << key;
+  }
+  EXPECT_EQ(storage.back(), 0u);  // wrote only Bytes() bytes
+}
+
+// Rules that derive a frozen relation never run again, so the engine builds
+// no static index for their lookups: only the frame rules' lookups get one.
+TEST(StaticIndexTest, NoStaticIndexForRulesDerivingFrozenRelations) {
+  const char* program_text =
+      ".decl e(a: number, b: number)\n.decl s(a: number, b: number)\n"
+      ".decl q(a: number)\n.decl out(a: number, b: number)\n"
+      "s(a, c) :- e(a, b), e(b, c).\n"  // static: e looked up by column 0
+      "out(a, b) :- q(a), s(a, b).\n";  // frame rule: s looked up by column 0
+  testing::Harness h(program_text);
+  h.Facts("e", "1\t2\n2\t3\n3\t4\n");
+  h.Facts("q", "1\n2\n");
+  h.Run();
+  const AnalyzedProgram& p = h.program();
+  std::vector<bool> frozen(p.relations.size(), false);
+  frozen[p.RelationId("e")] = frozen[p.RelationId("s")] = true;
+  h.engine().FreezeStatic(frozen);
+  const size_t only_s = h.engine().StaticIndexBytes();
+  EXPECT_EQ(only_s, StaticIndex(*h.db().Find("s"), 1).Bytes());
+  h.db().Find("out")->Clear();
+  h.Run();  // the static rule runs again (through kb indexes), same result
+  EXPECT_EQ(h.Rows("out"), (std::set<std::string>{"1,3", "2,4"}));
+  EXPECT_EQ(h.Rows("s"), (std::set<std::string>{"1,3", "2,4"}));
+}
+
 TEST(StaticIndexTest, RejectsMasksOutsideTheRelationAndWrongKeys) {
   kb::Relation rel("r", {kb::ColumnType::kNumber, kb::ColumnType::kNumber});
   EXPECT_THROW(StaticIndex(rel, 0), Error);

@@ -17,3 +17,12 @@ add_test(NAME rules_authoring.shipped_rule_tests
          COMMAND $<TARGET_FILE:semloc> rules test rules/ --coverage --threshold 100
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(rules_authoring.shipped_rule_tests PROPERTIES TIMEOUT 120 LABELS "rules")
+# The shipped rule programs stay in the formatter's canonical layout, so that
+# `semloc rules fmt` on them changes nothing (a reformat shows up as a diff
+# here, not in the next author's change).
+file(GLOB _shipped_rule_programs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/rules/*.dl)
+list(SORT _shipped_rule_programs)
+add_test(NAME rules_authoring.shipped_rules_formatted
+         COMMAND $<TARGET_FILE:semloc> rules fmt --check ${_shipped_rule_programs}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(rules_authoring.shipped_rules_formatted PROPERTIES TIMEOUT 60 LABELS "rules")

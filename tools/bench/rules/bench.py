@@ -257,7 +257,10 @@ def main():
         else:
             results["frame"] = frame_summary(json.loads(r.stdout))
             for entry in results["frame"]:
-                if entry.get("static_facts") != 10000:
+                # BM_FrameScopedCold evicts the caches before every frame on
+                # purpose (the cost of a frame after a context switch): reported,
+                # not judged.
+                if entry.get("static_facts") != 10000 or "Cold" in entry.get("name", ""):
                     continue
                 # The target is judged on this thread's CPU time per frame: on a
                 # shared machine the wall clock adds other processes' time slices.
@@ -357,10 +360,13 @@ def print_table(results, tc, join):
               f"{'p50 CPU':>9} {'p99 CPU':>9}  (microseconds)  static index MiB")
         for e in frame:
             mib = e.get("static_index_mib")
+            name = e.get("name", "")
+            cold = (" (cold caches)" if "Cold" in name else
+                    " (control: fixed work, no engine)" if "Control" in name else "")
             print(f"{e.get('static_facts', 0):12.0f} {e.get('frames', 0):7.0f} "
                   f"{e.get('p50_us', 0):9.1f} {e.get('p99_us', 0):9.1f} "
                   f"{e.get('cpu_p50_us', 0):9.1f} {e.get('cpu_p99_us', 0):9.1f}  "
-                  f"{'' if mib is None else f'{mib:.2f}'}")
+                  f"{'' if mib is None else f'{mib:.2f}'}{cold}")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -7,6 +7,11 @@
 // cpu_p50_us / cpu_p99_us by this thread's CPU clock (which a busy shared
 // machine does not inflate with preemption). Issue 3 target: p99 <= 200 us
 // at 10^4 static facts; checked by tools/bench/rules/run.sh.
+// BM_FrameScopedCold/10000 runs 500 frames that each start with evicted
+// caches (EvictCaches): the cost of a frame right after another process
+// used the core, which is what the p99 measures on a busy machine.
+// BM_FixedWorkControl repeats one fixed piece of work per "frame": its
+// p99/p50 is the machine's own tail, for comparison in the same run.
 //
 // It fails (SkipWithError) if a frame's results are inconsistent: every
 // detection must be either accepted or rejected, and EndFrame() must restore
@@ -146,6 +151,7 @@ sum_z(s) :- s = sum z : det(_, _, _, _, z).
 constexpr int kClasses = 8;
 constexpr int kDetectionsPerFrame = 20;
 constexpr int kFrames = 2000;
+constexpr int kColdFrames = 500;  // each cold frame first evicts 16 MiB
 
 double ThreadCpuMicros() {
   timespec ts{};
@@ -186,8 +192,20 @@ void LoadStatic(semloc::kb::Database& db, int facts, std::mt19937_64& rng, int* 
   for (int i = 0; i < n_walls; ++i) insert("wall_cell", {cell(), cell()});
 }
 
-void BM_FrameScoped(benchmark::State& state) {
+// Writes one word per cache line of a buffer larger than the core's caches,
+// as another process scheduled on the core between two frames would: the
+// next frame then starts with cold caches and TLB. On a shared machine such
+// frames are the p99 of BM_FrameScoped (a frame after a context switch costs
+// 2-3x the median), so BM_FrameScopedCold measures them on purpose.
+void EvictCaches(std::vector<uint64_t>& buffer) {
+  for (size_t i = 0; i < buffer.size(); i += 8) buffer[i] += i;
+  benchmark::DoNotOptimize(buffer.data());
+}
+
+void RunFrames(benchmark::State& state, bool cold) {
   const int static_facts = static_cast<int>(state.range(0));
+  const int frames = cold ? kColdFrames : kFrames;
+  std::vector<uint64_t> eviction_buffer(cold ? size_t{16} << 17 : 0);  // 16 MiB
   semloc::rules::DiagnosticList diagnostics;
   semloc::rules::Program parsed =
       semloc::rules::ParseProgramText(kProgram, "frame_bench.dl", diagnostics);
@@ -212,13 +230,13 @@ void BM_FrameScoped(benchmark::State& state) {
   }
 
   std::vector<double> frame_us, frame_cpu_us;
-  frame_us.reserve(kFrames);
-  frame_cpu_us.reserve(kFrames);
+  frame_us.reserve(frames);
+  frame_cpu_us.reserve(frames);
   uint64_t accepted_total = 0;
   for (auto _ : state) {
     frame_us.clear();
     frame_cpu_us.clear();
-    for (int f = 0; f < kFrames; ++f) {
+    for (int f = 0; f < frames; ++f) {
       // Half the detections sit on a landmark of their class (plausible),
       // the rest anywhere with any class.
       std::vector<std::vector<Word>> dets;
@@ -236,6 +254,7 @@ void BM_FrameScoped(benchmark::State& state) {
         dets.push_back(
             {FromNumber(i), FromNumber(cls), FromNumber(cx), FromNumber(cy), FromNumber(z)});
       }
+      if (cold) EvictCaches(eviction_buffer);
       double cpu_start = ThreadCpuMicros();
       auto start = std::chrono::steady_clock::now();
       session.BeginFrame();
@@ -272,14 +291,43 @@ void BM_FrameScoped(benchmark::State& state) {
   state.counters["static_index_mib"] =
       static_cast<double>(session.engine().StaticIndexBytes()) / (1 << 20);
   state.counters["accepted_per_frame"] =
-      static_cast<double>(accepted_total) / static_cast<double>(state.iterations() * kFrames);
+      static_cast<double>(accepted_total) / static_cast<double>(state.iterations() * frames);
 }
+
+// Control for the machine, not the engine: 2000 "frames" of fixed work
+// (2,000 independent random reads of a 2.75 MiB table, the size of the
+// static indexes at 10^4 facts, ~30 us). Every frame does the same work, so
+// its p99/p50 is what the machine adds by itself; compare it with
+// BM_FrameScoped's in the same run.
+void BM_FixedWorkControl(benchmark::State& state) {
+  std::vector<uint64_t> table((size_t{11} << 20) / 32, 1);  // 2.75 MiB
+  std::mt19937_64 rng(5);
+  std::vector<double> frame_cpu_us;
+  uint64_t sum = 0;
+  for (auto _ : state) {
+    frame_cpu_us.clear();
+    for (int f = 0; f < kFrames; ++f) {
+      const double start = ThreadCpuMicros();
+      for (int i = 0; i < 2000; ++i) sum += table[rng() % table.size()];
+      frame_cpu_us.push_back(ThreadCpuMicros() - start);
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["cpu_p50_us"] = Percentile(frame_cpu_us, 0.50);
+  state.counters["cpu_p99_us"] = Percentile(frame_cpu_us, 0.99);
+  state.counters["frames"] = static_cast<double>(frame_cpu_us.size());
+}
+
+void BM_FrameScoped(benchmark::State& state) { RunFrames(state, false); }
+void BM_FrameScopedCold(benchmark::State& state) { RunFrames(state, true); }
 BENCHMARK(BM_FrameScoped)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrameScopedCold)->Arg(10000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FixedWorkControl)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
