@@ -27,6 +27,7 @@ ParticleFilter::ParticleFilter(const map::Map& map, ParticleFilterOptions option
     ThrowInput("particle filter: bin sizes and KLD parameters must be positive");
   if (!(o.alpha_slow >= 0 && o.alpha_slow < o.alpha_fast && o.alpha_fast <= 1))
     ThrowInput("particle filter: need 0 <= alpha_slow < alpha_fast <= 1");
+  if (!(o.recovery_z >= 0)) ThrowInput("particle filter: recovery_z must be >= 0");
 }
 
 Pose2 ParticleFilter::RandomPose() {
@@ -38,7 +39,9 @@ Pose2 ParticleFilter::RandomPose() {
 void ParticleFilter::InitGlobal() {
   particles_.resize(options_.particles);
   for (Particle& p : particles_) p = {RandomPose(), 1.0 / options_.particles};
-  w_slow_ = w_fast_ = 0;
+  fresh_.assign(particles_.size(), 0);
+  w_slow_ = w_fast_ = w_var_ = 0;
+  recovery_frames_ = 0;
 }
 
 void ParticleFilter::InitAround(const Pose2& pose, double sigma_xy, double sigma_theta) {
@@ -49,11 +52,14 @@ void ParticleFilter::InitAround(const Pose2& pose, double sigma_xy, double sigma
               NormalizeAngle(pose.theta + sigma_theta * unit(rng_))};
     p.weight = 1.0 / options_.particles;
   }
-  w_slow_ = w_fast_ = 0;
+  fresh_.assign(particles_.size(), 0);
+  w_slow_ = w_fast_ = w_var_ = 0;
+  recovery_frames_ = 0;
 }
 
 void ParticleFilter::SetParticles(std::vector<Particle> particles) {
   particles_ = std::move(particles);
+  fresh_.assign(particles_.size(), 0);
   Normalize();
 }
 
@@ -89,7 +95,12 @@ UpdateResult ParticleFilter::Update(MeasurementModel& model) {
     return r;
   }
   double mean = 0, mean_detections = 0;
-  for (Particle& p : particles_) {
+  // The recovery statistic's mean over the particles that were not injected
+  // by the last resampling (see the header comment), renormalised.
+  double settled_weight = 0, settled_detections = 0;
+  const bool has_fresh = fresh_.size() == particles_.size();
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    Particle& p = particles_[i];
     // p(z | x, m) times the map prior: a particle the odometry carried out of
     // the free space (through a wall, off the corridors) is not a place the
     // robot can be.
@@ -98,6 +109,10 @@ UpdateResult ParticleFilter::Update(MeasurementModel& model) {
     if (options_.outside_free_space_weight < 1 && !map_.InFreeSpace(p.pose.position()))
       l *= options_.outside_free_space_weight;
     mean_detections += p.weight * l;
+    if (!(has_fresh && fresh_[i])) {
+      settled_weight += p.weight;
+      settled_detections += p.weight * l;
+    }
     l *= t.negative;
     mean += p.weight * l;
     p.weight *= l;
@@ -114,14 +129,34 @@ UpdateResult ParticleFilter::Update(MeasurementModel& model) {
   // injects no random particle when it resamples.
   double inject = 0;
   if (n_det > 0) {
-    double w_avg = std::pow(mean_detections, 1.0 / n_det);
-    if (w_slow_ == 0) {
+    double recovery_mean =
+        settled_weight > 0 ? settled_detections / settled_weight : mean_detections;
+    double w_avg = std::pow(recovery_mean, 1.0 / n_det);
+    // AMCL's averages (both start at the first frame's value). The scatter
+    // of the frame means about w_slow is a running variance (the n-th frame
+    // enters with weight max(alpha_slow, 1/n), so it is known after a few
+    // frames, not after 1 / alpha_slow), taken before this frame and fed
+    // only by frames that do not trigger injection: a collapse must not
+    // widen the test that is to detect it.
+    ++recovery_frames_;
+    double inv_n = 1.0 / static_cast<double>(recovery_frames_);
+    double d = w_avg - w_slow_;
+    if (recovery_frames_ == 1) {
       w_slow_ = w_fast_ = w_avg;
+      w_var_ = 0;
     } else {
-      w_slow_ += options_.alpha_slow * (w_avg - w_slow_);
+      w_slow_ += options_.alpha_slow * d;
       w_fast_ += options_.alpha_fast * (w_avg - w_fast_);
     }
-    inject = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+    // Only a drop of w_fast that its own noise does not explain: an
+    // exponential average with weight a of independent samples of variance
+    // v has variance v a / (2 - a); the drop must exceed recovery_z of its sd.
+    double a = options_.alpha_fast;
+    double sd_fast = std::sqrt(w_var_ * a / (2 - a));
+    double level = w_fast_ + options_.recovery_z * sd_fast;
+    inject = w_slow_ > 0 ? std::max(0.0, 1.0 - level / w_slow_) : 0.0;
+    if (inject == 0 && recovery_frames_ > 1)
+      w_var_ += std::max(options_.alpha_slow, inv_n) * ((1 - inv_n) * d * d - w_var_);
   }
   r.ess = EffectiveSampleSize();
   if (r.ess < options_.ess_threshold * particles_.size()) {
@@ -144,12 +179,14 @@ int ParticleFilter::Resample(int count, double inject) {
   double step = acc / count;
   double u = u01(rng_) * step;
   scratch_.resize(count);
+  fresh_.assign(count, 0);
   size_t i = 0;
   int injected = 0;
   for (int m = 0; m < count; ++m, u += step) {
     while (i + 1 < n && cumulative_[i] < u) ++i;
     if (inject > 0 && u01(rng_) < inject) {
       scratch_[m] = {RandomPose(), 1.0 / count};
+      fresh_[m] = 1;
       ++injected;
     } else {
       scratch_[m] = {particles_[i].pose, 1.0 / count};

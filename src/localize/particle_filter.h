@@ -18,9 +18,15 @@
 //    geometric mean, so that frames with many detections do not look
 //    "worse"; without the negative-information factor, whose size depends
 //    on how many landmarks the particles predict in view); at resampling
-//    each particle is replaced with probability max(0, 1 - w_fast / w_slow)
-//    by a uniform draw from the map's free space. Frames with no detection
-//    neither update w_slow, w_fast nor inject.
+//    each particle is replaced with probability
+//    max(0, 1 - (w_fast + recovery_z sd_fast) / w_slow) by a uniform draw
+//    from the map's free space, sd_fast the sampling noise of w_fast (from
+//    the running variance of the frame means), so that the ordinary
+//    frame-to-frame scatter of a belief that is right injects nothing; and
+//    the frame mean leaves out the particles the last resampling injected, whose
+//    poor likelihood would otherwise lower w_fast and inject more (a loop
+//    that kept a tracking filter injecting for minutes on MRCLAM). Frames
+//    with no detection neither update w_slow, w_fast nor inject.
 // Entropy (eq 15) is the discrete entropy -sum p log p (nats) of the weights
 // on the same histogram (xy cells of bin_xy, theta bins of bin_theta).
 // The estimate is the weighted mean of the heaviest cluster: xy cells of
@@ -57,6 +63,10 @@ struct ParticleFilterOptions {
   double kld_epsilon = 0.05;                         // KLD error bound
   double kld_z = 2.326;  // upper 1 - delta quantile of N(0,1) (delta = 0.01)
   double alpha_slow = 0.001, alpha_fast = 0.1;
+  // Recovery injects only when w_fast lies more than recovery_z standard
+  // deviations of its own sampling noise below w_slow (header comment);
+  // 2.326 is the one-sided 1% quantile of N(0,1), the KLD's z. 0: AMCL's rule.
+  double recovery_z = 2.326;
   // Map prior applied with each measurement update: the weight factor of a
   // particle outside the map's free space (Map::InFreeSpace). Not 0, so that
   // a belief entirely outside (a robot off the mapped corridors) survives.
@@ -131,7 +141,12 @@ class ParticleFilter {
   std::vector<double> cumulative_;  // scratch for resampling
   std::vector<Particle> scratch_;
   std::vector<int64_t> bin_keys_;  // scratch for OccupiedBinsAfterResample
+  // fresh_[i]: particle i was injected by the last resampling (sized like
+  // particles_, or empty before any initialisation).
+  std::vector<char> fresh_;
   double w_slow_ = 0, w_fast_ = 0;
+  double w_var_ = 0;             // running variance of w_avg about w_slow (alpha_slow)
+  int64_t recovery_frames_ = 0;  // frames that updated w_slow, w_fast
 };
 
 }  // namespace semloc::localize

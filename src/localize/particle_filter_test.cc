@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <random>
 
 #include "common/error.h"
 #include "localize/measurement_model.h"
@@ -301,6 +302,47 @@ TEST(ParticleFilterTest, InjectsRandomParticlesWhenLikelihoodCollapses) {
   EXPECT_GT(injected, 0);
 }
 
+// A belief that is right from the start (a tracking run): the likelihood
+// peaks where the particles are, but its level scatters from frame to frame
+// (how well a frame's detections match their symbols varies). Recovery must
+// not read that scatter as a kidnapping, and must still inject once the
+// likelihood really collapses.
+TEST(ParticleFilterTest, FrameScatterOfARightBeliefInjectsNothingButACollapseDoes) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(500));
+  pf.InitAround({2, 4, 0}, 0.2, 0.05);
+  std::vector<log::Detection> one(1);
+  std::mt19937_64 scatter(5);
+  std::uniform_real_distribution<double> level(0.2, 1.0);
+  double x_true = 2, c = level(scatter);
+  FunctionModel track([&](const Pose2& p) {
+    double d = (p.x - x_true) / 0.1, e = (p.y - 4) / 0.1;
+    return c * std::exp(-0.5 * (d * d + e * e));
+  });
+  track.BeginFrame(one);
+  int injected = 0, resampled = 0;
+  for (int f = 0; f < 300; ++f) {
+    pf.Predict({0.02, 0, 0});
+    x_true += 0.02;
+    UpdateResult r = pf.Update(track);
+    injected += r.injected;
+    resampled += r.resampled;
+    c = level(scatter);
+  }
+  EXPECT_GT(resampled, 10);                             // the test exercises resampling
+  EXPECT_LE(injected, 5) << "resampled " << resampled;  // at most a stray draw
+  EXPECT_NEAR(pf.ComputeEstimate().pose.x, x_true, 0.3);
+  // Kidnapped: every particle now explains the frames poorly.
+  c = 0.02;
+  int after = 0;
+  for (int f = 0; f < 60; ++f) {
+    pf.Predict({0.02, 0, 0});
+    x_true += 0.02;
+    after += pf.Update(track).injected;
+  }
+  EXPECT_GT(after, 0);
+}
+
 TEST(ParticleFilterTest, EntropyOnTheHistogram) {
   map::Map m = MakeArena({});
   ParticleFilter pf(m, Options(4));
@@ -353,6 +395,9 @@ TEST(ParticleFilterTest, RejectsInconsistentOptions) {
   EXPECT_THROW(ParticleFilter(m, o), Error);
   o = ParticleFilterOptions{};
   o.alpha_fast = 0.0001;
+  EXPECT_THROW(ParticleFilter(m, o), Error);
+  o = ParticleFilterOptions{};
+  o.recovery_z = -1;
   EXPECT_THROW(ParticleFilter(m, o), Error);
 }
 
