@@ -21,7 +21,7 @@ target_compile_definitions(semloc PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(semloc PRIVATE semloc_cli_output semloc_common)
 # The command line sits on top of every stage library that exists.
-foreach(_stage kb rules rules_authoring ontology map log contextmap vision filter context localize calibrate render plan sim service)
+foreach(_stage kb rules rules_authoring ontology map log contextmap imageio vision filter context localize calibrate render plan sim service)
   if(TARGET semloc_${_stage})
     target_link_libraries(semloc PRIVATE semloc_${_stage})
   endif()

@@ -5,13 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
 #include "cli/commands.h"
 #include "cli/output.h"
 #include "common/error.h"
+#include "imageio/image_io.h"
 #include "log/detection_log.h"
 #include "vision/detector.h"
 #include "vision/image_sequence.h"
@@ -117,9 +117,7 @@ void RunDetect(const DetectArgs& args) {
         if (args.annotate.empty()) return;
         fs::path out =
             fs::path(args.annotate) / (fs::path(images[i].image).stem().string() + ".png");
-        if (!cv::imwrite(out.string(), vision::DrawDetections(image, found))) {
-          ThrowRuntime(out.string() + ": cannot write the annotated image");
-        }
+        imageio::WriteImage(out.string(), vision::DrawDetections(image, found));
       });
   std::ostringstream log_text;
   for (size_t i = 0; i < frames.size(); ++i) {

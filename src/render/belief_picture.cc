@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "imageio/image_io.h"
 
 namespace semloc::render {
 
@@ -122,13 +122,7 @@ void WriteBeliefPng(const BeliefScene& scene, const std::string& path,
     cv::putText(image, scene.title, {10, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
 
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    ThrowRuntime(path + ": cannot write picture: " + e.what());
-  }
-  if (!ok) ThrowRuntime(path + ": cannot write picture");
+  imageio::WriteImage(path, image);
 }
 
 }  // namespace semloc::render

@@ -4,9 +4,9 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "common/error.h"
+#include "imageio/image_io.h"
 
 namespace semloc::render {
 namespace {
@@ -35,7 +35,7 @@ TEST(BeliefPicture, WritesPngWithMapAspectAndParticles) {
                       ("semloc_belief_test_" + std::to_string(::getpid()) + ".png"))
                          .string();
   WriteBeliefPng(scene, path, {.max_side_px = 400});
-  cv::Mat image = cv::imread(path);
+  cv::Mat image = imageio::ReadImage(path, imageio::ReadMode::kColour);
   ASSERT_FALSE(image.empty());
   EXPECT_EQ(image.cols, 400);
   EXPECT_LT(image.rows, image.cols);  // 10 m x 5 m map: wider than tall

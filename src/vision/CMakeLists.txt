@@ -1,10 +1,12 @@
 # Vision: object models from training images, SIFT detection, range/bearing,
 # image sequences (image lists -> detection-log frames).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs flann)
+# No imgcodecs: image files go through semloc_imageio (its module loads the
+# codecs on first use), which keeps them out of every process's start.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d flann)
 
 semloc_library(vision
   SOURCES camera.cc json_file.cc object_model.cc detector.cc image_sequence.cc
-  DEPS semloc_common semloc_log ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  DEPS semloc_common semloc_log semloc_imageio ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # SYSTEM: OpenCV's headers trip C++20 deprecation warnings we cannot fix.
 target_include_directories(semloc_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -5,10 +5,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "imageio/image_io.h"
 #include "vision/json_file.h"
 
 namespace semloc::vision {
@@ -25,20 +25,7 @@ constexpr int kMinTrainingFeatures = 8;
 }  // namespace
 
 cv::Mat ReadGreyImage(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) ThrowInput(path + ": no such image file");
-  if (std::filesystem::file_size(path, ec) == 0) ThrowInput(path + ": image file is empty");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    ThrowInput(path + ": cannot decode image: " + e.what());
-  }
-  if (image.empty()) {
-    ThrowInput(path + ": cannot read image (not a PNG, JPEG or other format OpenCV decodes)");
-  }
-  if (image.depth() != CV_8U) image.convertTo(image, CV_8U);
-  return image;
+  return imageio::ReadImage(path, imageio::ReadMode::kGrey);
 }
 
 TrainingSpec LoadTrainingSpec(const std::string& path) {

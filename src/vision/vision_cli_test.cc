@@ -79,7 +79,7 @@ TEST(VisionCliTest, BadInputExitsTwoWithAClearMessage) {
   WriteFile(dir + "/camera_small.json",
             R"({"width": 320, "height": 240, "fx": 300, "fy": 300, "cx": 160, "cy": 120})");
   ExpectInputError({"detect", "--models", models, "--camera", kCamera, dir + "/text.png"},
-                   "text.png: cannot read image");
+                   "text.png: not an image in a format semloc reads");
   ExpectInputError({"detect", "--models", models, "--camera", kCamera, dir + "/empty.png"},
                    "empty.png: image file is empty");
   ExpectInputError({"detect", "--models", models, "--camera", kCamera, dir + "/none.png"},

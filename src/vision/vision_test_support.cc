@@ -3,10 +3,10 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "imageio/image_io.h"
 
 namespace semloc::vision::testdata {
 
@@ -77,9 +77,7 @@ std::vector<Pose2> WriteApproachSequence(const std::string& dir) {
     const cv::Mat image = PasteObject(background, box, reference_distance_m / depth,
                                       {u, camera.cy()}, 0.0, 0.6, 2.0, 100 + i);
     const std::string name = "frame_" + std::to_string(i) + ".jpg";
-    if (!cv::imwrite(dir + "/" + name, image, {cv::IMWRITE_JPEG_QUALITY, 92})) {
-      ThrowRuntime(dir + "/" + name + ": cannot write");
-    }
+    imageio::WriteImage(dir + "/" + name, image, {.jpeg_quality = 92});
     nlohmann::json line = {{"t", 1.0 * i},
                            {"image", name},
                            {"truth", {{"x", pose.x}, {"y", pose.y}, {"theta", pose.theta}}}};

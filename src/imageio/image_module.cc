@@ -1,0 +1,101 @@
+// semloc_imageio.so: the image codec module (module_abi.h). The only semloc
+// code linked with libopencv_imgcodecs; loaded by image_io.cc on the first
+// image read or write. Every entry point turns any exception into a status and
+// a message, so none crosses the dlopen() boundary.
+#include <new>
+#include <opencv2/imgcodecs.hpp>
+
+#include "imageio/module_abi.h"
+
+namespace {
+
+// The formats cv::imread reads in this OpenCV build (Debian 12's 4.6).
+constexpr const char* kFormats =
+    "PNG, JPEG, BMP, PBM/PGM/PPM/PFM, TIFF, WebP, JPEG 2000, OpenEXR, Radiance HDR, Sun raster";
+
+int Fail(std::string* error, int status, std::string message) {
+  *error = std::move(message);
+  return status;
+}
+
+}  // namespace
+
+extern "C" {
+
+__attribute__((visibility("default"))) int semloc_imageio_abi(void) { return SEMLOC_IMAGEIO_ABI; }
+
+__attribute__((visibility("default"))) const char* semloc_imageio_opencv_version(void) {
+  return CV_VERSION;
+}
+
+__attribute__((visibility("default"))) int semloc_imageio_read(const char* path, int mode,
+                                                               cv::Mat* out, std::string* error) {
+  try {
+    int flags = 0;
+    switch (mode) {
+      case 0:
+        flags = cv::IMREAD_GRAYSCALE;
+        break;
+      case 1:
+        flags = cv::IMREAD_COLOR;
+        break;
+      case 2:
+        flags = cv::IMREAD_UNCHANGED;
+        break;
+      default:
+        return Fail(error, SEMLOC_IMAGEIO_RUNTIME,
+                    "unknown image read mode " + std::to_string(mode) + " (a bug)");
+    }
+    cv::Mat image = cv::imread(path, flags);
+    if (image.empty()) {
+      // haveImageReader looks at the file's signature only: it tells "not an
+      // image" apart from "an image, but damaged".
+      if (!cv::haveImageReader(path)) {
+        return Fail(error, SEMLOC_IMAGEIO_INPUT,
+                    std::string("not an image in a format semloc reads (") + kFormats + ")");
+      }
+      return Fail(error, SEMLOC_IMAGEIO_INPUT,
+                  "cannot decode the image (the file is corrupt or truncated)");
+    }
+    *out = std::move(image);
+    return SEMLOC_IMAGEIO_OK;
+  } catch (const cv::Exception& e) {
+    return Fail(error, SEMLOC_IMAGEIO_INPUT, "cannot decode the image: " + e.err);
+  } catch (const std::bad_alloc&) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "out of memory while decoding the image");
+  } catch (const std::exception& e) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, std::string("cannot read the image: ") + e.what());
+  } catch (...) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot read the image (unknown failure)");
+  }
+}
+
+__attribute__((visibility("default"))) int semloc_imageio_write(const char* path,
+                                                                const cv::Mat* image,
+                                                                int jpeg_quality,
+                                                                std::string* error) {
+  try {
+    if (!cv::haveImageWriter(path)) {
+      return Fail(error, SEMLOC_IMAGEIO_INPUT,
+                  "the file name's extension names no image format semloc writes (use .png, "
+                  ".jpg, .bmp, .tif, .webp, .ppm, ...)");
+    }
+    std::vector<int> params;
+    if (jpeg_quality >= 0) params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
+    if (!cv::imwrite(path, *image, params)) {
+      return Fail(error, SEMLOC_IMAGEIO_RUNTIME,
+                  "cannot write the image (does its folder exist, and may it be written?)");
+    }
+    return SEMLOC_IMAGEIO_OK;
+  } catch (const cv::Exception& e) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot write the image: " + e.err);
+  } catch (const std::bad_alloc&) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "out of memory while encoding the image");
+  } catch (const std::exception& e) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, std::string("cannot write the image: ") + e.what());
+  } catch (...) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot write the image (unknown failure)");
+  }
+}
+
+}  // extern "C"
