@@ -134,7 +134,9 @@ void ShowActivePlanning(const DemoArgs& a) {
   map::Map m = map::LoadMap(DataPath(a, "maps/paper_corridor.json"));
   sim::PaperSceneOptions o;
   o.seed = a.seed;
-  o.particles = std::max(1000, a.particles);
+  // The scene's own count (5000) unless more are asked for: a global start
+  // needs enough particles per node view (sim/paper_scene.h).
+  o.particles = std::max(o.particles, a.particles);
   o.out_dir = a.out_dir;
   sim::PaperSceneResult r = sim::RunPaperScene(m, o);
   auto join = [](const std::vector<std::string>& v) {

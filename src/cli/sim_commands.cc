@@ -13,6 +13,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <thread>
 
 #include "cli/commands.h"
@@ -36,7 +37,8 @@ namespace {
 struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0;
-  int forward_steps = 3;
+  int forward_steps = 3, lookahead = 1;
+  double plan_bin_theta_deg = 10;
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
@@ -61,6 +63,8 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.filter.particles = o.filter.max_particles = a.particles;
   o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
   o.planner.actions.max_forward_steps = a.forward_steps;
+  o.planner.lookahead = a.lookahead;
+  o.planner.bin_theta = a.plan_bin_theta_deg * std::numbers::pi / 180;
   return o;
 }
 
@@ -178,7 +182,8 @@ void WriteLog(const SimArgs& a) {
 
 struct SceneArgs {
   std::string map_path, out_dir, rules_dir, first_class = "doorplate_a", node;
-  int heading = -1, particles = 5000, observations = 3;
+  int heading = -1, particles = 5000, observations = 3, lookahead = 1;
+  double filter_noise = -1;  // < 0: not given
   uint64_t seed = 1;
   bool no_negative = false;
 };
@@ -202,6 +207,13 @@ void RegisterScene(CLI::App* sim) {
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
+  cmd->add_option("--lookahead", args->lookahead, "planner: 1 = greedy, 2 = two-step sequences")
+      ->check(CLI::Range(1, 2))
+      ->capture_default_str();
+  cmd->add_option("--filter-noise", args->filter_noise,
+                  "odometry noise alpha1..4 of the filter (default: the robot's, as in closed-loop "
+                  "trials: 0.01 for the noise-free scene)")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks");
   cmd->callback([args] {
@@ -216,6 +228,11 @@ void RegisterScene(CLI::App* sim) {
     o.rules_dir = args->rules_dir;
     o.out_dir = args->out_dir;
     o.measurement.negative_information = !args->no_negative;
+    o.planner.lookahead = args->lookahead;
+    if (args->filter_noise >= 0) {
+      const double f = args->filter_noise;
+      o.filter_odometry = localize::OdometryNoise{f, f, f, f};
+    }
     std::cout << sim::RunPaperScene(map, o).ToJson().dump(2) << "\n";
   });
 }
@@ -245,6 +262,16 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--particles", args->particles, "particles of the filter (KLD maximum)")
       ->capture_default_str();
   cmd->add_option("--forward-steps", args->forward_steps, "K of the actions forward_1..forward_K")
+      ->capture_default_str();
+  cmd->add_option("--lookahead", args->lookahead,
+                  "active policy: 1 = greedy one action (eq 20); 2 = score each action by the "
+                  "best sequence it starts (the action, then forward 1..K), execute the first")
+      ->check(CLI::Range(1, 2))
+      ->capture_default_str();
+  cmd->add_option("--plan-bin-theta", args->plan_bin_theta_deg,
+                  "active policy: heading bin of the planner's entropy (eq 15), degrees; 360 "
+                  "= entropy of the position only")
+      ->check(CLI::Range(0.1, 360.0))
       ->capture_default_str();
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: cores); results do not depend on it");

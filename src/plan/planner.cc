@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include "common/error.h"
 
@@ -100,18 +102,126 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
   if (!std::isfinite(options.bin_xy) || options.bin_xy <= 0 || !std::isfinite(options.bin_theta) ||
       options.bin_theta <= 0)
     ThrowInput("planner: the histogram bin sizes must be finite and > 0");
+  if (options.lookahead != 1 && options.lookahead != 2)
+    ThrowInput("planner: the lookahead must be 1 or 2 steps");
 }
 
 double Planner::Entropy(std::span<const localize::Particle> particles) const {
   return localize::HistogramEntropy(particles, bins());
 }
 
+// The likelihoods Evaluate needs for one step: p(o | o') of the cache; the
+// posterior after an empty observation is the moved belief when the filter
+// takes nothing from an empty frame (see the header comment).
+class Planner::StepLikelihood {
+ public:
+  StepLikelihood(const Planner& planner, LikelihoodCache& cache)
+      : planner_(planner), cache_(cache) {}
+  int count() const { return planner_.predictor_.observation_count(); }
+  bool refines() const { return planner_.options_.partition_rest; }
+  // Class keys (sensor_confusion.h class sets) of the refined outcomes.
+  template <typename F>
+  void Keys(int g, F&& f) const {
+    for (const auto& [set, q] : planner_.confusion_.DetectedClassSets(g)) f(set);
+  }
+  int64_t KeyOf(int o) const { return planner_.confusion_.ClassSetOf(o); }
+  double KeyProb(int64_t key, int g) const {
+    return planner_.confusion_.ClassSetProbability(static_cast<int>(key), g);
+  }
+  bool KeyBayes(int64_t key) const {
+    return planner_.confusion_.EmptyObservationInforms() ||
+           !planner_.confusion_.ClassSetEmpty(static_cast<int>(key));
+  }
+  double KeyPost(int64_t /*key*/, int /*g*/) const { return 1.0; }
+  double Prob(int o, int g) { return cache_.Get(cache_.Compact(o), cache_.Compact(g)); }
+  double LogProb(int o, int g) { return cache_.Log(cache_.Compact(o), cache_.Compact(g)); }
+  // Whether the posterior after o is the Bayes update with Prob (else: the
+  // factor Post, here 1: the moved belief).
+  bool BayesPosterior(int o) const { return planner_.Informs(o); }
+  double Post(int /*o*/, int /*g*/) { return 1.0; }
+  double LogPost(int /*o*/, int /*g*/) { return 0.0; }
+
+ private:
+  const Planner& planner_;
+  LikelihoodCache& cache_;
+};
+
+// Two steps (lookahead 2): a joint observation (o1, o2) is a pair of
+// observation ids; the sensor's outcomes of the two frames are independent
+// given the poses, so p((o1, o2) | (g1, g2)) = p(o1 | g1) p(o2 | g2), and eq
+// 19 is applied to both frames at once.
+class Planner::PairLikelihood {
+ public:
+  PairLikelihood(const Planner& planner, LikelihoodCache& cache,
+                 const std::vector<std::pair<int, int>>& pairs)
+      : planner_(planner), cache_(cache), pairs_(pairs) {}
+  int count() const { return static_cast<int>(pairs_.size()); }
+  bool refines() const { return planner_.options_.partition_rest; }
+  // Class keys: the pair (class set of frame 1, class set of frame 2).
+  template <typename F>
+  void Keys(int g, F&& f) const {
+    const ConfusionModel& c = planner_.confusion_;
+    for (const auto& [s1, q1] : c.DetectedClassSets(pairs_[g].first))
+      for (const auto& [s2, q2] : c.DetectedClassSets(pairs_[g].second)) f(Key(s1, s2));
+  }
+  int64_t KeyOf(int o) const {
+    const ConfusionModel& c = planner_.confusion_;
+    return Key(c.ClassSetOf(pairs_[o].first), c.ClassSetOf(pairs_[o].second));
+  }
+  double KeyProb(int64_t key, int g) const {
+    const ConfusionModel& c = planner_.confusion_;
+    return c.ClassSetProbability(First(key), pairs_[g].first) *
+           c.ClassSetProbability(Second(key), pairs_[g].second);
+  }
+  bool KeyBayes(int64_t key) const { return SetInforms(First(key)) && SetInforms(Second(key)); }
+  double KeyPost(int64_t key, int g) const {
+    const ConfusionModel& c = planner_.confusion_;
+    return (SetInforms(First(key)) ? c.ClassSetProbability(First(key), pairs_[g].first) : 1.0) *
+           (SetInforms(Second(key)) ? c.ClassSetProbability(Second(key), pairs_[g].second) : 1.0);
+  }
+  double Prob(int o, int g) { return Factor(o, g, 0, true) * Factor(o, g, 1, true); }
+  double LogProb(int o, int g) { return LogFactor(o, g, 0, true) + LogFactor(o, g, 1, true); }
+  bool BayesPosterior(int o) const {
+    return planner_.Informs(pairs_[o].first) && planner_.Informs(pairs_[o].second);
+  }
+  // An empty frame the filter ignores contributes no factor.
+  double Post(int o, int g) { return Factor(o, g, 0, false) * Factor(o, g, 1, false); }
+  double LogPost(int o, int g) { return LogFactor(o, g, 0, false) + LogFactor(o, g, 1, false); }
+
+ private:
+  static int64_t Key(int s1, int s2) { return static_cast<int64_t>(s1) << 32 | s2; }
+  static int First(int64_t key) { return static_cast<int>(key >> 32); }
+  static int Second(int64_t key) { return static_cast<int>(key & 0xffffffff); }
+  bool SetInforms(int set) const {
+    return planner_.confusion_.EmptyObservationInforms() || !planner_.confusion_.ClassSetEmpty(set);
+  }
+  int Part(int id, int k) const { return k == 0 ? pairs_[id].first : pairs_[id].second; }
+  double Factor(int o, int g, int k, bool always) {
+    if (!always && !planner_.Informs(Part(o, k))) return 1.0;
+    return cache_.Get(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
+  }
+  double LogFactor(int o, int g, int k, bool always) {
+    if (!always && !planner_.Informs(Part(o, k))) return 0.0;
+    return cache_.Log(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
+  }
+
+  const Planner& planner_;
+  LikelihoodCache& cache_;
+  const std::vector<std::pair<int, int>>& pairs_;
+};
+
+bool Planner::Informs(int observation) const {
+  return confusion_.EmptyObservationInforms() ||
+         !predictor_.observation(observation).sightings.empty();
+}
+
+template <typename Likelihood>
 ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& moved,
-                              const Weights& weights, LikelihoodCache& cache) const {
+                              const Weights& weights, Likelihood& likelihood) const {
   ActionScore score;
   score.action = action;
   // Local outcome ids in order of first appearance (deterministic).
-  std::vector<int> local(predictor_.observation_count(), -1);
+  std::vector<int> local(likelihood.count(), -1);
   std::vector<int> outcome_ids;  // local outcome -> observation id
   std::vector<double> outcome_mass;
   // Cells (bin, outcome) -> mass, in an open-addressing table keyed by bin;
@@ -204,53 +314,121 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
 
   // Likelihood rows: L[o][g] = p(o | g) for the listed outcomes, then the
   // lumped rest 1 - sum_o p(o | g).
-  std::vector<int> compact(groups);
-  for (int g = 0; g < groups; ++g) compact[g] = cache.Compact(outcome_ids[g]);
   std::vector<double> rest(groups, 1.0);
   std::vector<double> row(groups);
-  double expected = 0;
-  for (int o = 0; o <= groups; ++o) {
-    for (int g = 0; g < groups; ++g) {
-      if (o < groups) {
-        row[g] = cache.Get(compact[o], compact[g]);
-        rest[g] -= row[g];
-      } else {
-        row[g] = std::max(0.0, rest[g]);
-      }
-    }
-    // With q_b = sum_{cells of b} L[o][g] M: p(o) = Z = sum_b q_b, and
-    // Z * H(o) = Z log Z - sum_b q_b log q_b (eq 15 of the posterior).
-    // A pure bin of outcome g contributes L M log(L M); summed over g's pure
-    // bins: L (sum M log M + m_g log L).
+  // With q_b = sum_{cells of b} L[o][g] M: Z = sum_b q_b and
+  // Z * H = Z log Z - sum_b q_b log q_b (eq 15 of the posterior). A pure bin
+  // of outcome g contributes L M log(L M); summed over g's pure bins:
+  // L (sum M log M + m_g log L).
+  auto posterior = [&](const std::vector<double>& factors, auto&& log_factor, double* z_out) {
     double z = 0, qlogq = 0;
     for (int g = 0; g < groups; ++g) {
-      const double l = row[g];
+      const double l = factors[g];
       if (l <= 0 || pure_mass[g] <= 0) continue;
-      const double log_l = o < groups ? cache.Log(compact[o], compact[g]) : std::log(l);
+      const double log_l = log_factor(g, l);
       z += l * pure_mass[g];
       qlogq += l * (pure_mlogm[g] + pure_mass[g] * log_l);
     }
     for (size_t b = 0; b + 1 < mixed_bounds.size(); ++b) {
       double q = 0;
       for (size_t c = mixed_bounds[b]; c < mixed_bounds[b + 1]; ++c)
-        q += row[mixed[c].outcome] * mixed[c].mass;
+        q += factors[mixed[c].outcome] * mixed[c].mass;
       if (q > 0) {
         z += q;
         qlogq += q * std::log(q);
       }
     }
+    *z_out = z;
+    return qlogq;
+  };
+  // The outcomes no particle predicts exactly, partitioned by their class
+  // multiset C (sensor_confusion.h) where some group's detected sightings
+  // give C: p(C, not listed | g) = p(classes(o) = C | g) - sum of the
+  // listed o of classes C. A finer partition than one lumped rest, so a
+  // tighter bound: without it, most of the mass of a view of two landmarks
+  // (each symbol right with p_symbol_correct only) lands in the lump.
+  std::vector<int64_t> refined_keys;                       // refined outcome -> class key
+  std::vector<std::vector<double>> refined, refined_post;  // [refined outcome][group]
+  std::unordered_map<int64_t, int> key_outcome;            // class key -> refined outcome
+  if (likelihood.refines()) {
+    for (int g = 0; g < groups; ++g)
+      likelihood.Keys(outcome_ids[g], [&](int64_t key) {
+        auto [it, fresh] = key_outcome.try_emplace(key, static_cast<int>(refined_keys.size()));
+        if (fresh) refined_keys.push_back(key);
+      });
+    refined.assign(refined_keys.size(), std::vector<double>(groups, 0.0));
+    refined_post.assign(refined_keys.size(), std::vector<double>());
+    for (size_t r = 0; r < refined_keys.size(); ++r) {
+      const bool bayes = likelihood.KeyBayes(refined_keys[r]);
+      if (!bayes) refined_post[r].assign(groups, 0.0);
+      for (int g = 0; g < groups; ++g) {
+        refined[r][g] = likelihood.KeyProb(refined_keys[r], outcome_ids[g]);
+        if (!bayes) refined_post[r][g] = likelihood.KeyPost(refined_keys[r], outcome_ids[g]);
+      }
+    }
+  }
+  const int listed_and_refined = groups + static_cast<int>(refined_keys.size());
+  std::vector<double> post(groups);
+  double expected = 0;
+  for (int o = 0; o <= listed_and_refined; ++o) {
+    const int r = o - groups;  // refined outcome, when 0 <= r < refined_keys.size()
+    int listed_key = -1;       // refined outcome of the listed o's class key
+    if (o < groups && !refined_keys.empty()) {
+      auto it = key_outcome.find(likelihood.KeyOf(outcome_ids[o]));
+      if (it != key_outcome.end()) listed_key = it->second;
+    }
+    for (int g = 0; g < groups; ++g) {
+      if (o < groups) {
+        row[g] = likelihood.Prob(outcome_ids[o], outcome_ids[g]);
+        rest[g] -= row[g];
+        if (listed_key >= 0) {
+          refined[listed_key][g] -= row[g];
+          if (!refined_post[listed_key].empty())
+            refined_post[listed_key][g] -= likelihood.BayesPosterior(outcome_ids[o])
+                                               ? row[g]
+                                               : likelihood.Post(outcome_ids[o], outcome_ids[g]);
+        }
+      } else if (o < listed_and_refined) {
+        row[g] = std::max(0.0, refined[r][g]);
+        rest[g] -= row[g];
+      } else {
+        row[g] = std::max(0.0, rest[g]);
+      }
+    }
+    double z = 0;
+    const double qlogq = posterior(
+        row,
+        [&](int g, double l) {
+          return o < groups ? likelihood.LogProb(outcome_ids[o], outcome_ids[g]) : std::log(l);
+        },
+        &z);
     if (z <= 0) continue;
-    if (!confusion_.EmptyObservationInforms() && o < groups &&
-        predictor_.observation(outcome_ids[o]).sightings.empty()) {
-      // Seeing nothing, on a map that does not know p_detect: the filter
-      // leaves the belief as it is (no negative information,
-      // localize/measurement_model.h), so this outcome's posterior is the
-      // moved belief. Counting the missed sightings as evidence here would
-      // promise a gain the filter never takes, and a greedy robot would turn
-      // back and forth forever. When the map knows p_detect the filter
-      // weights an empty frame by the misses, and so does the Bayes update
-      // below (sensor_confusion.h).
-      expected += z * moved_entropy;
+    const bool bayes = o < groups               ? likelihood.BayesPosterior(outcome_ids[o])
+                       : o < listed_and_refined ? likelihood.KeyBayes(refined_keys[r])
+                                                : true;
+    if (!bayes && o >= groups) {
+      // A refined outcome with a frame the filter ignores: its posterior
+      // factors leave that frame out.
+      for (int g = 0; g < groups; ++g) post[g] = std::max(0.0, refined_post[r][g]);
+      double zp = 0;
+      const double qlogq_post = posterior(
+          post, [&](int, double l) { return std::log(l); }, &zp);
+      if (zp > 0) expected += z * (std::log(zp) - qlogq_post / zp);
+    } else if (!bayes) {
+      // A frame the filter takes nothing from (seeing nothing, on a map that
+      // does not know p_detect: no negative information,
+      // localize/measurement_model.h): p(o) as above, but the posterior
+      // leaves that frame out. Counting the missed sightings as evidence
+      // would promise a gain the filter never takes, and a greedy robot
+      // would turn back and forth forever. When the map knows p_detect the
+      // filter weights an empty frame by the misses, and so does the Bayes
+      // update (sensor_confusion.h).
+      for (int g = 0; g < groups; ++g) post[g] = likelihood.Post(outcome_ids[o], outcome_ids[g]);
+      double zp = 0;
+      const double qlogq_post = posterior(
+          post, [&](int g, double) { return likelihood.LogPost(outcome_ids[o], outcome_ids[g]); },
+          &zp);
+      if (zp > 0) expected += z * (std::log(zp) - qlogq_post / zp);
     } else {
       expected += z * std::log(z) - qlogq;
     }
@@ -331,10 +509,12 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
       if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
   LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, share);
 
+  StepLikelihood step(*this, cache);
   std::vector<ActionScore> scores;
   scores.reserve(actions_.size());
   for (size_t a = 0; a < actions_.size(); ++a)
-    scores.push_back(Evaluate(actions_[a], moved[a], weights, cache));
+    scores.push_back(Evaluate(actions_[a], moved[a], weights, step));
+  if (options_.lookahead == 2) LookAhead(particles, moved, weights, scores);
   std::stable_sort(scores.begin(), scores.end(), [](const ActionScore& x, const ActionScore& y) {
     return x.utility > y.utility;
   });
@@ -357,7 +537,87 @@ ActionScore Planner::Score(std::span<const localize::Particle> particles,
     moved.push_back(m);
   }
   LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
-  return Evaluate(action, moved, weights, cache);
+  StepLikelihood step(*this, cache);
+  return Evaluate(action, moved, weights, step);
+}
+
+// Lookahead 2 (see the header): every action followed by forward 1..K. The
+// second step starts from the pose the first left each particle at; its
+// frame is predicted there, and the pair of frames is one joint outcome.
+void Planner::LookAhead(std::span<const localize::Particle> particles,
+                        const std::vector<std::vector<Moved>>& first, const Weights& weights,
+                        std::vector<ActionScore>& scores) const {
+  const localize::PoseBins b = bins();
+  std::vector<const Action*> forwards;
+  for (const Action& a : actions_)
+    if (a.kind == Action::Kind::kForward) forwards.push_back(&a);
+  // Second steps of every sequence, [first action][forward k - 1].
+  std::vector<std::vector<std::vector<Moved>>> second(
+      actions_.size(), std::vector<std::vector<Moved>>(forwards.size()));
+  for (auto& per_action : second)
+    for (auto& m : per_action) m.reserve(particles.size());
+  std::vector<ActionOutcome> walk, walk2;
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const Pose2& pose = particles[i].pose;
+    motion_.ForwardWalk(pose, walk);
+    for (size_t a = 0; a < actions_.size(); ++a) {
+      const Action& action = actions_[a];
+      Pose2 after = action.kind == Action::Kind::kForward
+                        ? walk[action.steps - 1].pose
+                        : Pose2{pose.x, pose.y, TurnedHeading(pose.theta, action.sector)};
+      motion_.ForwardWalk(after, walk2);
+      Vec2 last_position = after.position();
+      int last_node = predictor_.NearestNode(after);
+      for (size_t f = 0; f < forwards.size(); ++f) {
+        const ActionOutcome& out = walk2[forwards[f]->steps - 1];
+        if (out.pose.x != last_position.x || out.pose.y != last_position.y) {
+          last_position = out.pose.position();
+          last_node = predictor_.NearestNode(out.pose);
+        }
+        second[a][f].push_back(
+            {localize::PoseBinKey(out.pose, b),
+             predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
+             static_cast<int>(i), first[a][i].blocked});
+      }
+    }
+  }
+  // Joint outcomes (o1, o2), interned; the likelihood cache over every
+  // observation id either step predicts.
+  std::vector<std::pair<int, int>> pairs;
+  std::unordered_map<int64_t, int> pair_ids;
+  std::vector<char> seen(predictor_.observation_count(), 0);
+  std::vector<int> ids;
+  auto note = [&](int id) {
+    if (!seen[id]) seen[id] = 1, ids.push_back(id);
+  };
+  for (size_t a = 0; a < actions_.size(); ++a)
+    for (size_t f = 0; f < forwards.size(); ++f)
+      for (Moved& m : second[a][f]) {
+        const int o1 = first[a][m.particle].observation;
+        note(o1);
+        note(m.observation);
+        const int64_t key = static_cast<int64_t>(o1) << 32 | m.observation;
+        auto [it, fresh] = pair_ids.try_emplace(key, static_cast<int>(pairs.size()));
+        if (fresh) pairs.push_back({o1, m.observation});
+        m.observation = it->second;
+      }
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
+  PairLikelihood joint(*this, cache, pairs);
+  for (size_t a = 0; a < scores.size(); ++a) {
+    ActionScore& score = scores[a];  // still in action order
+    for (size_t f = 0; f < forwards.size(); ++f) {
+      ActionScore two = Evaluate(score.action, second[a][f], weights, joint);
+      two.utility = options_.alpha * two.information_gain - score.action.cost - forwards[f]->cost;
+      if (two.utility > score.utility) {
+        score.expected_entropy = two.expected_entropy;
+        score.information_gain = two.information_gain;
+        score.utility = two.utility;
+        score.outcomes = two.outcomes;
+        score.moved_entropy = two.moved_entropy;
+        score.then = forwards[f]->name;
+      }
+    }
+  }
 }
 
 }  // namespace semloc::plan

@@ -21,8 +21,16 @@
 // were missed sightings counted as evidence there, the planner would expect
 // a gain the filter never realises, and a greedy robot would turn back and
 // forth.
-// Lumping the unlisted outcomes can only raise E[H] (a coarser observation
-// carries less information): the gain is a lower bound.
+// The outcomes no moved particle predicts exactly (a view with a sighting
+// missed, a symbol off, a false positive) are not lumped into one: they are
+// partitioned by their class multiset C (the classes of the reported
+// sightings; p(classes(o) = C | o') has a closed form, sensor_confusion.h),
+// one outcome per C that some group's detected sightings give, plus one
+// lumped rest (false-positive classes). Lumping can only raise E[H] (a
+// coarser observation carries less information), so the gain is a lower
+// bound; the partition makes it much tighter where it matters: a view of
+// two landmarks is reported exactly with p ~ p_detect^2 * 0.8^5 only, and
+// with one lump a greedy planner preferred views of one landmark or none.
 //
 // Information gain (eqs 16-17): H(x' | a) - E[H(x' | o, a)], where H(x' | a)
 // is eq 15 on the moved particles before any observation. That is eq 17 with
@@ -37,6 +45,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 #include <vector>
 
 #include "localize/particle_filter.h"
@@ -59,6 +68,17 @@ struct PlannerOptions {
   // (tested to 1e-12); false recomputes them per action as the first planner
   // did, kept as plan_bench's baseline.
   bool share_work = true;
+  // 1: greedy, one action (eq 20). 2: every action is scored by the best
+  // two-step sequence it starts, the action then forward 1..K (or the action
+  // alone): eq 19 applied to both frames (joint outcome (o1, o2), the second
+  // predicted from the pose after the first), utility alpha * gain minus
+  // both costs. The caller executes the first action and plans again
+  // (receding horizon). About (1 + 12 K / 12) times the work of 1.
+  int lookahead = 1;
+  // Partition the outcomes no particle predicts exactly by their class
+  // multiset instead of lumping them into one (see the header comment);
+  // false: the single lumped rest of the first planner.
+  bool partition_rest = false;
 };
 
 struct ActionScore {
@@ -70,6 +90,10 @@ struct ActionScore {
   double moved_entropy = 0;     // H(x' | a): eq 15 of the moved particles
   double blocked_weight = 0;    // weight of the particles whose forward move was blocked
   int likely_observation = 0;   // id of the heaviest predicted observation
+  // Lookahead 2: the forward action of the best sequence this action starts
+  // (empty: the action alone scored best); the numbers above are then the
+  // sequence's (outcomes: distinct joint observations).
+  std::string then;
 };
 
 class Planner {
@@ -96,9 +120,17 @@ class Planner {
   struct Moved;  // one particle after an action
   struct Weights;
   class LikelihoodCache;
+  class StepLikelihood;
+  class PairLikelihood;
   Weights MakeWeights(std::span<const localize::Particle> particles) const;
+  template <typename Likelihood>
   ActionScore Evaluate(const Action& action, const std::vector<Moved>& moved,
-                       const Weights& weights, LikelihoodCache& cache) const;
+                       const Weights& weights, Likelihood& likelihood) const;
+  void LookAhead(std::span<const localize::Particle> particles,
+                 const std::vector<std::vector<Moved>>& first, const Weights& weights,
+                 std::vector<ActionScore>& scores) const;
+  // Whether the filter takes anything from a frame with this observation.
+  bool Informs(int observation) const;
 
   const ObservationPredictor& predictor_;
   PlannerOptions options_;

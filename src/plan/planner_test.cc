@@ -97,21 +97,41 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
       outcomes.push_back(predicted.back());
     total += x.weight;
   }
+  const ConfusionModel& c = planner.confusion();
+  // The unlisted outcomes, partitioned by class multiset (planner.h).
+  std::vector<int> sets;
+  for (int id : predicted)
+    for (const auto& [set, q] : c.DetectedClassSets(id))
+      if (std::find(sets.begin(), sets.end(), set) == sets.end()) sets.push_back(set);
   localize::ParticleFilterOptions fo;
   fo.bin_xy = planner.options().bin_xy;
   fo.bin_theta = planner.options().bin_theta;
   localize::ParticleFilter filter(p.map, fo);
   double expected = 0;
-  for (size_t o = 0; o <= outcomes.size(); ++o) {  // the last: everything else
+  const size_t listed = outcomes.size(), refined = listed + sets.size();
+  for (size_t o = 0; o <= refined; ++o) {  // listed, refined by class set, everything else
     std::vector<localize::Particle> posterior = moved;
     double p_o = 0;
+    bool unchanged = false;  // the filter ignores this frame
     for (size_t i = 0; i < moved.size(); ++i) {
+      auto unlisted = [&](int set) {
+        double l = c.ClassSetProbability(set, predicted[i]);
+        for (int q : outcomes)
+          if (c.ClassSetOf(q) == set) l -= c.Likelihood(q, predicted[i]);
+        return std::max(0.0, l);
+      };
       double l;
-      if (o < outcomes.size()) {
-        l = planner.confusion().Likelihood(outcomes[o], predicted[i]);
+      if (o < listed) {
+        l = c.Likelihood(outcomes[o], predicted[i]);
+        unchanged =
+            !c.EmptyObservationInforms() && p.predictor.observation(outcomes[o]).sightings.empty();
+      } else if (o < refined) {
+        l = unlisted(sets[o - listed]);
+        unchanged = !c.EmptyObservationInforms() && c.ClassSetEmpty(sets[o - listed]);
       } else {
         l = 1;
-        for (int q : outcomes) l -= planner.confusion().Likelihood(q, predicted[i]);
+        for (int q : outcomes) l -= c.Likelihood(q, predicted[i]);
+        for (int set : sets) l -= unlisted(set);
         l = std::max(0.0, l);
       }
       posterior[i].weight = moved[i].weight / total * l;
@@ -120,10 +140,8 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
     if (p_o <= 0) continue;
     // Without negative information an empty observation leaves the
     // filter's belief unchanged.
-    if (!planner.confusion().EmptyObservationInforms() && o < outcomes.size() &&
-        p.predictor.observation(outcomes[o]).sightings.empty()) {
+    if (unchanged)
       for (size_t i = 0; i < moved.size(); ++i) posterior[i].weight = moved[i].weight;
-    }
     filter.SetParticles(posterior);
     expected += p_o * filter.Entropy();
   }
@@ -133,7 +151,9 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
   for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
     Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
-    Planner planner(p.predictor);
+    PlannerOptions po;
+    po.partition_rest = true;
+    Planner planner(p.predictor, po);
     ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
     std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
                                                          Straddling(p.map, 2, 3, 300, 8),
@@ -150,6 +170,136 @@ TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
         EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
       }
     }
+  }
+}
+
+// Eq 19 applied to two frames, the slow way: every particle moved by
+// `first` then `second` (ApplyAction twice), each frame predicted where it is
+// taken, every joint outcome (o1, o2) with p((o1, o2) | x) = p(o1 | x1)
+// p(o2 | x2), plus one lumped rest; the posterior's histogram entropy from
+// the particle filter. Without negative information an empty frame adds no
+// factor to the posterior (the filter ignores it).
+double BruteForceTwoSteps(const Paper& p, const Planner& planner,
+                          std::span<const localize::Particle> particles, const Action& first,
+                          const Action& second) {
+  std::vector<localize::Particle> moved;
+  std::vector<std::pair<int, int>> predicted, outcomes;
+  double total = 0;
+  for (const localize::Particle& x : particles) {
+    Pose2 one = ApplyAction(p.map, x.pose, first).pose;
+    Pose2 two = ApplyAction(p.map, one, second).pose;
+    moved.push_back({two, x.weight});
+    predicted.push_back({p.predictor.Predict(one), p.predictor.Predict(two)});
+    if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
+      outcomes.push_back(predicted.back());
+    total += x.weight;
+  }
+  const ConfusionModel& c = planner.confusion();
+  auto informs = [&](int id) {
+    return c.EmptyObservationInforms() || !p.predictor.observation(id).sightings.empty();
+  };
+  auto set_informs = [&](int set) { return c.EmptyObservationInforms() || !c.ClassSetEmpty(set); };
+  // Unlisted outcomes by the pair of class multisets.
+  std::vector<std::pair<int, int>> keys;
+  for (const auto& [a, b] : predicted)
+    for (const auto& [s1, q1] : c.DetectedClassSets(a))
+      for (const auto& [s2, q2] : c.DetectedClassSets(b))
+        if (std::find(keys.begin(), keys.end(), std::pair{s1, s2}) == keys.end())
+          keys.push_back({s1, s2});
+  auto key_of = [&](const std::pair<int, int>& o) {
+    return std::pair{c.ClassSetOf(o.first), c.ClassSetOf(o.second)};
+  };
+  localize::ParticleFilterOptions fo;
+  fo.bin_xy = planner.options().bin_xy;
+  fo.bin_theta = planner.options().bin_theta;
+  localize::ParticleFilter filter(p.map, fo);
+  double expected = 0;
+  const size_t listed = outcomes.size(), refined = listed + keys.size();
+  for (size_t o = 0; o <= refined; ++o) {
+    std::vector<localize::Particle> posterior = moved;
+    double p_o = 0;
+    for (size_t i = 0; i < moved.size(); ++i) {
+      const auto [g1, g2] = predicted[i];
+      auto listed_l = [&](const std::pair<int, int>& q) {
+        return c.Likelihood(q.first, g1) * c.Likelihood(q.second, g2);
+      };
+      auto listed_post = [&](const std::pair<int, int>& q) {
+        return (informs(q.first) ? c.Likelihood(q.first, g1) : 1.0) *
+               (informs(q.second) ? c.Likelihood(q.second, g2) : 1.0);
+      };
+      auto unlisted = [&](const std::pair<int, int>& k, bool for_post) {
+        double l = for_post
+                       ? (set_informs(k.first) ? c.ClassSetProbability(k.first, g1) : 1.0) *
+                             (set_informs(k.second) ? c.ClassSetProbability(k.second, g2) : 1.0)
+                       : c.ClassSetProbability(k.first, g1) * c.ClassSetProbability(k.second, g2);
+        for (const auto& q : outcomes)
+          if (key_of(q) == k) l -= for_post ? listed_post(q) : listed_l(q);
+        return std::max(0.0, l);
+      };
+      double l, post;
+      if (o < listed) {
+        l = listed_l(outcomes[o]);
+        post = listed_post(outcomes[o]);
+      } else if (o < refined) {
+        l = unlisted(keys[o - listed], false);
+        post = unlisted(keys[o - listed], true);
+      } else {
+        l = 1;
+        for (const auto& q : outcomes) l -= listed_l(q);
+        for (const auto& k : keys) l -= unlisted(k, false);
+        post = l = std::max(0.0, l);
+      }
+      p_o += moved[i].weight / total * l;
+      posterior[i].weight = moved[i].weight / total * post;
+    }
+    if (p_o <= 0) continue;
+    filter.SetParticles(posterior);
+    expected += p_o * filter.Entropy();
+  }
+  return expected;
+}
+
+// Lookahead 2 scores each action by its best sequence "action, then forward
+// k" (or the action alone): the sequence's expected entropy equals the
+// brute-force two-frame update, its utility counts both costs, and no action
+// scores less than it does alone.
+TEST(PlannerTest, LookaheadScoresTheBestTwoStepSequenceByEq19OnBothFrames) {
+  for (double p_far : {0.0, 0.5}) {
+    Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+    PlannerOptions o;
+    o.partition_rest = true;
+    Planner greedy(p.predictor, o);
+    o.lookahead = 2;
+    Planner planner(p.predictor, o);
+    std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 200, 17),
+                                                         Straddling(p.map, 2, 3, 200, 18)};
+    int sequences = 0;
+    for (const auto& particles : sets) {
+      std::vector<ActionScore> one = greedy.Rank(particles);
+      std::vector<ActionScore> two = planner.Rank(particles);
+      ASSERT_EQ(two.size(), one.size());
+      for (size_t i = 1; i < two.size(); ++i) EXPECT_GE(two[i - 1].utility, two[i].utility);
+      for (const ActionScore& s : two) {
+        const ActionScore alone = greedy.Score(particles, s.action);
+        EXPECT_GE(s.utility, alone.utility - 1e-12) << s.action.name;
+        if (s.then.empty()) {
+          EXPECT_NEAR(s.expected_entropy, alone.expected_entropy, 1e-12);
+          continue;
+        }
+        const Action* follow = nullptr;
+        for (const Action& a : planner.actions())
+          if (a.name == s.then) follow = &a;
+        ASSERT_NE(follow, nullptr) << s.then;
+        ASSERT_EQ(follow->kind, Action::Kind::kForward);
+        ++sequences;
+        EXPECT_NEAR(s.expected_entropy,
+                    BruteForceTwoSteps(p, planner, particles, s.action, *follow), 1e-9)
+            << s.action.name << " then " << s.then;
+        EXPECT_NEAR(s.utility, s.information_gain - s.action.cost - follow->cost, 1e-12);
+        EXPECT_GE(s.information_gain, -1e-9);
+      }
+    }
+    EXPECT_GT(sequences, 0);  // the test exercised two-step sequences
   }
 }
 

@@ -1,6 +1,9 @@
 #include "plan/sensor_confusion.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <numbers>
 
 #include "common/error.h"
@@ -33,6 +36,72 @@ ConfusionModel::ConfusionModel(const ObservationPredictor& predictor, SensorConf
                       : known            ? map.camera.DetectionProbability(d.reference)
                                          : kDefaultPDetect);
   if (detect_.empty()) detect_.push_back(confusion.p_detect.value_or(kDefaultPDetect));
+
+  // Class sets of every observation and of its detected subsets.
+  std::map<std::vector<int>, int> interned;
+  auto intern = [&](std::vector<int> classes) {
+    std::sort(classes.begin(), classes.end());
+    auto [it, fresh] = interned.try_emplace(classes, static_cast<int>(class_sets_.size()));
+    if (fresh) class_sets_.push_back(classes);
+    return it->second;
+  };
+  const int count = predictor.observation_count();
+  class_set_of_.resize(count);
+  detected_.resize(count);
+  for (int id = 0; id < count; ++id) {
+    const std::vector<PredictedSighting>& s = predictor.observation(id).sightings;
+    std::vector<int> all;
+    for (const PredictedSighting& x : s) all.push_back(x.cls);
+    class_set_of_[id] = intern(all);
+    const int k = static_cast<int>(s.size());
+    if (k > kMaxClassSetSightings) continue;
+    std::map<int, double> by_set;
+    for (uint32_t mask = 0; mask < (1u << k); ++mask) {
+      std::vector<int> classes;
+      double p = 1;
+      for (int j = 0; j < k; ++j) {
+        const double d = detect_[s[j].distance];
+        if (mask & (1u << j)) {
+          classes.push_back(s[j].cls);
+          p *= d;
+        } else {
+          p *= 1 - d;
+        }
+      }
+      if (p > 0) by_set[intern(classes)] += p;
+    }
+    detected_[id].assign(by_set.begin(), by_set.end());
+  }
+}
+
+double ConfusionModel::FalsePositiveClasses(int base, int extra) const {
+  // Poisson thinning: the false positives of each class are Poisson of mean
+  // lambda / classes, independently.
+  const std::vector<int>& a = class_sets_[base];
+  const std::vector<int>& b = class_sets_[extra];
+  if (a.size() > b.size()) return 0;
+  const double lambda = confusion_.p_false_positive;
+  const double per_class = lambda / std::max<size_t>(1, predictor_.classes().size());
+  double p = std::exp(-lambda);
+  size_t i = 0;
+  int run_class = -1, run = 0;
+  for (size_t j = 0; j < b.size(); ++j) {
+    if (i < a.size() && a[i] == b[j]) {
+      ++i;
+      continue;
+    }
+    if (i < a.size() && a[i] < b[j]) return 0;  // a has a class b lacks
+    run = b[j] == run_class ? run + 1 : 1;
+    run_class = b[j];
+    p *= per_class / run;  // (lambda/nc)^m / m!
+  }
+  return i == a.size() ? p : 0;
+}
+
+double ConfusionModel::ClassSetProbability(int set, int predicted) const {
+  double p = 0;
+  for (const auto& [base, q] : detected_[predicted]) p += q * FalsePositiveClasses(base, set);
+  return p;
 }
 
 double ConfusionModel::SymbolProbability(int reported, int truth, int count, bool circular) const {

@@ -186,6 +186,8 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   fo.particles = fo.max_particles = o.particles;
   fo.min_particles = std::min(o.particles, std::max(100, o.particles / 10));
   fo.seed = o.seed;
+  fo.odometry =
+      o.filter_odometry.value_or(FilterOdometryNoise(SimulatorOptions::NoiseFree().odometry));
   localize::ParticleFilter pf(map, fo);
   pf.InitGlobal();
   localize::ContextualModel model(map, o.measurement);

@@ -40,6 +40,10 @@ struct PaperSceneOptions {
   std::string first_class = "doorplate_a";
   std::optional<std::string> node;  // the start view; default: the first
   std::optional<int> heading;       // fitting view (heading sector 0..7)
+  // Global start: ~2 particles per node view at 2000 on paper_corridor, and
+  // the truth's view can then fall below the other modes (seed 1 of the
+  // demo at 2000: not one of fig 5's 9 modes); 5000 keeps it in every seed
+  // tested (docs/simulator.md).
   int particles = 5000;
   int observations = 3;  // frames taken standing still at each view
   double mode_cell = 1.0;
@@ -49,6 +53,12 @@ struct PaperSceneOptions {
   std::string out_dir;    // empty: no pictures; else fig5_belief.png, fig6_belief.png
   plan::PlannerOptions planner;
   localize::MeasurementOptions measurement;  // the contextual model's
+  // The filter's odometry noise; unset: what the closed loop gives a filter
+  // for this (noise-free) robot, FilterOdometryNoise (closed_loop.h). The
+  // localizer's default (0.2) spreads a turn of pi/2 by 0.7 m and 40
+  // degrees: the resampled duplicates diffuse and the entropy rises by ~2
+  // nats although the view was informative (docs/simulator.md).
+  std::optional<localize::OdometryNoise> filter_odometry;
 };
 
 struct SceneMode {

@@ -21,7 +21,6 @@ TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) 
   map::Map m = map::LoadMap(SourcePath("data/maps/paper_corridor.json"));
   PaperSceneOptions o;
   o.rules_dir = SourcePath("rules");
-  o.particles = 3000;
   o.out_dir = MakeTempDir("paper_scene");
   PaperSceneResult r = RunPaperScene(m, o);
   // The first view shows one Type A doorplate.
@@ -51,6 +50,28 @@ TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) 
   EXPECT_LT(r.error_after, 1.0);
   EXPECT_TRUE(std::filesystem::file_size(r.before_png) > 1000);
   EXPECT_TRUE(std::filesystem::file_size(r.after_png) > 1000);
+}
+
+// Figs 5/6 over several seeds at the scene's default particle count (the
+// demo's stage 3): the chosen action brings a landmark of another class into
+// view and the belief collapses to one mode within 1 m of the truth.
+TEST(PaperSceneTest, ThePlannersActionCollapsesTheBeliefForEverySeed) {
+  map::Map m = map::LoadMap(SourcePath("data/maps/paper_corridor.json"));
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    PaperSceneOptions o;
+    o.rules_dir = SourcePath("rules");
+    o.seed = seed;
+    PaperSceneResult r = RunPaperScene(m, o);
+    EXPECT_GT(r.modes_before, 1) << "seed " << seed;
+    bool distinctive = false;
+    for (const std::string& id : r.second_view)
+      for (const map::Landmark& l : m.landmarks)
+        if (l.id == id && l.cls != o.first_class) distinctive = true;
+    EXPECT_TRUE(distinctive) << "seed " << seed << ": " << r.chosen_action;
+    EXPECT_EQ(r.modes_after, 1) << "seed " << seed;
+    EXPECT_LT(r.error_after, 1.0) << "seed " << seed;
+    EXPECT_LT(r.entropy_after, r.entropy_before - 1.0) << "seed " << seed;
+  }
 }
 
 TEST(PaperSceneTest, ModesAreConnectedWeightedRegions) {
