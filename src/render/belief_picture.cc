@@ -12,16 +12,21 @@ namespace semloc::render {
 
 namespace {
 
-// World (metres, y up) to image (pixels, y down) with a margin.
+// World (metres, y up) to image (pixels, y down) with a margin, a title band
+// above the map and a legend band right of it (so that the legend never hides
+// particles, the truth or the estimate).
 class Projection {
  public:
   Projection(Vec2 min, Vec2 max, int max_side_px) : min_(min) {
     double w = std::max(max.x - min.x, 1e-3), h = std::max(max.y - min.y, 1e-3);
     scale_ = (max_side_px - 2 * kMargin) / std::max(w, h);
-    width_ = static_cast<int>(std::ceil(w * scale_)) + 2 * kMargin;
+    map_right_ = static_cast<int>(std::ceil(w * scale_)) + 2 * kMargin;
+    width_ = map_right_ + kLegendBandPx;
     height_ = static_cast<int>(std::ceil(h * scale_)) + 2 * kMargin + kTitleBand;
     max_y_ = max.y;
   }
+  int map_right() const { return map_right_; }
+  int map_top() const { return kTitleBand + kMargin; }
   cv::Point operator()(Vec2 p) const {
     return {static_cast<int>(std::lround(kMargin + (p.x - min_.x) * scale_)),
             static_cast<int>(std::lround(kTitleBand + kMargin + (max_y_ - p.y) * scale_))};
@@ -35,7 +40,7 @@ class Projection {
   static constexpr int kTitleBand = 24;
   Vec2 min_;
   double max_y_ = 0, scale_ = 1;
-  int width_ = 0, height_ = 0;
+  int map_right_ = 0, width_ = 0, height_ = 0;
 };
 
 // A stable, distinct colour per landmark class (BGR), in order of first use.
@@ -75,15 +80,26 @@ void WriteBeliefPng(const BeliefScene& scene, const std::string& path,
       cv::circle(image, proj({n.x, n.y}), 4, cv::Scalar(80, 200, 80), 1, cv::LINE_AA);
   }
 
-  // Particles: darker and larger with weight, relative to the heaviest.
-  double max_weight = 0;
-  for (const auto& p : scene.particles) max_weight = std::max(max_weight, p.weight);
-  std::vector<const WeightedPose*> order;
-  for (const auto& p : scene.particles) order.push_back(&p);
+  // Particles, shaded by the weight of the small image cell they fall in
+  // (relative to the heaviest cell): a mode of many resampled, equally
+  // weighted particles is dark, the thin floor of scattered ones pale, as in
+  // the paper's figs 5 and 6. Shading single particles by their own weight
+  // would draw a resampled belief in one tone.
+  constexpr int kCellPx = 6;
+  std::map<std::pair<int, int>, double> cell_weight;
+  auto cell_of = [&](const WeightedPose& p) {
+    cv::Point c = proj(p.pose.position());
+    return std::pair<int, int>{c.x / kCellPx, c.y / kCellPx};
+  };
+  for (const auto& p : scene.particles) cell_weight[cell_of(p)] += p.weight;
+  double max_cell = 0;
+  for (const auto& [cell, w] : cell_weight) max_cell = std::max(max_cell, w);
+  std::vector<std::pair<double, const WeightedPose*>> order;
+  for (const auto& p : scene.particles)
+    order.emplace_back(max_cell > 0 ? cell_weight[cell_of(p)] / max_cell : 1.0, &p);
   std::stable_sort(order.begin(), order.end(),
-                   [](auto* a, auto* b) { return a->weight < b->weight; });
-  for (const WeightedPose* p : order) {
-    double share = max_weight > 0 ? p->weight / max_weight : 1.0;
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [share, p] : order) {
     int shade = static_cast<int>(230 - 200 * std::sqrt(share));
     cv::circle(image, proj(p->pose.position()), share > 0.5 ? 2 : 1, cv::Scalar(255, shade, shade),
                cv::FILLED, cv::LINE_AA);
@@ -103,20 +119,21 @@ void WriteBeliefPng(const BeliefScene& scene, const std::string& path,
   if (scene.truth) DrawPoseArrow(image, proj, *scene.truth, 0.8, cv::Scalar(0, 160, 0), 2);
   if (scene.estimate) DrawPoseArrow(image, proj, *scene.estimate, 0.8, cv::Scalar(0, 0, 230), 2);
 
-  // Legend: classes in order of first use, then truth / estimate.
-  int y = proj.height() - 10 - 14 * static_cast<int>(class_index.size() + 2);
+  // Legend, in its band: classes in order of first use, then truth / estimate.
+  const int x = proj.map_right();
+  int y = proj.map_top() + 8;
   std::vector<std::pair<size_t, std::string>> legend;
   for (const auto& [name, index] : class_index) legend.emplace_back(index, name);
   std::sort(legend.begin(), legend.end());
   for (const auto& [index, name] : legend) {
-    cv::rectangle(image, {10, y - 8}, {18, y}, ClassColour(index), cv::FILLED);
-    cv::putText(image, name, {24, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(30, 30, 30), 1,
+    cv::rectangle(image, {x, y - 8}, {x + 8, y}, ClassColour(index), cv::FILLED);
+    cv::putText(image, name, {x + 14, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(30, 30, 30), 1,
                 cv::LINE_AA);
     y += 14;
   }
-  cv::putText(image, "truth", {24, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 160, 0), 1,
+  cv::putText(image, "truth", {x + 14, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 160, 0), 1,
               cv::LINE_AA);
-  cv::putText(image, "estimate", {24, y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+  cv::putText(image, "estimate", {x + 14, y + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
               cv::Scalar(0, 0, 230), 1, cv::LINE_AA);
   if (!scene.title.empty())
     cv::putText(image, scene.title, {10, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,

@@ -4,8 +4,9 @@
 //
 // Takes plain data (poses and weights) so that any stage — localizer,
 // planner, simulator, service — can draw without this stage knowing their
-// types. Output size follows the map's aspect ratio; the longer side is
-// `max_side_px` pixels. Throws Error(kRuntime) when the file cannot be written.
+// types. The map area follows the map's aspect ratio, its longer side
+// `max_side_px` pixels; a legend band kLegendBandPx wide lies right of it.
+// Throws Error(kRuntime) when the file cannot be written.
 #pragma once
 
 #include <optional>
@@ -16,6 +17,8 @@
 #include "map/map.h"
 
 namespace semloc::render {
+
+inline constexpr int kLegendBandPx = 130;
 
 struct WeightedPose {
   Pose2 pose;
