@@ -213,6 +213,12 @@ for m in ["mrclam", "mrclam_semantic"]:
 w("")
 w("Per-update costs against particle count and map size: `tools/results/localize_bench.sh`")
 w("(Google Benchmark, `tools/bench/localize_bench.cc`); see docs/localizer.md.")
+w("")
+w("## Active localization (issue 7)")
+w("")
+w("The closed-loop results of the planner against the passive policies (paper_corridor.json and")
+w("mrclam_semantic.json, 200 trials) and the paper's figs 5 and 6 are in docs/simulator.md")
+w("(`tools/results/sim.sh`), because they come from the simulator, not from MRCLAM logs.")
 if len(sys.argv) > 7 and os.path.exists(sys.argv[7]):
     w("")
     w(open(sys.argv[7]).read().rstrip())
