@@ -93,7 +93,7 @@ void ShowLocalization(const DemoArgs& a) {
     o.model = model;
     o.init = localize::InitMode::kGlobal;
     o.filter.particles = o.filter.max_particles = a.particles;
-    o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
+    o.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
     o.filter.seed = a.seed;
     filter::PlausibilityFilter plausibility(m);
     auto to_scene = [&m](const localize::FrameProgress& p, const std::string& title) {

@@ -64,7 +64,7 @@ localize::RunOptions MakeRunOptions(const std::string& model, const std::string&
   o.filter.max_particles = max_particles > 0 ? max_particles : particles;
   o.filter.min_particles = min_particles > 0
                                ? min_particles
-                               : std::min(o.filter.max_particles, std::max(100, particles / 10));
+                               : localize::DefaultMinParticles(particles, o.filter.max_particles);
   if (o.filter.particles > o.filter.max_particles) o.filter.particles = o.filter.max_particles;
   if (o.filter.particles < o.filter.min_particles) o.filter.particles = o.filter.min_particles;
   o.filter.seed = seed;

@@ -90,7 +90,7 @@ void Serve(const ServeArgs& a) {
   o.localizer.model = a.model;
   o.localizer.filter.particles = a.particles;
   o.localizer.filter.max_particles = a.particles;
-  o.localizer.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
+  o.localizer.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
   o.localizer.filter.seed = a.seed;
 
   // Signals are taken by a watcher thread (sigtimedwait), never by a

@@ -18,6 +18,31 @@ int Fail(std::string* error, int status, std::string message) {
   return status;
 }
 
+// What one entry point says when an exception escapes its body.
+struct FailureWords {
+  int codec_status;    // status of a cv::Exception (the codec refused the data)
+  const char* codec;   // prefix of the codec's message
+  const char* memory;  // out of memory
+  const char* other;   // prefix of any other exception's message
+};
+
+// Runs `body` (returning a status) and turns every exception into a status
+// and a message: nothing may cross the dlopen() boundary.
+template <typename Body>
+int Guarded(std::string* error, const FailureWords& words, Body&& body) {
+  try {
+    return body();
+  } catch (const cv::Exception& e) {
+    return Fail(error, words.codec_status, words.codec + e.err);
+  } catch (const std::bad_alloc&) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, words.memory);
+  } catch (const std::exception& e) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, words.other + std::string(e.what()));
+  } catch (...) {
+    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, words.other + std::string("unknown failure"));
+  }
+}
+
 }  // namespace
 
 extern "C" {
@@ -30,7 +55,10 @@ __attribute__((visibility("default"))) const char* semloc_imageio_opencv_version
 
 __attribute__((visibility("default"))) int semloc_imageio_read(const char* path, int mode,
                                                                cv::Mat* out, std::string* error) {
-  try {
+  static constexpr FailureWords kWords{
+      SEMLOC_IMAGEIO_INPUT, "cannot decode the image: ", "out of memory while decoding the image",
+      "cannot read the image: "};
+  return Guarded(error, kWords, [&] {
     int flags = 0;
     switch (mode) {
       case 0:
@@ -59,22 +87,17 @@ __attribute__((visibility("default"))) int semloc_imageio_read(const char* path,
     }
     *out = std::move(image);
     return SEMLOC_IMAGEIO_OK;
-  } catch (const cv::Exception& e) {
-    return Fail(error, SEMLOC_IMAGEIO_INPUT, "cannot decode the image: " + e.err);
-  } catch (const std::bad_alloc&) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "out of memory while decoding the image");
-  } catch (const std::exception& e) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, std::string("cannot read the image: ") + e.what());
-  } catch (...) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot read the image (unknown failure)");
-  }
+  });
 }
 
 __attribute__((visibility("default"))) int semloc_imageio_write(const char* path,
                                                                 const cv::Mat* image,
                                                                 int jpeg_quality,
                                                                 std::string* error) {
-  try {
+  static constexpr FailureWords kWords{
+      SEMLOC_IMAGEIO_RUNTIME, "cannot write the image: ", "out of memory while encoding the image",
+      "cannot write the image: "};
+  return Guarded(error, kWords, [&] {
     if (!cv::haveImageWriter(path)) {
       return Fail(error, SEMLOC_IMAGEIO_INPUT,
                   "the file name's extension names no image format semloc writes (use .png, "
@@ -87,15 +110,7 @@ __attribute__((visibility("default"))) int semloc_imageio_write(const char* path
                   "cannot write the image (does its folder exist, and may it be written?)");
     }
     return SEMLOC_IMAGEIO_OK;
-  } catch (const cv::Exception& e) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot write the image: " + e.err);
-  } catch (const std::bad_alloc&) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "out of memory while encoding the image");
-  } catch (const std::exception& e) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, std::string("cannot write the image: ") + e.what());
-  } catch (...) {
-    return Fail(error, SEMLOC_IMAGEIO_RUNTIME, "cannot write the image (unknown failure)");
-  }
+  });
 }
 
 }  // extern "C"

@@ -37,6 +37,7 @@
 // seeded by Options::seed.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -52,6 +53,13 @@ struct Particle {
   Pose2 pose;
   double weight = 0;
 };
+
+// KLD lower bound for a run of `particles` particles when the user gives
+// none: a tenth of them, at least 100 (the KLD's useful minimum), and never
+// more than the run's upper bound `max_particles`.
+inline int DefaultMinParticles(int particles, int max_particles) {
+  return std::min(max_particles, std::max(100, particles / 10));
+}
 
 struct ParticleFilterOptions {
   int particles = 2000;                              // initial count

@@ -81,12 +81,7 @@ void ForEachVariable(const Expr& e, const std::function<void(const Expr&)>& fn) 
 
 void ForEachVariable(const std::vector<Literal>& body, const std::function<void(const Expr&)>& fn) {
   for (const Literal& l : body) {
-    if (l.kind == Literal::Kind::kComparison) {
-      ForEachVariable(*l.lhs, fn);
-      ForEachVariable(*l.rhs, fn);
-    } else {
-      for (const ExprPtr& a : l.atom.args) ForEachVariable(*a, fn);
-    }
+    ForEachTopExpression(l, [&](const Expr& e) { ForEachVariable(e, fn); });
   }
 }
 
@@ -103,13 +98,10 @@ void ForEachAtomInExpr(const Expr& e, const std::function<void(const Atom&, bool
 void ForEachAtom(const std::vector<Literal>& body, bool inside_aggregate,
                  const std::function<void(const Atom&, bool)>& fn) {
   for (const Literal& l : body) {
-    if (l.kind == Literal::Kind::kComparison) {
-      ForEachAtomInExpr(*l.lhs, fn);
-      ForEachAtomInExpr(*l.rhs, fn);
-    } else {
+    if (l.kind != Literal::Kind::kComparison) {
       fn(l.atom, inside_aggregate || l.kind == Literal::Kind::kNegatedAtom);
-      for (const ExprPtr& a : l.atom.args) ForEachAtomInExpr(*a, fn);
     }
+    ForEachTopExpression(l, [&](const Expr& e) { ForEachAtomInExpr(e, fn); });
   }
 }
 
@@ -646,14 +638,7 @@ class ClauseChecker {
     std::function<void(const Expr&)> visit_expr;
     std::function<void(const std::vector<Literal>&)> visit_body =
         [&](const std::vector<Literal>& body) {
-          for (const Literal& l : body) {
-            if (l.kind == Literal::Kind::kComparison) {
-              visit_expr(*l.lhs);
-              visit_expr(*l.rhs);
-            } else {
-              for (const ExprPtr& a : l.atom.args) visit_expr(*a);
-            }
-          }
+          for (const Literal& l : body) ForEachTopExpression(l, visit_expr);
         };
     // Occurrences inside aggregates (this one or another) do not count:
     // a variable used only inside aggregates is local to each of them, as in
@@ -779,14 +764,7 @@ class ClauseChecker {
       }
       for (const ExprPtr& a : e.args) visit(*a);
     };
-    for (const Literal& l : body) {
-      if (l.kind == Literal::Kind::kComparison) {
-        visit(*l.lhs);
-        visit(*l.rhs);
-      } else {
-        for (const ExprPtr& a : l.atom.args) visit(*a);
-      }
-    }
+    for (const Literal& l : body) ForEachTopExpression(l, visit);
   }
 
   const AnalyzedProgram& program_;

@@ -66,6 +66,18 @@ struct Literal {
   SourceLocation location;
 };
 
+// Calls fn(expr) for each top-level expression of `l`: a comparison's two
+// sides or an atom's arguments (fn recurses if it needs to).
+template <typename Fn>
+void ForEachTopExpression(const Literal& l, Fn&& fn) {
+  if (l.kind == Literal::Kind::kComparison) {
+    fn(*l.lhs);
+    fn(*l.rhs);
+  } else {
+    for (const ExprPtr& a : l.atom.args) fn(*a);
+  }
+}
+
 struct Clause {
   Atom head;
   std::vector<Literal> body;  // empty for a fact

@@ -363,24 +363,7 @@ class Parser : private TokenCursor {
       Fail(Peek(), "expected a relation name, found " + Describe(Peek()));
     }
     atom.relation = Take().text;
-    Expect("(", "after the relation name '" + atom.relation + "'");
-    if (!IsPunct(")")) {
-      while (true) {
-        atom.args.push_back(Expression());
-        if (IsPunct(",")) {
-          Take();
-          continue;
-        }
-        break;
-      }
-    }
-    if (!IsPunct(")")) {
-      Fail(Peek(),
-           "expected ',' or ')' in the arguments of '" + atom.relation + "', found " +
-               Describe(Peek()),
-           "separate arguments with ',' and close the list with ')'");
-    }
-    Take();
+    atom.args = Arguments(atom.relation, "after the relation name '" + atom.relation + "'");
     return atom;
   }
 
@@ -597,8 +580,10 @@ class Parser : private TokenCursor {
     return Make(std::move(e));
   }
 
-  std::vector<ExprPtr> Arguments(const std::string& what) {
-    Expect("(", "after '" + what + "'");
+  // "(" expression, ... ")" of an atom, functor or function call named
+  // `what`; `opened` says where the "(" was expected (its error message).
+  std::vector<ExprPtr> Arguments(const std::string& what, const std::string& opened) {
+    Expect("(", opened);
     std::vector<ExprPtr> args;
     if (!IsPunct(")")) {
       while (true) {
@@ -612,7 +597,8 @@ class Parser : private TokenCursor {
     }
     if (!IsPunct(")")) {
       Fail(Peek(),
-           "expected ',' or ')' in the arguments of '" + what + "', found " + Describe(Peek()));
+           "expected ',' or ')' in the arguments of '" + what + "', found " + Describe(Peek()),
+           "separate arguments with ',' and close the list with ')'");
     }
     Take();
     return args;
@@ -689,7 +675,7 @@ class Parser : private TokenCursor {
           e.kind = Expr::Kind::kUserFunctor;
           e.location = Where(t);
           e.name = ExpectIdentifier("a functor name after '@'");
-          e.args = Arguments("@" + e.name);
+          e.args = Arguments("@" + e.name, "after '@" + e.name + "'");
           return Make(std::move(e));
         }
         if (t.text == "$") Fail(t, "ADTs ('$') are not supported");
@@ -709,7 +695,7 @@ class Parser : private TokenCursor {
       e.kind = Expr::Kind::kFunctor;
       e.location = Where(t);
       e.name = Take().text;
-      e.args = Arguments(e.name);
+      e.args = Arguments(e.name, "after '" + e.name + "'");
       return Make(std::move(e));
     }
     Take();

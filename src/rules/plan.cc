@@ -184,17 +184,20 @@ class Compiler {
     return entry;
   }
 
-  bool Bound(const Expr& e, const std::set<std::string>& bound) const {
+  // Every variable of `e` bound and every aggregate in it placed (or, with
+  // `ready_aggregates`, placed or computable now).
+  bool Bound(const Expr& e, const std::set<std::string>& bound,
+             bool ready_aggregates = false) const {
     switch (e.kind) {
       case Expr::Kind::kVariable:
         return bound.count(e.name) > 0;
       case Expr::Kind::kWildcard:
         return false;
       case Expr::Kind::kAggregate:
-        return placed_aggregates_.count(&e) > 0;
+        return placed_aggregates_.count(&e) > 0 || (ready_aggregates && AggregateReady(e, bound));
       default:
         for (const ExprPtr& a : e.args) {
-          if (!Bound(*a, bound)) return false;
+          if (!Bound(*a, bound, ready_aggregates)) return false;
         }
         return true;
     }
@@ -245,7 +248,7 @@ class Compiler {
   bool TryPlaceOther(const Literal& l, std::set<std::string>& bound, std::vector<PlanOp>& ops) {
     if (l.kind == Literal::Kind::kNegatedAtom) {
       for (const ExprPtr& a : l.atom.args) {
-        if (a->kind != Expr::Kind::kWildcard && !AggregatesAndVarsReady(*a, bound)) return false;
+        if (a->kind != Expr::Kind::kWildcard && !Bound(*a, bound, true)) return false;
       }
       for (const ExprPtr& a : l.atom.args) {
         if (a->kind != Expr::Kind::kWildcard) PlaceAggregates(*a, bound, ops);
@@ -270,7 +273,7 @@ class Compiler {
       const Expr& var = side == 0 ? *l.lhs : *l.rhs;
       const Expr& value = side == 0 ? *l.rhs : *l.lhs;
       if (var.kind == Expr::Kind::kVariable && !bound.count(var.name) &&
-          AggregatesAndVarsReady(value, bound)) {
+          Bound(value, bound, true)) {
         PlaceAggregates(value, bound, ops);
         PlanOp op;
         op.kind = PlanOp::Kind::kAssign;
@@ -281,7 +284,7 @@ class Compiler {
         return true;
       }
     }
-    if (!AggregatesAndVarsReady(*l.lhs, bound) || !AggregatesAndVarsReady(*l.rhs, bound)) {
+    if (!Bound(*l.lhs, bound, true) || !Bound(*l.rhs, bound, true)) {
       return false;
     }
     PlaceAggregates(*l.lhs, bound, ops);
@@ -294,23 +297,6 @@ class Compiler {
     op.compare_type = plan_.exprs[op.lhs].type;
     ops.push_back(std::move(op));
     return true;
-  }
-
-  // Every variable of `e` bound and every aggregate in it computable.
-  bool AggregatesAndVarsReady(const Expr& e, const std::set<std::string>& bound) const {
-    switch (e.kind) {
-      case Expr::Kind::kVariable:
-        return bound.count(e.name) > 0;
-      case Expr::Kind::kWildcard:
-        return false;
-      case Expr::Kind::kAggregate:
-        return placed_aggregates_.count(&e) || AggregateReady(e, bound);
-      default:
-        for (const ExprPtr& a : e.args) {
-          if (!AggregatesAndVarsReady(*a, bound)) return false;
-        }
-        return true;
-    }
   }
 
   int BoundColumns(const Atom& atom, const std::set<std::string>& bound) const {

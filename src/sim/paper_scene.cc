@@ -184,7 +184,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   sim.Reset(r.start_pose);
   localize::ParticleFilterOptions fo;
   fo.particles = fo.max_particles = o.particles;
-  fo.min_particles = std::min(o.particles, std::max(100, o.particles / 10));
+  fo.min_particles = localize::DefaultMinParticles(o.particles, o.particles);
   fo.seed = o.seed;
   fo.odometry =
       o.filter_odometry.value_or(FilterOdometryNoise(SimulatorOptions::NoiseFree().odometry));

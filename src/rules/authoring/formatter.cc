@@ -162,29 +162,17 @@ class StatementPrinter {
   }
 
   // Width of the text from token i up to and including the next break token
-  // at depth <= depth(i), or up to a comment or the statement's end.
-  int SegmentWidth(size_t i) const {
+  // at depth <= depth(i), or up to a comment or the statement's end; with
+  // `to_bracket`, only up to the first opening bracket (a functor's or an
+  // atom's name and the bracket) when the segment has one.
+  int SegmentWidth(size_t i, bool to_bracket = false) const {
     int width = 0;
     for (size_t j = i; j < s_.elements.size(); ++j) {
       const Element& e = s_.elements[j];
       if (e.comment) break;
       if (j > i && SpaceBefore(j)) ++width;
       width += static_cast<int>(e.text.size());
-      if (j > i && IsBreakToken(j) && depth_[j] <= depth_[i]) break;
-    }
-    return width;
-  }
-
-  // Width of token i up to its first opening bracket (a functor's or an
-  // atom's name and the bracket), or of the whole segment when it has none.
-  int HeadWidth(size_t i) const {
-    int width = 0;
-    for (size_t j = i; j < s_.elements.size(); ++j) {
-      const Element& e = s_.elements[j];
-      if (e.comment) break;
-      if (j > i && SpaceBefore(j)) ++width;
-      width += static_cast<int>(e.text.size());
-      if (IsPunct(&e, "(") || IsPunct(&e, "{")) break;
+      if (to_bracket && (IsPunct(&e, "(") || IsPunct(&e, "{"))) break;
       if (j > i && IsBreakToken(j) && depth_[j] <= depth_[i]) break;
     }
     return width;
@@ -200,7 +188,7 @@ class StatementPrinter {
     int segment = SegmentWidth(i);
     if (column_ + 1 + segment <= kWidth) return false;
     if (indent + segment <= kWidth) return true;
-    return column_ + 1 + HeadWidth(i) > kWidth;
+    return column_ + 1 + SegmentWidth(i, true) > kWidth;
   }
 
   int ContextIndent() const {

@@ -80,13 +80,8 @@ void CollectReads(const std::vector<Literal>& body, std::set<std::string>& out) 
     for (const ExprPtr& a : e.args) visit(*a);
   };
   for (const Literal& l : body) {
-    if (l.kind == Literal::Kind::kComparison) {
-      visit(*l.lhs);
-      visit(*l.rhs);
-    } else {
-      out.insert(l.atom.relation);
-      for (const ExprPtr& a : l.atom.args) visit(*a);
-    }
+    if (l.kind != Literal::Kind::kComparison) out.insert(l.atom.relation);
+    ForEachTopExpression(l, visit);
   }
 }
 
