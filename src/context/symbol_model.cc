@@ -13,13 +13,34 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSector = std::numbers::pi / 4;
 
-// Unnormalized Gaussian density exp(-d^2 / (2 sigma^2)); the 1/(sigma
-// sqrt(2 pi)) factor is common to every symbol and cancels in the
+// Phi((x - mean) / sigma), the N(mean, sigma^2) mass below x, and its
+// complement, each through erfc so that neither cancels in its own tail.
+double MassBelow(double x, double mean, double sigma) {
+  return 0.5 * std::erfc(-(x - mean) / (sigma * std::numbers::sqrt2));
+}
+double MassAbove(double x, double mean, double sigma) {
+  return 0.5 * std::erfc((x - mean) / (sigma * std::numbers::sqrt2));
+}
+
+// Unnormalized Gaussian density exp(-d^2 / (2 sigma^2)) (eq 7); the
+// 1/(sigma sqrt(2 pi)) factor is common to every symbol and cancels in the
 // normalization over the alphabet.
 double Gauss(double d, double sigma) { return std::exp(-0.5 * (d / sigma) * (d / sigma)); }
 
-// Normalizes in place; a vector that underflowed to all zeros (a measurement
-// far beyond every reference) becomes a point mass on `fallback`.
+// p[k] = mass of N(mean, sigma^2) inside bin k = [upper[k-1], upper[k])
+// (bin 0 from -inf; the last upper bound is +inf, so the masses sum to 1):
+// the soft symbol of a measurement whose hard symbol the same bounds decide.
+void BinMasses(double mean, double sigma, std::span<const double> upper, std::span<double> p) {
+  double lower = -kInf;
+  for (size_t k = 0; k < upper.size(); ++k) {
+    p[k] = GaussianMass(mean, sigma, lower, upper[k]);
+    lower = upper[k];
+  }
+}
+
+// Normalizes in place (the bin masses sum to 1 up to rounding); a vector
+// without mass (only with non-finite input) becomes a point mass on
+// `fallback`.
 template <typename Container>
 void Normalize(Container& p, int fallback) {
   double total = 0;
@@ -33,6 +54,14 @@ void Normalize(Container& p, int fallback) {
 }
 
 }  // namespace
+
+double GaussianMass(double mean, double sigma, double lower, double upper) {
+  if (!(upper > lower)) return 0;
+  // Take the difference on the side of the mean where both terms are small.
+  if (lower >= mean) return MassAbove(lower, mean, sigma) - MassAbove(upper, mean, sigma);
+  if (upper <= mean) return MassBelow(upper, mean, sigma) - MassBelow(lower, mean, sigma);
+  return 1 - MassBelow(lower, mean, sigma) - MassAbove(upper, mean, sigma);
+}
 
 double SymbolAgreement(int d) { return std::exp(-static_cast<double>(d) * d); }
 
@@ -60,8 +89,6 @@ SymbolModel::SymbolModel(const map::SymbolDefinitions& defs) : defs_(defs) {
   if (!(defs.relation_upper[0] > 0) || !(defs.relation_upper[1] > defs.relation_upper[0]))
     ThrowInput("symbol definitions: o-o distance bands must be positive and increase");
   relation_upper_ = {defs.relation_upper[0], defs.relation_upper[1], kInf};
-  double u0 = relation_upper_[0], u1 = relation_upper_[1];
-  relation_reference_ = {u0 / 2, (u0 + u1) / 2, u1 + (u1 - u0) / 2};
 }
 
 int SymbolModel::DistanceSymbol(double range) const {
@@ -109,9 +136,8 @@ double SymbolModel::SigmaR(double range) const {
 }
 
 std::vector<double> SymbolModel::DistanceLikelihood(double range) const {
-  double sigma = SigmaR(range);
-  std::vector<double> p(defs_.distance.size());
-  for (size_t s = 0; s < p.size(); ++s) p[s] = Gauss(defs_.distance[s].reference - range, sigma);
+  std::vector<double> p(distance_upper_.size());
+  BinMasses(range, SigmaR(range), distance_upper_, p);
   Normalize(p, DistanceSymbol(range));
   return p;
 }
@@ -127,10 +153,10 @@ std::array<double, kBearingSectors> SymbolModel::BearingLikelihood(double bearin
 std::array<double, kRelationSymbols> SymbolModel::RelationLikelihood(double bearing_difference,
                                                                      double oo_distance) const {
   double zeta = NormalizeAngle(bearing_difference);
-  double p_left = 0.5 * std::erfc(-zeta / (defs_.sigma_zeta * std::numbers::sqrt2));
+  // The side's boundary is zeta = 0, the same as RelationSymbol's.
+  double p_left = MassAbove(0, zeta, defs_.sigma_zeta);
   std::array<double, 3> band{};
-  double sigma = SigmaR(oo_distance);
-  for (int b = 0; b < 3; ++b) band[b] = Gauss(relation_reference_[b] - oo_distance, sigma);
+  BinMasses(oo_distance, SigmaR(oo_distance), relation_upper_, band);
   Normalize(band, RelationBand(oo_distance));
   std::array<double, kRelationSymbols> p{};
   for (int b = 0; b < 3; ++b) {

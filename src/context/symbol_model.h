@@ -60,24 +60,45 @@ class SymbolModel {
   // sigma_r of eq 6: grows linearly with range (map: sigma_r0 + per_m * r).
   double SigmaR(double range) const;
 
-  // Eq 6: p(s^r | o, z) for every distance symbol, N(r^s - r~, sigma_r^2)
-  // normalized over the alphabet.
+  // Soft symbols of a measurement (eqs 6-8). The distance symbol and the
+  // o-o band are the mass of the measurement's Gaussian inside the bin of
+  // every symbol, with the thresholds the hard symbols above use, so that a
+  // measurement and a pose that agree on the metric value agree on its most
+  // likely symbol (both switch at the same threshold).
+  //
+  // Departure from the paper's eq 6: eq 6 writes p(s^r | o, z) as
+  // N(r^s - r~; sigma_r^2) around a reference range r^s per symbol,
+  // normalized over the alphabet. With sigma_r depending on r~ only, that
+  // distribution's most likely symbol changes at the midpoint of two
+  // references, not at the threshold (`upper`) that eq 5 and the particle's
+  // predicted symbol use: with thresholds 1.5 / 4.0 and references
+  // 1.0 / 2.5 / 6.0 m an exact measurement at 4.1 m read `near` (p 0.74)
+  // while the pose 4.1 m from the landmark predicts `far`, so eq 10
+  // penalised poses for being right (MRCLAM robot 2: 6.7 nats over 7.7 s,
+  // docs/localizer.md). The bin mass keeps eq 6's Gaussian and sigma_r(r~)
+  // and reads "the symbol whose bin holds the true range". The references
+  // are then not used by the localizer (the planner still uses them as a
+  // symbol's typical range). Eq 8's band had the same flaw (references at
+  // the band midpoints put its first boundary at 1.75 m for a 1.5 m
+  // threshold). Eq 7 stays a Gaussian around the sector centres: the
+  // sectors are equal arcs whose boundaries are the midpoints of their
+  // centres, so it already switches where the hard sector does (the sector
+  // mass was measured too and was worse on the semantic map).
+
+  // Eq 6: p(s^r = k | o, z) = Phi((u_k - r~) / sigma_r(r~)) -
+  // Phi((u_{k-1} - r~) / sigma_r(r~)), u the distance thresholds (u_{-1} =
+  // -inf, u_{D-1} = +inf).
   std::vector<double> DistanceLikelihood(double range) const;
   // Eq 7 (read sigma_omega^2): N(w^s - w~, sigma_omega^2) with w^s = k*pi/4
   // and the circular difference, normalized over the 8 sectors.
   std::array<double, kBearingSectors> BearingLikelihood(double bearing) const;
-  // Eq 8: the relation symbol's two components. The side uses the Gaussian
-  // of eq 8 on the bearing difference zeta~ (P(left) = Phi(zeta~/sigma_zeta):
-  // the mass of N(zeta~, sigma_zeta^2) on the positive side); the band uses
-  // N(d^s - d~, sigma^2) around each band's reference o-o distance d^s with
-  // sigma = SigmaR(d~) (o-o distances are as uncertain as ranges). The six
-  // symbols get P(side) * P(band); the result sums to 1.
+  // Eq 8: the relation symbol's two components. The side: P(left) = mass of
+  // N(zeta~, sigma_zeta^2) above 0 = Phi(zeta~ / sigma_zeta) (the boundary
+  // of RelationSymbol). The band: the mass of N(d~, SigmaR(d~)^2) inside
+  // each o-o band [relation_upper] (o-o distances are as uncertain as
+  // ranges). The six symbols get P(side) * P(band); the result sums to 1.
   std::array<double, kRelationSymbols> RelationLikelihood(double bearing_difference,
                                                           double oo_distance) const;
-
-  // Reference o-o distance of each band: the band's midpoint; the open last
-  // band gets its lower bound plus half the previous band's width.
-  const std::vector<double>& relation_references() const { return relation_reference_; }
 
   // Names of the encodings.
   const std::string& DistanceName(int s) const;
@@ -89,8 +110,12 @@ class SymbolModel {
   std::vector<double> distance_upper_;          // last is +inf
   std::vector<double> distance_upper_squared_;  // for DistanceSymbolSquared
   std::vector<double> relation_upper_;          // 3 bands, last +inf
-  std::vector<double> relation_reference_;
 };
+
+// Mass of N(mean, sigma^2) on [lower, upper] (either bound may be
+// infinite): Phi((upper - mean) / sigma) - Phi((lower - mean) / sigma),
+// computed without cancellation in the tails.
+double GaussianMass(double mean, double sigma, double lower, double upper);
 
 // Expected f_c under a soft observed symbol: sum_s p(s) exp(-(s - predicted)^2)
 // for ordinal alphabets, and with the circular difference for bearings. The

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -59,19 +60,54 @@ TEST(SymbolModelTest, RelationSideFromBearingDifferenceBandFromDistance) {
   EXPECT_EQ(m.RelationName(m.RelationSymbol(0.3, 9.0)), "left_far");
 }
 
-TEST(SymbolModelTest, DistanceLikelihoodIsEq6Normalized) {
+TEST(SymbolModelTest, DistanceLikelihoodIsTheMassOfEq6sGaussianInEachThresholdBin) {
   SymbolModel m(TestDefinitions());
-  // r~ = 2.0: sigma_r = 0.3 + 0.1 * 2 = 0.5 (grows with distance).
+  // r~ = 2.0: sigma_r = 0.3 + 0.1 * 2 = 0.5 (grows with distance). Bins from
+  // the thresholds 1.5 / 4.0: nearby Phi((1.5 - 2) / 0.5) = Phi(-1) =
+  // 0.158655, near Phi(4) - Phi(-1) = 0.999968 - 0.158655 = 0.841313, far
+  // 1 - Phi(4) = 3.1671e-5. (Eq 6 around the references 1.0 / 2.5 / 6.0 gave
+  // 0.182426 / 0.817574 / 1e-14.)
   EXPECT_DOUBLE_EQ(m.SigmaR(2.0), 0.5);
-  // Unnormalized N(r^s - r~): nearby exp(-0.5 (-1/0.5)^2) = e^-2 = 0.135335,
-  // near exp(-0.5 (0.5/0.5)^2) = e^-0.5 = 0.606531, far e^-32 ~ 1.3e-14.
-  // Normalized: 0.135335 / 0.741866 = 0.182426, 0.606531 / 0.741866 = 0.817574.
   std::vector<double> p = m.DistanceLikelihood(2.0);
   ASSERT_EQ(p.size(), 3u);
-  EXPECT_NEAR(p[0], 0.182426, 1e-6);
-  EXPECT_NEAR(p[1], 0.817574, 1e-6);
-  EXPECT_NEAR(p[2], 0.0, 1e-12);
+  EXPECT_NEAR(p[0], 0.158655, 1e-6);
+  EXPECT_NEAR(p[1], 0.841313, 1e-6);
+  EXPECT_NEAR(p[2], 3.1671e-5, 1e-9);
   EXPECT_NEAR(p[0] + p[1] + p[2], 1.0, 1e-12);
+  // r~ = 4.1 m, 0.1 m beyond the near/far threshold (sigma 0.71): far
+  // 1 - Phi(-0.1 / 0.71) = 0.556004, near 0.443871. Around the references it
+  // read near with 0.74 while the hard symbol of 4.1 m is far.
+  p = m.DistanceLikelihood(4.1);
+  EXPECT_NEAR(p[2], 0.556004, 1e-6);
+  EXPECT_NEAR(p[1], 0.443871, 1e-6);
+}
+
+TEST(SymbolModelTest, SoftAndHardSymbolsSwitchAtTheSameBoundaries) {
+  // The mass on symbols >= k exceeds 1/2 exactly when the hard symbol is >= k
+  // (it is 1/2 at a threshold itself, which the grid avoids): a measurement
+  // reads the symbol the pose with that range predicts.
+  SymbolModel m(TestDefinitions());
+  for (int i = 0; i < 1000; ++i) {
+    double r = 0.005 + 0.01 * i;
+    std::vector<double> p = m.DistanceLikelihood(r);
+    double at_least = 0;
+    for (int k = m.distance_symbols() - 1; k >= 1; --k) {
+      at_least += p[k];
+      ASSERT_EQ(at_least > 0.5, m.DistanceSymbol(r) >= k) << "r " << r << " k " << k;
+    }
+    auto band = m.RelationLikelihood(0.3, r);  // left side: symbols 2, 1, 0
+    ASSERT_EQ(band[0] + band[1] > 0.5 * (band[0] + band[1] + band[2]), m.RelationBand(r) >= 1)
+        << "o-o " << r;
+    ASSERT_EQ(band[0] > 0.5 * (band[0] + band[1] + band[2]), m.RelationBand(r) >= 2) << "o-o " << r;
+  }
+  // Bearings: the most likely sector is the hard one (eq 7 around the sector
+  // centres; the sectors are equal arcs, so it switches at their boundaries).
+  for (int i = 0; i < 720; ++i) {
+    double w = -std::numbers::pi + (i + 0.5) * std::numbers::pi / 360;
+    auto p = m.BearingLikelihood(w);
+    int best = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+    ASSERT_EQ(best, SymbolModel::BearingSector(w)) << "w " << w;
+  }
 }
 
 TEST(SymbolModelTest, BearingLikelihoodIsEq7WithSigmaOmegaSquared) {
@@ -95,20 +131,27 @@ TEST(SymbolModelTest, BearingLikelihoodIsEq7WithSigmaOmegaSquared) {
 
 TEST(SymbolModelTest, RelationLikelihoodIsEq8SideTimesBand) {
   SymbolModel m(TestDefinitions());
-  // Band references: 1.5/2 = 0.75, (1.5+4)/2 = 2.75, 4 + 2.5/2 = 5.25.
-  ASSERT_EQ(m.relation_references().size(), 3u);
-  EXPECT_DOUBLE_EQ(m.relation_references()[2], 5.25);
   // zeta~ = -0.2 (right), d~ = 2.0: P(left) = Phi(-0.2/0.2) = Phi(-1) = 0.158655.
-  // Band, sigma 0.5: e^-3.125 = 0.043937, e^-1.125 = 0.324652, e^-21.125;
-  // normalized 0.119203, 0.880797. right_near = 0.841345 * 0.880797 = 0.741054,
-  // left_near = 0.158655 * 0.880797 = 0.139743, right_nearby = 0.100291.
+  // Band masses, sigma 0.5, bands 1.5 / 4.0: nearby Phi(-1) = 0.158655, near
+  // 0.841313, far 3.2e-5. right_near = 0.841345 * 0.841313 = 0.707834,
+  // left_near = 0.158655 * 0.841313 = 0.133479, right_nearby = 0.841345 *
+  // 0.158655 = 0.133484.
   auto p = m.RelationLikelihood(-0.2, 2.0);
-  EXPECT_NEAR(p[4], 0.741054, 1e-6);  // right_near
-  EXPECT_NEAR(p[1], 0.139743, 1e-6);  // left_near
-  EXPECT_NEAR(p[3], 0.100291, 1e-6);  // right_nearby
+  EXPECT_NEAR(p[4], 0.707834, 1e-6);  // right_near
+  EXPECT_NEAR(p[1], 0.133479, 1e-6);  // left_near
+  EXPECT_NEAR(p[3], 0.133484, 1e-6);  // right_nearby
   double total = 0;
   for (double v : p) total += v;
   EXPECT_NEAR(total, 1.0, 1e-12);
+}
+
+TEST(SymbolModelTest, GaussianMassByHand) {
+  // N(0, 1) on [-1, 1]: 2 Phi(1) - 1 = 0.682689; deep in a tail the
+  // difference keeps its digits: [8, 9] = Q(8) - Q(9) = 6.2198e-16.
+  EXPECT_NEAR(GaussianMass(0, 1, -1, 1), 0.682689, 1e-6);
+  EXPECT_NEAR(GaussianMass(0, 1, 8, 9) / 6.2198e-16, 1.0, 1e-4);
+  EXPECT_NEAR(GaussianMass(-5, 1, -14, -13) / 6.2198e-16, 1.0, 1e-4);
+  EXPECT_EQ(GaussianMass(0, 1, 1, 1), 0.0);
 }
 
 TEST(SymbolModelTest, ExpectedAgreementIsFcUnderTheSoftSymbol) {

@@ -11,7 +11,8 @@
 # Environment: SEMLOC (binary), DATASET (MRCLAM_Dataset6 folder), OUT (work
 # folder for logs and results), PARTICLES (default 2000), SEEDS (default
 # "1 2 3"; the first one is the per-run table's), DOC (the markdown file to
-# write, default docs/results.md).
+# write, default docs/results.md), THREADS (worker threads of the manifest
+# run, default all cores; 1 on a shared machine).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SEMLOC=${SEMLOC:-$ROOT/build/default/bin/semloc}
@@ -21,6 +22,7 @@ PARTICLES=${PARTICLES:-2000}
 SEEDS=${SEEDS:-1 2 3}
 SEED=${SEEDS%% *}
 DOC=${DOC:-$ROOT/docs/results.md}
+THREADS=${THREADS:-}
 
 [[ -x $SEMLOC ]] || { echo "mrclam.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
 [[ -d $DATASET ]] || { echo "mrclam.sh: no dataset at $DATASET (set DATASET)" >&2; exit 2; }
@@ -64,7 +66,7 @@ print(json.dumps({"runs": runs}, indent=1))
 PY
 start=$(date +%s.%N)
 "$SEMLOC" localize --manifest "$OUT/manifest.json" --out "$OUT/results.json" --format csv \
-  > "$OUT/results.csv"
+  ${THREADS:+--threads "$THREADS"} > "$OUT/results.csv"
 end=$(date +%s.%N)
 
 # 3. One whole robot log alone, for wall time and peak memory (longest log,
