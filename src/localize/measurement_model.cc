@@ -36,7 +36,8 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
     auto [it, added] = class_of_.emplace(l.cls, static_cast<int>(class_of_.size()));
     landmark_class_.push_back(it->second);
   }
-  class_observed_.assign(class_of_.size(), 0);
+  slot_of_class_.assign(class_of_.size(), -1);
+  slot_begin_.assign(1, 0);
   max_range2_ = map.camera.max_range * map.camera.max_range;
   double cone_half = map.camera.fov / 2 + 3 * map.symbols.sigma_omega;
   cone_cos_ = cone_half >= std::numbers::pi ? -1.0 : std::cos(cone_half);
@@ -52,48 +53,80 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
 
 int LandmarkModel::BeginFrame(std::span<const log::Detection> detections) {
   dets_.clear();
-  std::fill(class_observed_.begin(), class_observed_.end(), 0);
+  std::fill(slot_of_class_.begin(), slot_of_class_.end(), -1);
+  // One slot per distinct class among the matched detections, in order of
+  // first appearance.
+  int slots = 0;
   for (const log::Detection& d : detections) {
     auto it = class_of_.find(d.label);
     if (it == class_of_.end()) continue;
-    dets_.push_back({it->second, std::clamp(d.score, 0.0, 1.0), d.range, d.bearing});
-    class_observed_[it->second] = 1;
+    int& slot = slot_of_class_[it->second];
+    if (slot < 0) slot = slots++;
+    dets_.push_back({it->second, slot, std::clamp(d.score, 0.0, 1.0), d.range, d.bearing});
   }
-  cell_cache_.clear();
+  slot_begin_.assign(slots + 1, 0);
+  cell_index_.clear();
+  cells_used_ = 0;
   last_cell_ = nullptr;
   PrepareFrame();
   return matched();
 }
 
-const std::vector<LandmarkModel::CellEntry>& LandmarkModel::CellCandidates(const Pose2& pose) {
-  double cell = options_.cache_cell;
-  int64_t cx = static_cast<int64_t>(std::floor(pose.x / cell));
-  int64_t cy = static_cast<int64_t>(std::floor(pose.y / cell));
+const LandmarkModel::Cell& LandmarkModel::CellCandidates(const Pose2& pose) {
+  double cell_size = options_.cache_cell;
+  int64_t cx = static_cast<int64_t>(std::floor(pose.x / cell_size));
+  int64_t cy = static_cast<int64_t>(std::floor(pose.y / cell_size));
   int64_t key = (cx << 32) ^ (cy & 0xffffffff);
   // Consecutive particles often share a cell (resampling copies neighbours
-  // next to each other); element references of an unordered_map stay valid.
+  // next to each other).
   if (last_cell_ && key == last_key_) return *last_cell_;
-  auto [it, added] = cell_cache_.try_emplace(key);
+  auto [it, added] = cell_index_.try_emplace(key, static_cast<int>(cells_used_));
   last_key_ = key;
-  last_cell_ = &it->second;
-  if (added) {
-    Vec2 centre{(cx + 0.5) * cell, (cy + 0.5) * cell};
-    double radius = map_.camera.max_range + cell * std::numbers::sqrt2 / 2;
-    // The cell's bounds, widened a little so that rounding in floor() never
-    // leaves a pose of this cell outside them.
-    const double slack = 1e-6 * (1 + std::abs(centre.x) + std::abs(centre.y));
-    for (int i : map_.LandmarksNear(centre, radius)) {
-      // Landmarks of unreported classes matter only to negative information,
-      // which always asks whether they are visible.
-      bool observed = class_observed_[landmark_class_[i]] != 0;
-      if (!observed && !negative_) continue;
-      bool clear = (observed ? sight_needed_ : true) && options_.cache_sight &&
-                   SightClearFromCell(cx * cell - slack, cy * cell - slack, (cx + 1) * cell + slack,
-                                      (cy + 1) * cell + slack, i);
-      it->second.push_back({i, clear, observed});
+  if (!added) return *(last_cell_ = &cells_[it->second]);
+  if (cells_used_ == cells_.size()) cells_.emplace_back();
+  Cell& cell = cells_[cells_used_++];
+  last_cell_ = &cell;
+  cell.entries.clear();
+  cell.slot_end.assign(slots(), 0);
+  Vec2 centre{(cx + 0.5) * cell_size, (cy + 0.5) * cell_size};
+  double radius = map_.camera.max_range + cell_size * std::numbers::sqrt2 / 2;
+  // The sight cache holds for the cell's bounds shrunk a little; a pose
+  // outside them (on the cell's border, or just beyond it through rounding
+  // in floor()) tests its walls with Map::Visible. Shrinking rather than
+  // widening keeps a wall that runs along the border (walls on whole metres,
+  // cells of 1 m) from making the whole cell "not clear".
+  const double slack = 1e-6 * (1 + std::abs(centre.x) + std::abs(centre.y));
+  cell.inner_min = {cx * cell_size + slack, cy * cell_size + slack};
+  cell.inner_max = {(cx + 1) * cell_size - slack, (cy + 1) * cell_size - slack};
+  auto sight_clear = [&](int i) {
+    return options_.cache_sight && SightClearFromCell(cell.inner_min.x, cell.inner_min.y,
+                                                      cell.inner_max.x, cell.inner_max.y, i);
+  };
+  // Ascending landmark indices; grouped by slot with a stable counting sort
+  // so each group keeps that order (the order the models sum in).
+  const std::vector<int> near = map_.LandmarksNear(centre, radius);
+  for (int i : near) {
+    int slot = slot_of_class_[landmark_class_[i]];
+    if (slot >= 0) ++cell.slot_end[slot];
+  }
+  for (size_t q = 1; q < cell.slot_end.size(); ++q) cell.slot_end[q] += cell.slot_end[q - 1];
+  const size_t observed = cell.slot_end.empty() ? 0 : cell.slot_end.back();
+  cell.entries.resize(observed);
+  std::vector<int>& fill = fill_scratch_;
+  fill.assign(slots(), 0);
+  for (int q = 1; q < slots(); ++q) fill[q] = cell.slot_end[q - 1];
+  for (int i : near) {
+    const map::Landmark& l = map_.landmarks[i];
+    int slot = slot_of_class_[landmark_class_[i]];
+    if (slot >= 0) {
+      cell.entries[fill[slot]++] = {l.x, l.y, i, sight_needed_ && sight_clear(i)};
+    } else if (negative_) {
+      // Landmarks of unreported classes matter only to negative
+      // information, which always asks whether they are visible.
+      cell.entries.push_back({l.x, l.y, i, sight_clear(i)});
     }
   }
-  return it->second;
+  return cell;
 }
 
 const std::vector<int>& LandmarkModel::WallsNear(int i) {
@@ -132,23 +165,37 @@ bool LandmarkModel::SightClearFromCell(double x0, double y0, double x1, double y
 void LandmarkModel::FindCandidates(const Pose2& pose) {
   candidates_.clear();
   unreported_.clear();
-  const std::vector<CellEntry>& cell = CellCandidates(pose);
-  double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  for (const CellEntry& e : cell) {
-    int i = e.landmark;
-    const map::Landmark& l = map_.landmarks[i];
-    double wx = l.x - pose.x, wy = l.y - pose.y;
-    double r2 = wx * wx + wy * wy;
-    if (r2 > max_range2_) continue;
-    double lx = c * wx + s * wy, ly = -s * wx + c * wy;
-    // Inside the view cone: angle to the front <= cone_half_, i.e.
-    // lx >= cos(cone_half_) * range, tested on squares without a sqrt.
-    bool in_cone = cone_cos_ >= 0 ? lx > 0 && lx * lx >= cone_cos_ * cone_cos_ * r2
-                                  : lx >= 0 || lx * lx <= cone_cos_ * cone_cos_ * r2;
-    if (!in_cone) continue;
-    (e.observed ? candidates_ : unreported_)
-        .push_back({i, landmark_class_[i], wx, wy, lx, ly, r2, e.sight_clear});
+  const Cell& cell = CellCandidates(pose);
+  if (cell.entries.empty()) {
+    std::fill(slot_begin_.begin(), slot_begin_.end(), 0);
+    return;
   }
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double cone_cos2 = cone_cos_ * cone_cos_;
+  const bool inner = pose.x >= cell.inner_min.x && pose.x <= cell.inner_max.x &&
+                     pose.y >= cell.inner_min.y && pose.y <= cell.inner_max.y;
+  // Fills `out` from entry e and says whether e lies inside the view cone.
+  auto in_cone = [&](const CellEntry& e, int slot, Candidate& out) {
+    double wx = e.x - pose.x, wy = e.y - pose.y;
+    double r2 = wx * wx + wy * wy;
+    if (r2 > max_range2_) return false;
+    double lx = c * wx + s * wy, ly = -s * wx + c * wy;
+    out = {e.landmark, slot, e.x, e.y, wx, wy, lx, ly, r2, e.sight_clear && inner};
+    // Angle to the front <= the cone's half angle, i.e. lx >= cos(half) *
+    // range, tested on squares without a sqrt.
+    return cone_cos_ >= 0 ? lx > 0 && lx * lx >= cone_cos2 * r2
+                          : lx >= 0 || lx * lx <= cone_cos2 * r2;
+  };
+  Candidate candidate;
+  size_t k = 0;
+  for (int q = 0; q < slots(); ++q) {
+    slot_begin_[q] = static_cast<int>(candidates_.size());
+    for (const size_t end = cell.slot_end[q]; k < end; ++k)
+      if (in_cone(cell.entries[k], q, candidate)) candidates_.push_back(candidate);
+  }
+  slot_begin_[slots()] = static_cast<int>(candidates_.size());
+  for (; k < cell.entries.size(); ++k)
+    if (in_cone(cell.entries[k], -1, candidate)) unreported_.push_back(candidate);
 }
 
 double LandmarkModel::MissFactor(const Pose2& pose) const {
@@ -215,21 +262,17 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
   nd_ = symbols_.distance_symbols();
   for (double u : map.symbols.relation_upper) band_upper2_.push_back(u * u);
   tan_half_fov_ = map.camera.fov < std::numbers::pi ? std::tan(map.camera.fov / 2) : -1;
-  class_visible_.assign(class_observed_.size(), -1);
   sight_needed_ = true;
+  for (int left = 0; left < 2; ++left)
+    for (int band = 0; band < 3; ++band)
+      relation_symbol_[left][band] = context::SymbolModel::RelationFromSideBand(left != 0, band);
 }
 
 void ContextualModel::PrepareFrame() {
   size_t n = dets_.size();
-  // One slot per distinct class among the frame's detections.
-  slot_of_class_.assign(class_observed_.size(), -1);
-  slot_classes_ = 0;
-  det_slot_.resize(n);
-  for (size_t j = 0; j < n; ++j) {
-    int& slot = slot_of_class_[dets_[j].cls];
-    if (slot < 0) slot = static_cast<int>(slot_classes_++);
-    det_slot_[j] = slot;
-  }
+  slot_object_.assign(slots(), -1);
+  slot_detections_.assign(slots(), 0);
+  for (const MatchedDetection& d : dets_) ++slot_detections_[d.slot];
   e_dist_.assign(n * nd_, 0);
   e_bear_.assign(n, {});
   e_rel_.assign(n * n, {});
@@ -252,71 +295,95 @@ void ContextualModel::PrepareFrame() {
   }
 }
 
-double ContextualModel::DetectionLikelihood(const Pose2& pose) {
-  size_t nc = candidates_.size();
-  dsym_.resize(nc);
-  bsym_.resize(nc);
-  for (size_t i = 0; i < nc; ++i) {
-    dsym_[i] = symbols_.DistanceSymbolSquared(candidates_[i].r2);
-    bsym_[i] = context::SymbolModel::BearingSectorOfVector(candidates_[i].lx, candidates_[i].ly);
+double ContextualModel::ObjectTerm(const Pose2& pose, int slot) const {
+  for (int a = slot_begin_[slot]; a < slot_begin_[slot + 1]; ++a) {
+    const Candidate& ca = candidates_[a];
+    // Cheap rejections first: Map::Visible's range and field-of-view tests
+    // in squared / tangent form, which skip its wall test for most poses.
+    if (ca.r2 < min_range2_) continue;
+    if (tan_half_fov_ >= 0 && (ca.lx <= 0 || std::abs(ca.ly) > tan_half_fov_ * ca.lx)) continue;
+    if (CandidateVisible(pose, ca)) return 1.0;
   }
-  for (const MatchedDetection& d : dets_) class_visible_[d.cls] = -1;
-  // Candidates grouped by the slot of their class (counting sort, stable so
-  // the sums below run in candidate order): the loops over a and b visit
-  // only landmarks of the class they need.
-  size_t slots = slot_classes_;
-  slot_begin_.assign(slots + 1, 0);
-  for (size_t i = 0; i < nc; ++i) ++slot_begin_[slot_of_class_[candidates_[i].cls] + 1];
-  for (size_t q = 0; q < slots; ++q) slot_begin_[q + 1] += slot_begin_[q];
-  slot_items_.resize(nc);
-  slot_fill_.assign(slot_begin_.begin(), slot_begin_.end() - 1);
-  for (size_t i = 0; i < nc; ++i)
-    slot_items_[slot_fill_[slot_of_class_[candidates_[i].cls]]++] = static_cast<int>(i);
+  return kNotVisible;
+}
 
-  size_t n = dets_.size();
+int ContextualModel::PairBand(const Candidate& a, const Candidate& b) const {
+  double dx = a.x - b.x, dy = a.y - b.y, d2 = dx * dx + dy * dy;
+  return d2 < band_upper2_[0] ? 0 : d2 < band_upper2_[1] ? 1 : 2;
+}
+
+double ContextualModel::DetectionLikelihood(const Pose2& pose) {
+  // Raw pointers into the per-frame and per-pose tables: the loops below
+  // store only to locals, so the compiler keeps them in registers.
+  const size_t nc = candidates_.size();
+  const Candidate* cand = candidates_.data();
+  if (dsym_.size() < nc) {
+    dsym_.resize(nc);
+    bsym_.resize(nc);
+  }
+  if (relation_.size() < nc * nc) relation_.resize(nc * nc);
+  int* dsym = dsym_.data();
+  int* bsym = bsym_.data();
+  int* relation = relation_.data();
+  for (size_t i = 0; i < nc; ++i) {
+    dsym[i] = symbols_.DistanceSymbolSquared(cand[i].r2);
+    bsym[i] = context::SymbolModel::BearingSectorOfVector(cand[i].lx, cand[i].ly);
+  }
+  // Eq 10's predicted o-o relation s^zeta_x(a, b) of every candidate pair
+  // the loops below ask for, once per pose: a pair of one class is asked
+  // only when the class has two detections. The cross product of the two
+  // directions gives the side (exactly antisymmetric, so one product serves
+  // both orders), the landmarks' map distance the band.
+  const int* slot_detections = slot_detections_.data();
+  for (size_t a = 0; a < nc; ++a) {
+    const Candidate& ca = cand[a];
+    for (size_t b = a + 1; b < nc; ++b) {
+      const Candidate& cb = cand[b];
+      if (ca.slot == cb.slot && slot_detections[ca.slot] < 2) continue;
+      double cross = ca.wx * cb.wy - ca.wy * cb.wx;
+      int band = PairBand(ca, cb);
+      relation[a * nc + b] = relation_symbol_[cross > 0][band];
+      relation[b * nc + a] = relation_symbol_[cross < 0][band];
+    }
+  }
+  std::fill(slot_object_.begin(), slot_object_.end(), -1.0);
+
+  const size_t n = dets_.size();
+  const MatchedDetection* dets = dets_.data();
+  const int* slot_begin = slot_begin_.data();
+  const double* e_dist = e_dist_.data();
+  const std::array<double, context::kRelationSymbols>* e_rel = e_rel_.data();
   double weight = 1.0;
   for (size_t j = 0; j < n; ++j) {
-    const MatchedDetection& d = dets_[j];
-    const int sj = det_slot_[j];
-    // Context term, eq 10 (symbol term folded in as expectations).
+    const MatchedDetection& d = dets[j];
+    const int sj = d.slot;
+    const std::array<double, context::kBearingSectors>& e_bear = e_bear_[j];
+    // Context term, eq 10 (symbol term folded in as expectations), summed
+    // over the candidates a of the detection's class.
     double context = 0;
-    for (int ia = slot_begin_[sj]; ia < slot_begin_[sj + 1]; ++ia) {
-      const int a = slot_items_[ia];
-      const Candidate& ca = candidates_[a];
-      double term = e_dist_[j * nd_ + dsym_[a]] * e_bear_[j][bsym_[a]];
+    for (int a = slot_begin[sj]; a < slot_begin[sj + 1]; ++a) {
+      const int* relation_of_a = relation + a * nc;
+      double term = e_dist[j * nd_ + dsym[a]] * e_bear[bsym[a]];
       for (size_t k = 0; k < n && term > 0; ++k) {
         if (k == j) continue;
-        const int sk = det_slot_[k];
+        const int sk = dets[k].slot;
+        const std::array<double, context::kRelationSymbols>& e_rel_jk = e_rel[j * n + k];
         double best = -1;
-        for (int ib = slot_begin_[sk]; ib < slot_begin_[sk + 1]; ++ib) {
-          const int b = slot_items_[ib];
-          if (b == a) continue;
-          const Candidate& cb = candidates_[b];
-          // Side of b relative to a from the sign of the cross product of
-          // their directions (no atan2), band from the landmarks' distance.
-          bool left = ca.wx * cb.wy - ca.wy * cb.wx > 0;
-          double dx = ca.wx - cb.wx, dy = ca.wy - cb.wy, d2 = dx * dx + dy * dy;
-          int band = d2 < band_upper2_[0] ? 0 : d2 < band_upper2_[1] ? 1 : 2;
-          best = std::max(
-              best, e_rel_[j * n + k][context::SymbolModel::RelationFromSideBand(left, band)]);
-        }
+        for (int b = slot_begin[sk]; b < slot_begin[sk + 1]; ++b)
+          if (b != a) best = std::max(best, e_rel_jk[relation_of_a[b]]);
         if (best >= 0) term *= best;
       }
       context += term;
     }
-    context = std::min(context, 1.0);
-    // Object term, eq 9, computed once per class and pose.
-    signed char& visible = class_visible_[d.cls];
-    if (visible < 0) {
-      visible = 0;
-      for (int ia = slot_begin_[sj]; ia < slot_begin_[sj + 1] && !visible; ++ia) {
-        const Candidate& ca = candidates_[slot_items_[ia]];
-        if (ca.r2 < min_range2_) continue;
-        if (tan_half_fov_ >= 0 && (ca.lx <= 0 || std::abs(ca.ly) > tan_half_fov_ * ca.lx)) continue;
-        visible = CandidateVisible(pose, ca) ? 1 : 0;
-      }
+    if (context == 0) {
+      // z_rand + score * object * 0, without computing eq 9.
+      weight *= options_.z_rand;
+      continue;
     }
-    double object = visible ? 1.0 : kNotVisible;
+    context = std::min(context, 1.0);
+    // Object term, eq 9, once per class and pose.
+    double& object = slot_object_[sj];
+    if (object < 0) object = ObjectTerm(pose, sj);
     weight *= options_.z_rand + d.score * object * context;
   }
   return weight;
@@ -337,14 +404,24 @@ void MetricModel::PrepareFrame() {
 }
 
 double MetricModel::DetectionLikelihood(const Pose2& /*pose*/) {
+  // Range and bearing of each candidate once per pose (a class may have
+  // several detections).
+  const size_t nc = candidates_.size();
+  if (range_.size() < nc) {
+    range_.resize(nc);
+    bearing_.resize(nc);
+  }
+  for (size_t i = 0; i < nc; ++i) {
+    range_[i] = std::sqrt(candidates_[i].r2);
+    bearing_[i] = std::atan2(candidates_[i].ly, candidates_[i].lx);
+  }
   double weight = 1.0;
   for (size_t j = 0; j < dets_.size(); ++j) {
     const MatchedDetection& d = dets_[j];
     double sum = 0;
-    for (const Candidate& c : candidates_) {
-      if (c.cls != d.cls) continue;
-      double er = (d.range - std::sqrt(c.r2)) * inv_sigma_r_[j];
-      double ew = AngleDiff(d.bearing, std::atan2(c.ly, c.lx)) * inv_sigma_w_;
+    for (int a = slot_begin_[d.slot]; a < slot_begin_[d.slot + 1]; ++a) {
+      double er = (d.range - range_[a]) * inv_sigma_r_[j];
+      double ew = AngleDiff(d.bearing, bearing_[a]) * inv_sigma_w_;
       sum += std::exp(-0.5 * (er * er + ew * ew));
     }
     weight *= options_.z_rand + d.score * std::min(sum, 1.0);

@@ -16,10 +16,14 @@
 //    cost per particle depends on the local landmark density, not on the
 //    map's size.
 //  - Line of sight is cached per cache cell too: a landmark whose sight
-//    lines from every point of the cell are clear of walls (no wall meets the
-//    convex hull of the cell and the landmark) needs no wall test per
-//    particle; the other pairs call Map::Visible as before, so the cached
-//    answer equals Map::Visible's (see MeasurementOptions::cache_sight).
+//    lines from every point of the cell (shrunk by a rounding margin) are
+//    clear of walls (no wall meets the convex hull of that box and the
+//    landmark) needs no wall test per particle; the other pairs, and poses
+//    on the cell's border, call Map::Visible as before, so the cached answer
+//    equals Map::Visible's (see MeasurementOptions::cache_sight).
+//  - Per frame the detections' classes get slots (one per distinct class);
+//    a cell lists its landmarks grouped by slot, so a pose's candidates come
+//    out grouped by class without sorting.
 //  - Outlier floor, as AMCL's z_rand: each detection contributes
 //    z_rand + p(o|z) * term(x), term in [0, 1], so one bad detection scales a
 //    particle's weight by at most 1/z_rand instead of zeroing it, and a low
@@ -117,19 +121,21 @@ class LandmarkModel : public MeasurementModel {
 
  protected:
   struct MatchedDetection {
-    int cls = 0;  // class index
+    int cls = 0;   // class index
+    int slot = 0;  // index of its class among the frame's distinct reported classes
     double score = 1, range = 0, bearing = 0;
   };
-  // A landmark within max range of the pose, in the robot frame (x
-  // forward, y left).
+  // A landmark within max range of the pose and inside the widened view
+  // cone, in the robot frame (x forward, y left).
   struct Candidate {
     int landmark = 0;
-    int cls = 0;
+    int slot = -1;          // its class's slot; -1 for unreported_
+    double x = 0, y = 0;    // the landmark, world frame
     double wx = 0, wy = 0;  // landmark - pose, world frame
     double lx = 0, ly = 0;  // robot frame
     double r2 = 0;          // squared range
-    // No wall can block the sight line from anywhere in the pose's cache
-    // cell (only computed when sight_needed_).
+    // No wall can block the sight line from anywhere in the inner box of
+    // the pose's cache cell (only computed when sight_needed_).
     bool sight_clear = false;
   };
   // Hook for the models' per-frame tables.
@@ -138,19 +144,24 @@ class LandmarkModel : public MeasurementModel {
   // empty); candidates_ already holds FindCandidates(pose).
   virtual double DetectionLikelihood(const Pose2& pose) = 0;
   // Fills candidates_ (landmarks of observed classes inside the widened
-  // view cone) and, with negative information, unreported_ (landmarks of
-  // the other classes inside the field of view) for `pose`.
+  // view cone, grouped by slot: slot q's are candidates_[slot_begin_[q] ..
+  // slot_begin_[q + 1]), each group in ascending landmark order) and, with
+  // negative information, unreported_ (landmarks of the other classes
+  // inside the cone) for `pose`.
   void FindCandidates(const Pose2& pose);
   // The negative-information factor (header comment) over unreported_.
   double MissFactor(const Pose2& pose) const;
+  // Number of distinct classes among the frame's matched detections.
+  int slots() const { return static_cast<int>(slot_begin_.size()) - 1; }
 
   const map::Map& map_;
   MeasurementOptions options_;
   std::vector<int> landmark_class_;                // class of each landmark
   std::unordered_map<std::string, int> class_of_;  // label -> class
   std::vector<MatchedDetection> dets_;
-  std::vector<char> class_observed_;
+  std::vector<int> slot_of_class_;  // per class: its slot this frame, -1 when unreported
   std::vector<Candidate> candidates_;
+  std::vector<int> slot_begin_;        // slots() + 1 offsets into candidates_
   std::vector<Candidate> unreported_;  // per pose, with negative information
   bool negative_ = false;
   double max_range2_ = 0, min_range2_ = 0;
@@ -162,21 +173,40 @@ class LandmarkModel : public MeasurementModel {
   bool CandidateVisible(const Pose2& pose, const Candidate& candidate) const;
 
  private:
+  // The landmarks near one cache cell, copied into a compact array so that
+  // the per-pose loop touches no map::Landmark.
   struct CellEntry {
+    double x = 0, y = 0;
     int landmark = 0;
     bool sight_clear = false;
-    bool observed = false;  // its class is among the frame's detections
   };
-  const std::vector<CellEntry>& CellCandidates(const Pose2& pose);
+  struct Cell {
+    // Landmarks of reported classes grouped by slot (ascending index within
+    // a slot), then those of unreported classes (only with negative
+    // information).
+    std::vector<CellEntry> entries;
+    // Slot q's entries are entries[slot_end[q - 1] .. slot_end[q]) (from 0
+    // for q = 0); the unreported ones follow slot_end.back().
+    std::vector<int> slot_end;
+    // The box of poses for which CellEntry::sight_clear holds (the cell,
+    // shrunk by a rounding margin).
+    Vec2 inner_min, inner_max;
+  };
+  const Cell& CellCandidates(const Pose2& pose);
   // True when no wall meets the convex hull of the cell [x0, x1] x [y0, y1]
   // and landmark i.
   bool SightClearFromCell(double x0, double y0, double x1, double y1, int i);
   // Walls that can meet a sight line to landmark i (within max range plus
   // two cell diagonals of it), computed on first use.
   const std::vector<int>& WallsNear(int i);
-  std::unordered_map<int64_t, std::vector<CellEntry>> cell_cache_;
-  int64_t last_key_ = 0;                               // cell of the previous query
-  const std::vector<CellEntry>* last_cell_ = nullptr;  // its entry (null: none)
+  // Cells of the current frame: cell key -> index into cells_; cells_ keeps
+  // its vectors' capacity from frame to frame (cells_used_ are live).
+  std::unordered_map<int64_t, int> cell_index_;
+  std::vector<Cell> cells_;
+  size_t cells_used_ = 0;
+  std::vector<int> fill_scratch_;    // CellCandidates' counting sort
+  int64_t last_key_ = 0;             // cell of the previous query
+  const Cell* last_cell_ = nullptr;  // its entry (null: none)
   std::vector<std::vector<int>> walls_near_;
   std::vector<char> walls_near_done_;
   std::vector<Vec2> facing_dir_;  // unit front normal per landmark
@@ -213,6 +243,14 @@ class ContextualModel : public LandmarkModel {
  private:
   void PrepareFrame() override;
   double DetectionLikelihood(const Pose2& pose) override;
+  // Eq 9's object term for the observed class of `slot`: 1 when the map
+  // says one of its candidates is visible from the pose, exp(-1) when none
+  // is. The one place that decides eq 9 for a detection (a soft
+  // field-of-view edge would return a value between the two here).
+  double ObjectTerm(const Pose2& pose, int slot) const;
+  // Eq 10's o-o band of two landmarks (from their map positions, so it does
+  // not depend on the pose).
+  int PairBand(const Candidate& a, const Candidate& b) const;
   context::SymbolModel symbols_;
   int nd_ = 0;  // distance symbols
   // Per matched detection: E f_c tables over the predicted symbol.
@@ -221,15 +259,15 @@ class ContextualModel : public LandmarkModel {
   std::vector<std::array<double, context::kRelationSymbols>> e_rel_;  // j * n + k
   std::vector<double> band_upper2_;                                   // squared o-o band thresholds
   double tan_half_fov_ = 0;
-  // Per-pose scratch.
+  std::vector<int> slot_detections_;  // per slot: the frame's detections of its class
+  // SymbolModel::RelationFromSideBand(left, band), tabulated.
+  int relation_symbol_[2][3] = {};
+  // Per-pose scratch: predicted distance and bearing symbols per candidate,
+  // o-o relation symbol per candidate pair (a * nc + b), eq 9's object term
+  // per slot (< 0: not yet computed).
   std::vector<int> dsym_, bsym_;
-  std::vector<signed char> class_visible_;  // -1 unknown, 0, 1
-  // Per frame: a slot per distinct observed class; per pose: candidate
-  // indices grouped by slot (slot q holds slot_items_[slot_begin_[q] ..
-  // slot_begin_[q + 1])).
-  std::vector<int> slot_of_class_, det_slot_;
-  size_t slot_classes_ = 0;
-  std::vector<int> slot_begin_, slot_fill_, slot_items_;
+  std::vector<int> relation_;
+  std::vector<double> slot_object_;
 };
 
 // Baseline: per detection, a mixture over the candidate landmarks of its
@@ -247,6 +285,8 @@ class MetricModel : public LandmarkModel {
   double DetectionLikelihood(const Pose2& pose) override;
   std::vector<double> inv_sigma_r_;
   double inv_sigma_w_ = 0;
+  // Per-pose scratch: range and bearing of each candidate.
+  std::vector<double> range_, bearing_;
 };
 
 // "contextual" or "metric"; throws Error(kInput) otherwise.

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "common/error.h"
+#include "localize/synthetic.h"
 #include "support/process.h"
 
 namespace semloc::localize {
@@ -49,15 +51,16 @@ TEST(ContextualModelTest, SingleDetectionMatchesEq13ByHand) {
   ContextualModel model(m);
   std::vector<log::Detection> dets = {Det("tube", 2.0, 0.0)};
   ASSERT_EQ(model.BeginFrame(dets), 1);
-  // Observed r~ = 2.0: p(s^r) = (0.182426, 0.817574, ~0) (eq 6, see the
-  // context tests). Pose (0,0,0) predicts near (1): E f_c = 0.182426 e^-1 +
-  // 0.817574 = 0.884685. Observed w~ = 0: p(front) = 1 / (1 + 2 e^-13.708) =
+  // Observed r~ = 2.0: p(s^r) = (0.158655, 0.841313, 3.17e-5) (eq 6 as the
+  // Gaussian's mass in each threshold bin, see the context tests). Pose
+  // (0,0,0) predicts near (1): E f_c = 0.158655 e^-1 + 0.841313 + 3.17e-5 e^-1
+  // = 0.899691. Observed w~ = 0: p(front) = 1 / (1 + 2 e^-13.708) =
   // 0.9999978, E f_c(front) = 0.9999986. Visible: eq 9 = 1. Recognition 0.9.
-  // w = z_rand + 0.9 * 1 * 0.884685 * 0.9999986 = 0.05 + 0.796215 = 0.846215.
-  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.846215, 1e-5);
-  // Pose (1.2, 0, 0): range 0.8 predicts nearby (0): E f_c = 0.182426 +
-  // 0.817574 e^-1 = 0.483194; w = 0.05 + 0.9 * 0.483194 * 0.9999986 = 0.484874.
-  EXPECT_NEAR(model.Likelihood({1.2, 0, 0}), 0.484874, 1e-5);
+  // w = z_rand + 0.9 * 1 * 0.899691 * 0.9999986 = 0.05 + 0.809721 = 0.859721.
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.859721, 1e-5);
+  // Pose (1.2, 0, 0): range 0.8 predicts nearby (0): E f_c = 0.158655 +
+  // 0.841313 e^-1 = 0.468158; w = 0.05 + 0.9 * 0.468158 * 0.9999986 = 0.471341.
+  EXPECT_NEAR(model.Likelihood({1.2, 0, 0}), 0.471341, 1e-5);
   // Facing away: predicted rear (4), E f_c(bearing) ~ 0, not visible
   // (exp(-1)): only the outlier floor remains.
   EXPECT_NEAR(model.Likelihood({0, 0, std::numbers::pi}), 0.05, 1e-6);
@@ -148,15 +151,17 @@ TEST(ContextualModelTest, RelationTermDistinguishesMirroredViews) {
   std::vector<log::Detection> dets = {Det("a", r, w), Det("b", r, -w)};
   ASSERT_EQ(model.BeginFrame(dets), 2);
   // Observed relation of b from a: zeta~ = -0.489957, d~ = 1.0:
-  // P(right) = Phi(2.4498) = 0.992853; band sigma 0.4, refs 0.75/2.75/5.25:
-  // (0.999915, 8.5e-5, 0) -> p(right_nearby) = 0.992769, p(left_nearby) =
-  // 0.007146. E f_c at right_nearby (3) = 0.995429, at left_nearby (2) =
-  // 0.372367. Distance term at r = 2.0616: E f_c(near) = 0.912174; bearing
-  // E f_c(front) at w~ = 0.244979: 0.996378.
-  // Pose 1: (0.05 + 0.9 * 0.912174 * 0.996378 * 0.995429)^2 = 0.746918.
-  // Pose 2: (0.05 + 0.9 * 0.912174 * 0.996378 * 0.372367)^2 = 0.125734.
-  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.746918, 1e-5);
-  EXPECT_NEAR(model.Likelihood({4, 0, std::numbers::pi}), 0.125734, 1e-5);
+  // P(right) = Phi(2.4498) = 0.992853; band sigma 0.4, masses of N(1.0,
+  // 0.4^2) in the bands [0, 1.5), [1.5, 4.0), [4.0, inf): (0.894350,
+  // 0.105650, ~0) -> p(right_nearby) = 0.887958, p(right_near) = 0.104895,
+  // p(left_nearby) = 0.006392, p(left_near) = 0.000755. E f_c at
+  // right_nearby (3) = 0.928912, at left_nearby (2) = 0.335252. Distance term
+  // at r = 2.0616: E f_c(near) = 0.91553; bearing E f_c(front) at w~ =
+  // 0.244979: 0.996378. From these rounded factors (to 1e-4):
+  // Pose 1: (0.05 + 0.9 * 0.91553 * 0.996378 * 0.928912)^2 = 0.66037.
+  // Pose 2: (0.05 + 0.9 * 0.91553 * 0.996378 * 0.335252)^2 = 0.10578.
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.660323, 1e-5);
+  EXPECT_NEAR(model.Likelihood({4, 0, std::numbers::pi}), 0.105774, 1e-5);
 }
 
 TEST(ContextualModelTest, UnknownLabelsAreUnmatchedAndNeutral) {
@@ -314,7 +319,7 @@ TEST(NegativeInformationTest, UnknownDetectionProbabilityChangesNothing) {
   EXPECT_FALSE(model.negative_information());
   std::vector<log::Detection> dets = {Det("tube", 2.0, 0.0)};
   model.BeginFrame(dets);
-  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.846215, 1e-5);
+  EXPECT_NEAR(model.Likelihood({0, 0, 0}), 0.859721, 1e-5);
   EXPECT_DOUBLE_EQ(model.Terms({0, 0, 0}).negative, 1.0);
   model.BeginFrame({});
   EXPECT_FALSE(model.informative());
@@ -326,6 +331,219 @@ TEST(MeasurementModelTest, FactoryNamesModels) {
   EXPECT_NE(dynamic_cast<ContextualModel*>(MakeMeasurementModel("contextual", m).get()), nullptr);
   EXPECT_NE(dynamic_cast<MetricModel*>(MakeMeasurementModel("metric", m).get()), nullptr);
   EXPECT_THROW(MakeMeasurementModel("laser", m), Error);
+}
+
+// ---------------------------------------------------------------------------
+// The models' hot paths (cell caches, squared and tangent tests, candidate
+// grouping, per-frame tables, pair tables) against a straightforward
+// evaluation of the equations: every landmark of the map, atan2 bearings,
+// SymbolModel's named symbol functions, Map::Visible. Equal to 1e-12 on
+// random poses, so an optimisation that changes a result fails here.
+
+struct ReferenceDetection {
+  int index = 0;  // in the frame
+  std::string cls;
+  double score = 1, range = 0, bearing = 0;
+};
+
+std::vector<ReferenceDetection> ReferenceMatched(const map::Map& m,
+                                                 const std::vector<log::Detection>& dets) {
+  std::vector<ReferenceDetection> out;
+  for (const log::Detection& d : dets) {
+    bool known = false;
+    for (const map::Landmark& l : m.landmarks) known |= l.cls == d.label;
+    if (known)
+      out.push_back({static_cast<int>(out.size()), d.label, std::clamp(d.score, 0.0, 1.0), d.range,
+                     d.bearing});
+  }
+  return out;
+}
+
+// A landmark the camera could have produced a detection of: within max
+// range and inside the field of view widened by 3 sigma_omega.
+bool ReferenceCandidate(const map::Map& m, const Pose2& pose, const map::Landmark& l) {
+  double r = std::hypot(l.x - pose.x, l.y - pose.y);
+  double cone_half = m.camera.fov / 2 + 3 * m.symbols.sigma_omega;
+  return r <= m.camera.max_range &&
+         (cone_half >= std::numbers::pi || std::abs(BearingTo(pose, {l.x, l.y})) <= cone_half);
+}
+
+// Negative information: landmarks of unreported classes that are candidates
+// and Map::Visible.
+double ReferenceMissFactor(const map::Map& m, const std::vector<ReferenceDetection>& dets,
+                           const Pose2& pose, const MeasurementOptions& o) {
+  if (!o.negative_information || !m.camera.KnowsDetectionProbability()) return 1;
+  double factor = 1;
+  for (size_t i = 0; i < m.landmarks.size(); ++i) {
+    const map::Landmark& l = m.landmarks[i];
+    bool reported = false;
+    for (const ReferenceDetection& d : dets) reported |= d.cls == l.cls;
+    if (reported || !ReferenceCandidate(m, pose, l) || !m.Visible(pose, static_cast<int>(i)))
+      continue;
+    double p = m.camera.DetectionProbability(std::hypot(l.x - pose.x, l.y - pose.y));
+    factor *= o.miss_floor + (1 - o.miss_floor) * (1 - p);
+  }
+  return factor;
+}
+
+// Eq 13 with eqs 5-10 as the ContextualModel header states them.
+LikelihoodTerms ReferenceContextual(const map::Map& m, const std::vector<log::Detection>& frame,
+                                    const Pose2& pose, const MeasurementOptions& o) {
+  context::SymbolModel symbols(m.symbols);
+  std::vector<ReferenceDetection> dets = ReferenceMatched(m, frame);
+  LikelihoodTerms t;
+  t.negative = ReferenceMissFactor(m, dets, pose, o);
+  if (dets.empty()) return t;
+  auto candidates_of = [&](const std::string& cls) {
+    std::vector<int> out;
+    for (size_t i = 0; i < m.landmarks.size(); ++i)
+      if (m.landmarks[i].cls == cls && ReferenceCandidate(m, pose, m.landmarks[i]))
+        out.push_back(static_cast<int>(i));
+    return out;
+  };
+  auto bearing_of = [&](int i) { return BearingTo(pose, {m.landmarks[i].x, m.landmarks[i].y}); };
+  for (const ReferenceDetection& d : dets) {
+    std::vector<double> pr = symbols.DistanceLikelihood(d.range);
+    auto pw = symbols.BearingLikelihood(d.bearing);
+    double context = 0;
+    bool visible = false;
+    for (int a : candidates_of(d.cls)) {
+      const map::Landmark& la = m.landmarks[a];
+      visible |= m.Visible(pose, a);
+      double term = context::ExpectedOrdinalAgreement(
+                        pr, symbols.DistanceSymbol(std::hypot(la.x - pose.x, la.y - pose.y))) *
+                    context::ExpectedCircularAgreement(
+                        pw, context::SymbolModel::BearingSector(bearing_of(a)));
+      for (const ReferenceDetection& e : dets) {
+        if (e.index == d.index) continue;
+        auto pz = symbols.RelationLikelihood(
+            e.bearing - d.bearing,
+            context::DetectionDistance(d.range, d.bearing, e.range, e.bearing));
+        double best = -1;
+        for (int b : candidates_of(e.cls)) {
+          if (b == a) continue;
+          const map::Landmark& lb = m.landmarks[b];
+          int s = symbols.RelationSymbol(bearing_of(b) - bearing_of(a),
+                                         std::hypot(la.x - lb.x, la.y - lb.y));
+          best = std::max(best, context::ExpectedOrdinalAgreement(pz, s));
+        }
+        if (best >= 0) term *= best;
+      }
+      context += term;
+    }
+    double object = visible ? 1.0 : std::exp(-1.0);
+    t.detections *= o.z_rand + d.score * object * std::min(context, 1.0);
+  }
+  return t;
+}
+
+// The metric baseline as its header states it.
+LikelihoodTerms ReferenceMetric(const map::Map& m, const std::vector<log::Detection>& frame,
+                                const Pose2& pose, const MeasurementOptions& o) {
+  std::vector<ReferenceDetection> dets = ReferenceMatched(m, frame);
+  LikelihoodTerms t;
+  t.negative = ReferenceMissFactor(m, dets, pose, o);
+  for (const ReferenceDetection& d : dets) {
+    double sigma_r = m.symbols.sigma_r0 + m.symbols.sigma_r_per_m * d.range;
+    double sum = 0;
+    for (const map::Landmark& l : m.landmarks) {
+      if (l.cls != d.cls || !ReferenceCandidate(m, pose, l)) continue;
+      double er = (d.range - std::hypot(l.x - pose.x, l.y - pose.y)) / sigma_r;
+      double ew = AngleDiff(d.bearing, BearingTo(pose, {l.x, l.y})) / m.symbols.sigma_omega;
+      sum += std::exp(-0.5 * (er * er + ew * ew));
+    }
+    t.detections *= o.z_rand + d.score * std::min(sum, 1.0);
+  }
+  return t;
+}
+
+// A frame as a robot at `truth` would see it: every landmark Map::Visible,
+// with noisy range and bearing, plus one label the map does not know.
+std::vector<log::Detection> FrameFrom(const map::Map& m, const Pose2& truth, std::mt19937_64& rng,
+                                      size_t max_detections) {
+  std::normal_distribution<double> range_noise(0, 0.2), bearing_noise(0, 0.05);
+  std::uniform_real_distribution<double> score(0.5, 1.0);
+  std::vector<log::Detection> dets;
+  for (int i : m.VisibleLandmarks(truth)) {
+    if (dets.size() >= max_detections) break;
+    const map::Landmark& l = m.landmarks[i];
+    dets.push_back(Det(l.cls, std::hypot(l.x - truth.x, l.y - truth.y) + range_noise(rng),
+                       BearingTo(truth, {l.x, l.y}) + bearing_noise(rng), score(rng)));
+  }
+  dets.push_back(Det("not_in_the_map", 2.0, 0.1));
+  return dets;
+}
+
+// Compares both models with the references on `frames` frames of `m`, 400
+// poses each: half around the frame's true pose (where the terms are large),
+// half uniform over the map. Returns how many poses had a context term
+// above the outlier floor, so a caller can check the comparison had teeth.
+int CompareWithReference(const map::Map& m, int frames, uint64_t seed,
+                         const MeasurementOptions& o = {}) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(m.min.x, m.max.x), uy(m.min.y, m.max.y),
+      ut(-std::numbers::pi, std::numbers::pi);
+  std::normal_distribution<double> near_xy(0, 0.6), near_theta(0, 0.3);
+  ContextualModel contextual(m, o);
+  MetricModel metric(m, o);
+  int informative = 0;
+  for (int f = 0; f < frames; ++f) {
+    Pose2 truth{ux(rng), uy(rng), ut(rng)};
+    std::vector<log::Detection> dets = FrameFrom(m, truth, rng, 3 + f % 8);
+    contextual.BeginFrame(dets);
+    metric.BeginFrame(dets);
+    for (int k = 0; k < 400; ++k) {
+      Pose2 pose = k % 2 ? Pose2{ux(rng), uy(rng), ut(rng)}
+                         : Pose2{truth.x + near_xy(rng), truth.y + near_xy(rng),
+                                 NormalizeAngle(truth.theta + near_theta(rng))};
+      for (bool is_contextual : {true, false}) {
+        LikelihoodTerms want = is_contextual ? ReferenceContextual(m, dets, pose, o)
+                                             : ReferenceMetric(m, dets, pose, o);
+        LandmarkModel& model = is_contextual ? static_cast<LandmarkModel&>(contextual) : metric;
+        LikelihoodTerms got = model.Terms(pose);
+        const char* name = is_contextual ? "contextual" : "metric";
+        EXPECT_NEAR(got.detections, want.detections, 1e-12 * want.detections)
+            << name << " frame " << f << " pose " << k << " (" << pose.x << ", " << pose.y << ", "
+            << pose.theta << ")";
+        EXPECT_NEAR(got.negative, want.negative, 1e-12 * want.negative) << name << " frame " << f;
+        EXPECT_EQ(model.Likelihood(pose), got.detections * got.negative) << name;
+        // The frame's last detection is unmatched: the floor is z_rand^matched.
+        if (is_contextual && want.detections > 2 * std::pow(o.z_rand, dets.size() - 1))
+          ++informative;
+      }
+    }
+  }
+  return informative;
+}
+
+TEST(ReferenceComparisonTest, ModelsEqualTheEquationsOnTheCorridorMapWithWalls) {
+  map::Map m = map::LoadMap(semloc::testing::SourcePath("data/maps/paper_corridor.json"));
+  ASSERT_FALSE(m.walls.empty());
+  EXPECT_GT(CompareWithReference(m, 12, 1), 200);
+  EXPECT_GT(CompareWithReference(CameraKnowsPDetect(m, 0.95, 0.6), 12, 2), 200);
+}
+
+TEST(ReferenceComparisonTest, ModelsEqualTheEquationsOnSemanticAndIdentityMrclamMaps) {
+  for (const char* file : {"data/maps/mrclam_semantic.json", "data/maps/mrclam.json"}) {
+    map::Map m = map::LoadMap(semloc::testing::SourcePath(file));
+    EXPECT_GT(CompareWithReference(m, 10, 3), 200) << file;
+    EXPECT_GT(CompareWithReference(CameraKnowsPDetect(m, 0.95, 0.6), 10, 4), 200) << file;
+  }
+}
+
+TEST(ReferenceComparisonTest, ModelsEqualTheEquationsOnADenseArenaOfLookAlikes) {
+  // 60 landmarks of 4 classes in 10 x 8 m: many same-class candidates per
+  // detection (eq 10's sum over a and max over b), a wide camera.
+  ArenaSpec spec;
+  spec.landmarks = 60;
+  spec.classes = 4;
+  map::Map m = MakeArena(spec);
+  m.camera.fov = 2.0;
+  EXPECT_GT(CompareWithReference(m, 10, 5), 200);
+  MeasurementOptions uncached;
+  uncached.cache_sight = false;
+  uncached.cache_cell = 0.37;
+  EXPECT_GT(CompareWithReference(CameraKnowsPDetect(m), 10, 6, uncached), 200);
 }
 
 }  // namespace

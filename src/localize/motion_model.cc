@@ -45,8 +45,12 @@ Pose2 SampleOdometry(const Pose2& pose, const OdometryStep& step, std::mt19937_6
   double h_trans = step.trans - step.sd_trans * unit(rng);
   double h_rot2 = step.rot2 - step.sd_rot2 * unit(rng);
   double heading = pose.theta + h_rot1;
-  return {pose.x + h_trans * std::cos(heading), pose.y + h_trans * std::sin(heading),
-          NormalizeAngle(heading + h_rot2)};
+  // NormalizeAngle returns an angle already in (-pi, pi] unchanged; most
+  // headings are, and its std::remainder was a fifth of the prediction's
+  // cost, so it runs only for the others (the same value either way).
+  double theta = heading + h_rot2;
+  if (!(theta > -std::numbers::pi && theta <= std::numbers::pi)) theta = NormalizeAngle(theta);
+  return {pose.x + h_trans * std::cos(heading), pose.y + h_trans * std::sin(heading), theta};
 }
 
 Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNoise& noise,

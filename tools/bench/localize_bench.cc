@@ -24,9 +24,15 @@ namespace {
 
 // The MRCLAM-like arena (15 landmarks in 6 x 11 m, `classes` classes), tiled
 // tiles_x x tiles_y times with gaps wider than the camera's range: the robot
-// at the centre of tile (0, 0) facing +x sees the same neighbourhood in every
-// map, so any growth of cost with the number of tiles is the price of finding
-// the nearby landmarks (a spatial index stays flat, a scan grows linearly).
+// in tile (0, 0) sees the same neighbourhood in every map, so any growth of
+// cost with the number of tiles is the price of finding the nearby landmarks
+// (a spatial index stays flat, a scan grows linearly). The robot stands
+// where it sees the most landmarks (the first such pose of a 0.5 m x 22.5
+// degree grid over the arena) and its 8 detections are the nearest of those
+// it sees: so the particles around it have candidates in view and the
+// update does eq 10's work. (It used to face +x from the arena's centre,
+// where the 8 nearest landmarks all lay behind it: every particle had an
+// empty view and the contextual update reduced to the outlier floor.)
 struct Setup {
   map::Map map;
   Pose2 pose;
@@ -44,6 +50,17 @@ Setup MakeSetup(int tiles_x, int tiles_y, int classes, bool negative_information
   spec.seed = 5;
   Setup s;
   s.map = MakeArena(spec);
+  size_t most_visible = 0;
+  for (double x = 0.25; x < spec.width; x += 0.5)
+    for (double y = 0.25; y < spec.height; y += 0.5)
+      for (int h = 0; h < 16; ++h) {
+        Pose2 pose{x, y, -std::numbers::pi + h * std::numbers::pi / 8};
+        size_t visible = s.map.VisibleLandmarks(pose).size();
+        if (visible > most_visible) {
+          most_visible = visible;
+          s.pose = pose;
+        }
+      }
   double gap = s.map.camera.max_range + 2;
   std::vector<map::Landmark> base = s.map.landmarks;
   s.map.landmarks.clear();
@@ -61,11 +78,10 @@ Setup MakeSetup(int tiles_x, int tiles_y, int classes, bool negative_information
     s.map.camera.p_detect_far = 0.6;
   }
   s.map.BuildIndex();
-  s.pose = {spec.width / 2, spec.height / 2, 0};
-  // 8 detections: the 8 landmarks nearest to the pose, with exact range and
-  // bearing (the cost does not depend on the values).
+  // 8 detections: the 8 landmarks nearest to the pose among those it sees,
+  // with exact range and bearing.
   std::vector<std::pair<double, int>> near;
-  for (int i : s.map.LandmarksNear(s.pose.position(), s.map.camera.max_range)) {
+  for (int i : s.map.VisibleLandmarks(s.pose)) {
     const map::Landmark& l = s.map.landmarks[i];
     near.push_back({std::hypot(l.x - s.pose.x, l.y - s.pose.y), i});
   }
