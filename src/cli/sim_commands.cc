@@ -38,9 +38,10 @@ struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0;
   int forward_steps = 3, lookahead = 1;
-  double plan_bin_theta_deg = 10;
+  double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
+  bool revisit_views = false;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
   OutputFormat format = OutputFormat::kTable;
 };
@@ -61,10 +62,12 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.p_detect_far >= 0) o.simulator.p_detect_far = a.p_detect_far;
   o.measurement.negative_information = !a.no_negative;
   o.filter.particles = o.filter.max_particles = a.particles;
-  o.filter.min_particles = std::min(a.particles, std::max(100, a.particles / 10));
+  o.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
   o.planner.actions.max_forward_steps = a.forward_steps;
   o.planner.lookahead = a.lookahead;
+  o.revisit_views = a.revisit_views;
   o.planner.bin_theta = a.plan_bin_theta_deg * std::numbers::pi / 180;
+  o.planner.bin_xy = a.plan_bin_xy;
   return o;
 }
 
@@ -112,13 +115,20 @@ void RunTrials(const SimArgs& a) {
     std::ofstream csv(a.trials_csv, std::ios::binary | std::ios::trunc);
     if (!csv) ThrowInput(a.trials_csv + ": cannot create the file");
     csv << "policy,trial,success,steps,steps_run,final_error_m,plan_ms,start_x,start_y,"
-           "start_theta,detections,rejected\n";
+           "start_theta,detections,rejected,forward_moves,blocked_moves,failure,top_weight,"
+           "top_error_m,nearest_particle_m,clusters,injected,turns,turn_gain_expected,"
+           "turn_gain_realized,forwards,forward_gain_expected,forward_gain_realized\n";
     for (const sim::ClosedLoopSummary& s : summaries)
       for (const sim::TrialResult& r : s.results)
         csv << s.policy << "," << r.trial << "," << (r.success ? 1 : 0) << "," << r.steps << ","
             << r.steps_run << "," << r.final_error << "," << r.plan_ms << "," << r.start.x << ","
-            << r.start.y << "," << r.start.theta << "," << r.detections << "," << r.rejected
-            << "\n";
+            << r.start.y << "," << r.start.theta << "," << r.detections << "," << r.rejected << ","
+            << r.forward_moves << "," << r.blocked_moves << "," << sim::FailureKindName(r.failure)
+            << "," << r.final_belief.top_weight << "," << r.final_belief.top_error << ","
+            << r.final_belief.nearest_particle << "," << r.final_belief.clusters << ","
+            << r.injected << "," << r.turn_gains.actions << "," << r.turn_gains.expected << ","
+            << r.turn_gains.realized << "," << r.forward_gains.actions << ","
+            << r.forward_gains.expected << "," << r.forward_gains.realized << "\n";
     if (!csv) ThrowRuntime(a.trials_csv + ": write failed");
   }
   Table table;
@@ -268,11 +278,18 @@ void RegisterSimCommands(CLI::App& app) {
                   "best sequence it starts (the action, then forward 1..K), execute the first")
       ->check(CLI::Range(1, 2))
       ->capture_default_str();
+  cmd->add_option("--plan-bin-xy", args->plan_bin_xy,
+                  "active policy: position bin of the planner's entropy (eq 15), metres")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
   cmd->add_option("--plan-bin-theta", args->plan_bin_theta_deg,
                   "active policy: heading bin of the planner's entropy (eq 15), degrees; 360 "
                   "= entropy of the position only")
       ->check(CLI::Range(0.1, 360.0))
       ->capture_default_str();
+  cmd->add_flag("--revisit-views", args->revisit_views,
+                "active policy: allow turns back to a heading already viewed from the current "
+                "spot (default: such turns are left out until the robot has moved)");
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: cores); results do not depend on it");
   cmd->add_flag("--no-filter", args->no_filter,

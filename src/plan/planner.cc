@@ -118,21 +118,6 @@ class Planner::StepLikelihood {
   StepLikelihood(const Planner& planner, LikelihoodCache& cache)
       : planner_(planner), cache_(cache) {}
   int count() const { return planner_.predictor_.observation_count(); }
-  bool refines() const { return planner_.options_.partition_rest; }
-  // Class keys (sensor_confusion.h class sets) of the refined outcomes.
-  template <typename F>
-  void Keys(int g, F&& f) const {
-    for (const auto& [set, q] : planner_.confusion_.DetectedClassSets(g)) f(set);
-  }
-  int64_t KeyOf(int o) const { return planner_.confusion_.ClassSetOf(o); }
-  double KeyProb(int64_t key, int g) const {
-    return planner_.confusion_.ClassSetProbability(static_cast<int>(key), g);
-  }
-  bool KeyBayes(int64_t key) const {
-    return planner_.confusion_.EmptyObservationInforms() ||
-           !planner_.confusion_.ClassSetEmpty(static_cast<int>(key));
-  }
-  double KeyPost(int64_t /*key*/, int /*g*/) const { return 1.0; }
   double Prob(int o, int g) { return cache_.Get(cache_.Compact(o), cache_.Compact(g)); }
   double LogProb(int o, int g) { return cache_.Log(cache_.Compact(o), cache_.Compact(g)); }
   // Whether the posterior after o is the Bayes update with Prob (else: the
@@ -156,29 +141,6 @@ class Planner::PairLikelihood {
                  const std::vector<std::pair<int, int>>& pairs)
       : planner_(planner), cache_(cache), pairs_(pairs) {}
   int count() const { return static_cast<int>(pairs_.size()); }
-  bool refines() const { return planner_.options_.partition_rest; }
-  // Class keys: the pair (class set of frame 1, class set of frame 2).
-  template <typename F>
-  void Keys(int g, F&& f) const {
-    const ConfusionModel& c = planner_.confusion_;
-    for (const auto& [s1, q1] : c.DetectedClassSets(pairs_[g].first))
-      for (const auto& [s2, q2] : c.DetectedClassSets(pairs_[g].second)) f(Key(s1, s2));
-  }
-  int64_t KeyOf(int o) const {
-    const ConfusionModel& c = planner_.confusion_;
-    return Key(c.ClassSetOf(pairs_[o].first), c.ClassSetOf(pairs_[o].second));
-  }
-  double KeyProb(int64_t key, int g) const {
-    const ConfusionModel& c = planner_.confusion_;
-    return c.ClassSetProbability(First(key), pairs_[g].first) *
-           c.ClassSetProbability(Second(key), pairs_[g].second);
-  }
-  bool KeyBayes(int64_t key) const { return SetInforms(First(key)) && SetInforms(Second(key)); }
-  double KeyPost(int64_t key, int g) const {
-    const ConfusionModel& c = planner_.confusion_;
-    return (SetInforms(First(key)) ? c.ClassSetProbability(First(key), pairs_[g].first) : 1.0) *
-           (SetInforms(Second(key)) ? c.ClassSetProbability(Second(key), pairs_[g].second) : 1.0);
-  }
   double Prob(int o, int g) { return Factor(o, g, 0, true) * Factor(o, g, 1, true); }
   double LogProb(int o, int g) { return LogFactor(o, g, 0, true) + LogFactor(o, g, 1, true); }
   bool BayesPosterior(int o) const {
@@ -189,12 +151,6 @@ class Planner::PairLikelihood {
   double LogPost(int o, int g) { return LogFactor(o, g, 0, false) + LogFactor(o, g, 1, false); }
 
  private:
-  static int64_t Key(int s1, int s2) { return static_cast<int64_t>(s1) << 32 | s2; }
-  static int First(int64_t key) { return static_cast<int>(key >> 32); }
-  static int Second(int64_t key) { return static_cast<int>(key & 0xffffffff); }
-  bool SetInforms(int set) const {
-    return planner_.confusion_.EmptyObservationInforms() || !planner_.confusion_.ClassSetEmpty(set);
-  }
   int Part(int id, int k) const { return k == 0 ? pairs_[id].first : pairs_[id].second; }
   double Factor(int o, int g, int k, bool always) {
     if (!always && !planner_.Informs(Part(o, k))) return 1.0;
@@ -341,55 +297,12 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
     *z_out = z;
     return qlogq;
   };
-  // The outcomes no particle predicts exactly, partitioned by their class
-  // multiset C (sensor_confusion.h) where some group's detected sightings
-  // give C: p(C, not listed | g) = p(classes(o) = C | g) - sum of the
-  // listed o of classes C. A finer partition than one lumped rest, so a
-  // tighter bound: without it, most of the mass of a view of two landmarks
-  // (each symbol right with p_symbol_correct only) lands in the lump.
-  std::vector<int64_t> refined_keys;                       // refined outcome -> class key
-  std::vector<std::vector<double>> refined, refined_post;  // [refined outcome][group]
-  std::unordered_map<int64_t, int> key_outcome;            // class key -> refined outcome
-  if (likelihood.refines()) {
-    for (int g = 0; g < groups; ++g)
-      likelihood.Keys(outcome_ids[g], [&](int64_t key) {
-        auto [it, fresh] = key_outcome.try_emplace(key, static_cast<int>(refined_keys.size()));
-        if (fresh) refined_keys.push_back(key);
-      });
-    refined.assign(refined_keys.size(), std::vector<double>(groups, 0.0));
-    refined_post.assign(refined_keys.size(), std::vector<double>());
-    for (size_t r = 0; r < refined_keys.size(); ++r) {
-      const bool bayes = likelihood.KeyBayes(refined_keys[r]);
-      if (!bayes) refined_post[r].assign(groups, 0.0);
-      for (int g = 0; g < groups; ++g) {
-        refined[r][g] = likelihood.KeyProb(refined_keys[r], outcome_ids[g]);
-        if (!bayes) refined_post[r][g] = likelihood.KeyPost(refined_keys[r], outcome_ids[g]);
-      }
-    }
-  }
-  const int listed_and_refined = groups + static_cast<int>(refined_keys.size());
   std::vector<double> post(groups);
   double expected = 0;
-  for (int o = 0; o <= listed_and_refined; ++o) {
-    const int r = o - groups;  // refined outcome, when 0 <= r < refined_keys.size()
-    int listed_key = -1;       // refined outcome of the listed o's class key
-    if (o < groups && !refined_keys.empty()) {
-      auto it = key_outcome.find(likelihood.KeyOf(outcome_ids[o]));
-      if (it != key_outcome.end()) listed_key = it->second;
-    }
+  for (int o = 0; o <= groups; ++o) {  // the listed outcomes, then the lumped rest
     for (int g = 0; g < groups; ++g) {
       if (o < groups) {
         row[g] = likelihood.Prob(outcome_ids[o], outcome_ids[g]);
-        rest[g] -= row[g];
-        if (listed_key >= 0) {
-          refined[listed_key][g] -= row[g];
-          if (!refined_post[listed_key].empty())
-            refined_post[listed_key][g] -= likelihood.BayesPosterior(outcome_ids[o])
-                                               ? row[g]
-                                               : likelihood.Post(outcome_ids[o], outcome_ids[g]);
-        }
-      } else if (o < listed_and_refined) {
-        row[g] = std::max(0.0, refined[r][g]);
         rest[g] -= row[g];
       } else {
         row[g] = std::max(0.0, rest[g]);
@@ -403,18 +316,7 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
         },
         &z);
     if (z <= 0) continue;
-    const bool bayes = o < groups               ? likelihood.BayesPosterior(outcome_ids[o])
-                       : o < listed_and_refined ? likelihood.KeyBayes(refined_keys[r])
-                                                : true;
-    if (!bayes && o >= groups) {
-      // A refined outcome with a frame the filter ignores: its posterior
-      // factors leave that frame out.
-      for (int g = 0; g < groups; ++g) post[g] = std::max(0.0, refined_post[r][g]);
-      double zp = 0;
-      const double qlogq_post = posterior(
-          post, [&](int, double l) { return std::log(l); }, &zp);
-      if (zp > 0) expected += z * (std::log(zp) - qlogq_post / zp);
-    } else if (!bayes) {
+    if (o < groups && !likelihood.BayesPosterior(outcome_ids[o])) {
       // A frame the filter takes nothing from (seeing nothing, on a map that
       // does not know p_detect: no negative information,
       // localize/measurement_model.h): p(o) as above, but the posterior

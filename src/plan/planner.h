@@ -22,15 +22,9 @@
 // a gain the filter never realises, and a greedy robot would turn back and
 // forth.
 // The outcomes no moved particle predicts exactly (a view with a sighting
-// missed, a symbol off, a false positive) are not lumped into one: they are
-// partitioned by their class multiset C (the classes of the reported
-// sightings; p(classes(o) = C | o') has a closed form, sensor_confusion.h),
-// one outcome per C that some group's detected sightings give, plus one
-// lumped rest (false-positive classes). Lumping can only raise E[H] (a
-// coarser observation carries less information), so the gain is a lower
-// bound; the partition makes it much tighter where it matters: a view of
-// two landmarks is reported exactly with p ~ p_detect^2 * 0.8^5 only, and
-// with one lump a greedy planner preferred views of one landmark or none.
+// missed, a symbol off, a false positive) are lumped into one "anything
+// else" outcome. Lumping can only raise E[H] (a coarser observation carries
+// less information), so the gain is a lower bound.
 //
 // Information gain (eqs 16-17): H(x' | a) - E[H(x' | o, a)], where H(x' | a)
 // is eq 15 on the moved particles before any observation. That is eq 17 with
@@ -75,10 +69,6 @@ struct PlannerOptions {
   // both costs. The caller executes the first action and plans again
   // (receding horizon). About (1 + 12 K / 12) times the work of 1.
   int lookahead = 1;
-  // Partition the outcomes no particle predicts exactly by their class
-  // multiset instead of lumping them into one (see the header comment);
-  // false: the single lumped rest of the first planner.
-  bool partition_rest = false;
 };
 
 struct ActionScore {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -80,80 +81,74 @@ TEST(PlannerTest, EntropyIsTheParticleFilterHistogramEntropy) {
   }
 }
 
-// The expectation of eq 19 written the slow way: every outcome, every
-// particle, the posterior's histogram entropy from the particle filter.
-double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
-                                 std::span<const localize::Particle> particles,
-                                 const Action& action) {
-  std::vector<localize::Particle> moved;
-  std::vector<int> predicted;
-  std::vector<int> outcomes;
+// Eq 19 the slow way, over the particles `moved` (the poses after the
+// action, unnormalised weights): for each of `listed` outcomes o and then
+// the lumped rest, p(o) = sum_i w_i likelihood(o, i) and the posterior
+// weights w_i factor(o, i) (the rest: factor = likelihood = 1 - the listed
+// ones), whose histogram entropy comes from the particle filter.
+double BruteForceExpectation(const map::Map& map, const Planner& planner,
+                             const std::vector<localize::Particle>& moved, size_t listed,
+                             const std::function<double(size_t, size_t)>& likelihood,
+                             const std::function<double(size_t, size_t)>& factor) {
   double total = 0;
-  for (const localize::Particle& x : particles) {
-    Pose2 pose = ApplyAction(p.map, x.pose, action).pose;
-    moved.push_back({pose, x.weight});
-    predicted.push_back(p.predictor.Predict(pose));
-    if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
-      outcomes.push_back(predicted.back());
-    total += x.weight;
-  }
-  const ConfusionModel& c = planner.confusion();
-  // The unlisted outcomes, partitioned by class multiset (planner.h).
-  std::vector<int> sets;
-  for (int id : predicted)
-    for (const auto& [set, q] : c.DetectedClassSets(id))
-      if (std::find(sets.begin(), sets.end(), set) == sets.end()) sets.push_back(set);
+  for (const localize::Particle& x : moved) total += x.weight;
   localize::ParticleFilterOptions fo;
   fo.bin_xy = planner.options().bin_xy;
   fo.bin_theta = planner.options().bin_theta;
-  localize::ParticleFilter filter(p.map, fo);
+  localize::ParticleFilter filter(map, fo);
   double expected = 0;
-  const size_t listed = outcomes.size(), refined = listed + sets.size();
-  for (size_t o = 0; o <= refined; ++o) {  // listed, refined by class set, everything else
+  for (size_t o = 0; o <= listed; ++o) {
     std::vector<localize::Particle> posterior = moved;
     double p_o = 0;
-    bool unchanged = false;  // the filter ignores this frame
     for (size_t i = 0; i < moved.size(); ++i) {
-      auto unlisted = [&](int set) {
-        double l = c.ClassSetProbability(set, predicted[i]);
-        for (int q : outcomes)
-          if (c.ClassSetOf(q) == set) l -= c.Likelihood(q, predicted[i]);
-        return std::max(0.0, l);
-      };
-      double l;
+      double l, post;
       if (o < listed) {
-        l = c.Likelihood(outcomes[o], predicted[i]);
-        unchanged =
-            !c.EmptyObservationInforms() && p.predictor.observation(outcomes[o]).sightings.empty();
-      } else if (o < refined) {
-        l = unlisted(sets[o - listed]);
-        unchanged = !c.EmptyObservationInforms() && c.ClassSetEmpty(sets[o - listed]);
+        l = likelihood(o, i);
+        post = factor(o, i);
       } else {
         l = 1;
-        for (int q : outcomes) l -= c.Likelihood(q, predicted[i]);
-        for (int set : sets) l -= unlisted(set);
-        l = std::max(0.0, l);
+        for (size_t q = 0; q < listed; ++q) l -= likelihood(q, i);
+        post = l = std::max(0.0, l);
       }
-      posterior[i].weight = moved[i].weight / total * l;
-      p_o += posterior[i].weight;
+      p_o += moved[i].weight / total * l;
+      posterior[i].weight = moved[i].weight / total * post;
     }
     if (p_o <= 0) continue;
-    // Without negative information an empty observation leaves the
-    // filter's belief unchanged.
-    if (unchanged)
-      for (size_t i = 0; i < moved.size(); ++i) posterior[i].weight = moved[i].weight;
     filter.SetParticles(posterior);
     expected += p_o * filter.Entropy();
   }
   return expected;
 }
 
+// Eq 19 for one action: every particle moved by ApplyAction, every outcome
+// a moved particle predicts; without negative information an empty
+// observation leaves the filter's belief unchanged (factor 1).
+double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
+                                 std::span<const localize::Particle> particles,
+                                 const Action& action) {
+  std::vector<localize::Particle> moved;
+  std::vector<int> predicted, outcomes;
+  for (const localize::Particle& x : particles) {
+    Pose2 pose = ApplyAction(p.map, x.pose, action).pose;
+    moved.push_back({pose, x.weight});
+    predicted.push_back(p.predictor.Predict(pose));
+    if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
+      outcomes.push_back(predicted.back());
+  }
+  const ConfusionModel& c = planner.confusion();
+  auto likelihood = [&](size_t o, size_t i) { return c.Likelihood(outcomes[o], predicted[i]); };
+  auto factor = [&](size_t o, size_t i) {
+    const bool ignored =
+        !c.EmptyObservationInforms() && p.predictor.observation(outcomes[o]).sightings.empty();
+    return ignored ? 1.0 : likelihood(o, i);
+  };
+  return BruteForceExpectation(p.map, planner, moved, outcomes.size(), likelihood, factor);
+}
+
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
   for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
     Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
-    PlannerOptions po;
-    po.partition_rest = true;
-    Planner planner(p.predictor, po);
+    Planner planner(p.predictor);
     ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
     std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
                                                          Straddling(p.map, 2, 3, 300, 8),
@@ -176,15 +171,13 @@ TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
 // Eq 19 applied to two frames, the slow way: every particle moved by
 // `first` then `second` (ApplyAction twice), each frame predicted where it is
 // taken, every joint outcome (o1, o2) with p((o1, o2) | x) = p(o1 | x1)
-// p(o2 | x2), plus one lumped rest; the posterior's histogram entropy from
-// the particle filter. Without negative information an empty frame adds no
-// factor to the posterior (the filter ignores it).
+// p(o2 | x2), plus one lumped rest. Without negative information an empty
+// frame adds no factor to the posterior (the filter ignores it).
 double BruteForceTwoSteps(const Paper& p, const Planner& planner,
                           std::span<const localize::Particle> particles, const Action& first,
                           const Action& second) {
   std::vector<localize::Particle> moved;
   std::vector<std::pair<int, int>> predicted, outcomes;
-  double total = 0;
   for (const localize::Particle& x : particles) {
     Pose2 one = ApplyAction(p.map, x.pose, first).pose;
     Pose2 two = ApplyAction(p.map, one, second).pose;
@@ -192,71 +185,22 @@ double BruteForceTwoSteps(const Paper& p, const Planner& planner,
     predicted.push_back({p.predictor.Predict(one), p.predictor.Predict(two)});
     if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
       outcomes.push_back(predicted.back());
-    total += x.weight;
   }
   const ConfusionModel& c = planner.confusion();
   auto informs = [&](int id) {
     return c.EmptyObservationInforms() || !p.predictor.observation(id).sightings.empty();
   };
-  auto set_informs = [&](int set) { return c.EmptyObservationInforms() || !c.ClassSetEmpty(set); };
-  // Unlisted outcomes by the pair of class multisets.
-  std::vector<std::pair<int, int>> keys;
-  for (const auto& [a, b] : predicted)
-    for (const auto& [s1, q1] : c.DetectedClassSets(a))
-      for (const auto& [s2, q2] : c.DetectedClassSets(b))
-        if (std::find(keys.begin(), keys.end(), std::pair{s1, s2}) == keys.end())
-          keys.push_back({s1, s2});
-  auto key_of = [&](const std::pair<int, int>& o) {
-    return std::pair{c.ClassSetOf(o.first), c.ClassSetOf(o.second)};
+  auto likelihood = [&](size_t o, size_t i) {
+    return c.Likelihood(outcomes[o].first, predicted[i].first) *
+           c.Likelihood(outcomes[o].second, predicted[i].second);
   };
-  localize::ParticleFilterOptions fo;
-  fo.bin_xy = planner.options().bin_xy;
-  fo.bin_theta = planner.options().bin_theta;
-  localize::ParticleFilter filter(p.map, fo);
-  double expected = 0;
-  const size_t listed = outcomes.size(), refined = listed + keys.size();
-  for (size_t o = 0; o <= refined; ++o) {
-    std::vector<localize::Particle> posterior = moved;
-    double p_o = 0;
-    for (size_t i = 0; i < moved.size(); ++i) {
-      const auto [g1, g2] = predicted[i];
-      auto listed_l = [&](const std::pair<int, int>& q) {
-        return c.Likelihood(q.first, g1) * c.Likelihood(q.second, g2);
-      };
-      auto listed_post = [&](const std::pair<int, int>& q) {
-        return (informs(q.first) ? c.Likelihood(q.first, g1) : 1.0) *
-               (informs(q.second) ? c.Likelihood(q.second, g2) : 1.0);
-      };
-      auto unlisted = [&](const std::pair<int, int>& k, bool for_post) {
-        double l = for_post
-                       ? (set_informs(k.first) ? c.ClassSetProbability(k.first, g1) : 1.0) *
-                             (set_informs(k.second) ? c.ClassSetProbability(k.second, g2) : 1.0)
-                       : c.ClassSetProbability(k.first, g1) * c.ClassSetProbability(k.second, g2);
-        for (const auto& q : outcomes)
-          if (key_of(q) == k) l -= for_post ? listed_post(q) : listed_l(q);
-        return std::max(0.0, l);
-      };
-      double l, post;
-      if (o < listed) {
-        l = listed_l(outcomes[o]);
-        post = listed_post(outcomes[o]);
-      } else if (o < refined) {
-        l = unlisted(keys[o - listed], false);
-        post = unlisted(keys[o - listed], true);
-      } else {
-        l = 1;
-        for (const auto& q : outcomes) l -= listed_l(q);
-        for (const auto& k : keys) l -= unlisted(k, false);
-        post = l = std::max(0.0, l);
-      }
-      p_o += moved[i].weight / total * l;
-      posterior[i].weight = moved[i].weight / total * post;
-    }
-    if (p_o <= 0) continue;
-    filter.SetParticles(posterior);
-    expected += p_o * filter.Entropy();
-  }
-  return expected;
+  auto factor = [&](size_t o, size_t i) {
+    return (informs(outcomes[o].first) ? c.Likelihood(outcomes[o].first, predicted[i].first)
+                                       : 1.0) *
+           (informs(outcomes[o].second) ? c.Likelihood(outcomes[o].second, predicted[i].second)
+                                        : 1.0);
+  };
+  return BruteForceExpectation(p.map, planner, moved, outcomes.size(), likelihood, factor);
 }
 
 // Lookahead 2 scores each action by its best sequence "action, then forward
@@ -267,7 +211,9 @@ TEST(PlannerTest, LookaheadScoresTheBestTwoStepSequenceByEq19OnBothFrames) {
   for (double p_far : {0.0, 0.5}) {
     Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
     PlannerOptions o;
-    o.partition_rest = true;
+    // Free forward moves: a second frame never lowers the expected gain
+    // (more observations, more mutual information), so sequences win.
+    o.actions.forward_cost = 0;
     Planner greedy(p.predictor, o);
     o.lookahead = 2;
     Planner planner(p.predictor, o);

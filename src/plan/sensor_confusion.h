@@ -84,29 +84,6 @@ class ConfusionModel {
   // p_detect and negative_information is on.
   bool EmptyObservationInforms() const { return empty_informs_; }
 
-  // Class multisets: what is left of an observation when its symbols are
-  // dropped (the sorted classes of its sightings), interned over the
-  // predictor's observations and the subsets of their sightings. The
-  // planner partitions the outcomes no particle predicts exactly by them
-  // (planner.h), since p(classes(o) = C | o') has a closed form: the
-  // sightings detected (p_detect each, the rest missed) plus false
-  // positives, a Poisson number of mean lambda, each of a uniform class.
-  int ClassSetOf(int observation) const { return class_set_of_[observation]; }
-  bool ClassSetEmpty(int set) const { return class_sets_[set].empty(); }
-  int class_set_count() const { return static_cast<int>(class_sets_.size()); }
-  // (class set, probability) of the detected sightings of `predicted`,
-  // without false positives; empty when it has more than kMaxClassSetSightings.
-  const std::vector<std::pair<int, double>>& DetectedClassSets(int predicted) const {
-    return detected_[predicted];
-  }
-  // p(classes(o) = set | predicted), false positives included (0 for an
-  // observation of more than kMaxClassSetSightings sightings).
-  double ClassSetProbability(int set, int predicted) const;
-  // p(the false positives' classes are `extra` \ `base`), 0 unless base is a
-  // sub-multiset of extra.
-  double FalsePositiveClasses(int base, int extra) const;
-  static constexpr int kMaxClassSetSightings = 12;
-
  private:
   // p(reported symbol | true symbol) for a set of `count` symbols.
   double SymbolProbability(int reported, int truth, int count, bool circular) const;
@@ -117,9 +94,6 @@ class ConfusionModel {
   std::vector<double> detect_;  // p_detect by distance symbol
   const char* detect_source_ = "default";
   bool empty_informs_ = false;
-  std::vector<std::vector<int>> class_sets_;                   // sorted class indices
-  std::vector<int> class_set_of_;                              // by observation id
-  std::vector<std::vector<std::pair<int, double>>> detected_;  // by observation id
 };
 
 }  // namespace semloc::plan

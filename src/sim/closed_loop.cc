@@ -1,10 +1,12 @@
 #include "sim/closed_loop.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <numeric>
@@ -23,10 +25,16 @@ namespace {
 class PolicyRunner {
  public:
   PolicyRunner(Policy policy, const std::vector<plan::Action>& actions,
-               const plan::Planner* planner, uint64_t seed)
-      : policy_(policy), actions_(actions), planner_(planner), rng_(seed) {
+               const plan::Planner* planner, bool revisit_views, uint64_t seed)
+      : policy_(policy),
+        actions_(actions),
+        planner_(planner),
+        revisit_views_(revisit_views),
+        rng_(seed) {
     for (size_t i = 0; i < actions_.size(); ++i)
       (actions_[i].kind == plan::Action::Kind::kTurn ? turns_ : forwards_).push_back(i);
+    viewed_.fill(false);
+    viewed_[0] = true;  // the first frame's view
   }
 
   const plan::Action& Choose(const std::vector<localize::Particle>& particles, bool blocked) {
@@ -42,10 +50,32 @@ class PolicyRunner {
     std::vector<plan::ActionScore> ranked = planner_->Rank(particles);
     for (const plan::ActionScore& s : ranked) {
       if (blocked && s.action.kind == plan::Action::Kind::kForward) continue;
+      if (!revisit_views_ && s.action.kind == plan::Action::Kind::kTurn &&
+          viewed_[(heading_ + s.action.sector) % 8])
+        continue;
       for (const plan::Action& a : actions_)
-        if (a.name == s.action.name) return a;
+        if (a.name == s.action.name) return last_gain_ = s.information_gain, a;
     }
+    // Every view of this spot taken and forward blocked: the planner's best turn.
+    for (const plan::ActionScore& s : ranked)
+      if (s.action.kind == plan::Action::Kind::kTurn)
+        for (const plan::Action& a : actions_)
+          if (a.name == s.action.name) return last_gain_ = s.information_gain, a;
     return actions_[turns_.empty() ? 0 : turns_.front()];
+  }
+  // Active policy: the planner's information gain (eq 17) of the last choice.
+  double last_gain() const { return last_gain_; }
+
+  // What the robot did: a turn takes the view of its new heading sector (relative to
+  // the spot's first heading); a forward move that went anywhere starts a new spot.
+  void Executed(const plan::Action& action, bool blocked) {
+    if (action.kind == plan::Action::Kind::kTurn) {
+      heading_ = (heading_ + action.sector) % 8;
+    } else if (!blocked) {
+      viewed_.fill(false);
+      heading_ = 0;
+    }
+    viewed_[heading_] = true;
   }
 
  private:
@@ -54,21 +84,43 @@ class PolicyRunner {
   Policy policy_;
   const std::vector<plan::Action>& actions_;
   const plan::Planner* planner_;
+  bool revisit_views_;
   std::mt19937_64 rng_;
   std::vector<size_t> turns_, forwards_;
+  // Active policy: the heading sectors viewed from the current spot, relative to the
+  // heading the robot had when it got there.
+  std::array<bool, 8> viewed_;
+  int heading_ = 0;
+  double last_gain_ = 0;
 };
 
-// Share of the weight in the heaviest cluster and that cluster's mean.
-bool Localized(const localize::ParticleFilter& pf, const Pose2& truth,
-               const SuccessCriterion& success, double* error) {
+// The belief against the truth (the success test and the failure analysis).
+BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, double* error) {
   localize::Estimate e = pf.ComputeEstimate();
+  BeliefCheck b;
   double total = 0;
-  for (const localize::Particle& p : pf.particles()) total += p.weight;
+  b.nearest_particle = std::numeric_limits<double>::infinity();
+  for (const localize::Particle& p : pf.particles()) {
+    total += p.weight;
+    b.nearest_particle =
+        std::min(b.nearest_particle, (p.pose.position() - truth.position()).Norm());
+  }
   *error = (e.pose.position() - truth.position()).Norm();
-  if (e.hypotheses.empty() || total <= 0) return false;
+  b.clusters = static_cast<int>(e.hypotheses.size());
+  if (e.hypotheses.empty() || total <= 0) {
+    b.top_error = std::numeric_limits<double>::infinity();
+    return b;
+  }
   const localize::Hypothesis& top = e.hypotheses.front();
-  double d = (top.pose.position() - truth.position()).Norm();
-  return top.weight / total >= success.cluster_weight && d <= success.radius;
+  b.top_weight = top.weight / total;
+  b.top_error = (top.pose.position() - truth.position()).Norm();
+  return b;
+}
+
+// Issue 7 item 5: the heaviest cluster holds >= cluster_weight of the weight
+// and its mean lies within radius of the truth.
+bool Localized(const BeliefCheck& b, const SuccessCriterion& success) {
+  return b.top_weight >= success.cluster_weight && b.top_error <= success.radius;
 }
 
 struct Worker {
@@ -89,8 +141,9 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   localize::ParticleFilter pf(map, fo);
   pf.InitGlobal();
   localize::ContextualModel model(map, o.measurement);
-  PolicyRunner policy(o.policy, actions, planner, TrialSeed(o.seed, trial, 2));
+  PolicyRunner policy(o.policy, actions, planner, o.revisit_views, TrialSeed(o.seed, trial, 2));
 
+  double realized_gain = 0;
   auto process = [&](const log::Frame& frame) {
     if (frames) frames->push_back(frame);
     std::vector<log::Detection> accepted;
@@ -103,8 +156,14 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     }
     r.detections += static_cast<int>(frame.detections.size());
     if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
+    const double moved_entropy = pf.Entropy();
     model.BeginFrame(accepted);
-    pf.Update(model);
+    const localize::UpdateResult u = pf.Update(model);
+    // Eq 17 as realised: the moved belief's entropy minus the updated one's
+    // (after the filter's resampling, which keeps each bin's mass up to
+    // sampling noise, and its recovery injection, which adds entropy).
+    realized_gain = moved_entropy - pf.Entropy();
+    r.injected += u.injected;
   };
 
   log::Frame frame = sim.Observe();
@@ -112,7 +171,8 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   int run = 0;  // consecutive localized frames
   bool blocked = false;
   for (int step = 0;; ++step) {
-    if (Localized(pf, sim.pose(), o.success, &r.final_error)) {
+    r.final_belief = CheckBelief(pf, sim.pose(), &r.final_error);
+    if (Localized(r.final_belief, o.success)) {
       if (++run >= o.success.consecutive && !r.success) {
         r.success = true;
         r.steps = step - o.success.consecutive + 1;
@@ -129,10 +189,20 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     ++r.decisions;
     StepResult s = sim.Execute(action);
     blocked = s.blocked;
-    ++r.steps_run;
+    policy.Executed(action, s.blocked);
     process(s.frame);
+    if (o.policy == Policy::kActive) {
+      GainRecord& g = action.kind == plan::Action::Kind::kTurn ? r.turn_gains : r.forward_gains;
+      ++g.actions;
+      g.expected += policy.last_gain();
+      g.realized += realized_gain;
+    }
+    if (action.kind == plan::Action::Kind::kForward) ++r.forward_moves;
+    r.blocked_moves += s.blocked ? 1 : 0;
+    ++r.steps_run;
   }
   if (!r.success) r.steps = o.max_steps;
+  r.failure = ClassifyFailure(r.success, r.final_belief, o.success);
   return r;
 }
 
@@ -170,6 +240,29 @@ localize::OdometryNoise FilterOdometryNoise(const localize::OdometryNoise& actua
   auto at_least = [](double a) { return std::max(a, kMinFilterOdometryNoise); };
   return {at_least(actual.alpha1), at_least(actual.alpha2), at_least(actual.alpha3),
           at_least(actual.alpha4)};
+}
+
+FailureKind ClassifyFailure(bool success, const BeliefCheck& b, const SuccessCriterion& c) {
+  if (success) return FailureKind::kNone;
+  if (b.nearest_particle > c.radius) return FailureKind::kTruthLost;
+  if (b.top_error <= 2 * c.radius) return FailureKind::kPrecision;
+  return b.top_weight >= c.cluster_weight ? FailureKind::kWrongPlace : FailureKind::kMultimodal;
+}
+
+const char* FailureKindName(FailureKind kind) {
+  switch (kind) {
+    case FailureKind::kNone:
+      return "none";
+    case FailureKind::kTruthLost:
+      return "truth_lost";
+    case FailureKind::kWrongPlace:
+      return "wrong_place";
+    case FailureKind::kMultimodal:
+      return "multimodal";
+    case FailureKind::kPrecision:
+      return "precision";
+  }
+  return "?";
 }
 
 Policy ParsePolicy(const std::string& name) {

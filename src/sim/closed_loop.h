@@ -69,6 +69,10 @@ struct ClosedLoopOptions {
   // filter.odometry; see FilterOdometryNoise.
   bool filter_knows_odometry_noise = true;
   plan::PlannerOptions planner;
+  // Active policy: false leaves out a turn to a heading sector already viewed
+  // from the current spot (since the last forward move that went anywhere);
+  // see the header comment. true: every turn the planner ranks.
+  bool revisit_views = false;
   SuccessCriterion success;
 };
 
@@ -79,6 +83,36 @@ struct ClosedLoopOptions {
 inline constexpr double kMinFilterOdometryNoise = 0.01;
 localize::OdometryNoise FilterOdometryNoise(const localize::OdometryNoise& actual);
 
+// Why a trial failed, from the belief after its last frame (issue 7
+// diagnosis; docs/simulator.md "Failures"). "Near the truth" is within
+// 2 x SuccessCriterion::radius of it.
+enum class FailureKind {
+  kNone,        // the trial succeeded
+  kTruthLost,   // no particle within radius of the truth (depletion)
+  kWrongPlace,  // the heaviest cluster holds >= cluster_weight but lies far from the truth
+  kMultimodal,  // the heaviest cluster is far from the truth and holds < cluster_weight
+  kPrecision,   // the heaviest cluster is near the truth but too light or its mean > radius
+};
+const char* FailureKindName(FailureKind kind);
+
+// The filter's belief against the truth after one frame.
+struct BeliefCheck {
+  double top_weight = 0;        // share of the weight in the heaviest cluster
+  double top_error = 0;         // metres, the heaviest cluster's mean vs the truth
+  double nearest_particle = 0;  // metres, the particle nearest the truth
+  int clusters = 0;             // clusters of ComputeEstimate (at most 5 listed)
+};
+
+// The active policy's expected information gain (eq 17, as the planner
+// computed it for the action it chose) against the gain the filter realised
+// on the frame after the action: its entropy (eq 15) after the motion update
+// minus after the measurement update (resampling and recovery injection
+// included), summed over the actions of one kind.
+struct GainRecord {
+  int actions = 0;
+  double expected = 0, realized = 0;  // nats, sums
+};
+
 struct TrialResult {
   int trial = 0;
   bool success = false;
@@ -88,8 +122,16 @@ struct TrialResult {
   double plan_ms = 0;      // total time the policy took to decide
   int decisions = 0;
   int detections = 0, rejected = 0;
+  int forward_moves = 0, blocked_moves = 0;  // executed forward actions, of which blocked
+  GainRecord turn_gains, forward_gains;      // active policy only
+  int injected = 0;                          // random particles the filter's recovery injected
+  BeliefCheck final_belief;                  // after the last frame
+  FailureKind failure = FailureKind::kNone;
   Pose2 start;
 };
+
+// The failure kind of a trial that ended with belief `b` (kNone if success).
+FailureKind ClassifyFailure(bool success, const BeliefCheck& b, const SuccessCriterion& criterion);
 
 struct ClosedLoopSummary {
   std::string policy;

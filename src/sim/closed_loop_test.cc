@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <memory>
+#include <numbers>
 
 #include "common/error.h"
 #include "contextmap/contextual_map.h"
@@ -125,6 +129,79 @@ TEST_F(ClosedLoopTest, RecordRunGivesALogWithTruthForEveryStep) {
     ASSERT_TRUE(frames[i].truth.has_value());
   }
   EXPECT_EQ(r.steps_run, 12);
+}
+
+// The heading sectors (relative to the spot's first heading) that the active
+// policy's recorded run views from each spot it stands at: a frame's odometry
+// is the command scaled by the part of it the robot made (a turn's dtheta is
+// sector x pi/4; an unblocked forward move's dx is a whole number of steps,
+// and it starts a new spot). Returns how many views repeated
+// one already taken from the same spot while another sector was still unseen.
+int RepeatedViews(const std::vector<log::Frame>& frames, double step_length) {
+  std::array<bool, 8> viewed{};
+  viewed[0] = true;
+  int heading = 0, repeats = 0;
+  for (size_t i = 1; i < frames.size(); ++i) {
+    const log::Odometry& odom = frames[i].odom;
+    const double steps = odom.dx / step_length;
+    if (odom.dx > 0 && std::abs(steps - std::round(steps)) < 1e-9) {
+      viewed.fill(false);
+      heading = 0;
+    } else if (odom.dtheta != 0) {
+      const bool unseen_left = std::find(viewed.begin(), viewed.end(), false) != viewed.end();
+      const int sector = static_cast<int>(std::lround(odom.dtheta / (std::numbers::pi / 4)));
+      heading = ((heading + sector) % 8 + 8) % 8;
+      if (viewed[heading] && unseen_left) ++repeats;
+    }
+    viewed[heading] = true;
+  }
+  return repeats;
+}
+
+// The active policy does not turn back to a view it already took from the
+// spot it stands at (ClosedLoopOptions::revisit_views false); allowed to, the
+// greedy planner does so (the behaviour the option removes: the gain of
+// re-looking kept beating a move).
+TEST_F(ClosedLoopTest, ActivePolicyTakesEachViewOfASpotOnce) {
+  ClosedLoopOptions o = Small(Policy::kActive);
+  o.max_steps = 30;
+  int repeats_allowed = 0;
+  for (uint64_t seed : {1, 2, 3}) {
+    o.seed = seed;
+    o.revisit_views = false;
+    EXPECT_EQ(RepeatedViews(RecordRun(map_, predictor_.get(), o), map_.step_length), 0) << seed;
+    o.revisit_views = true;
+    repeats_allowed += RepeatedViews(RecordRun(map_, predictor_.get(), o), map_.step_length);
+  }
+  EXPECT_GT(repeats_allowed, 0);
+}
+
+// Failure kinds from the belief after the last frame (closed_loop.h).
+TEST(ClassifyFailureTest, KindsFollowTheBeliefAgainstTheTruth) {
+  SuccessCriterion c;  // 0.8 of the weight within 1 m
+  EXPECT_EQ(ClassifyFailure(true, {}, c), FailureKind::kNone);
+  EXPECT_EQ(ClassifyFailure(false, {0.9, 12.0, 3.0, 2}, c), FailureKind::kTruthLost);
+  EXPECT_EQ(ClassifyFailure(false, {0.9, 12.0, 0.2, 2}, c), FailureKind::kWrongPlace);
+  EXPECT_EQ(ClassifyFailure(false, {0.5, 12.0, 0.2, 4}, c), FailureKind::kMultimodal);
+  EXPECT_EQ(ClassifyFailure(false, {0.6, 0.4, 0.1, 3}, c), FailureKind::kPrecision);
+  EXPECT_EQ(ClassifyFailure(false, {0.95, 1.5, 0.1, 1}, c), FailureKind::kPrecision);
+  EXPECT_STREQ(FailureKindName(FailureKind::kWrongPlace), "wrong_place");
+}
+
+// Every executed action of an active trial is recorded with the planner's
+// expected gain and the gain the filter realised; other policies record none.
+TEST_F(ClosedLoopTest, ActiveTrialsRecordExpectedAndRealisedGains) {
+  ClosedLoopOptions o = Small(Policy::kActive);
+  ClosedLoopSummary s = RunClosedLoop(map_, predictor_.get(), o);
+  for (const TrialResult& r : s.results) {
+    EXPECT_EQ(r.turn_gains.actions + r.forward_gains.actions, r.steps_run) << r.trial;
+    EXPECT_EQ(r.forward_gains.actions, r.forward_moves) << r.trial;
+    EXPECT_GE(r.turn_gains.expected + r.forward_gains.expected, 0) << r.trial;
+    EXPECT_NE(r.failure == FailureKind::kNone, !r.success) << r.trial;
+  }
+  ClosedLoopSummary random = RunClosedLoop(map_, nullptr, Small(Policy::kRandom));
+  for (const TrialResult& r : random.results)
+    EXPECT_EQ(r.turn_gains.actions + r.forward_gains.actions, 0);
 }
 
 TEST_F(ClosedLoopTest, BadOptionsAreInputErrors) {

@@ -7,8 +7,6 @@
 //  - BM_RankUnshared: Rank with PlannerOptions::share_work off (every action
 //    recomputes its logs and turned poses, as the planner did before the
 //    shared work; the same results, tested to 1e-12 in planner_test);
-//  - BM_RankPartitioned: Rank with PlannerOptions::partition_rest on (the
-//    outcomes no particle predicts partitioned by class multiset, an option);
 //  - BM_RankLookahead: Rank with PlannerOptions::lookahead 2 (each action
 //    scored by the best sequence "action, then forward 1..K"): an option,
 //    timed separately from the one-step target;
@@ -47,7 +45,7 @@ struct MapSetup {
   map::Map map;
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<ObservationPredictor> predictor;
-  std::unique_ptr<Planner> planner, unshared, lookahead, partitioned;
+  std::unique_ptr<Planner> planner, unshared, lookahead;
 
   explicit MapSetup(const std::string& relative) {
     map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/" + relative);
@@ -59,9 +57,6 @@ struct MapSetup {
     o.lookahead = 2;
     lookahead = std::make_unique<Planner>(*predictor, o);
     o.lookahead = 1;
-    o.partition_rest = true;
-    partitioned = std::make_unique<Planner>(*predictor, o);
-    o.partition_rest = false;
     o.share_work = false;
     unshared = std::make_unique<Planner>(*predictor, o);
   }
@@ -175,23 +170,19 @@ bool Agree(benchmark::State& state, const Planner& planner,
   return true;
 }
 
-enum class Variant { kShared, kUnshared, kLookahead, kPartitioned };
+enum class Variant { kShared, kUnshared, kLookahead };
 
 void RunRank(benchmark::State& state, Variant variant) {
   Setup& s = Shared();
   const int which = static_cast<int>(state.range(0));
   const MapSetup& m = MapOf(s, which);
-  const Planner& planner = variant == Variant::kShared        ? *m.planner
-                           : variant == Variant::kUnshared    ? *m.unshared
-                           : variant == Variant::kPartitioned ? *m.partitioned
-                                                              : *m.lookahead;
+  const Planner& planner = variant == Variant::kShared     ? *m.planner
+                           : variant == Variant::kUnshared ? *m.unshared
+                                                           : *m.lookahead;
   const std::vector<localize::Particle>& particles = Particles(s, which);
-  // The brute force here checks the one lumped rest (the partitioned rest
-  // and the sequences are checked in planner_test against brute-force
-  // updates).
-  if (variant != Variant::kLookahead && variant != Variant::kPartitioned &&
-      !Agree(state, planner, particles))
-    return;
+  // The sequences are checked in planner_test against a brute-force
+  // two-frame update.
+  if (variant != Variant::kLookahead && !Agree(state, planner, particles)) return;
   for (auto _ : state) {
     std::vector<ActionScore> ranked = planner.Rank(particles);
     if (ranked.size() != 12 || !std::isfinite(ranked[0].utility)) {
@@ -208,7 +199,6 @@ void RunRank(benchmark::State& state, Variant variant) {
 void BM_Rank(benchmark::State& state) { RunRank(state, Variant::kShared); }
 void BM_RankUnshared(benchmark::State& state) { RunRank(state, Variant::kUnshared); }
 void BM_RankLookahead(benchmark::State& state) { RunRank(state, Variant::kLookahead); }
-void BM_RankPartitioned(benchmark::State& state) { RunRank(state, Variant::kPartitioned); }
 
 void BM_BruteForce(benchmark::State& state) {
   Setup& s = Shared();
@@ -225,7 +215,6 @@ void BM_BruteForce(benchmark::State& state) {
 BENCHMARK(BM_Rank)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankUnshared)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankLookahead)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RankPartitioned)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BruteForce)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Keeps the CPU time per iteration of every run for the summary.
@@ -266,9 +255,6 @@ int main(int argc, char** argv) {
     if (unshared != reporter.ms_.end())
       std::printf("; unshared %.3f ms, speedup %.2f x", unshared->second,
                   unshared->second / rank->second);
-    auto partitioned = reporter.ms_.find("BM_RankPartitioned" + arg);
-    if (partitioned != reporter.ms_.end())
-      std::printf("; partitioned rest %.3f ms", partitioned->second);
     auto lookahead = reporter.ms_.find("BM_RankLookahead" + arg);
     if (lookahead != reporter.ms_.end())
       std::printf("; lookahead 2 %.3f ms = %.2f x one-step", lookahead->second,
