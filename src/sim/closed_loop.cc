@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "context/symbol_model.h"
 #include "filter/plausibility_filter.h"
 #include "localize/measurement_model.h"
 #include "plan/actions.h"
@@ -51,16 +52,14 @@ class PolicyRunner {
     for (const plan::ActionScore& s : ranked) {
       if (blocked && s.action.kind == plan::Action::Kind::kForward) continue;
       if (!revisit_views_ && s.action.kind == plan::Action::Kind::kTurn &&
-          viewed_[(heading_ + s.action.sector) % 8])
+          viewed_[(heading_ + s.action.sector) % kSectors])
         continue;
-      for (const plan::Action& a : actions_)
-        if (a.name == s.action.name) return last_gain_ = s.information_gain, a;
+      if (const plan::Action* a = Chosen(s)) return *a;
     }
     // Every view of this spot taken and forward blocked: the planner's best turn.
     for (const plan::ActionScore& s : ranked)
       if (s.action.kind == plan::Action::Kind::kTurn)
-        for (const plan::Action& a : actions_)
-          if (a.name == s.action.name) return last_gain_ = s.information_gain, a;
+        if (const plan::Action* a = Chosen(s)) return *a;
     return actions_[turns_.empty() ? 0 : turns_.front()];
   }
   // Active policy: the planner's information gain (eq 17) of the last choice.
@@ -70,7 +69,7 @@ class PolicyRunner {
   // the spot's first heading); a forward move that went anywhere starts a new spot.
   void Executed(const plan::Action& action, bool blocked) {
     if (action.kind == plan::Action::Kind::kTurn) {
-      heading_ = (heading_ + action.sector) % 8;
+      heading_ = (heading_ + action.sector) % kSectors;
     } else if (!blocked) {
       viewed_.fill(false);
       heading_ = 0;
@@ -79,6 +78,19 @@ class PolicyRunner {
   }
 
  private:
+  static constexpr int kSectors = context::kBearingSectors;
+
+  // The configured action the planner scored as `s` (null if none is), and
+  // its expected gain remembered for last_gain().
+  const plan::Action* Chosen(const plan::ActionScore& s) {
+    for (const plan::Action& a : actions_) {
+      if (a.name == s.action.name) {
+        last_gain_ = s.information_gain;
+        return &a;
+      }
+    }
+    return nullptr;
+  }
   size_t Uniform(size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(rng_); }
 
   Policy policy_;
@@ -89,7 +101,7 @@ class PolicyRunner {
   std::vector<size_t> turns_, forwards_;
   // Active policy: the heading sectors viewed from the current spot, relative to the
   // heading the robot had when it got there.
-  std::array<bool, 8> viewed_;
+  std::array<bool, kSectors> viewed_;
   int heading_ = 0;
   double last_gain_ = 0;
 };
@@ -156,13 +168,15 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     }
     r.detections += static_cast<int>(frame.detections.size());
     if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
-    const double moved_entropy = pf.Entropy();
+    // Eq 17 as realised (recorded for the active policy only): the moved
+    // belief's entropy minus the updated one's (after the filter's
+    // resampling, which keeps each bin's mass up to sampling noise, and its
+    // recovery injection, which adds entropy).
+    const bool record_gain = o.policy == Policy::kActive;
+    const double moved_entropy = record_gain ? pf.Entropy() : 0;
     model.BeginFrame(accepted);
     const localize::UpdateResult u = pf.Update(model);
-    // Eq 17 as realised: the moved belief's entropy minus the updated one's
-    // (after the filter's resampling, which keeps each bin's mass up to
-    // sampling noise, and its recovery injection, which adds entropy).
-    realized_gain = moved_entropy - pf.Entropy();
+    if (record_gain) realized_gain = moved_entropy - pf.Entropy();
     r.injected += u.injected;
   };
 
