@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
+#include "localize/motion_model.h"
 #include "map/map.h"
 #include "plan/planner.h"
 
@@ -26,6 +27,10 @@ struct PlanArgs {
   double bin_theta_degrees = 10.0;
   double p_detect = plan::kDefaultPDetect;
   bool p_detect_given = false;  // --p-detect overrides the map's camera
+  // The filter's odometry noise the particles move with (plan/planner.h
+  // "Motion noise"): alpha1..4 all this value; default the localizer's.
+  double odometry_noise = localize::OdometryNoise{}.alpha1;
+  bool noise_free_moves = false;
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -34,6 +39,12 @@ void RunPlan(PlanArgs a) {
     ThrowInput("plan: --bin-theta must be a number of degrees > 0");
   a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
   if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
+  if (!std::isfinite(a.odometry_noise) || a.odometry_noise < 0)
+    ThrowInput("plan: --odometry-noise must be a finite number >= 0");
+  if (!a.noise_free_moves) {
+    const double n = a.odometry_noise;
+    a.options.motion_noise = localize::OdometryNoise{n, n, n, n};
+  }
   map::Map map = map::LoadMap(a.map_path);
   localize::BeliefFile belief = localize::ReadBeliefFile(a.belief_path);
   if (!belief.map.empty() && belief.map != map.name)
@@ -115,6 +126,13 @@ void RegisterPlanCommands(CLI::App& app) {
   cmd->add_option("--bin-theta", args->bin_theta_degrees,
                   "entropy histogram heading bin, degrees (eq 15)")
       ->capture_default_str();
+  cmd->add_option("--odometry-noise", args->odometry_noise,
+                  "the filter's odometry noise alpha1..4 (localize/motion_model.h): each\n"
+                  "particle's heading after an action gets that move's heading noise")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_flag("--noise-free-moves", args->noise_free_moves,
+                "move the particles without motion noise (the planner before session 6)");
   AddFormatOption(cmd, &args->format);
   cmd->callback([args, p_detect] {
     args->p_detect_given = p_detect->count() > 0;

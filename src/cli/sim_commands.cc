@@ -8,13 +8,16 @@
 //   semloc sim scene --map MAP --out-dir DIR         figs 5 and 6 as PNGs
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
 #include <thread>
+#include <utility>
 
 #include "cli/commands.h"
 #include "cli/output.h"
@@ -26,6 +29,7 @@
 #include "log/detection_log.h"
 #include "plan/observation_predictor.h"
 #include "sim/closed_loop.h"
+#include "sim/gain_calibration.h"
 #include "sim/paper_scene.h"
 #endif
 
@@ -41,13 +45,18 @@ struct SimArgs {
   double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
-  bool revisit_views = false;
+  bool revisit_views = false, plan_noise_free_moves = false;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
   OutputFormat format = OutputFormat::kTable;
 };
 
 sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.particles < 1) ThrowInput("sim: --particles must be at least 1");
+  // CLI11's range check lets NaN through (every comparison with it is false).
+  if (!std::isfinite(a.plan_bin_xy) || a.plan_bin_xy <= 0)
+    ThrowInput("sim: --plan-bin-xy must be a finite number of metres > 0");
+  if (!std::isfinite(a.plan_bin_theta_deg) || a.plan_bin_theta_deg <= 0)
+    ThrowInput("sim: --plan-bin-theta must be a finite number of degrees > 0");
   sim::ClosedLoopOptions o;
   o.policy = policy;
   o.trials = a.trials;
@@ -66,6 +75,7 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.planner.actions.max_forward_steps = a.forward_steps;
   o.planner.lookahead = a.lookahead;
   o.revisit_views = a.revisit_views;
+  o.planner_knows_motion_noise = !a.plan_noise_free_moves;
   o.planner.bin_theta = a.plan_bin_theta_deg * std::numbers::pi / 180;
   o.planner.bin_xy = a.plan_bin_xy;
   return o;
@@ -190,6 +200,86 @@ void WriteLog(const SimArgs& a) {
   std::cout << j.dump(2) << "\n";
 }
 
+struct CalibrateArgs {
+  SimArgs sim;  // map, particles, seed, noise and filter switches as `semloc sim`
+  sim::GainCalibrationOptions calibration;
+};
+
+void RunCalibration(const CalibrateArgs& a) {
+  map::Map map = map::LoadMap(a.sim.map_path);
+  auto cm = contextmap::ContextualMap::Build(
+      map, a.sim.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.sim.rules_dir);
+  plan::ObservationPredictor predictor(*cm);
+  sim::GainCalibrationOptions c = a.calibration;
+  c.seed = a.sim.seed;
+  const sim::GainCalibration g =
+      sim::CalibrateGains(map, predictor, MakeOptions(a.sim, sim::Policy::kActive), c);
+  Table t;
+  t.columns = {"belief",        "action",          "kind",          "belief_entropy",
+               "expected_gain", "realised_filter", "realised_bayes"};
+  for (const sim::ActionCalibration& r : g.rows)
+    t.rows.push_back({static_cast<int64_t>(r.belief), r.action,
+                      std::string(r.turn ? "turn" : "forward"), r.belief_entropy, r.expected_gain,
+                      r.realised_filter, r.realised_bayes});
+  auto means = [](const sim::GainCalibration::Means& m) {
+    return nlohmann::json{{"actions", m.actions},
+                          {"expected_gain", m.expected},
+                          {"realised_filter", m.realised_filter},
+                          {"realised_bayes", m.realised_bayes}};
+  };
+  const OutputFormat format = a.sim.json ? OutputFormat::kJson : a.sim.format;
+  if (format == OutputFormat::kJson) {
+    std::ostringstream rows;
+    PrintTable(t, OutputFormat::kJson, rows);
+    nlohmann::json j = {
+        {"map", a.sim.map_path},        {"seed", a.sim.seed},
+        {"beliefs", c.beliefs},         {"draws", c.draws},
+        {"particles", a.sim.particles}, {"forward", means(g.forward)},
+        {"turn", means(g.turn)},        {"rows", nlohmann::json::parse(rows.str())}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  PrintTable(t, format, std::cout);
+  if (format == OutputFormat::kTable)
+    for (const auto& [name, m] : {std::pair{"forward", g.forward}, std::pair{"turn", g.turn}})
+      std::cout << name << ": " << m.actions << " actions, expected gain " << m.expected
+                << " nats, realised " << m.realised_filter << " (filter), " << m.realised_bayes
+                << " (filter likelihood on the planner's moved particles)\n";
+}
+
+void RegisterCalibrate(CLI::App* sim) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = sim->add_subcommand(
+      "calibrate",
+      "Does the planner's expected information gain match what the filter takes? For\n"
+      "--beliefs situations (global start, 1..--max-warmup random actions) every action is\n"
+      "scored (eq 17 via eq 19) and executed --draws times from truths drawn from the belief;\n"
+      "prints expected and realised gains per action and their means by kind (nats;\n"
+      "sim/gain_calibration.h, docs/planner.md).");
+  cmd->add_option("--map", args->sim.map_path, "map file (JSON)")->required();
+  cmd->add_option("--beliefs", args->calibration.beliefs, "situations scored")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--draws", args->calibration.draws, "truths drawn per belief and action")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-warmup", args->calibration.max_warmup,
+                  "random actions before a belief is scored: 1..N")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--seed", args->sim.seed, "random seed")->capture_default_str();
+  cmd->add_option("--particles", args->sim.particles, "particles of the filter (KLD maximum)")
+      ->capture_default_str();
+  cmd->add_flag("--plan-noise-free-moves", args->sim.plan_noise_free_moves,
+                "the planner moves its particles without the filter's odometry noise");
+  cmd->add_flag("--no-filter", args->sim.no_filter, "skip the plausibility filter");
+  cmd->add_flag("--noise-free", args->sim.noise_free, "exact motion and detections");
+  cmd->add_option("--rules", args->sim.rules_dir, "rules folder (default: the bundled rules/)");
+  cmd->add_flag("--json", args->sim.json, "print JSON (same as --format json)");
+  AddFormatOption(cmd, &args->sim.format);
+  cmd->callback([args] { RunCalibration(*args); });
+}
+
 struct SceneArgs {
   std::string map_path, out_dir, rules_dir, first_class = "doorplate_a", node;
   int heading = -1, particles = 5000, observations = 3, lookahead = 1;
@@ -290,6 +380,9 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--revisit-views", args->revisit_views,
                 "active policy: allow turns back to a heading already viewed from the current "
                 "spot (default: such turns are left out until the robot has moved)");
+  cmd->add_flag("--plan-noise-free-moves", args->plan_noise_free_moves,
+                "active policy: the planner moves its particles without the filter's odometry "
+                "noise (the planner before session 6; for comparisons)");
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: cores); results do not depend on it");
   cmd->add_flag("--no-filter", args->no_filter,
@@ -313,9 +406,11 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--out", args->out_path, "write one run as a detection log (JSON Lines)");
   AddFormatOption(cmd, &args->format);
   RegisterScene(cmd);
+  RegisterCalibrate(cmd);
   CLI::App* scene = cmd->get_subcommand("scene");
-  cmd->callback([args, scene] {
-    if (scene->parsed()) return;
+  CLI::App* calibrate = cmd->get_subcommand("calibrate");
+  cmd->callback([args, scene, calibrate] {
+    if (scene->parsed() || calibrate->parsed()) return;
     if (args->map_path.empty()) ThrowInput("sim: --map is required");
     if (!args->out_path.empty()) {
       if (args->steps < 1) ThrowInput("sim: --out needs --steps K (K >= 1)");

@@ -2,5 +2,5 @@ semloc_library(common
   SOURCES error.cc diagnostic.cc text.cc geometry.cc json_lines.cc
   DEPS nlohmann_json::nlohmann_json)
 semloc_test(semloc_common_test
-  SOURCES diagnostic_test.cc text_test.cc geometry_test.cc json_lines_test.cc
+  SOURCES diagnostic_test.cc text_test.cc geometry_test.cc json_lines_test.cc counter_random_test.cc
   DEPS semloc_common)

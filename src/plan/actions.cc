@@ -85,6 +85,15 @@ std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, i
   return out;
 }
 
+double HeadingNoiseSd(const Action& action, double step_length,
+                      const localize::OdometryNoise& noise) {
+  const Pose2 increment = action.kind == Action::Kind::kTurn
+                              ? Pose2{0, 0, NormalizeAngle(action.sector * std::numbers::pi / 4)}
+                              : Pose2{step_length * action.steps, 0, 0};
+  const localize::OdometryStep step = localize::MakeOdometryStep(increment, noise);
+  return std::hypot(step.sd_rot1, step.sd_rot2);
+}
+
 double TurnedHeading(double theta, int sector) {
   constexpr double kPi = std::numbers::pi;
   const double a = theta + sector * kPi / 4;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "localize/motion_model.h"
 #include "map/map.h"
 #include "plan/candidate_grid.h"
 
@@ -51,6 +52,15 @@ struct ActionOutcome {
 inline constexpr double kForwardSample = 0.1;
 
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action);
+
+// The standard deviation of the heading after `action` under the odometry
+// motion model the filter predicts with (localize/motion_model.h): the rot1
+// and rot2 noise of the commanded increment (a turn: (0, 0, sector pi/4); a
+// forward move: (step_length k, 0, 0)), sqrt(sd_rot1^2 + sd_rot2^2). It is
+// the part of the motion noise that decides which sector the camera faces
+// after the move, hence which landmarks the next frame can hold.
+double HeadingNoiseSd(const Action& action, double step_length,
+                      const localize::OdometryNoise& noise);
 
 // The heading after turn `sector`: NormalizeAngle(theta + sector * pi/4),
 // bit for bit, without std::remainder when theta is already in (-pi, pi]

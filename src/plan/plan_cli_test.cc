@@ -1,6 +1,7 @@
 // `semloc plan` end to end: table and JSON output, and a bad belief file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -40,7 +41,7 @@ TEST(PlanCliTest, PrintsEveryActionBestFirst) {
     EXPECT_NE(r.out.find(name), std::string::npos) << name << "\n" << r.out;
 
   r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--format", "json",
-                 "--max-forward", "2"});
+                 "--max-forward", "2", "--noise-free-moves"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json rows = nlohmann::json::parse(r.out);
   ASSERT_TRUE(rows.is_array());
@@ -56,9 +57,30 @@ TEST(PlanCliTest, PrintsEveryActionBestFirst) {
       EXPECT_GE(rows[i - 1]["utility"].get<double>(), rows[i]["utility"].get<double>());
     }
   }
-  // Two equally likely modes: no action can gain more than log 2.
+  // Two equally likely modes moved without noise: no action can gain more
+  // than log 2.
   EXPECT_LE(rows[0]["information_gain"].get<double>(), std::log(2.0) + 1e-9);
   EXPECT_GT(rows[0]["information_gain"].get<double>(), 0.0);
+
+  // With the filter's odometry noise (the default) a turn spreads each mode
+  // over heading bins: the moved belief holds more than the two modes' log 2,
+  // and no gain exceeds the moved belief's entropy (mutual information).
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--format", "json",
+                 "--odometry-noise", "0.05"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  rows = nlohmann::json::parse(r.out);
+  double widest = 0;
+  for (const nlohmann::json& row : rows) {
+    EXPECT_LE(row["information_gain"].get<double>(), row["moved_entropy"].get<double>() + 1e-9);
+    widest = std::max(widest, row["moved_entropy"].get<double>());
+  }
+  EXPECT_GT(widest, std::log(2.0) + 0.5);
+  for (const char* bad : {"-1", "nan"})
+    EXPECT_EQ(
+        RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--odometry-noise", bad})
+            .exit_code,
+        2)
+        << bad;
 }
 
 // The table's sensor line says where p_detect came from and whether an

@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "common/counter_random.h"
 #include "common/error.h"
 
 namespace semloc::plan {
@@ -104,6 +105,28 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
     ThrowInput("planner: the histogram bin sizes must be finite and > 0");
   if (options.lookahead != 1 && options.lookahead != 2)
     ThrowInput("planner: the lookahead must be 1 or 2 steps");
+  for (const Action& a : actions_) heading_sd_.push_back(HeadingSd(a));
+}
+
+double Planner::HeadingDraw(size_t particle, int frame) const {
+  if (!options_.motion_noise) return 0;
+  return StandardNormalAt(MixBits(options_.noise_seed + kMixIncrement * (2 * particle + frame)));
+}
+
+double Planner::HeadingSd(const Action& action) const {
+  if (!options_.motion_noise) return 0;
+  return HeadingNoiseSd(action, predictor_.map().step_length, *options_.motion_noise);
+}
+
+double Planner::NoisyHeading(double theta, double draw, double sd) {
+  return sd > 0 ? NormalizeAngle(theta + sd * draw) : theta;
+}
+
+ActionOutcome Planner::MovedPose(const Pose2& pose, size_t particle, const Action& action,
+                                 int frame) const {
+  ActionOutcome out = motion_.Apply(pose, action);
+  out.pose.theta = NoisyHeading(out.pose.theta, HeadingDraw(particle, frame), HeadingSd(action));
+  return out;
 }
 
 double Planner::Entropy(std::span<const localize::Particle> particles) const {
@@ -372,6 +395,7 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
   for (size_t i = 0; i < particles.size(); ++i) {
     const Pose2& pose = particles[i].pose;
     const int particle = static_cast<int>(i);
+    const double draw = HeadingDraw(i, 0);
     motion_.ForwardWalk(pose, walk);
     const int here = predictor_.NearestNode(pose);
     // A turn keeps the position: its xy bin is the start's (shared work).
@@ -381,7 +405,8 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
     for (size_t a = 0; a < actions_.size(); ++a) {
       const Action& action = actions_[a];
       if (action.kind == Action::Kind::kForward) {
-        const ActionOutcome& out = walk[action.steps - 1];
+        ActionOutcome out = walk[action.steps - 1];
+        out.pose.theta = NoisyHeading(out.pose.theta, draw, heading_sd_[a]);
         if (out.pose.x != last_position.x || out.pose.y != last_position.y) {
           last_position = out.pose.position();
           last_node = predictor_.NearestNode(out.pose);
@@ -391,12 +416,14 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
              predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
              particle, out.blocked});
       } else if (share) {
-        const double theta = TurnedHeading(pose.theta, action.sector);
+        const double theta =
+            NoisyHeading(TurnedHeading(pose.theta, action.sector), draw, heading_sd_[a]);
         moved[a].push_back({here_xy | localize::PoseThetaKey(theta, b),
                             predictor_.PredictAt(here, ObservationPredictor::NearestSector(theta)),
                             particle, false});
       } else {
-        const ActionOutcome out = ApplyAction(predictor_.map(), pose, action);
+        ActionOutcome out = ApplyAction(predictor_.map(), pose, action);
+        out.pose.theta = NoisyHeading(out.pose.theta, draw, heading_sd_[a]);
         moved[a].push_back(
             {localize::PoseBinKey(out.pose, b),
              predictor_.PredictAt(here, ObservationPredictor::NearestSector(out.pose.theta)),
@@ -432,7 +459,7 @@ ActionScore Planner::Score(std::span<const localize::Particle> particles,
   std::vector<char> seen(predictor_.observation_count(), 0);
   std::vector<int> ids;
   for (size_t i = 0; i < particles.size(); ++i) {
-    ActionOutcome out = motion_.Apply(particles[i].pose, action);
+    const ActionOutcome out = MovedPose(particles[i].pose, i, action);
     Moved m{localize::PoseBinKey(out.pose, b), predictor_.Predict(out.pose), static_cast<int>(i),
             out.blocked};
     if (!seen[m.observation]) seen[m.observation] = 1, ids.push_back(m.observation);
@@ -451,8 +478,12 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
                         std::vector<ActionScore>& scores) const {
   const localize::PoseBins b = bins();
   std::vector<const Action*> forwards;
-  for (const Action& a : actions_)
-    if (a.kind == Action::Kind::kForward) forwards.push_back(&a);
+  std::vector<size_t> forward_index;  // index in actions_
+  for (size_t a = 0; a < actions_.size(); ++a)
+    if (actions_[a].kind == Action::Kind::kForward) {
+      forwards.push_back(&actions_[a]);
+      forward_index.push_back(a);
+    }
   // Second steps of every sequence, [first action][forward k - 1].
   std::vector<std::vector<std::vector<Moved>>> second(
       actions_.size(), std::vector<std::vector<Moved>>(forwards.size()));
@@ -461,17 +492,20 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
   std::vector<ActionOutcome> walk, walk2;
   for (size_t i = 0; i < particles.size(); ++i) {
     const Pose2& pose = particles[i].pose;
+    const double draw = HeadingDraw(i, 0), draw2 = HeadingDraw(i, 1);
     motion_.ForwardWalk(pose, walk);
     for (size_t a = 0; a < actions_.size(); ++a) {
       const Action& action = actions_[a];
       Pose2 after = action.kind == Action::Kind::kForward
                         ? walk[action.steps - 1].pose
                         : Pose2{pose.x, pose.y, TurnedHeading(pose.theta, action.sector)};
+      after.theta = NoisyHeading(after.theta, draw, heading_sd_[a]);
       motion_.ForwardWalk(after, walk2);
       Vec2 last_position = after.position();
       int last_node = predictor_.NearestNode(after);
       for (size_t f = 0; f < forwards.size(); ++f) {
-        const ActionOutcome& out = walk2[forwards[f]->steps - 1];
+        ActionOutcome out = walk2[forwards[f]->steps - 1];
+        out.pose.theta = NoisyHeading(out.pose.theta, draw2, heading_sd_[forward_index[f]]);
         if (out.pose.x != last_position.x || out.pose.y != last_position.y) {
           last_position = out.pose.position();
           last_node = predictor_.NearestNode(out.pose);

@@ -33,11 +33,25 @@
 // counted as information; it is the mutual information of x' and o, >= 0.
 // Choice (eq 20): the largest utility alpha * gain - cost.
 //
+// Motion noise (PlannerOptions::motion_noise): the filter moves its particles
+// with the odometry model's noise, and a real turn of 90 degrees lands some
+// 20 degrees off (alphas 0.05); a planner that moves particles without noise
+// predicts a crisp view the robot will often not get, and promises turns a
+// gain the filter does not realise (measured in session 5: 0.77 nats
+// expected, 0.38 realised). With the noise set, each moved particle's heading
+// gets one draw of the action's heading noise (HeadingNoiseSd), so the moved
+// belief, its predicted observations and eq 19's posteriors are those of the
+// noisy move. The draw is a function of (noise_seed, particle index, frame)
+// only: Rank, Score and every thread see the same one. Position noise is left
+// out (it hardly changes which node view a particle predicts).
+//
 // The Planner keeps references to the predictor (and through it the map);
 // both must outlive it. Rank and Score are const and use no shared scratch:
 // safe to call from many threads.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -69,6 +83,10 @@ struct PlannerOptions {
   // both costs. The caller executes the first action and plans again
   // (receding horizon). About (1 + 12 K / 12) times the work of 1.
   int lookahead = 1;
+  // The filter's odometry noise (see the header comment); unset: noise-free
+  // moves. The CLI, the simulator and the service set it to the filter's.
+  std::optional<localize::OdometryNoise> motion_noise;
+  uint64_t noise_seed = 0;
 };
 
 struct ActionScore {
@@ -99,6 +117,11 @@ class Planner {
   // One action scored (the same numbers Rank gives it).
   ActionScore Score(std::span<const localize::Particle> particles, const Action& action) const;
   double Entropy(std::span<const localize::Particle> particles) const;  // eq 15
+  // The pose Rank and Score score particle number `particle` at after
+  // `action` (frame 0; lookahead's second step: frame 1): ActionModel's move,
+  // then the heading noise draw when motion_noise is set.
+  ActionOutcome MovedPose(const Pose2& pose, size_t particle, const Action& action,
+                          int frame = 0) const;
 
   const std::vector<Action>& actions() const { return actions_; }
   const ConfusionModel& confusion() const { return confusion_; }
@@ -119,6 +142,12 @@ class Planner {
   void LookAhead(std::span<const localize::Particle> particles,
                  const std::vector<std::vector<Moved>>& first, const Weights& weights,
                  std::vector<ActionScore>& scores) const;
+  // The heading noise draw of a particle (standard normal; 0 without noise).
+  double HeadingDraw(size_t particle, int frame) const;
+  // HeadingNoiseSd of the action under motion_noise (0 when unset).
+  double HeadingSd(const Action& action) const;
+  // theta + sd * draw, normalised (theta itself when sd is 0).
+  static double NoisyHeading(double theta, double draw, double sd);
   // Whether the filter takes anything from a frame with this observation.
   bool Informs(int observation) const;
 
@@ -127,6 +156,7 @@ class Planner {
   std::vector<Action> actions_;
   ConfusionModel confusion_;
   ActionModel motion_;
+  std::vector<double> heading_sd_;  // HeadingSd of each action
 };
 
 }  // namespace semloc::plan

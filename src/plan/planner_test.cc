@@ -10,6 +10,7 @@
 #include <random>
 
 #include "common/error.h"
+#include "localize/motion_model.h"
 #include "localize/pose_histogram.h"
 #include "map/map.h"
 
@@ -120,16 +121,19 @@ double BruteForceExpectation(const map::Map& map, const Planner& planner,
   return expected;
 }
 
-// Eq 19 for one action: every particle moved by ApplyAction, every outcome
-// a moved particle predicts; without negative information an empty
-// observation leaves the filter's belief unchanged (factor 1).
+// Eq 19 for one action: every particle moved by the planner's MovedPose
+// (ApplyAction without motion noise; plus its heading draw with it), every
+// outcome a moved particle predicts at its exact pose; without negative
+// information an empty observation leaves the filter's belief unchanged
+// (factor 1).
 double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
                                  std::span<const localize::Particle> particles,
                                  const Action& action) {
   std::vector<localize::Particle> moved;
   std::vector<int> predicted, outcomes;
-  for (const localize::Particle& x : particles) {
-    Pose2 pose = ApplyAction(p.map, x.pose, action).pose;
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const localize::Particle& x = particles[i];
+    Pose2 pose = planner.MovedPose(x.pose, i, action).pose;
     moved.push_back({pose, x.weight});
     predicted.push_back(p.predictor.Predict(pose));
     if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
@@ -145,31 +149,38 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
   return BruteForceExpectation(p.map, planner, moved, outcomes.size(), likelihood, factor);
 }
 
+// The filter's odometry noise of the closed loop's simulated robot
+// (sim/simulator.h), for planners that move particles with motion noise.
+const localize::OdometryNoise kRobotNoise{0.05, 0.02, 0.05, 0.02};
+
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
-  for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
-    Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
-    Planner planner(p.predictor);
-    ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
-    std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
-                                                         Straddling(p.map, 2, 3, 300, 8),
-                                                         Straddling(p.map, 20, 21, 300, 9)};
-    for (const auto& particles : sets) {
-      std::vector<ActionScore> ranked = planner.Rank(particles);
-      ASSERT_EQ(ranked.size(), planner.actions().size());
-      for (const ActionScore& s : ranked) {
-        double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
-        EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
-        ActionScore one = planner.Score(particles, s.action);
-        EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
-        EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
-        EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+  for (bool noise : {false, true})
+    for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
+      Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+      PlannerOptions o;
+      if (noise) o.motion_noise = kRobotNoise;
+      Planner planner(p.predictor, o);
+      ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
+      std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
+                                                           Straddling(p.map, 2, 3, 300, 8),
+                                                           Straddling(p.map, 20, 21, 300, 9)};
+      for (const auto& particles : sets) {
+        std::vector<ActionScore> ranked = planner.Rank(particles);
+        ASSERT_EQ(ranked.size(), planner.actions().size());
+        for (const ActionScore& s : ranked) {
+          double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
+          EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
+          ActionScore one = planner.Score(particles, s.action);
+          EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
+          EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
+          EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+        }
       }
     }
-  }
 }
 
 // Eq 19 applied to two frames, the slow way: every particle moved by
-// `first` then `second` (ApplyAction twice), each frame predicted where it is
+// `first` then `second` (MovedPose twice: frames 0 and 1), each frame predicted where it is
 // taken, every joint outcome (o1, o2) with p((o1, o2) | x) = p(o1 | x1)
 // p(o2 | x2), plus one lumped rest. Without negative information an empty
 // frame adds no factor to the posterior (the filter ignores it).
@@ -178,9 +189,10 @@ double BruteForceTwoSteps(const Paper& p, const Planner& planner,
                           const Action& second) {
   std::vector<localize::Particle> moved;
   std::vector<std::pair<int, int>> predicted, outcomes;
-  for (const localize::Particle& x : particles) {
-    Pose2 one = ApplyAction(p.map, x.pose, first).pose;
-    Pose2 two = ApplyAction(p.map, one, second).pose;
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const localize::Particle& x = particles[i];
+    Pose2 one = planner.MovedPose(x.pose, i, first, 0).pose;
+    Pose2 two = planner.MovedPose(one, i, second, 1).pose;
     moved.push_back({two, x.weight});
     predicted.push_back({p.predictor.Predict(one), p.predictor.Predict(two)});
     if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
@@ -208,45 +220,47 @@ double BruteForceTwoSteps(const Paper& p, const Planner& planner,
 // brute-force two-frame update, its utility counts both costs, and no action
 // scores less than it does alone.
 TEST(PlannerTest, LookaheadScoresTheBestTwoStepSequenceByEq19OnBothFrames) {
-  for (double p_far : {0.0, 0.5}) {
-    Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
-    PlannerOptions o;
-    // Free forward moves: a second frame never lowers the expected gain
-    // (more observations, more mutual information), so sequences win.
-    o.actions.forward_cost = 0;
-    Planner greedy(p.predictor, o);
-    o.lookahead = 2;
-    Planner planner(p.predictor, o);
-    std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 200, 17),
-                                                         Straddling(p.map, 2, 3, 200, 18)};
-    int sequences = 0;
-    for (const auto& particles : sets) {
-      std::vector<ActionScore> one = greedy.Rank(particles);
-      std::vector<ActionScore> two = planner.Rank(particles);
-      ASSERT_EQ(two.size(), one.size());
-      for (size_t i = 1; i < two.size(); ++i) EXPECT_GE(two[i - 1].utility, two[i].utility);
-      for (const ActionScore& s : two) {
-        const ActionScore alone = greedy.Score(particles, s.action);
-        EXPECT_GE(s.utility, alone.utility - 1e-12) << s.action.name;
-        if (s.then.empty()) {
-          EXPECT_NEAR(s.expected_entropy, alone.expected_entropy, 1e-12);
-          continue;
+  for (bool noise : {false, true})
+    for (double p_far : {0.0, 0.5}) {
+      Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+      PlannerOptions o;
+      if (noise) o.motion_noise = kRobotNoise;
+      // Free forward moves: a second frame never lowers the expected gain
+      // (more observations, more mutual information), so sequences win.
+      o.actions.forward_cost = 0;
+      Planner greedy(p.predictor, o);
+      o.lookahead = 2;
+      Planner planner(p.predictor, o);
+      std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 200, 17),
+                                                           Straddling(p.map, 2, 3, 200, 18)};
+      int sequences = 0;
+      for (const auto& particles : sets) {
+        std::vector<ActionScore> one = greedy.Rank(particles);
+        std::vector<ActionScore> two = planner.Rank(particles);
+        ASSERT_EQ(two.size(), one.size());
+        for (size_t i = 1; i < two.size(); ++i) EXPECT_GE(two[i - 1].utility, two[i].utility);
+        for (const ActionScore& s : two) {
+          const ActionScore alone = greedy.Score(particles, s.action);
+          EXPECT_GE(s.utility, alone.utility - 1e-12) << s.action.name;
+          if (s.then.empty()) {
+            EXPECT_NEAR(s.expected_entropy, alone.expected_entropy, 1e-12);
+            continue;
+          }
+          const Action* follow = nullptr;
+          for (const Action& a : planner.actions())
+            if (a.name == s.then) follow = &a;
+          ASSERT_NE(follow, nullptr) << s.then;
+          ASSERT_EQ(follow->kind, Action::Kind::kForward);
+          ++sequences;
+          EXPECT_NEAR(s.expected_entropy,
+                      BruteForceTwoSteps(p, planner, particles, s.action, *follow), 1e-9)
+              << s.action.name << " then " << s.then;
+          EXPECT_NEAR(s.utility, s.information_gain - s.action.cost - follow->cost, 1e-12);
+          EXPECT_GE(s.information_gain, -1e-9);
         }
-        const Action* follow = nullptr;
-        for (const Action& a : planner.actions())
-          if (a.name == s.then) follow = &a;
-        ASSERT_NE(follow, nullptr) << s.then;
-        ASSERT_EQ(follow->kind, Action::Kind::kForward);
-        ++sequences;
-        EXPECT_NEAR(s.expected_entropy,
-                    BruteForceTwoSteps(p, planner, particles, s.action, *follow), 1e-9)
-            << s.action.name << " then " << s.then;
-        EXPECT_NEAR(s.utility, s.information_gain - s.action.cost - follow->cost, 1e-12);
-        EXPECT_GE(s.information_gain, -1e-9);
       }
+      EXPECT_GT(sequences, 0);  // the test exercised two-step sequences
     }
-    EXPECT_GT(sequences, 0);  // the test exercised two-step sequences
-  }
 }
 
 // The shared per-call work (cached log-likelihoods, per-particle w log w,
@@ -254,33 +268,87 @@ TEST(PlannerTest, LookaheadScoresTheBestTwoStepSequenceByEq19OnBothFrames) {
 // same numbers to 1e-12 as recomputing everything per action, on a uniform
 // and a clustered belief, with p_detect unknown and known.
 TEST(PlannerTest, SharedWorkGivesTheSameRanking) {
-  for (double p_far : {0.0, 0.6}) {
-    Paper p(p_far > 0 ? 0.9 : 0.0, p_far);
-    PlannerOptions fast, slow;
-    fast.actions.max_forward_steps = slow.actions.max_forward_steps = 5;
-    slow.share_work = false;
-    Planner with(p.predictor, fast), without(p.predictor, slow);
-    auto uniform = RandomParticles(p.map, 2000, 21);
-    for (auto& x : uniform) x.weight = 1.0;  // many equal w log w
-    std::vector<std::vector<localize::Particle>> sets = {uniform, RandomParticles(p.map, 1500, 22),
-                                                         Straddling(p.map, 2, 3, 800, 23)};
-    // Headings outside (-pi, pi] take the general path.
-    for (auto& x : sets[1]) x.pose.theta += 2 * kPi;
-    for (const auto& particles : sets) {
-      std::vector<ActionScore> a = with.Rank(particles), b = without.Rank(particles);
-      ASSERT_EQ(a.size(), b.size());
-      for (size_t i = 0; i < a.size(); ++i) {
-        EXPECT_EQ(a[i].action.name, b[i].action.name) << i;
-        EXPECT_NEAR(a[i].expected_entropy, b[i].expected_entropy, 1e-12) << a[i].action.name;
-        EXPECT_NEAR(a[i].information_gain, b[i].information_gain, 1e-12) << a[i].action.name;
-        EXPECT_NEAR(a[i].moved_entropy, b[i].moved_entropy, 1e-12) << a[i].action.name;
-        EXPECT_NEAR(a[i].utility, b[i].utility, 1e-12) << a[i].action.name;
-        EXPECT_EQ(a[i].outcomes, b[i].outcomes);
-        EXPECT_EQ(a[i].likely_observation, b[i].likely_observation);
-        EXPECT_EQ(a[i].blocked_weight, b[i].blocked_weight);
+  for (bool noise : {false, true})
+    for (double p_far : {0.0, 0.6}) {
+      Paper p(p_far > 0 ? 0.9 : 0.0, p_far);
+      PlannerOptions fast, slow;
+      if (noise) fast.motion_noise = slow.motion_noise = kRobotNoise;
+      fast.actions.max_forward_steps = slow.actions.max_forward_steps = 5;
+      slow.share_work = false;
+      Planner with(p.predictor, fast), without(p.predictor, slow);
+      auto uniform = RandomParticles(p.map, 2000, 21);
+      for (auto& x : uniform) x.weight = 1.0;  // many equal w log w
+      std::vector<std::vector<localize::Particle>> sets = {
+          uniform, RandomParticles(p.map, 1500, 22), Straddling(p.map, 2, 3, 800, 23)};
+      // Headings outside (-pi, pi] take the general path.
+      for (auto& x : sets[1]) x.pose.theta += 2 * kPi;
+      for (const auto& particles : sets) {
+        std::vector<ActionScore> a = with.Rank(particles), b = without.Rank(particles);
+        ASSERT_EQ(a.size(), b.size());
+        for (size_t i = 0; i < a.size(); ++i) {
+          EXPECT_EQ(a[i].action.name, b[i].action.name) << i;
+          EXPECT_NEAR(a[i].expected_entropy, b[i].expected_entropy, 1e-12) << a[i].action.name;
+          EXPECT_NEAR(a[i].information_gain, b[i].information_gain, 1e-12) << a[i].action.name;
+          EXPECT_NEAR(a[i].moved_entropy, b[i].moved_entropy, 1e-12) << a[i].action.name;
+          EXPECT_NEAR(a[i].utility, b[i].utility, 1e-12) << a[i].action.name;
+          EXPECT_EQ(a[i].outcomes, b[i].outcomes);
+          EXPECT_EQ(a[i].likely_observation, b[i].likely_observation);
+          EXPECT_EQ(a[i].blocked_weight, b[i].blocked_weight);
+        }
       }
     }
+}
+
+// Motion noise (planner.h): the heading a particle is scored at after an
+// action spreads as the filter's odometry prediction spreads it (the same
+// standard deviation as localize::SampleOdometry's heading, within sampling
+// error), centred on the noise-free move, the same draw in Rank and Score;
+// unset, the move is ApplyAction's exactly.
+TEST(PlannerTest, MovedHeadingsSpreadAsTheFiltersOdometryPrediction) {
+  Paper p;
+  PlannerOptions o;
+  o.motion_noise = kRobotNoise;
+  Planner noisy(p.predictor, o), exact(p.predictor);
+  const Pose2 start{p.map.nodes[4].x, p.map.nodes[4].y, 0.3};
+  std::mt19937_64 rng(5);
+  for (const Action& action : noisy.actions()) {
+    const Pose2 mean = ApplyAction(p.map, start, action).pose;
+    const Pose2 increment = action.kind == Action::Kind::kTurn
+                                ? Pose2{0, 0, NormalizeAngle(action.sector * kPi / 4)}
+                                : Pose2{p.map.step_length * action.steps, 0, 0};
+    const int n = 20000;
+    double sum = 0, sum2 = 0, filter2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double d = AngleDiff(noisy.MovedPose(start, i, action).pose.theta, mean.theta);
+      sum += d;
+      sum2 += d * d;
+      const Pose2 sampled = localize::SampleOdometry(start, increment, kRobotNoise, rng);
+      const double e = AngleDiff(sampled.theta, NormalizeAngle(start.theta + increment.theta));
+      filter2 += e * e;
+    }
+    const double sd = std::sqrt(sum2 / n), filter_sd = std::sqrt(filter2 / n);
+    EXPECT_NEAR(sd, HeadingNoiseSd(action, p.map.step_length, kRobotNoise), 0.02 * sd + 1e-12)
+        << action.name;
+    EXPECT_NEAR(sd, filter_sd, 0.04 * filter_sd + 1e-12) << action.name;
+    EXPECT_NEAR(sum / n, 0, 0.03 * sd + 1e-12) << action.name;
+    EXPECT_EQ(exact.MovedPose(start, 7, action).pose.theta, mean.theta) << action.name;
   }
+  // A quarter turn under alphas (0.05, 0.02): sqrt(0.05) * pi / 2 = 0.351 rad.
+  Action left;
+  for (const Action& a : noisy.actions())
+    if (a.kind == Action::Kind::kTurn && a.sector == 2) left = a;
+  EXPECT_NEAR(HeadingNoiseSd(left, p.map.step_length, kRobotNoise), std::sqrt(0.05) * kPi / 2,
+              1e-12);
+  // Identical particles: the noise-free turn leaves them in one bin (no
+  // entropy), the noisy one spreads them over heading bins.
+  std::vector<localize::Particle> same(500, {start, 1.0});
+  EXPECT_NEAR(exact.Score(same, left).moved_entropy, 0, 1e-12);
+  EXPECT_GT(noisy.Score(same, left).moved_entropy, 1.0);
+  for (const ActionScore& s : noisy.Rank(same))
+    if (s.action.name == left.name) {
+      EXPECT_EQ(s.moved_entropy, noisy.Score(same, left).moved_entropy);
+      EXPECT_EQ(s.expected_entropy, noisy.Score(same, left).expected_entropy);
+    }
 }
 
 TEST(PlannerTest, RankIsBestFirstByUtility) {

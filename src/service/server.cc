@@ -242,10 +242,12 @@ void Server::Impl::NoteBelief() {
 }
 
 // `semloc plan`'s defaults, planning for this server's filter: missed
-// sightings are evidence exactly when the localizer uses negative information.
+// sightings are evidence exactly when the localizer uses negative information,
+// and the particles move with the filter's odometry noise.
 plan::PlannerOptions Server::Impl::PlanDefaults() const {
   plan::PlannerOptions po;
   po.confusion.negative_information = options.localizer.measurement.negative_information;
+  po.motion_noise = options.localizer.filter.odometry;
   return po;
 }
 

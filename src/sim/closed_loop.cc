@@ -13,6 +13,7 @@
 #include <random>
 #include <thread>
 
+#include "common/counter_random.h"
 #include "common/error.h"
 #include "context/symbol_model.h"
 #include "filter/plausibility_filter.h"
@@ -147,10 +148,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   Simulator sim(map, o.simulator, TrialSeed(o.seed, trial, 0));
   r.start = sim.RandomStart();
   sim.Reset(r.start);
-  localize::ParticleFilterOptions fo = o.filter;
-  fo.seed = TrialSeed(o.seed, trial, 1);
-  if (o.filter_knows_odometry_noise) fo.odometry = FilterOdometryNoise(o.simulator.odometry);
-  localize::ParticleFilter pf(map, fo);
+  localize::ParticleFilter pf(map, ClosedLoopFilterOptions(o, TrialSeed(o.seed, trial, 1)));
   pf.InitGlobal();
   localize::ContextualModel model(map, o.measurement);
   PolicyRunner policy(o.policy, actions, planner, o.revisit_views, TrialSeed(o.seed, trial, 2));
@@ -158,26 +156,13 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   double realized_gain = 0;
   auto process = [&](const log::Frame& frame) {
     if (frames) frames->push_back(frame);
-    std::vector<log::Detection> accepted;
-    if (worker.plausibility) {
-      filter::FilterResult fr = worker.plausibility->Filter(frame);
-      r.rejected += static_cast<int>(fr.rejected.size());
-      accepted = std::move(fr.accepted);
-    } else {
-      accepted = frame.detections;
-    }
+    // Eq 17 as realised: recorded for the active policy only.
+    const FrameOutcome f =
+        TakeFrame(frame, worker.plausibility.get(), pf, model, o.policy == Policy::kActive);
     r.detections += static_cast<int>(frame.detections.size());
-    if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
-    // Eq 17 as realised (recorded for the active policy only): the moved
-    // belief's entropy minus the updated one's (after the filter's
-    // resampling, which keeps each bin's mass up to sampling noise, and its
-    // recovery injection, which adds entropy).
-    const bool record_gain = o.policy == Policy::kActive;
-    const double moved_entropy = record_gain ? pf.Entropy() : 0;
-    model.BeginFrame(accepted);
-    const localize::UpdateResult u = pf.Update(model);
-    if (record_gain) realized_gain = moved_entropy - pf.Entropy();
-    r.injected += u.injected;
+    r.rejected += f.rejected;
+    r.injected += f.injected;
+    realized_gain = f.gain;
   };
 
   log::Frame frame = sim.Observe();
@@ -222,11 +207,63 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
 
 }  // namespace
 
+std::unique_ptr<filter::PlausibilityFilter> MakePlausibilityFilter(const map::Map& map,
+                                                                   const ClosedLoopOptions& o) {
+  if (!o.plausibility_filter) return nullptr;
+  filter::PlausibilityFilter::Options fo;
+  fo.rules_dir = o.rules_dir;
+  return std::make_unique<filter::PlausibilityFilter>(map, fo);
+}
+
+FrameOutcome TakeFrame(const log::Frame& frame, filter::PlausibilityFilter* plausibility,
+                       localize::ParticleFilter& pf, localize::ContextualModel& model,
+                       bool measure_gain) {
+  FrameOutcome out;
+  std::vector<log::Detection> accepted;
+  if (plausibility) {
+    filter::FilterResult fr = plausibility->Filter(frame);
+    out.rejected = static_cast<int>(fr.rejected.size());
+    accepted = std::move(fr.accepted);
+  } else {
+    accepted = frame.detections;
+  }
+  if (frame.odom.kind != log::Odometry::Kind::kNone) pf.Predict(frame.odom.AsIncrement());
+  // The moved belief's entropy minus the updated one's (after the filter's
+  // resampling, which keeps each bin's mass up to sampling noise, and its
+  // recovery injection, which adds entropy).
+  const double moved_entropy = measure_gain ? pf.Entropy() : 0;
+  model.BeginFrame(accepted);
+  out.injected = pf.Update(model).injected;
+  if (measure_gain) out.gain = moved_entropy - pf.Entropy();
+  return out;
+}
+
 plan::PlannerOptions PlannerFor(const plan::PlannerOptions& planner,
-                                const localize::MeasurementOptions& measurement) {
+                                const localize::MeasurementOptions& measurement,
+                                std::optional<localize::OdometryNoise> filter_odometry) {
   plan::PlannerOptions p = planner;
   p.confusion.negative_information = measurement.negative_information;
+  p.motion_noise = filter_odometry;
   return p;
+}
+
+plan::PlannerOptions ClosedLoopPlanner(const ClosedLoopOptions& o) {
+  return PlannerFor(o.planner, o.measurement,
+                    o.planner_knows_motion_noise
+                        ? std::optional<localize::OdometryNoise>(ClosedLoopFilterOdometry(o))
+                        : std::nullopt);
+}
+
+localize::ParticleFilterOptions ClosedLoopFilterOptions(const ClosedLoopOptions& o, uint64_t seed) {
+  localize::ParticleFilterOptions fo = o.filter;
+  fo.seed = seed;
+  fo.odometry = ClosedLoopFilterOdometry(o);
+  return fo;
+}
+
+localize::OdometryNoise ClosedLoopFilterOdometry(const ClosedLoopOptions& o) {
+  return o.filter_knows_odometry_noise ? FilterOdometryNoise(o.simulator.odometry)
+                                       : o.filter.odometry;
 }
 
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
@@ -237,13 +274,8 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
   if (o.policy == Policy::kActive)
-    planner = std::make_unique<plan::Planner>(*predictor, PlannerFor(o.planner, o.measurement));
-  Worker worker;
-  if (o.plausibility_filter) {
-    filter::PlausibilityFilter::Options fo;
-    fo.rules_dir = o.rules_dir;
-    worker.plausibility = std::make_unique<filter::PlausibilityFilter>(map, fo);
-  }
+    planner = std::make_unique<plan::Planner>(*predictor, ClosedLoopPlanner(o));
+  Worker worker{MakePlausibilityFilter(map, o)};
   std::vector<log::Frame> frames;
   TrialResult r = RunTrial(map, o, actions, planner.get(), worker, 0, &frames);
   if (result) *result = r;
@@ -300,10 +332,7 @@ const char* PolicyName(Policy policy) {
 
 uint64_t TrialSeed(uint64_t seed, int trial, int stream) {
   // SplitMix64 over a combination of the three: well-spread, reproducible.
-  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<uint64_t>(trial) * 4 + stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return MixBits(seed + kMixIncrement * (static_cast<uint64_t>(trial) * 4 + stream + 1));
 }
 
 double Median(std::vector<double> values) { return Quantile(std::move(values), 0.5); }
@@ -327,7 +356,7 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
   if (o.policy == Policy::kActive)
-    planner = std::make_unique<plan::Planner>(*predictor, PlannerFor(o.planner, o.measurement));
+    planner = std::make_unique<plan::Planner>(*predictor, ClosedLoopPlanner(o));
 
   ClosedLoopSummary summary;
   summary.policy = PolicyName(o.policy);
@@ -339,12 +368,7 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
   std::exception_ptr failure;
   auto work = [&] {
     try {
-      Worker worker;
-      if (o.plausibility_filter) {
-        filter::PlausibilityFilter::Options fo;
-        fo.rules_dir = o.rules_dir;
-        worker.plausibility = std::make_unique<filter::PlausibilityFilter>(map, fo);
-      }
+      Worker worker{MakePlausibilityFilter(map, o)};
       for (int i = next++; i < o.trials; i = next++) {
         TrialResult r = RunTrial(map, o, actions, planner.get(), worker, i);
         std::lock_guard<std::mutex> lock(mutex);

@@ -30,9 +30,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "filter/plausibility_filter.h"
 #include "localize/measurement_model.h"
 #include "localize/particle_filter.h"
 #include "map/map.h"
@@ -69,6 +72,10 @@ struct ClosedLoopOptions {
   // filter.odometry; see FilterOdometryNoise.
   bool filter_knows_odometry_noise = true;
   plan::PlannerOptions planner;
+  // The planner moves its particles with the filter's odometry noise
+  // (plan/planner.h "Motion noise"); false: noise-free moves, the planner
+  // before session 6 (for comparisons).
+  bool planner_knows_motion_noise = true;
   // Active policy: false leaves out a turn to a heading sector already viewed
   // from the current spot (since the last forward move that went anywhere);
   // see the header comment. true: every turn the planner ranks.
@@ -82,6 +89,13 @@ struct ClosedLoopOptions {
 // without motion noise collapses to copies of one particle).
 inline constexpr double kMinFilterOdometryNoise = 0.01;
 localize::OdometryNoise FilterOdometryNoise(const localize::OdometryNoise& actual);
+// The odometry noise of the closed loop's filter: FilterOdometryNoise of the
+// simulator's when filter_knows_odometry_noise, else filter.odometry.
+localize::OdometryNoise ClosedLoopFilterOdometry(const ClosedLoopOptions& options);
+// The options of a trial's particle filter: filter, with `seed` and
+// ClosedLoopFilterOdometry.
+localize::ParticleFilterOptions ClosedLoopFilterOptions(const ClosedLoopOptions& options,
+                                                        uint64_t seed);
 
 // Why a trial failed, from the belief after its last frame (issue 7
 // diagnosis; docs/simulator.md "Failures"). "Near the truth" is within
@@ -162,11 +176,35 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
                                   const ClosedLoopOptions& options, TrialResult* result = nullptr);
 
+// The closed loop's plausibility filter (rules_dir's rules/plausibility.dl);
+// null when !plausibility_filter.
+std::unique_ptr<filter::PlausibilityFilter> MakePlausibilityFilter(
+    const map::Map& map, const ClosedLoopOptions& options);
+
+// One frame of a trial: the plausibility filter (when given) drops the
+// implausible detections, the particle filter predicts with the frame's
+// odometry and updates with the contextual model (eq 13). With
+// measure_gain, `gain` is eq 17 as realised: the moved belief's eq 15
+// entropy minus the updated one's.
+struct FrameOutcome {
+  double gain = 0;
+  int rejected = 0;  // detections the plausibility filter dropped
+  int injected = 0;  // recovery particles of the update
+};
+FrameOutcome TakeFrame(const log::Frame& frame, filter::PlausibilityFilter* plausibility,
+                       localize::ParticleFilter& pf, localize::ContextualModel& model,
+                       bool measure_gain);
+
 // `planner` with its sensor model told whether the filter applies negative
-// information (measurement.negative_information), so that the planner
-// expects from an empty view what the filter will take from it.
+// information (measurement.negative_information), and its motion noise set
+// to the filter's odometry noise (none: noise-free moves), so that the
+// planner expects from a view and a move what the filter will take from them.
 plan::PlannerOptions PlannerFor(const plan::PlannerOptions& planner,
-                                const localize::MeasurementOptions& measurement);
+                                const localize::MeasurementOptions& measurement,
+                                std::optional<localize::OdometryNoise> filter_odometry);
+// The planner of a closed-loop run's active policy: PlannerFor with the
+// filter's odometry noise (none when !planner_knows_motion_noise).
+plan::PlannerOptions ClosedLoopPlanner(const ClosedLoopOptions& options);
 
 // Median and the p-quantile (nearest rank) of values (empty -> 0).
 double Median(std::vector<double> values);

@@ -219,9 +219,25 @@ TEST(PlannerForTest, ThePlannerExpectsWhatTheFilterDoesWithAnEmptyView) {
   planner.alpha = 2.5;
   localize::MeasurementOptions off;
   off.negative_information = false;
-  EXPECT_FALSE(PlannerFor(planner, off).confusion.negative_information);
-  EXPECT_TRUE(PlannerFor(planner, {}).confusion.negative_information);
-  EXPECT_EQ(PlannerFor(planner, off).alpha, 2.5);  // the rest is kept
+  EXPECT_FALSE(PlannerFor(planner, off, std::nullopt).confusion.negative_information);
+  EXPECT_TRUE(PlannerFor(planner, {}, std::nullopt).confusion.negative_information);
+  EXPECT_EQ(PlannerFor(planner, off, std::nullopt).alpha, 2.5);  // the rest is kept
+}
+
+TEST(PlannerForTest, TheClosedLoopPlannerMovesWithTheFiltersOdometryNoise) {
+  ClosedLoopOptions o;
+  o.simulator.odometry = {0.05, 0.02, 0.005, 0.02};
+  ASSERT_TRUE(ClosedLoopPlanner(o).motion_noise.has_value());
+  const localize::OdometryNoise n = *ClosedLoopPlanner(o).motion_noise;
+  const localize::OdometryNoise f = ClosedLoopFilterOdometry(o);
+  EXPECT_EQ(n.alpha1, 0.05);
+  EXPECT_EQ(n.alpha3, kMinFilterOdometryNoise);  // the filter's floor, not the robot's 0.005
+  EXPECT_EQ(n.alpha3, f.alpha3);
+  o.filter_knows_odometry_noise = false;
+  o.filter.odometry = {0.3, 0.3, 0.3, 0.3};
+  EXPECT_EQ(ClosedLoopPlanner(o).motion_noise->alpha2, 0.3);
+  o.planner_knows_motion_noise = false;
+  EXPECT_FALSE(ClosedLoopPlanner(o).motion_noise.has_value());
 }
 
 TEST(StatisticsTest, MedianAndQuantile) {

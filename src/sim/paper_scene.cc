@@ -221,7 +221,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
         r.before_png);
   }
 
-  plan::Planner planner(predictor, PlannerFor(o.planner, o.measurement));
+  plan::Planner planner(predictor, PlannerFor(o.planner, o.measurement, fo.odometry));
   r.ranking = planner.Rank(pf.particles());
   if (r.ranking.empty()) ThrowRuntime("scene: the planner ranked no action");
   const plan::ActionScore& best = r.ranking.front();

@@ -64,6 +64,32 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
   EXPECT_EQ(RunSemloc({"sim", "--map", map, "--out", "/tmp/x.jsonl"}).exit_code, 2);
   EXPECT_EQ(RunSemloc({"sim", "--map", "/nonexistent.json", "--trials", "1"}).exit_code, 2);
   EXPECT_EQ(RunSemloc({"sim", "scene", "--map", map, "--class", "unicorn"}).exit_code, 2);
+  for (const char* option : {"--plan-bin-xy", "--plan-bin-theta"})
+    for (const char* bad : {"0", "-1", "nan"}) {
+      testing::ProcessResult r = RunSemloc({"sim", "--map", map, "--trials", "1", option, bad});
+      EXPECT_EQ(r.exit_code, 2) << option << " " << bad;
+      EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    }
+  testing::ProcessResult r = RunSemloc({"sim", "calibrate", "--map", map, "--beliefs", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--beliefs"), std::string::npos) << r.err;
+  EXPECT_EQ(RunSemloc({"sim", "calibrate", "--map", "/nonexistent.json"}).exit_code, 2);
+}
+
+// `sim calibrate`: one row per belief and action, the means by kind in JSON.
+TEST(SimCliTest, CalibratePrintsExpectedAndRealisedGains) {
+  testing::ProcessResult r =
+      RunSemloc({"sim", "calibrate", "--map", SourcePath("data/maps/paper_corridor.json"),
+                 "--beliefs", "1", "--draws", "2", "--particles", "200", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["rows"].is_array());
+  EXPECT_EQ(j["rows"].size(), 10u);  // forward 1..3 and 7 turns
+  EXPECT_EQ(j["forward"]["actions"].get<int>() + j["turn"]["actions"].get<int>(), 10);
+  for (const char* key : {"expected_gain", "realised_filter", "realised_bayes"}) {
+    EXPECT_TRUE(j["turn"].contains(key)) << key;
+    EXPECT_TRUE(j["rows"][0].contains(key)) << key;
+  }
 }
 
 }  // namespace
