@@ -97,26 +97,9 @@ int SymbolModel::DistanceSymbol(double range) const {
   return distance_symbols() - 1;
 }
 
-int SymbolModel::DistanceSymbolSquared(double range_squared) const {
-  for (size_t i = 0; i < distance_upper_squared_.size(); ++i)
-    if (range_squared < distance_upper_squared_[i]) return static_cast<int>(i);
-  return distance_symbols() - 1;
-}
-
 int SymbolModel::BearingSector(double bearing) {
   int k = static_cast<int>(std::lround(NormalizeAngle(bearing) / kSector));
   return ((k % kBearingSectors) + kBearingSectors) % kBearingSectors;
-}
-
-int SymbolModel::BearingSectorOfVector(double x, double y) {
-  // tan(pi/8): the sector boundaries lie at +-pi/8 around each axis and
-  // diagonal, so two comparisons find the octant pair without atan2.
-  constexpr double kTan = 0.41421356237309503;
-  double ax = std::abs(x), ay = std::abs(y);
-  if (ay <= kTan * ax) return x >= 0 ? 0 : 4;
-  if (ax <= kTan * ay) return y > 0 ? 2 : 6;
-  if (x > 0) return y > 0 ? 1 : 7;
-  return y > 0 ? 3 : 5;
 }
 
 int SymbolModel::RelationBand(double oo_distance) const {

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <span>
 #include <string>
 #include <vector>
@@ -111,6 +112,35 @@ class SymbolModel {
   std::vector<double> distance_upper_squared_;  // for DistanceSymbolSquared
   std::vector<double> relation_upper_;          // 3 bands, last +inf
 };
+
+// The two symbol functions of the localizer's per-particle loop, inline and
+// without branches on the measurement: which bin or sector a particle's
+// landmark falls in changes from particle to particle, and the branches of
+// the first-match forms were mispredicted often enough to dominate them.
+
+inline int SymbolModel::DistanceSymbolSquared(double range_squared) const {
+  // The first bin whose upper threshold exceeds the range, as the number of
+  // thresholds it does not lie below (they increase; the last is +inf and
+  // not counted, so a NaN lands in the last bin as in a first-match scan).
+  int symbol = 0;
+  for (size_t i = 0; i + 1 < distance_upper_squared_.size(); ++i)
+    symbol += static_cast<int>(!(range_squared < distance_upper_squared_[i]));
+  return symbol;
+}
+
+inline int SymbolModel::BearingSectorOfVector(double x, double y) {
+  // tan(pi/8): the sector boundaries lie at +-pi/8 around each axis and
+  // diagonal, so two comparisons find the octant pair without atan2.
+  constexpr double kTan = 0.41421356237309503;
+  const double ax = std::abs(x), ay = std::abs(y);
+  // Sector by (near the x axis, near the y axis, x >= 0, y > 0): near the x
+  // axis front (0) or rear (4); else near the y axis left (2) or right (6);
+  // else the diagonal of the quadrant (x != 0 and y != 0 there).
+  static constexpr int kSectorOf[16] = {5, 3, 7, 1, 6, 2, 6, 2, 4, 4, 0, 0, 4, 4, 0, 0};
+  const int key = static_cast<int>(ay <= kTan * ax) << 3 | static_cast<int>(ax <= kTan * ay) << 2 |
+                  static_cast<int>(x >= 0) << 1 | static_cast<int>(y > 0);
+  return kSectorOf[key];
+}
 
 // Mass of N(mean, sigma^2) on [lower, upper] (either bound may be
 // infinite): Phi((upper - mean) / sigma) - Phi((lower - mean) / sigma),

@@ -51,6 +51,34 @@ TEST(SymbolModelTest, SectorOfVectorAgreesWithAtan2Sector) {
   }
 }
 
+TEST(SymbolModelTest, SectorOfVectorOnTheAxesAndAtTheOrigin) {
+  // The sector boundaries' neighbours and the degenerate vectors the sweep
+  // above does not reach: on an axis the near-axis sector wins, and the
+  // zero vector (a landmark at the camera) reads front, as atan2(0, 0) = 0.
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(1, 0), 0);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(0, 1), 2);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(-1, 0), 4);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(0, -1), 6);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(0, 0), 0);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(-0.0, 0), 0);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(1, 1), 1);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(-1, 1), 3);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(-1, -1), 5);
+  EXPECT_EQ(SymbolModel::BearingSectorOfVector(1, -1), 7);
+}
+
+TEST(SymbolModelTest, DistanceSymbolSquaredAgreesWithDistanceSymbol) {
+  SymbolModel m(TestDefinitions());
+  // Every 1 cm up to 20 m, and the thresholds themselves (a range on a
+  // threshold belongs to the bin above it).
+  for (int i = 0; i <= 2000; ++i) {
+    double r = i * 0.01;
+    ASSERT_EQ(m.DistanceSymbolSquared(r * r), m.DistanceSymbol(r)) << r;
+  }
+  for (double r : {1.5, 4.0}) EXPECT_EQ(m.DistanceSymbolSquared(r * r), m.DistanceSymbol(r)) << r;
+  EXPECT_EQ(m.DistanceSymbolSquared(1e300), m.distance_symbols() - 1);
+}
+
 TEST(SymbolModelTest, RelationSideFromBearingDifferenceBandFromDistance) {
   SymbolModel m(TestDefinitions());
   // b to the left of a (larger bearing), 1 m apart: left_nearby (2).

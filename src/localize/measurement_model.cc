@@ -1,6 +1,7 @@
 #include "localize/measurement_model.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -21,6 +22,15 @@ bool InTriangle(Vec2 p, Vec2 a, Vec2 b, Vec2 c) {
   double d1 = Cross(a, b, p), d2 = Cross(b, c, p), d3 = Cross(c, a, p);
   bool neg = d1 < 0 || d2 < 0 || d3<0, pos = d1> 0 || d2 > 0 || d3 > 0;
   return !(neg && pos);
+}
+
+// Eq 10's o-o band of two landmarks from the difference of their map
+// positions (so it does not depend on the pose), with the squared
+// thresholds band0 < band1: the number of thresholds at or below the
+// distance, as SymbolModel::RelationBand, without a branch on it.
+int PairBand(double dx, double dy, double band0, double band1) {
+  double d2 = dx * dx + dy * dy;
+  return static_cast<int>(d2 >= band0) + static_cast<int>(d2 >= band1);
 }
 
 }  // namespace
@@ -44,11 +54,15 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
   min_range2_ = map.camera.min_range * map.camera.min_range;
   walls_near_.resize(map.landmarks.size());
   walls_near_done_.assign(map.landmarks.size(), 0);
-  for (const map::Landmark& l : map.landmarks)
-    facing_dir_.push_back({std::cos(l.facing), std::sin(l.facing)});
+  for (const map::Landmark& l : map.landmarks) {
+    double dz = l.z - map.camera.mount_height;
+    sight_geometry_.push_back({dz * dz, {std::cos(l.facing), std::sin(l.facing)}, l.has_facing});
+  }
   tan_half_hfov_ = map.camera.fov < std::numbers::pi ? std::tan(map.camera.fov / 2) : -1;
-  tan_half_vfov_ =
-      map.camera.vertical_fov < std::numbers::pi ? std::tan(map.camera.vertical_fov / 2) : -1;
+  if (map.camera.vertical_fov < std::numbers::pi) {
+    double tan_half_vfov = std::tan(map.camera.vertical_fov / 2);
+    tan2_half_vfov_ = tan_half_vfov * tan_half_vfov;
+  }
 }
 
 int LandmarkModel::BeginFrame(std::span<const log::Detection> detections) {
@@ -65,7 +79,7 @@ int LandmarkModel::BeginFrame(std::span<const log::Detection> detections) {
     dets_.push_back({it->second, slot, std::clamp(d.score, 0.0, 1.0), d.range, d.bearing});
   }
   slot_begin_.assign(slots + 1, 0);
-  cell_index_.clear();
+  std::fill(cell_table_.begin(), cell_table_.end(), CellSlot{});
   cells_used_ = 0;
   last_cell_ = nullptr;
   PrepareFrame();
@@ -80,9 +94,10 @@ const LandmarkModel::Cell& LandmarkModel::CellCandidates(const Pose2& pose) {
   // Consecutive particles often share a cell (resampling copies neighbours
   // next to each other).
   if (last_cell_ && key == last_key_) return *last_cell_;
-  auto [it, added] = cell_index_.try_emplace(key, static_cast<int>(cells_used_));
   last_key_ = key;
-  if (!added) return *(last_cell_ = &cells_[it->second]);
+  CellSlot& slot_of_key = FindCellSlot(key);
+  if (slot_of_key.cell >= 0) return *(last_cell_ = &cells_[slot_of_key.cell]);
+  slot_of_key = {key, static_cast<int>(cells_used_)};
   if (cells_used_ == cells_.size()) cells_.emplace_back();
   Cell& cell = cells_[cells_used_++];
   last_cell_ = &cell;
@@ -129,6 +144,21 @@ const LandmarkModel::Cell& LandmarkModel::CellCandidates(const Pose2& pose) {
   return cell;
 }
 
+LandmarkModel::CellSlot& LandmarkModel::FindCellSlot(int64_t key) {
+  // Grow (and rehash) before the table is half full, so probes stay short.
+  if (2 * (cells_used_ + 1) > cell_table_.size()) {
+    std::vector<CellSlot> old = std::move(cell_table_);
+    cell_table_.assign(std::max<size_t>(64, 2 * old.size()), CellSlot{});
+    for (const CellSlot& c : old)
+      if (c.cell >= 0) FindCellSlot(c.key) = c;
+  }
+  const size_t mask = cell_table_.size() - 1;
+  // Fibonacci hashing: neighbouring cells spread over the table.
+  size_t h = static_cast<size_t>(static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull >> 20) & mask;
+  while (cell_table_[h].cell >= 0 && cell_table_[h].key != key) h = (h + 1) & mask;
+  return cell_table_[h];
+}
+
 const std::vector<int>& LandmarkModel::WallsNear(int i) {
   if (!walls_near_done_[i]) {
     walls_near_done_[i] = 1;
@@ -163,39 +193,44 @@ bool LandmarkModel::SightClearFromCell(double x0, double y0, double x1, double y
 }
 
 void LandmarkModel::FindCandidates(const Pose2& pose) {
-  candidates_.clear();
-  unreported_.clear();
   const Cell& cell = CellCandidates(pose);
-  if (cell.entries.empty()) {
+  const size_t entries = cell.entries.size();
+  if (entries == 0) {
     std::fill(slot_begin_.begin(), slot_begin_.end(), 0);
+    unreported_end_ = 0;
     return;
   }
+  if (candidates_.size() < entries) candidates_.resize(entries);
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double cone_cos2 = cone_cos_ * cone_cos_;
   const bool inner = pose.x >= cell.inner_min.x && pose.x <= cell.inner_max.x &&
                      pose.y >= cell.inner_min.y && pose.y <= cell.inner_max.y;
-  // Fills `out` from entry e and says whether e lies inside the view cone.
+  // Writes entry e to `out` and says whether it lies inside the view cone.
+  // Every entry is written and the count advances by the test's outcome:
+  // whether a landmark is in view differs from particle to particle, and a
+  // branch on it was mispredicted often enough to cost most of this loop.
   auto in_cone = [&](const CellEntry& e, int slot, Candidate& out) {
     double wx = e.x - pose.x, wy = e.y - pose.y;
     double r2 = wx * wx + wy * wy;
-    if (r2 > max_range2_) return false;
     double lx = c * wx + s * wy, ly = -s * wx + c * wy;
     out = {e.landmark, slot, e.x, e.y, wx, wy, lx, ly, r2, e.sight_clear && inner};
     // Angle to the front <= the cone's half angle, i.e. lx >= cos(half) *
     // range, tested on squares without a sqrt.
-    return cone_cos_ >= 0 ? lx > 0 && lx * lx >= cone_cos2 * r2
-                          : lx >= 0 || lx * lx <= cone_cos2 * r2;
+    bool in_angle = cone_cos_ >= 0 ? (lx > 0) & (lx * lx >= cone_cos2 * r2)
+                                   : (lx >= 0) | (lx * lx <= cone_cos2 * r2);
+    return static_cast<int>((r2 <= max_range2_) & in_angle);
   };
-  Candidate candidate;
+  Candidate* out = candidates_.data();
+  int count = 0;
   size_t k = 0;
   for (int q = 0; q < slots(); ++q) {
-    slot_begin_[q] = static_cast<int>(candidates_.size());
+    slot_begin_[q] = count;
     for (const size_t end = cell.slot_end[q]; k < end; ++k)
-      if (in_cone(cell.entries[k], q, candidate)) candidates_.push_back(candidate);
+      count += in_cone(cell.entries[k], q, out[count]);
   }
-  slot_begin_[slots()] = static_cast<int>(candidates_.size());
-  for (; k < cell.entries.size(); ++k)
-    if (in_cone(cell.entries[k], -1, candidate)) unreported_.push_back(candidate);
+  slot_begin_[slots()] = count;
+  for (; k < entries; ++k) count += in_cone(cell.entries[k], -1, out[count]);
+  unreported_end_ = count;
 }
 
 double LandmarkModel::MissFactor(const Pose2& pose) const {
@@ -214,7 +249,8 @@ double LandmarkModel::MissFactor(const Pose2& pose) const {
   // associated by mixture, so which of them went unreported is unknown.
   const double floor = options_.miss_floor;
   double factor = 1.0;
-  for (const Candidate& c : unreported_) {
+  for (int i = observed_candidates(); i < unreported_end_; ++i) {
+    const Candidate& c = candidates_[i];
     if (!CandidateVisible(pose, c)) continue;
     double p_detect = map_.camera.DetectionProbability(std::sqrt(c.r2));
     factor *= floor + (1 - floor) * (1 - p_detect);
@@ -236,23 +272,21 @@ double LandmarkModel::Likelihood(const Pose2& pose) {
   return t.detections * t.negative;
 }
 
+bool LandmarkModel::InRangeAndFieldOfView(const Candidate& c) const {
+  if (c.r2 < min_range2_ || c.r2 > max_range2_) return false;
+  if (tan_half_hfov_ >= 0) return c.lx > 0 && std::abs(c.ly) <= tan_half_hfov_ * c.lx;
+  return std::abs(std::atan2(c.ly, c.lx)) <= map_.camera.fov / 2;
+}
+
+bool LandmarkModel::InVerticalViewAndFacing(const Candidate& c) const {
+  const SightGeometry& g = sight_geometry_[c.landmark];
+  if (tan2_half_vfov_ >= 0 && g.dz2 > tan2_half_vfov_ * c.r2) return false;
+  return !g.has_facing || -(c.wx * g.facing.x + c.wy * g.facing.y) > 0;
+}
+
 bool LandmarkModel::CandidateVisible(const Pose2& pose, const Candidate& c) const {
   if (!c.sight_clear) return map_.Visible(pose, c.landmark);
-  // Map::Visible's other tests on the candidate's robot-frame vector, in
-  // squared / tangent form (equal up to rounding at the boundaries).
-  const map::Landmark& l = map_.landmarks[c.landmark];
-  const map::Camera& cam = map_.camera;
-  if (c.r2 < cam.min_range * cam.min_range || c.r2 > cam.max_range * cam.max_range) return false;
-  if (tan_half_hfov_ >= 0) {
-    if (c.lx <= 0 || std::abs(c.ly) > tan_half_hfov_ * c.lx) return false;
-  } else if (std::abs(std::atan2(c.ly, c.lx)) > cam.fov / 2) {
-    return false;
-  }
-  double dz = l.z - cam.mount_height;
-  if (tan_half_vfov_ >= 0 && dz * dz > tan_half_vfov_ * tan_half_vfov_ * c.r2) return false;
-  const Vec2& n = facing_dir_[c.landmark];
-  if (l.has_facing && -(c.wx * n.x + c.wy * n.y) <= 0) return false;
-  return true;
+  return InRangeAndFieldOfView(c) && InVerticalViewAndFacing(c);
 }
 
 // ---------------------------------------------------------------------------
@@ -261,21 +295,21 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
     : LandmarkModel(map, options), symbols_(map.symbols) {
   nd_ = symbols_.distance_symbols();
   for (double u : map.symbols.relation_upper) band_upper2_.push_back(u * u);
-  tan_half_fov_ = map.camera.fov < std::numbers::pi ? std::tan(map.camera.fov / 2) : -1;
   sight_needed_ = true;
+  static_assert(context::kRelationSymbols <= 8, "relation symbol sets are 8-bit masks");
   for (int left = 0; left < 2; ++left)
     for (int band = 0; band < 3; ++band)
-      relation_symbol_[left][band] = context::SymbolModel::RelationFromSideBand(left != 0, band);
+      relation_bit_[left][band] =
+          static_cast<uint8_t>(1u << context::SymbolModel::RelationFromSideBand(left != 0, band));
 }
 
 void ContextualModel::PrepareFrame() {
   size_t n = dets_.size();
   slot_object_.assign(slots(), -1);
-  slot_detections_.assign(slots(), 0);
-  for (const MatchedDetection& d : dets_) ++slot_detections_[d.slot];
   e_dist_.assign(n * nd_, 0);
   e_bear_.assign(n, {});
-  e_rel_.assign(n * n, {});
+  best_relation_.assign(n * n * kRelationMasks, 1.0);
+  partners_.clear();
   for (size_t j = 0; j < n; ++j) {
     const MatchedDetection& d = dets_[j];
     std::vector<double> pr = symbols_.DistanceLikelihood(d.range);
@@ -289,8 +323,19 @@ void ContextualModel::PrepareFrame() {
       auto pz = symbols_.RelationLikelihood(
           e.bearing - d.bearing,
           context::DetectionDistance(d.range, d.bearing, e.range, e.bearing));
-      for (int s = 0; s < context::kRelationSymbols; ++s)
-        e_rel_[j * n + k][s] = context::ExpectedOrdinalAgreement(pz, s);
+      const size_t pair = j * n + k;
+      partners_.push_back({static_cast<int>(pair), e.slot});
+      std::array<double, context::kRelationSymbols> agreement;
+      for (int r = 0; r < context::kRelationSymbols; ++r)
+        agreement[r] = context::ExpectedOrdinalAgreement(pz, r);
+      // best(mask) = max(best(mask without its lowest symbol), E f_c of that
+      // symbol); best(0) stays 1.
+      auto best = [&](int mask) -> double& { return best_relation_[mask * n * n + pair]; };
+      for (int mask = 1; mask < kRelationMasks; ++mask) {
+        double lowest = agreement[std::countr_zero(static_cast<unsigned>(mask))];
+        int rest = mask & (mask - 1);
+        best(mask) = rest == 0 ? lowest : std::max(best(rest), lowest);
+      }
     }
   }
 }
@@ -298,52 +343,65 @@ void ContextualModel::PrepareFrame() {
 double ContextualModel::ObjectTerm(const Pose2& pose, int slot) const {
   for (int a = slot_begin_[slot]; a < slot_begin_[slot + 1]; ++a) {
     const Candidate& ca = candidates_[a];
+    if (ca.sight_clear) {
+      if (InRangeAndFieldOfView(ca) && InVerticalViewAndFacing(ca)) return 1.0;
+      continue;
+    }
     // Cheap rejections first: Map::Visible's range and field-of-view tests
     // in squared / tangent form, which skip its wall test for most poses.
     if (ca.r2 < min_range2_) continue;
-    if (tan_half_fov_ >= 0 && (ca.lx <= 0 || std::abs(ca.ly) > tan_half_fov_ * ca.lx)) continue;
-    if (CandidateVisible(pose, ca)) return 1.0;
+    if (tan_half_hfov_ >= 0 && (ca.lx <= 0 || std::abs(ca.ly) > tan_half_hfov_ * ca.lx)) continue;
+    if (map_.Visible(pose, ca.landmark)) return 1.0;
   }
   return kNotVisible;
-}
-
-int ContextualModel::PairBand(const Candidate& a, const Candidate& b) const {
-  double dx = a.x - b.x, dy = a.y - b.y, d2 = dx * dx + dy * dy;
-  return d2 < band_upper2_[0] ? 0 : d2 < band_upper2_[1] ? 1 : 2;
 }
 
 double ContextualModel::DetectionLikelihood(const Pose2& pose) {
   // Raw pointers into the per-frame and per-pose tables: the loops below
   // store only to locals, so the compiler keeps them in registers.
-  const size_t nc = candidates_.size();
+  const size_t nc = observed_candidates();
+  const size_t nslots = slots();
   const Candidate* cand = candidates_.data();
   if (dsym_.size() < nc) {
     dsym_.resize(nc);
     bsym_.resize(nc);
   }
-  if (relation_.size() < nc * nc) relation_.resize(nc * nc);
+  relation_mask_.assign(nc * nslots, 0);
   int* dsym = dsym_.data();
   int* bsym = bsym_.data();
-  int* relation = relation_.data();
+  uint8_t* mask = relation_mask_.data();
   for (size_t i = 0; i < nc; ++i) {
     dsym[i] = symbols_.DistanceSymbolSquared(cand[i].r2);
     bsym[i] = context::SymbolModel::BearingSectorOfVector(cand[i].lx, cand[i].ly);
   }
-  // Eq 10's predicted o-o relation s^zeta_x(a, b) of every candidate pair
-  // the loops below ask for, once per pose: a pair of one class is asked
-  // only when the class has two detections. The cross product of the two
-  // directions gives the side (exactly antisymmetric, so one product serves
-  // both orders), the landmarks' map distance the band.
-  const int* slot_detections = slot_detections_.data();
+  // Eq 10's predicted o-o relations s^zeta_x(a, b), once per pose, as the
+  // symbol set of each candidate a towards each slot's candidates b != a.
+  // The cross product of the two directions gives the side (exactly
+  // antisymmetric, so one product serves both orders), the landmarks' map
+  // distance the band. Pairs within a slot are only read when the class has
+  // two detections; they are cheaper to set than to skip.
+  // a's fields, the band thresholds and the bits (relation_bit_ packed
+  // into one word, byte left * 3 + band) are held in locals: the byte stores
+  // to the masks may alias anything, and would make the compiler reload
+  // them for every pair.
+  const double band0 = band_upper2_[0], band1 = band_upper2_[1];
+  uint64_t bits = 0;
+  for (int left = 0; left < 2; ++left)
+    for (int band = 0; band < 3; ++band)
+      bits |= static_cast<uint64_t>(relation_bit_[left][band]) << (8 * (left * 3 + band));
+  auto bit = [bits](bool left, int band) {
+    return static_cast<uint8_t>(bits >> (8 * (static_cast<int>(left) * 3 + band)));
+  };
   for (size_t a = 0; a < nc; ++a) {
-    const Candidate& ca = cand[a];
+    const double ax = cand[a].x, ay = cand[a].y, awx = cand[a].wx, awy = cand[a].wy;
+    const int a_slot = cand[a].slot;
+    uint8_t* mask_of_a = mask + a * nslots;
     for (size_t b = a + 1; b < nc; ++b) {
       const Candidate& cb = cand[b];
-      if (ca.slot == cb.slot && slot_detections[ca.slot] < 2) continue;
-      double cross = ca.wx * cb.wy - ca.wy * cb.wx;
-      int band = PairBand(ca, cb);
-      relation[a * nc + b] = relation_symbol_[cross > 0][band];
-      relation[b * nc + a] = relation_symbol_[cross < 0][band];
+      const double cross = awx * cb.wy - awy * cb.wx;
+      const int band = PairBand(ax - cb.x, ay - cb.y, band0, band1);
+      mask_of_a[cb.slot] |= bit(cross > 0, band);
+      mask[b * nslots + a_slot] |= bit(cross < 0, band);
     }
   }
   std::fill(slot_object_.begin(), slot_object_.end(), -1.0);
@@ -352,39 +410,41 @@ double ContextualModel::DetectionLikelihood(const Pose2& pose) {
   const MatchedDetection* dets = dets_.data();
   const int* slot_begin = slot_begin_.data();
   const double* e_dist = e_dist_.data();
-  const std::array<double, context::kRelationSymbols>* e_rel = e_rel_.data();
+  const double* best_relation = best_relation_.data();
+  const size_t nn = n * n;
+  if (context_.size() < n) context_.resize(n);
+  double* context = context_.data();
+  // Context term, eq 10 (symbol term folded in as expectations), of every
+  // detection j: summed over the candidates a of its class; per other
+  // detection k the max over the candidates b of its class (1 when it has
+  // none). All of them first, then eq 9 and the product below: this loop
+  // has no call and no branch on the values, so the products of several
+  // detections run side by side.
+  for (size_t j = 0; j < n; ++j) {
+    const int sj = dets[j].slot;
+    const std::array<double, context::kBearingSectors>& e_bear = e_bear_[j];
+    const Partner* partners = partners_.data() + j * (n - 1);
+    double sum = 0;
+    for (int a = slot_begin[sj]; a < slot_begin[sj + 1]; ++a) {
+      const uint8_t* mask_of_a = mask + a * nslots;
+      double term = e_dist[j * nd_ + dsym[a]] * e_bear[bsym[a]];
+      for (size_t p = 0; p + 1 < n; ++p)
+        term *= best_relation[mask_of_a[partners[p].slot] * nn + partners[p].pair];
+      sum += term;
+    }
+    context[j] = sum;
+  }
   double weight = 1.0;
   for (size_t j = 0; j < n; ++j) {
-    const MatchedDetection& d = dets[j];
-    const int sj = d.slot;
-    const std::array<double, context::kBearingSectors>& e_bear = e_bear_[j];
-    // Context term, eq 10 (symbol term folded in as expectations), summed
-    // over the candidates a of the detection's class.
-    double context = 0;
-    for (int a = slot_begin[sj]; a < slot_begin[sj + 1]; ++a) {
-      const int* relation_of_a = relation + a * nc;
-      double term = e_dist[j * nd_ + dsym[a]] * e_bear[bsym[a]];
-      for (size_t k = 0; k < n && term > 0; ++k) {
-        if (k == j) continue;
-        const int sk = dets[k].slot;
-        const std::array<double, context::kRelationSymbols>& e_rel_jk = e_rel[j * n + k];
-        double best = -1;
-        for (int b = slot_begin[sk]; b < slot_begin[sk + 1]; ++b)
-          if (b != a) best = std::max(best, e_rel_jk[relation_of_a[b]]);
-        if (best >= 0) term *= best;
-      }
-      context += term;
-    }
-    if (context == 0) {
+    if (context[j] == 0) {
       // z_rand + score * object * 0, without computing eq 9.
       weight *= options_.z_rand;
       continue;
     }
-    context = std::min(context, 1.0);
     // Object term, eq 9, once per class and pose.
-    double& object = slot_object_[sj];
-    if (object < 0) object = ObjectTerm(pose, sj);
-    weight *= options_.z_rand + d.score * object * context;
+    double& object = slot_object_[dets[j].slot];
+    if (object < 0) object = ObjectTerm(pose, dets[j].slot);
+    weight *= options_.z_rand + dets[j].score * object * std::min(context[j], 1.0);
   }
   return weight;
 }
@@ -406,7 +466,7 @@ void MetricModel::PrepareFrame() {
 double MetricModel::DetectionLikelihood(const Pose2& /*pose*/) {
   // Range and bearing of each candidate once per pose (a class may have
   // several detections).
-  const size_t nc = candidates_.size();
+  const size_t nc = observed_candidates();
   if (range_.size() < nc) {
     range_.resize(nc);
     bearing_.resize(nc);

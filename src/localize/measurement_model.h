@@ -129,7 +129,7 @@ class LandmarkModel : public MeasurementModel {
   // cone, in the robot frame (x forward, y left).
   struct Candidate {
     int landmark = 0;
-    int slot = -1;          // its class's slot; -1 for unreported_
+    int slot = -1;          // its class's slot; -1 for an unreported class
     double x = 0, y = 0;    // the landmark, world frame
     double wx = 0, wy = 0;  // landmark - pose, world frame
     double lx = 0, ly = 0;  // robot frame
@@ -143,26 +143,31 @@ class LandmarkModel : public MeasurementModel {
   // The matched detections' factor of p(z | x, m) for `pose` (dets_ not
   // empty); candidates_ already holds FindCandidates(pose).
   virtual double DetectionLikelihood(const Pose2& pose) = 0;
-  // Fills candidates_ (landmarks of observed classes inside the widened
-  // view cone, grouped by slot: slot q's are candidates_[slot_begin_[q] ..
-  // slot_begin_[q + 1]), each group in ascending landmark order) and, with
-  // negative information, unreported_ (landmarks of the other classes
-  // inside the cone) for `pose`.
+  // Fills candidates_ for `pose`: first the landmarks of observed classes
+  // inside the widened view cone, grouped by slot (slot q's are
+  // candidates_[slot_begin_[q] .. slot_begin_[q + 1]), each group in
+  // ascending landmark order), then, with negative information, the
+  // landmarks of the other classes inside the cone (up to unreported_end_).
+  // candidates_ is a buffer as long as the cell's entries: the elements
+  // from unreported_end_ on are scratch.
   void FindCandidates(const Pose2& pose);
-  // The negative-information factor (header comment) over unreported_.
+  // The negative-information factor (header comment) over the unreported
+  // candidates.
   double MissFactor(const Pose2& pose) const;
   // Number of distinct classes among the frame's matched detections.
   int slots() const { return static_cast<int>(slot_begin_.size()) - 1; }
+  // Number of candidates of observed classes (all slots).
+  int observed_candidates() const { return slot_begin_.back(); }
 
   const map::Map& map_;
   MeasurementOptions options_;
   std::vector<int> landmark_class_;                // class of each landmark
   std::unordered_map<std::string, int> class_of_;  // label -> class
   std::vector<MatchedDetection> dets_;
-  std::vector<int> slot_of_class_;  // per class: its slot this frame, -1 when unreported
-  std::vector<Candidate> candidates_;
+  std::vector<int> slot_of_class_;     // per class: its slot this frame, -1 when unreported
+  std::vector<Candidate> candidates_;  // see FindCandidates
   std::vector<int> slot_begin_;        // slots() + 1 offsets into candidates_
-  std::vector<Candidate> unreported_;  // per pose, with negative information
+  int unreported_end_ = 0;             // end of the unreported candidates
   bool negative_ = false;
   double max_range2_ = 0, min_range2_ = 0;
   double cone_cos_ = -1;       // cos of the candidate cone's half angle
@@ -171,6 +176,13 @@ class LandmarkModel : public MeasurementModel {
   // Map::Visible(pose, candidate.landmark) for a candidate found by
   // FindCandidates(pose), skipping the wall test when sight_clear.
   bool CandidateVisible(const Pose2& pose, const Candidate& candidate) const;
+  // Map::Visible's tests of a sight_clear candidate (no wall in the way) on
+  // its robot-frame vector, in squared / tangent form (equal up to rounding
+  // at the boundaries): range and horizontal field of view ...
+  bool InRangeAndFieldOfView(const Candidate& c) const;
+  // ... and vertical field of view and facing.
+  bool InVerticalViewAndFacing(const Candidate& c) const;
+  double tan_half_hfov_ = -1;  // < 0: horizontal field of view >= pi
 
  private:
   // The landmarks near one cache cell, copied into a compact array so that
@@ -199,9 +211,19 @@ class LandmarkModel : public MeasurementModel {
   // Walls that can meet a sight line to landmark i (within max range plus
   // two cell diagonals of it), computed on first use.
   const std::vector<int>& WallsNear(int i);
-  // Cells of the current frame: cell key -> index into cells_; cells_ keeps
-  // its vectors' capacity from frame to frame (cells_used_ are live).
-  std::unordered_map<int64_t, int> cell_index_;
+  // Cells of the current frame: cell key -> index into cells_, an
+  // open-addressing hash table (linear probing, at most half full, cell < 0:
+  // empty) cleared per frame (with std::unordered_map the cell lookup took
+  // 1.35 M of FindCandidates' 9.4 M instructions per update of 10,000
+  // particles, now 0.84 M). cells_ keeps its vectors' capacity from frame to
+  // frame (cells_used_ are live).
+  struct CellSlot {
+    int64_t key = 0;
+    int cell = -1;
+  };
+  std::vector<CellSlot> cell_table_;
+  // The slot of `key` in cell_table_: its own, or the empty one it goes in.
+  CellSlot& FindCellSlot(int64_t key);
   std::vector<Cell> cells_;
   size_t cells_used_ = 0;
   std::vector<int> fill_scratch_;    // CellCandidates' counting sort
@@ -209,9 +231,16 @@ class LandmarkModel : public MeasurementModel {
   const Cell* last_cell_ = nullptr;  // its entry (null: none)
   std::vector<std::vector<int>> walls_near_;
   std::vector<char> walls_near_done_;
-  std::vector<Vec2> facing_dir_;  // unit front normal per landmark
-  double tan_half_hfov_ = -1;     // < 0: horizontal field of view >= pi
-  double tan_half_vfov_ = -1;     // < 0: vertical field of view >= pi
+  // Per landmark, what InVerticalViewAndFacing needs (so it reads no
+  // map::Landmark): the squared height above the camera and the unit front
+  // normal.
+  struct SightGeometry {
+    double dz2 = 0;
+    Vec2 facing;
+    bool has_facing = false;
+  };
+  std::vector<SightGeometry> sight_geometry_;
+  double tan2_half_vfov_ = -1;  // squared; < 0: vertical field of view >= pi
 };
 
 // Eq 13: w = prod_j [p(o|z) p(s|o,z) p(o|x,m) p(s|x,o,m)], per detection j:
@@ -248,25 +277,42 @@ class ContextualModel : public LandmarkModel {
   // is. The one place that decides eq 9 for a detection (a soft
   // field-of-view edge would return a value between the two here).
   double ObjectTerm(const Pose2& pose, int slot) const;
-  // Eq 10's o-o band of two landmarks (from their map positions, so it does
-  // not depend on the pose).
-  int PairBand(const Candidate& a, const Candidate& b) const;
   context::SymbolModel symbols_;
   int nd_ = 0;  // distance symbols
   // Per matched detection: E f_c tables over the predicted symbol.
   std::vector<double> e_dist_;                                        // j * nd_ + s
   std::vector<std::array<double, context::kBearingSectors>> e_bear_;  // j
-  std::vector<std::array<double, context::kRelationSymbols>> e_rel_;  // j * n + k
-  std::vector<double> band_upper2_;                                   // squared o-o band thresholds
-  double tan_half_fov_ = 0;
-  std::vector<int> slot_detections_;  // per slot: the frame's detections of its class
-  // SymbolModel::RelationFromSideBand(left, band), tabulated.
-  int relation_symbol_[2][3] = {};
-  // Per-pose scratch: predicted distance and bearing symbols per candidate,
-  // o-o relation symbol per candidate pair (a * nc + b), eq 9's object term
-  // per slot (< 0: not yet computed).
+  // Eq 10's max over the candidates b of detection k's class, tabulated per
+  // frame on the set of relation symbols those candidates have to a: for
+  // the pair of detections (j, k) and a set `mask` of relation symbols (bit
+  // s for symbol s), best_relation_[mask * n * n + j * n + k] is
+  // max_{s in mask} E f_c(s^zeta_jk - s), and 1 for the empty set (a k with
+  // no candidate leaves the factor unchanged). Per pose the candidates then
+  // need only each one's symbol set per class slot, and the max over b is
+  // one lookup, with the same value. Mask-major, so that the few masks a
+  // frame's poses produce (one symbol each when every class has one
+  // candidate) share cache lines across the pairs.
+  static constexpr int kRelationMasks = 1 << context::kRelationSymbols;
+  std::vector<double> best_relation_;
+  // Per matched detection j: the frame's other matched detections k, in
+  // ascending order (the order eq 10's product is taken in), each as the
+  // pair's index j * n + k and k's slot.
+  struct Partner {
+    int pair = 0;
+    int slot = 0;
+  };
+  std::vector<Partner> partners_;    // j * (n - 1) + the k's rank
+  std::vector<double> band_upper2_;  // squared o-o band thresholds
+  // 1 << SymbolModel::RelationFromSideBand(left, band), tabulated.
+  uint8_t relation_bit_[2][3] = {};
+  // Per-pose scratch: predicted distance and bearing symbols per candidate;
+  // per candidate a and slot q (a * slots() + q) the set of relation
+  // symbols s^zeta_x(a, b) of the candidates b != a of slot q; per
+  // detection eq 10's context term; eq 9's object term per slot (< 0: not
+  // yet computed).
   std::vector<int> dsym_, bsym_;
-  std::vector<int> relation_;
+  std::vector<uint8_t> relation_mask_;
+  std::vector<double> context_;
   std::vector<double> slot_object_;
 };
 

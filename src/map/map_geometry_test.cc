@@ -51,6 +51,23 @@ TEST(MapGeometryTest, FreeSpaceIsTheCorridors) {
   EXPECT_FALSE(no_edges.InFreeSpace({11, 4}));
 }
 
+TEST(MapGeometryTest, FreeSpaceIncludesTheCorridorsBoundary) {
+  // Points exactly half a width from an edge are inside, just beyond it
+  // outside, also where that distance is along the edge (beyond its ends)
+  // or diagonal from an end (a faster edge test must not cut into the
+  // corridor).
+  Map m = Small();
+  m.nodes = {{"a", 0, 0}, {"b", 10, 0}, {"c", 10, 10}};
+  m.edges = {{0, 1, 2.0}, {2, 1, 0.5}};
+  m.BuildIndex();
+  for (Vec2 on : {Vec2{11, 0}, Vec2{-1, 0}, Vec2{5, 1}, Vec2{5, -1}, Vec2{-0.5, 0.5},
+                  Vec2{-0.7, -0.7}, Vec2{10.25, 5}, Vec2{10, 10.25}})
+    EXPECT_TRUE(m.InFreeSpace(on)) << on.x << "," << on.y;
+  for (Vec2 off : {Vec2{11 + 1e-12 * 11, 0}, Vec2{-1 - 1e-12, 0}, Vec2{5, 1 + 1e-12},
+                   Vec2{-0.8, -0.8}, Vec2{10.2501, 5}, Vec2{10, 10.2501}})
+    EXPECT_FALSE(m.InFreeSpace(off)) << off.x << "," << off.y;
+}
+
 TEST(MapGeometryTest, SamplesLieInCorridorsAndAreReproducible) {
   Map m = LoadMap(testing::ShippedMap("paper_corridor.json"));
   std::mt19937_64 rng(7), again(7);
