@@ -33,17 +33,18 @@
 // counted as information; it is the mutual information of x' and o, >= 0.
 // Choice (eq 20): the largest utility alpha * gain - cost.
 //
-// Motion noise (PlannerOptions::motion_noise): the filter moves its particles
-// with the odometry model's noise, and a real turn of 90 degrees lands some
-// 20 degrees off (alphas 0.05); a planner that moves particles without noise
-// predicts a crisp view the robot will often not get, and promises turns a
-// gain the filter does not realise (measured in session 5: 0.77 nats
-// expected, 0.38 realised). With the noise set, each moved particle's heading
-// gets one draw of the action's heading noise (HeadingNoiseSd), so the moved
-// belief, its predicted observations and eq 19's posteriors are those of the
-// noisy move. The draw is a function of (noise_seed, particle index, frame)
-// only: Rank, Score and every thread see the same one. Position noise is left
-// out (it hardly changes which node view a particle predicts).
+// Motion noise (PlannerOptions::motion_noise): eq 18 predicts the pose after
+// an action with the motion model, and the filter moves its particles with
+// the odometry model's noise (a quarter turn under alphas 0.05 lands some 20
+// degrees off). With the noise set, each moved particle's heading gets one
+// draw of the action's heading noise (HeadingNoiseSd), so the moved belief,
+// its predicted observations and eq 19's posteriors are those of the noisy
+// move. The draw is a function of (noise_seed, particle index, frame) only:
+// Rank, Score and every thread see the same one. Position noise is left out
+// (it hardly changes which node view a particle predicts). Measured: it does
+// not change the closed loop's success or the over-promised turn gains
+// (docs/planner.md "Session 6"; those come from the sensor model's posterior
+// being sharper than the filter's, see `semloc sim calibrate`).
 //
 // The Planner keeps references to the predictor (and through it the map);
 // both must outlive it. Rank and Score are const and use no shared scratch:
