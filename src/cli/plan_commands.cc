@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
+#include "localize/measurement_model.h"
 #include "localize/motion_model.h"
 #include "map/map.h"
 #include "plan/planner.h"
@@ -31,6 +32,7 @@ struct PlanArgs {
   // "Motion noise"): alpha1..4 all this value; default the localizer's.
   double odometry_noise = localize::OdometryNoise{}.alpha1;
   bool noise_free_moves = false;
+  bool filter_posterior = false;  // --filter-posterior (plan/planner.h "Filter posterior")
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -41,6 +43,7 @@ void RunPlan(PlanArgs a) {
   if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
   if (!std::isfinite(a.odometry_noise) || a.odometry_noise < 0)
     ThrowInput("plan: --odometry-noise must be a finite number >= 0");
+  if (a.filter_posterior) a.options.filter_posterior = localize::MeasurementOptions{};
   if (!a.noise_free_moves) {
     const double n = a.odometry_noise;
     a.options.motion_noise = localize::OdometryNoise{n, n, n, n};
@@ -133,6 +136,9 @@ void RegisterPlanCommands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--noise-free-moves", args->noise_free_moves,
                 "move the particles without motion noise (the planner before session 6)");
+  cmd->add_flag("--filter-posterior", args->filter_posterior,
+                "each predicted view's posterior is the localizer's contextual update (eq 18\n"
+                "with the measurement model's terms), not the sensor model's Bayes update");
   AddFormatOption(cmd, &args->format);
   cmd->callback([args, p_detect] {
     args->p_detect_given = p_detect->count() > 0;

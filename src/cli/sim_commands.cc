@@ -45,7 +45,7 @@ struct SimArgs {
   double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
-  bool revisit_views = false, plan_noise_free_moves = false;
+  bool revisit_views = false, plan_noise_free_moves = false, plan_filter_posterior = false;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
   OutputFormat format = OutputFormat::kTable;
 };
@@ -76,6 +76,7 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.planner.lookahead = a.lookahead;
   o.revisit_views = a.revisit_views;
   o.planner_knows_motion_noise = !a.plan_noise_free_moves;
+  o.planner_filter_posterior = a.plan_filter_posterior;
   o.planner.bin_theta = a.plan_bin_theta_deg * std::numbers::pi / 180;
   o.planner.bin_xy = a.plan_bin_xy;
   return o;
@@ -272,6 +273,8 @@ void RegisterCalibrate(CLI::App* sim) {
       ->capture_default_str();
   cmd->add_flag("--plan-noise-free-moves", args->sim.plan_noise_free_moves,
                 "the planner moves its particles without the filter's odometry noise");
+  cmd->add_flag("--plan-filter-posterior", args->sim.plan_filter_posterior,
+                "the planner's posteriors are the filter's contextual update (eq 18)");
   cmd->add_flag("--no-filter", args->sim.no_filter, "skip the plausibility filter");
   cmd->add_flag("--noise-free", args->sim.noise_free, "exact motion and detections");
   cmd->add_option("--rules", args->sim.rules_dir, "rules folder (default: the bundled rules/)");
@@ -383,6 +386,9 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--plan-noise-free-moves", args->plan_noise_free_moves,
                 "active policy: the planner moves its particles without the filter's odometry "
                 "noise (the planner before session 6; for comparisons)");
+  cmd->add_flag("--plan-filter-posterior", args->plan_filter_posterior,
+                "active policy: the planner's posterior after each predicted view is the "
+                "filter's contextual update (eq 18), not the sensor model's");
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: cores); results do not depend on it");
   cmd->add_flag("--no-filter", args->no_filter,

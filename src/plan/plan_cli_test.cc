@@ -75,6 +75,16 @@ TEST(PlanCliTest, PrintsEveryActionBestFirst) {
     widest = std::max(widest, row["moved_entropy"].get<double>());
   }
   EXPECT_GT(widest, std::log(2.0) + 0.5);
+
+  // --filter-posterior: the posteriors are the localizer's softer update, so
+  // the best action promises less than with the sensor model's.
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--format", "json",
+                 "--odometry-noise", "0.05", "--filter-posterior"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json soft = nlohmann::json::parse(r.out);
+  ASSERT_EQ(soft.size(), rows.size());
+  EXPECT_LT(soft[0]["information_gain"].get<double>(), rows[0]["information_gain"].get<double>());
+  EXPECT_GT(soft[0]["information_gain"].get<double>(), 0.0);
   for (const char* bad : {"-1", "nan"})
     EXPECT_EQ(
         RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--odometry-noise", bad})

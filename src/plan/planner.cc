@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -106,7 +107,61 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
   if (options.lookahead != 1 && options.lookahead != 2)
     ThrowInput("planner: the lookahead must be 1 or 2 steps");
   for (const Action& a : actions_) heading_sd_.push_back(HeadingSd(a));
+  // A view pose per observation id: every id is some node view's.
+  const map::Map& m = predictor_.map();
+  view_pose_.assign(predictor_.observation_count(), Pose2{});
+  std::vector<char> has_view(view_pose_.size(), 0);
+  for (size_t n = 0; n < m.nodes.size(); ++n)
+    for (int sector = 0; sector < 8; ++sector) {
+      const int id = predictor_.PredictAt(static_cast<int>(n), sector);
+      if (has_view[id]) continue;
+      has_view[id] = 1;
+      view_pose_[id] = {m.nodes[n].x, m.nodes[n].y, TurnedHeading(0.0, sector)};
+    }
 }
+
+std::vector<log::Detection> Planner::ObservationFrame(int id) const {
+  const map::Map& m = predictor_.map();
+  std::vector<log::Detection> frame;
+  for (const PredictedSighting& s : predictor_.observation(id).sightings) {
+    log::Detection d;
+    d.id = "planned" + std::to_string(frame.size());
+    d.label = predictor_.classes()[s.cls];
+    d.range = m.symbols.distance[s.distance].reference;
+    d.bearing = TurnedHeading(0.0, s.bearing);
+    frame.push_back(std::move(d));
+  }
+  return frame;
+}
+
+// Eq 18's measurement terms for a posterior (PlannerOptions::filter_posterior):
+// the filter's likelihood of observation o's frame at observation g's view
+// pose, computed once per pair of one Rank or Score call; its own
+// ContextualModel, so calls on several threads share nothing.
+class Planner::FilterLikelihood {
+ public:
+  FilterLikelihood(const Planner& planner, const localize::MeasurementOptions& options)
+      : planner_(planner), model_(planner.predictor_.map(), options) {}
+  double Get(int observed, int view) {
+    const int64_t key = static_cast<int64_t>(observed) << 32 | view;
+    auto it = values_.find(key);
+    if (it != values_.end()) return it->second;
+    if (observed != prepared_) {
+      const std::vector<log::Detection> frame = planner_.ObservationFrame(observed);
+      model_.BeginFrame(frame);
+      prepared_ = observed;
+    }
+    const double value = model_.Likelihood(planner_.ViewPose(view));
+    values_.emplace(key, value);
+    return value;
+  }
+
+ private:
+  const Planner& planner_;
+  localize::ContextualModel model_;
+  int prepared_ = -1;
+  std::unordered_map<int64_t, double> values_;
+};
 
 double Planner::HeadingDraw(size_t particle, int frame) const {
   if (!options_.motion_noise) return 0;
@@ -138,20 +193,22 @@ double Planner::Entropy(std::span<const localize::Particle> particles) const {
 // takes nothing from an empty frame (see the header comment).
 class Planner::StepLikelihood {
  public:
-  StepLikelihood(const Planner& planner, LikelihoodCache& cache)
-      : planner_(planner), cache_(cache) {}
+  StepLikelihood(const Planner& planner, LikelihoodCache& cache, FilterLikelihood* filter)
+      : planner_(planner), cache_(cache), filter_(filter) {}
   int count() const { return planner_.predictor_.observation_count(); }
   double Prob(int o, int g) { return cache_.Get(cache_.Compact(o), cache_.Compact(g)); }
   double LogProb(int o, int g) { return cache_.Log(cache_.Compact(o), cache_.Compact(g)); }
   // Whether the posterior after o is the Bayes update with Prob (else: the
-  // factor Post, here 1: the moved belief).
-  bool BayesPosterior(int o) const { return planner_.Informs(o); }
-  double Post(int /*o*/, int /*g*/) { return 1.0; }
-  double LogPost(int /*o*/, int /*g*/) { return 0.0; }
+  // factor Post: the filter's likelihood with filter_posterior, else 1, the
+  // moved belief).
+  bool BayesPosterior(int o) const { return !filter_ && planner_.Informs(o); }
+  double Post(int o, int g) { return filter_ ? filter_->Get(o, g) : 1.0; }
+  double LogPost(int o, int g) { return filter_ ? std::log(filter_->Get(o, g)) : 0.0; }
 
  private:
   const Planner& planner_;
   LikelihoodCache& cache_;
+  FilterLikelihood* filter_;
 };
 
 // Two steps (lookahead 2): a joint observation (o1, o2) is a pair of
@@ -161,13 +218,13 @@ class Planner::StepLikelihood {
 class Planner::PairLikelihood {
  public:
   PairLikelihood(const Planner& planner, LikelihoodCache& cache,
-                 const std::vector<std::pair<int, int>>& pairs)
-      : planner_(planner), cache_(cache), pairs_(pairs) {}
+                 const std::vector<std::pair<int, int>>& pairs, FilterLikelihood* filter)
+      : planner_(planner), cache_(cache), pairs_(pairs), filter_(filter) {}
   int count() const { return static_cast<int>(pairs_.size()); }
   double Prob(int o, int g) { return Factor(o, g, 0, true) * Factor(o, g, 1, true); }
   double LogProb(int o, int g) { return LogFactor(o, g, 0, true) + LogFactor(o, g, 1, true); }
   bool BayesPosterior(int o) const {
-    return planner_.Informs(pairs_[o].first) && planner_.Informs(pairs_[o].second);
+    return !filter_ && planner_.Informs(pairs_[o].first) && planner_.Informs(pairs_[o].second);
   }
   // An empty frame the filter ignores contributes no factor.
   double Post(int o, int g) { return Factor(o, g, 0, false) * Factor(o, g, 1, false); }
@@ -175,11 +232,16 @@ class Planner::PairLikelihood {
 
  private:
   int Part(int id, int k) const { return k == 0 ? pairs_[id].first : pairs_[id].second; }
+  // always: p(o | g) of the sensor model; else the posterior's factor (the
+  // filter's likelihood with filter_posterior; an empty frame the filter
+  // ignores contributes none).
   double Factor(int o, int g, int k, bool always) {
+    if (!always && filter_) return filter_->Get(Part(o, k), Part(g, k));
     if (!always && !planner_.Informs(Part(o, k))) return 1.0;
     return cache_.Get(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
   }
   double LogFactor(int o, int g, int k, bool always) {
+    if (!always && filter_) return std::log(filter_->Get(Part(o, k), Part(g, k)));
     if (!always && !planner_.Informs(Part(o, k))) return 0.0;
     return cache_.Log(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
   }
@@ -187,6 +249,7 @@ class Planner::PairLikelihood {
   const Planner& planner_;
   LikelihoodCache& cache_;
   const std::vector<std::pair<int, int>>& pairs_;
+  FilterLikelihood* filter_;
 };
 
 bool Planner::Informs(int observation) const {
@@ -438,12 +501,15 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
       if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
   LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, share);
 
-  StepLikelihood step(*this, cache);
+  std::optional<FilterLikelihood> filter;
+  if (options_.filter_posterior) filter.emplace(*this, *options_.filter_posterior);
+  StepLikelihood step(*this, cache, filter ? &*filter : nullptr);
   std::vector<ActionScore> scores;
   scores.reserve(actions_.size());
   for (size_t a = 0; a < actions_.size(); ++a)
     scores.push_back(Evaluate(actions_[a], moved[a], weights, step));
-  if (options_.lookahead == 2) LookAhead(particles, moved, weights, scores);
+  if (options_.lookahead == 2)
+    LookAhead(particles, moved, weights, filter ? &*filter : nullptr, scores);
   std::stable_sort(scores.begin(), scores.end(), [](const ActionScore& x, const ActionScore& y) {
     return x.utility > y.utility;
   });
@@ -466,7 +532,9 @@ ActionScore Planner::Score(std::span<const localize::Particle> particles,
     moved.push_back(m);
   }
   LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
-  StepLikelihood step(*this, cache);
+  std::optional<FilterLikelihood> filter;
+  if (options_.filter_posterior) filter.emplace(*this, *options_.filter_posterior);
+  StepLikelihood step(*this, cache, filter ? &*filter : nullptr);
   return Evaluate(action, moved, weights, step);
 }
 
@@ -475,7 +543,7 @@ ActionScore Planner::Score(std::span<const localize::Particle> particles,
 // frame is predicted there, and the pair of frames is one joint outcome.
 void Planner::LookAhead(std::span<const localize::Particle> particles,
                         const std::vector<std::vector<Moved>>& first, const Weights& weights,
-                        std::vector<ActionScore>& scores) const {
+                        FilterLikelihood* filter, std::vector<ActionScore>& scores) const {
   const localize::PoseBins b = bins();
   std::vector<const Action*> forwards;
   std::vector<size_t> forward_index;  // index in actions_
@@ -538,7 +606,7 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
         m.observation = it->second;
       }
   LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
-  PairLikelihood joint(*this, cache, pairs);
+  PairLikelihood joint(*this, cache, pairs, filter);
   for (size_t a = 0; a < scores.size(); ++a) {
     ActionScore& score = scores[a];  // still in action order
     for (size_t f = 0; f < forwards.size(); ++f) {

@@ -46,6 +46,16 @@
 // (docs/planner.md "Session 6"; those come from the sensor model's posterior
 // being sharper than the filter's, see `semloc sim calibrate`).
 //
+// Filter posterior (PlannerOptions::filter_posterior): the confusion model
+// makes the posterior after a view far sharper than the filter's contextual
+// model does (`semloc sim calibrate`: on paper_corridor the filter takes a
+// third to a fifth of the gain the confusion posterior promises). With it
+// set, the outcome's probability still comes from the sensor model, but its
+// posterior is the filter's update: each group (predicted view g) is
+// weighted by ContextualModel's likelihood of ObservationFrame(o) at
+// ViewPose(g), as eq 18 writes p(o | x') p(s | x', o) with the measurement
+// model's terms. Groups stand for their view, as in the grouping above.
+//
 // The Planner keeps references to the predictor (and through it the map);
 // both must outlive it. Rank and Score are const and use no shared scratch:
 // safe to call from many threads.
@@ -57,8 +67,10 @@
 #include <string>
 #include <vector>
 
+#include "localize/measurement_model.h"
 #include "localize/particle_filter.h"
 #include "localize/pose_histogram.h"
+#include "log/detection_log.h"
 #include "plan/actions.h"
 #include "plan/observation_predictor.h"
 #include "plan/sensor_confusion.h"
@@ -88,6 +100,13 @@ struct PlannerOptions {
   // moves. The CLI, the simulator and the service set it to the filter's.
   std::optional<localize::OdometryNoise> motion_noise;
   uint64_t noise_seed = 0;
+  // Eq 18's p(o | x') p(s | x', o) for the posterior of each outcome (see
+  // "Filter posterior" in the header comment): set, the posterior after
+  // outcome o weights each predicted view g by the filter's contextual
+  // likelihood (eq 13, localize::ContextualModel with these options) of o's
+  // frame at g's view pose; unset, by the confusion model's p(o | g). p(o)
+  // comes from the confusion model either way.
+  std::optional<localize::MeasurementOptions> filter_posterior;
 };
 
 struct ActionScore {
@@ -118,6 +137,13 @@ class Planner {
   // One action scored (the same numbers Rank gives it).
   ActionScore Score(std::span<const localize::Particle> particles, const Action& action) const;
   double Entropy(std::span<const localize::Particle> particles) const;  // eq 15
+  // The frame a noise-free camera reports for observation `id`: one
+  // detection per sighting, at its distance symbol's reference range and its
+  // bearing sector's centre, score 1 (filter_posterior's input).
+  std::vector<log::Detection> ObservationFrame(int id) const;
+  // A pose whose view is observation `id`: the first node (by index) and
+  // heading sector (sector centre) that predicts it.
+  Pose2 ViewPose(int id) const { return view_pose_[id]; }
   // The pose Rank and Score score particle number `particle` at after
   // `action` (frame 0; lookahead's second step: frame 1): ActionModel's move,
   // then the heading noise draw when motion_noise is set.
@@ -136,13 +162,14 @@ class Planner {
   class LikelihoodCache;
   class StepLikelihood;
   class PairLikelihood;
+  class FilterLikelihood;
   Weights MakeWeights(std::span<const localize::Particle> particles) const;
   template <typename Likelihood>
   ActionScore Evaluate(const Action& action, const std::vector<Moved>& moved,
                        const Weights& weights, Likelihood& likelihood) const;
   void LookAhead(std::span<const localize::Particle> particles,
                  const std::vector<std::vector<Moved>>& first, const Weights& weights,
-                 std::vector<ActionScore>& scores) const;
+                 FilterLikelihood* filter, std::vector<ActionScore>& scores) const;
   // The heading noise draw of a particle (standard normal; 0 without noise).
   double HeadingDraw(size_t particle, int frame) const;
   // HeadingNoiseSd of the action under motion_noise (0 when unset).
@@ -158,6 +185,7 @@ class Planner {
   ConfusionModel confusion_;
   ActionModel motion_;
   std::vector<double> heading_sd_;  // HeadingSd of each action
+  std::vector<Pose2> view_pose_;    // ViewPose by observation id
 };
 
 }  // namespace semloc::plan

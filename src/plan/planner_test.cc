@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -10,6 +11,7 @@
 #include <random>
 
 #include "common/error.h"
+#include "localize/measurement_model.h"
 #include "localize/motion_model.h"
 #include "localize/pose_histogram.h"
 #include "map/map.h"
@@ -297,6 +299,59 @@ TEST(PlannerTest, SharedWorkGivesTheSameRanking) {
         }
       }
     }
+}
+
+// Filter posterior (planner.h): every outcome's posterior weights the moved
+// particles by the filter's contextual likelihood of the outcome's frame at
+// the view pose of the observation they predict; p(o) stays the sensor
+// model's. The grouped computation equals that update done particle by
+// particle, and every view pose predicts its own observation.
+TEST(PlannerTest, FilterPosteriorEqualsTheBruteForceUpdateWithTheFiltersLikelihood) {
+  for (double p_far : {0.0, 0.5}) {
+    Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+    PlannerOptions o;
+    o.motion_noise = kRobotNoise;
+    o.filter_posterior = localize::MeasurementOptions{};
+    Planner planner(p.predictor, o);
+    localize::ContextualModel model(p.map, *o.filter_posterior);
+    for (const auto& particles :
+         {RandomParticles(p.map, 200, 31), Straddling(p.map, 2, 3, 200, 32)})
+      for (const ActionScore& s : planner.Rank(particles)) {
+        std::vector<localize::Particle> moved;
+        std::vector<int> predicted, outcomes;
+        for (size_t i = 0; i < particles.size(); ++i) {
+          const Pose2 pose = planner.MovedPose(particles[i].pose, i, s.action).pose;
+          moved.push_back({pose, particles[i].weight});
+          predicted.push_back(p.predictor.Predict(pose));
+          if (std::find(outcomes.begin(), outcomes.end(), predicted.back()) == outcomes.end())
+            outcomes.push_back(predicted.back());
+        }
+        const ConfusionModel& c = planner.confusion();
+        auto likelihood = [&](size_t k, size_t i) {
+          return c.Likelihood(outcomes[k], predicted[i]);
+        };
+        auto factor = [&](size_t k, size_t i) {
+          model.BeginFrame(planner.ObservationFrame(outcomes[k]));
+          return model.Likelihood(planner.ViewPose(predicted[i]));
+        };
+        EXPECT_NEAR(
+            s.expected_entropy,
+            BruteForceExpectation(p.map, planner, moved, outcomes.size(), likelihood, factor), 1e-9)
+            << s.action.name;
+        EXPECT_NEAR(planner.Score(particles, s.action).expected_entropy, s.expected_entropy, 1e-12);
+      }
+    for (int id = 0; id < p.predictor.observation_count(); ++id) {
+      EXPECT_EQ(p.predictor.Predict(planner.ViewPose(id)), id);
+      const std::vector<log::Detection> frame = planner.ObservationFrame(id);
+      ASSERT_EQ(frame.size(), p.predictor.observation(id).sightings.size());
+      for (size_t k = 0; k < frame.size(); ++k) {
+        const PredictedSighting& sighting = p.predictor.observation(id).sightings[k];
+        EXPECT_EQ(frame[k].label, p.predictor.classes()[sighting.cls]);
+        EXPECT_EQ(frame[k].range, p.map.symbols.distance[sighting.distance].reference);
+        EXPECT_EQ(ObservationPredictor::NearestSector(frame[k].bearing), sighting.bearing);
+      }
+    }
+  }
 }
 
 // Motion noise (planner.h): the heading a particle is scored at after an

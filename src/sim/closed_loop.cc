@@ -248,10 +248,13 @@ plan::PlannerOptions PlannerFor(const plan::PlannerOptions& planner,
 }
 
 plan::PlannerOptions ClosedLoopPlanner(const ClosedLoopOptions& o) {
-  return PlannerFor(o.planner, o.measurement,
-                    o.planner_knows_motion_noise
-                        ? std::optional<localize::OdometryNoise>(ClosedLoopFilterOdometry(o))
-                        : std::nullopt);
+  plan::PlannerOptions p =
+      PlannerFor(o.planner, o.measurement,
+                 o.planner_knows_motion_noise
+                     ? std::optional<localize::OdometryNoise>(ClosedLoopFilterOdometry(o))
+                     : std::nullopt);
+  if (o.planner_filter_posterior) p.filter_posterior = o.measurement;
+  return p;
 }
 
 localize::ParticleFilterOptions ClosedLoopFilterOptions(const ClosedLoopOptions& o, uint64_t seed) {

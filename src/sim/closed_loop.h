@@ -76,6 +76,10 @@ struct ClosedLoopOptions {
   // (plan/planner.h "Motion noise"); false: noise-free moves, the planner
   // before session 6 (for comparisons).
   bool planner_knows_motion_noise = true;
+  // The planner's posteriors are the filter's contextual update (eq 18 with
+  // the measurement model's terms, PlannerOptions::filter_posterior) with
+  // `measurement`; false: the sensor model's Bayes update.
+  bool planner_filter_posterior = false;
   // Active policy: false leaves out a turn to a heading sector already viewed
   // from the current spot (since the last forward move that went anywhere);
   // see the header comment. true: every turn the planner ranks.

@@ -238,6 +238,11 @@ TEST(PlannerForTest, TheClosedLoopPlannerMovesWithTheFiltersOdometryNoise) {
   EXPECT_EQ(ClosedLoopPlanner(o).motion_noise->alpha2, 0.3);
   o.planner_knows_motion_noise = false;
   EXPECT_FALSE(ClosedLoopPlanner(o).motion_noise.has_value());
+  EXPECT_FALSE(ClosedLoopPlanner(o).filter_posterior.has_value());
+  o.planner_filter_posterior = true;
+  o.measurement.z_rand = 0.2;
+  ASSERT_TRUE(ClosedLoopPlanner(o).filter_posterior.has_value());
+  EXPECT_EQ(ClosedLoopPlanner(o).filter_posterior->z_rand, 0.2);  // the filter's own model
 }
 
 TEST(StatisticsTest, MedianAndQuantile) {
