@@ -61,6 +61,9 @@ GainCalibration CalibrateGains(const map::Map& map, const plan::ObservationPredi
     const std::vector<double> w = Weights(belief);
     std::discrete_distribution<size_t> draw_particle(w.begin(), w.end());
     const double entropy = filter.Entropy();
+    // Each draw's simulators: seeds from (belief, draw) alone, distinct for
+    // every pair (draw_index runs on across the belief's actions).
+    const uint64_t draws_seed = TrialSeed(c.seed, b, 3);
     int draw_index = 0;
     for (const plan::ActionScore& score : planner.Rank(belief)) {
       ActionCalibration row;
@@ -80,13 +83,13 @@ GainCalibration CalibrateGains(const map::Map& map, const plan::ObservationPredi
         // Filter: the simulator executes the action from a truth drawn from
         // the belief; a copy of the filter takes the frame.
         const size_t truth = draw_particle(rng);
-        Simulator world(map, o.simulator, TrialSeed(c.seed ^ 0x5eed, b, 3 + 2 * draw_index));
+        Simulator world(map, o.simulator, TrialSeed(draws_seed, draw_index, 0));
         world.Reset(belief[truth].pose);
         localize::ParticleFilter copy = filter;
         row.realised_filter += take(copy, model, world.Execute(score.action).frame);
         // Bayes: a frame at a planner-moved particle weights the moved set.
         const size_t at = draw_particle(rng);
-        Simulator still(map, o.simulator, TrialSeed(c.seed ^ 0x5eed, b, 4 + 2 * draw_index));
+        Simulator still(map, o.simulator, TrialSeed(draws_seed, draw_index, 1));
         still.Reset(moved[at].pose);
         const log::Frame seen = still.Observe();
         model.BeginFrame(plausibility ? plausibility->Filter(seen).accepted : seen.detections);
