@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 namespace semloc::cli {
@@ -54,19 +53,22 @@ size_t DisplayWidth(const std::string& text) {
 
 }  // namespace
 
+nlohmann::json TableJson(const Table& table) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& row : table.rows) {
+    nlohmann::json object = nlohmann::json::object();
+    for (size_t i = 0; i < table.columns.size() && i < row.size(); ++i)
+      object[table.columns[i]] = CellJson(row[i]);
+    rows.push_back(std::move(object));
+  }
+  return rows;
+}
+
 void PrintTable(const Table& table, OutputFormat format, std::ostream& out) {
   switch (format) {
-    case OutputFormat::kJson: {
-      nlohmann::json rows = nlohmann::json::array();
-      for (const auto& row : table.rows) {
-        nlohmann::json object = nlohmann::json::object();
-        for (size_t i = 0; i < table.columns.size() && i < row.size(); ++i)
-          object[table.columns[i]] = CellJson(row[i]);
-        rows.push_back(std::move(object));
-      }
-      out << rows.dump(2) << "\n";
+    case OutputFormat::kJson:
+      out << TableJson(table).dump(2) << "\n";
       return;
-    }
     case OutputFormat::kCsv: {
       for (size_t i = 0; i < table.columns.size(); ++i)
         out << (i ? "," : "") << CsvField(table.columns[i]);

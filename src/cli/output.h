@@ -3,13 +3,13 @@
 // of objects keyed by column) and CSV (RFC 4180 quoting) for programs.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <variant>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace semloc::cli {
 
@@ -27,6 +27,10 @@ struct Table {
 void AddFormatOption(CLI::App* command, OutputFormat* format);
 
 void PrintTable(const Table& table, OutputFormat format, std::ostream& out);
+
+// The JSON form PrintTable writes: an array of objects keyed by column
+// (numbers stay numbers), for commands that embed rows in a larger document.
+nlohmann::json TableJson(const Table& table);
 
 // A cell as display text (floats in shortest round-trip form).
 std::string CellText(const Cell& cell);

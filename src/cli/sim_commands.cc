@@ -15,7 +15,6 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -158,9 +157,7 @@ void RunTrials(const SimArgs& a) {
                           s.mean_final_error});
   if (a.json && summaries.size() == 1) {
     // One policy: one object with the field names.
-    nlohmann::json j;
-    for (size_t c = 0; c < table.columns.size(); ++c)
-      std::visit([&](const auto& v) { j[table.columns[c]] = v; }, table.rows[0][c]);
+    nlohmann::json j = TableJson(table)[0];
     j["map"] = a.map_path;
     j["seed"] = a.seed;
     j["max_steps"] = a.max_steps;
@@ -230,13 +227,10 @@ void RunCalibration(const CalibrateArgs& a) {
   };
   const OutputFormat format = a.sim.json ? OutputFormat::kJson : a.sim.format;
   if (format == OutputFormat::kJson) {
-    std::ostringstream rows;
-    PrintTable(t, OutputFormat::kJson, rows);
-    nlohmann::json j = {
-        {"map", a.sim.map_path},        {"seed", a.sim.seed},
-        {"beliefs", c.beliefs},         {"draws", c.draws},
-        {"particles", a.sim.particles}, {"forward", means(g.forward)},
-        {"turn", means(g.turn)},        {"rows", nlohmann::json::parse(rows.str())}};
+    nlohmann::json j = {{"map", a.sim.map_path},        {"seed", a.sim.seed},
+                        {"beliefs", c.beliefs},         {"draws", c.draws},
+                        {"particles", a.sim.particles}, {"forward", means(g.forward)},
+                        {"turn", means(g.turn)},        {"rows", TableJson(t)}};
     std::cout << j.dump(2) << "\n";
     return;
   }
