@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "support/process.h"
 
@@ -31,6 +33,28 @@ TEST(Cli, UnknownSubcommandIsUsageError) {
 TEST(Cli, NoSubcommandIsUsageError) {
   auto r = RunSemloc({});
   EXPECT_EQ(r.exit_code, 2);
+}
+
+// Floating-point options reject "nan" by name (cli/validators.h): CLI11's own
+// range checks let it through, and before these validators `sim
+// --p-detect-near nan` ran with the map's value and `sim scene --filter-noise
+// nan` ran with a NaN motion model.
+TEST(Cli, NanIsRejectedByOptionName) {
+  const std::string map = semloc::testing::SourcePath("data/maps/paper_corridor.json");
+  const std::vector<std::vector<std::string>> commands = {
+      {"sim", "--map", map, "--trials", "1", "--p-detect-near", "nan"},
+      {"sim", "--map", map, "--trials", "1", "--plan-bin-xy", "nan"},
+      {"sim", "scene", "--map", map, "--filter-noise", "nan"},
+      {"plan", "--map", map, "--belief", "b.json", "--bin-xy", "nan"},
+      {"plan", "--map", map, "--belief", "b.json", "--odometry-noise", "inf"},
+      {"rules", "run", "x.dl", "--timeout", "nan"},
+      {"rules", "test", "x.test", "--threshold", "nan"}};
+  for (const std::vector<std::string>& args : commands) {
+    auto r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << args[args.size() - 2];
+    EXPECT_NE(r.err.find(args[args.size() - 2] + ": must be a finite number"), std::string::npos)
+        << r.err;
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "log/detection_log.h"
 #include "log/mrclam_importer.h"
@@ -111,13 +112,13 @@ void RegisterImportCommands(CLI::App& app) {
       ->add_option("--max-odometry-step", args->options.max_odometry_step,
                    "Add frames without detections every S seconds inside longer gaps between\n"
                    "measurements, so the filter follows curved paths (0: off)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   mrclam
       ->add_option("--same-frame-window", args->options.same_frame_window,
                    "Rows within S seconds of a frame's first row belong to the same camera\n"
                    "image and frame (0: only equal time stamps)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   mrclam->callback([args] { RunImportMrclam(*args); });
 }

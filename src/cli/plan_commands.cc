@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
@@ -37,12 +38,8 @@ struct PlanArgs {
 };
 
 void RunPlan(PlanArgs a) {
-  if (!std::isfinite(a.bin_theta_degrees) || a.bin_theta_degrees <= 0)
-    ThrowInput("plan: --bin-theta must be a number of degrees > 0");
   a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
   if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
-  if (!std::isfinite(a.odometry_noise) || a.odometry_noise < 0)
-    ThrowInput("plan: --odometry-noise must be a finite number >= 0");
   if (a.filter_posterior) a.options.filter_posterior = localize::MeasurementOptions{};
   if (!a.noise_free_moves) {
     const double n = a.odometry_noise;
@@ -108,31 +105,39 @@ void RegisterPlanCommands(CLI::App& app) {
                   "K: forward actions of 1..K steps (step length from the map)")
       ->capture_default_str();
   cmd->add_option("--forward-cost", args->options.actions.forward_cost, "cost per forward step")
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   cmd->add_option("--turn-cost", args->options.actions.turn_cost, "cost of a turn")
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   cmd->add_option("--alpha", args->options.alpha, "weight of the information gain (eq 20)")
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   CLI::Option* p_detect = cmd->add_option(
       "--p-detect", args->p_detect,
       "sensor model: probability that a visible landmark is detected, for every distance\n"
       "(default: the map camera's p_detect_near/far at each distance symbol's reference\n"
       "distance when the map gives them, else 0.9)");
+  p_detect->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--p-symbol", args->options.confusion.p_symbol_correct,
                   "sensor model: probability that a distance/bearing/relation symbol is right")
+      ->check(FiniteRange(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--false-positives", args->options.confusion.p_false_positive,
                   "sensor model: expected false detections per frame")
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   cmd->add_option("--bin-xy", args->options.bin_xy, "entropy histogram cell, metres (eq 15)")
+      ->check(FinitePositive())
       ->capture_default_str();
   cmd->add_option("--bin-theta", args->bin_theta_degrees,
                   "entropy histogram heading bin, degrees (eq 15)")
+      ->check(FinitePositive())
       ->capture_default_str();
   cmd->add_option("--odometry-noise", args->odometry_noise,
                   "the filter's odometry noise alpha1..4 (localize/motion_model.h): each\n"
                   "particle's heading after an action gets that move's heading noise")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(FiniteRange(0.0, 10.0))
       ->capture_default_str();
   cmd->add_flag("--noise-free-moves", args->noise_free_moves,
                 "move the particles without motion noise (the planner before session 6)");

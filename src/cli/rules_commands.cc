@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
 #include "kb/database.h"
@@ -42,7 +43,7 @@ void AddLimitOptions(CLI::App* command, LimitOptions* limits) {
       ->add_option("--timeout", limits->timeout,
                    "Stop with exit code 3 after this many seconds of evaluation")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(FinitePositive());
 }
 
 rules::EngineOptions ToEngineOptions(const LimitOptions& limits, bool provenance) {
@@ -112,7 +113,7 @@ void RegisterTestCommand(CLI::App* rules) {
                  "Report for each rule how many cases made it fire, and the rules never fired");
   test->add_option("--threshold", args->threshold,
                    "Fail when less than this percentage of the rules fired (implies --coverage)")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(FiniteRange(0.0, 100.0));
   test->add_option("--depth", args->depth, "Levels of the proof trees in failure reports")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

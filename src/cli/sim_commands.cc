@@ -15,11 +15,14 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <sstream>
 #include <thread>
 #include <utility>
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "map/map.h"
 
@@ -39,23 +42,24 @@ namespace {
 
 struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv;
-  int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0;
+  int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0, trial = 0;
   int forward_steps = 3, lookahead = 1;
   double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
+  plan::ActionOptions plan_actions;  // costs of the active policy's actions
+  double plan_alpha = plan::PlannerOptions{}.alpha;
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
   bool revisit_views = false, plan_noise_free_moves = false, plan_filter_posterior = false;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
+  // The simulated robot's noise (sim/simulator.h); unset: SimulatorOptions'.
+  std::optional<double> odometry_noise, p_misclass, false_positive_rate, p_implausible,
+      symbol_noise_scale;
   OutputFormat format = OutputFormat::kTable;
 };
 
 sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.particles < 1) ThrowInput("sim: --particles must be at least 1");
   // CLI11's range check lets NaN through (every comparison with it is false).
-  if (!std::isfinite(a.plan_bin_xy) || a.plan_bin_xy <= 0)
-    ThrowInput("sim: --plan-bin-xy must be a finite number of metres > 0");
-  if (!std::isfinite(a.plan_bin_theta_deg) || a.plan_bin_theta_deg <= 0)
-    ThrowInput("sim: --plan-bin-theta must be a finite number of degrees > 0");
   sim::ClosedLoopOptions o;
   o.policy = policy;
   o.trials = a.trials;
@@ -68,10 +72,21 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.noise_free) o.simulator = sim::SimulatorOptions::NoiseFree();
   if (a.p_detect_near >= 0) o.simulator.p_detect_near = a.p_detect_near;
   if (a.p_detect_far >= 0) o.simulator.p_detect_far = a.p_detect_far;
+  if (a.odometry_noise) {
+    const double n = *a.odometry_noise;
+    o.simulator.odometry = localize::OdometryNoise{n, n, n, n};
+  }
+  if (a.p_misclass) o.simulator.p_misclass = *a.p_misclass;
+  if (a.false_positive_rate) o.simulator.false_positive_rate = *a.false_positive_rate;
+  if (a.p_implausible) o.simulator.p_implausible = *a.p_implausible;
+  if (a.symbol_noise_scale)
+    o.simulator.range_noise_scale = o.simulator.bearing_noise_scale = *a.symbol_noise_scale;
   o.measurement.negative_information = !a.no_negative;
   o.filter.particles = o.filter.max_particles = a.particles;
   o.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
+  o.planner.actions = a.plan_actions;
   o.planner.actions.max_forward_steps = a.forward_steps;
+  o.planner.alpha = a.plan_alpha;
   o.planner.lookahead = a.lookahead;
   o.revisit_views = a.revisit_views;
   o.planner_knows_motion_noise = !a.plan_noise_free_moves;
@@ -163,6 +178,15 @@ void RunTrials(const SimArgs& a) {
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
     j["plausibility_filter"] = !a.no_filter;
+    const sim::SimulatorOptions& so = MakeOptions(a, policies.front()).simulator;
+    j["simulator"] = {
+        {"odometry",
+         {so.odometry.alpha1, so.odometry.alpha2, so.odometry.alpha3, so.odometry.alpha4}},
+        {"p_misclass", so.p_misclass},
+        {"false_positive_rate", so.false_positive_rate},
+        {"p_implausible", so.p_implausible},
+        {"range_noise_scale", so.range_noise_scale},
+        {"bearing_noise_scale", so.bearing_noise_scale}};
     std::cout << j.dump(2) << "\n";
     return;
   }
@@ -182,7 +206,8 @@ void WriteLog(const SimArgs& a) {
   SimArgs b = a;
   b.max_steps = a.steps;
   sim::TrialResult r;
-  std::vector<log::Frame> frames = sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r);
+  std::vector<log::Frame> frames =
+      sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r, a.trial);
   std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
   if (!out) ThrowInput(a.out_path + ": cannot create the output file");
   for (const log::Frame& f : frames) log::WriteFrame(out, f);
@@ -192,6 +217,7 @@ void WriteLog(const SimArgs& a) {
                       {"frames", frames.size()},
                       {"policy", sim::PolicyName(policy)},
                       {"seed", a.seed},
+                      {"trial", a.trial},
                       {"detections", r.detections},
                       {"localized", r.success},
                       {"localized_at_step", r.success ? nlohmann::json(r.steps) : nullptr}};
@@ -285,6 +311,13 @@ struct SceneArgs {
   bool no_negative = false;
 };
 
+// A default value as help text ("0.05").
+std::string DefaultText(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 void RegisterScene(CLI::App* sim) {
   auto args = std::make_shared<SceneArgs>();
   CLI::App* cmd = sim->add_subcommand(
@@ -310,7 +343,7 @@ void RegisterScene(CLI::App* sim) {
   cmd->add_option("--filter-noise", args->filter_noise,
                   "odometry noise alpha1..4 of the filter (default: the robot's, as in closed-loop "
                   "trials: 0.01 for the noise-free scene)")
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(FiniteRange(0.0, 10.0));
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks");
   cmd->callback([args] {
@@ -338,6 +371,7 @@ void RegisterScene(CLI::App* sim) {
 
 void RegisterSimCommands(CLI::App& app) {
   auto args = std::make_shared<SimArgs>();
+  const sim::SimulatorOptions kSimDefaults;
   CLI::App* cmd = app.add_subcommand(
       "sim",
       "Closed-loop global-localization trials on a simulated robot (issue 7): a policy\n"
@@ -367,12 +401,24 @@ void RegisterSimCommands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--plan-bin-xy", args->plan_bin_xy,
                   "active policy: position bin of the planner's entropy (eq 15), metres")
-      ->check(CLI::Range(0.01, 100.0))
+      ->check(FiniteRange(0.01, 100.0))
       ->capture_default_str();
   cmd->add_option("--plan-bin-theta", args->plan_bin_theta_deg,
                   "active policy: heading bin of the planner's entropy (eq 15), degrees; 360 "
                   "= entropy of the position only")
-      ->check(CLI::Range(0.1, 360.0))
+      ->check(FiniteRange(0.1, 360.0))
+      ->capture_default_str();
+  cmd->add_option("--plan-turn-cost", args->plan_actions.turn_cost,
+                  "active policy: cost of a turn action (eq 20)")
+      ->check(FiniteNonNegative())
+      ->capture_default_str();
+  cmd->add_option("--plan-forward-cost", args->plan_actions.forward_cost,
+                  "active policy: cost per forward step (eq 20)")
+      ->check(FiniteNonNegative())
+      ->capture_default_str();
+  cmd->add_option("--plan-alpha", args->plan_alpha,
+                  "active policy: weight of the information gain in the utility (eq 20)")
+      ->check(FiniteNonNegative())
       ->capture_default_str();
   cmd->add_flag("--revisit-views", args->revisit_views,
                 "active policy: allow turns back to a heading already viewed from the current "
@@ -391,11 +437,37 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--p-detect-near", args->p_detect_near,
                   "simulated camera: p_detect at min range (default: the map camera's "
                   "p_detect_near, else 0.95)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--p-detect-far", args->p_detect_far,
                   "simulated camera: p_detect at max range (default: the map camera's "
                   "p_detect_far, else 0.6)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(FiniteRange(0.0, 1.0));
+  cmd->add_option("--odometry-noise", args->odometry_noise,
+                  "simulated robot: odometry noise alpha1..4, all this value (default " +
+                      DefaultText(kSimDefaults.odometry.alpha1) + ", " +
+                      DefaultText(kSimDefaults.odometry.alpha2) + ", " +
+                      DefaultText(kSimDefaults.odometry.alpha3) + ", " +
+                      DefaultText(kSimDefaults.odometry.alpha4) + "; the filter is given the same)")
+      ->check(FiniteNonNegative());
+  cmd->add_option("--p-misclass", args->p_misclass,
+                  "simulated camera: probability that a detection carries another class's label "
+                  "(default " +
+                      DefaultText(kSimDefaults.p_misclass) + ")")
+      ->check(FiniteRange(0.0, 1.0));
+  cmd->add_option("--false-positive-rate", args->false_positive_rate,
+                  "simulated camera: mean plausible false positives per frame (default " +
+                      DefaultText(kSimDefaults.false_positive_rate) + ")")
+      ->check(FiniteNonNegative());
+  cmd->add_option("--p-implausible", args->p_implausible,
+                  "simulated camera: probability of one implausible false positive per frame "
+                  "(default " +
+                      DefaultText(kSimDefaults.p_implausible) + ")")
+      ->check(FiniteRange(0.0, 1.0));
+  cmd->add_option("--symbol-noise-scale", args->symbol_noise_scale,
+                  "simulated camera: range and bearing noise as a multiple of the map's "
+                  "sigma_r and sigma_omega (default " +
+                      DefaultText(kSimDefaults.range_noise_scale) + ")")
+      ->check(FiniteNonNegative());
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks, even "
                 "when the map knows p_detect (for comparisons)");
@@ -404,6 +476,10 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");
   cmd->add_option("--steps", args->steps, "with --out: actions of the recorded run");
   cmd->add_option("--out", args->out_path, "write one run as a detection log (JSON Lines)");
+  cmd->add_option("--trial", args->trial,
+                  "with --out: record trial I of --seed (its start, noise and choices, as "
+                  "numbered in --trials-csv)")
+      ->capture_default_str();
   AddFormatOption(cmd, &args->format);
   RegisterScene(cmd);
   RegisterCalibrate(cmd);
@@ -417,6 +493,7 @@ void RegisterSimCommands(CLI::App& app) {
       WriteLog(*args);
     } else {
       if (args->steps > 0) ThrowInput("sim: --steps goes with --out LOG.jsonl");
+      if (args->trial != 0) ThrowInput("sim: --trial goes with --out LOG.jsonl");
       RunTrials(*args);
     }
   });

@@ -270,8 +270,9 @@ localize::OdometryNoise ClosedLoopFilterOdometry(const ClosedLoopOptions& o) {
 }
 
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
-                                  const ClosedLoopOptions& o, TrialResult* result) {
+                                  const ClosedLoopOptions& o, TrialResult* result, int trial) {
   if (o.max_steps < 1) ThrowInput("sim: --steps must be at least 1");
+  if (trial < 0) ThrowInput("sim: --trial must be at least 0");
   if (o.policy == Policy::kActive && predictor == nullptr)
     ThrowInput("sim: the active policy needs the observation predictor");
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
@@ -280,7 +281,7 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
     planner = std::make_unique<plan::Planner>(*predictor, ClosedLoopPlanner(o));
   Worker worker{MakePlausibilityFilter(map, o)};
   std::vector<log::Frame> frames;
-  TrialResult r = RunTrial(map, o, actions, planner.get(), worker, 0, &frames);
+  TrialResult r = RunTrial(map, o, actions, planner.get(), worker, trial, &frames);
   if (result) *result = r;
   return frames;
 }

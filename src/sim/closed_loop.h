@@ -173,12 +173,14 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
                                 const ClosedLoopOptions& options,
                                 const TrialProgressFn& progress = nullptr);
 
-// One trial (trial 0 of the seed) driven for exactly max_steps actions, the
-// policy fed by the filter as in RunClosedLoop; returns every frame (the
-// first without odometry), each with its truth: a detection log `semloc
-// localize` can replay. `result` (optional) gets the trial's outcome.
+// Trial `trial` of the seed (the same start, noise and choices as trial
+// `trial` of RunClosedLoop) driven for exactly max_steps actions; returns
+// every frame (the first without odometry), each with its truth: a detection
+// log `semloc localize` can replay. `result` (optional) gets the trial's
+// outcome. Throws Error(kInput) for max_steps < 1 or trial < 0.
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
-                                  const ClosedLoopOptions& options, TrialResult* result = nullptr);
+                                  const ClosedLoopOptions& options, TrialResult* result = nullptr,
+                                  int trial = 0);
 
 // The closed loop's plausibility filter (rules_dir's rules/plausibility.dl);
 // null when !plausibility_filter.

@@ -131,6 +131,25 @@ TEST_F(ClosedLoopTest, RecordRunGivesALogWithTruthForEveryStep) {
   EXPECT_EQ(r.steps_run, 12);
 }
 
+// RecordRun(trial i) replays trial i of RunClosedLoop: the same start, the
+// same actions and so the same outcome (a failing trial can be looked at).
+TEST_F(ClosedLoopTest, RecordRunOfTrialIReplaysTrialIOfTheClosedLoop) {
+  ClosedLoopOptions o = Small(Policy::kRandom);
+  ClosedLoopSummary s = RunClosedLoop(map_, nullptr, o);
+  for (int i : {1, 3}) {
+    TrialResult r;
+    std::vector<log::Frame> frames = RecordRun(map_, nullptr, o, &r, i);
+    ASSERT_TRUE(frames[0].truth.has_value());
+    EXPECT_EQ(frames[0].truth->x, s.results[i].start.x) << i;
+    EXPECT_EQ(frames[0].truth->y, s.results[i].start.y) << i;
+    EXPECT_EQ(r.success, s.results[i].success) << i;
+    EXPECT_GE(r.detections, s.results[i].detections) << i;  // it may have stopped early
+  }
+  EXPECT_NE(RecordRun(map_, nullptr, o, nullptr, 1)[0].truth->x,
+            RecordRun(map_, nullptr, o, nullptr, 3)[0].truth->x);
+  EXPECT_THROW(RecordRun(map_, nullptr, o, nullptr, -1), Error);
+}
+
 // The heading sectors (relative to the spot's first heading) that the active
 // policy's recorded run views from each spot it stands at: a frame's odometry
 // is the command scaled by the part of it the robot made (a turn's dtheta is

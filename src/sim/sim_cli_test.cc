@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "log/detection_log.h"
 #include "support/process.h"
@@ -70,10 +74,130 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
       EXPECT_EQ(r.exit_code, 2) << option << " " << bad;
       EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
     }
+  for (const char* option :
+       {"--plan-turn-cost", "--plan-forward-cost", "--plan-alpha", "--odometry-noise"})
+    for (const char* bad : {"-1", "nan"}) {
+      testing::ProcessResult r = RunSemloc({"sim", "--map", map, "--trials", "1", option, bad});
+      EXPECT_EQ(r.exit_code, 2) << option << " " << bad;
+      EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    }
+  for (const char* option :
+       {"--p-misclass", "--false-positive-rate", "--p-implausible", "--symbol-noise-scale"})
+    EXPECT_EQ(RunSemloc({"sim", "--map", map, "--trials", "1", option, "nan"}).exit_code, 2)
+        << option;
+  EXPECT_EQ(RunSemloc({"sim", "--map", map, "--trials", "1", "--p-misclass", "1.5"}).exit_code, 2);
+  EXPECT_EQ(RunSemloc({"sim", "--map", map, "--trials", "1", "--trial", "2"}).exit_code, 2);
+  EXPECT_EQ(
+      RunSemloc({"sim", "--map", map, "--steps", "2", "--out", "/tmp/x.jsonl", "--trial", "-1"})
+          .exit_code,
+      2);
   testing::ProcessResult r = RunSemloc({"sim", "calibrate", "--map", map, "--beliefs", "0"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--beliefs"), std::string::npos) << r.err;
   EXPECT_EQ(RunSemloc({"sim", "calibrate", "--map", "/nonexistent.json"}).exit_code, 2);
+}
+
+// The simulated robot's noise is set from the command line and echoed in the
+// JSON; with none of it (every source off, p_detect 1) the recorded log's
+// detections are exact: ranges and bearings of the map's landmarks seen from
+// the truth, so the log changes with the options.
+TEST(SimCliTest, NoiseOptionsReachTheSimulatorAndAreEchoed) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  testing::ProcessResult r = RunSemloc({"sim",     "--map",
+                                        map,       "--policy",
+                                        "forward", "--trials",
+                                        "1",       "--max-steps",
+                                        "2",       "--particles",
+                                        "100",     "--p-misclass",
+                                        "0.2",     "--false-positive-rate",
+                                        "0.5",     "--p-implausible",
+                                        "0",       "--symbol-noise-scale",
+                                        "2",       "--odometry-noise",
+                                        "0.1",     "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["simulator"]["p_misclass"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(j["simulator"]["false_positive_rate"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["simulator"]["p_implausible"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["simulator"]["range_noise_scale"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(j["simulator"]["bearing_noise_scale"].get<double>(), 2.0);
+  EXPECT_EQ(j["simulator"]["odometry"], nlohmann::json({0.1, 0.1, 0.1, 0.1}));
+
+  // Many false positives a frame: the recorded log holds more detections than
+  // the same run without them.
+  std::string dir = MakeTempDir("sim_noise");
+  auto detections = [&](const char* rate) {
+    std::string path = dir + "/run_" + rate + ".jsonl";
+    testing::ProcessResult w =
+        RunSemloc({"sim", "--map", map, "--policy", "forward", "--steps", "10", "--out", path,
+                   "--particles", "100", "--false-positive-rate", rate, "--p-implausible", "0"});
+    EXPECT_EQ(w.exit_code, 0) << w.err;
+    size_t n = 0;
+    for (const log::Frame& f : log::ReadDetectionLog(path)) n += f.detections.size();
+    return n;
+  };
+  EXPECT_GT(detections("5"), detections("0") + 20);
+}
+
+// `sim --out --trial I` records trial I: its first truth is trial I's start
+// in --trials-csv.
+TEST(SimCliTest, TrialOptionRecordsThatTrial) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string dir = MakeTempDir("sim_trial");
+  testing::ProcessResult t =
+      RunSemloc({"sim", "--map", map, "--policy", "random", "--trials", "3", "--max-steps", "3",
+                 "--particles", "100", "--trials-csv", dir + "/trials.csv"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  testing::ProcessResult w =
+      RunSemloc({"sim", "--map", map, "--policy", "random", "--steps", "3", "--trial", "2", "--out",
+                 dir + "/t2.jsonl", "--particles", "100"});
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_EQ(nlohmann::json::parse(w.out)["trial"], 2);
+  std::ifstream csv(dir + "/trials.csv");
+  std::string line, row;
+  while (std::getline(csv, line))
+    if (line.rfind("random,2,", 0) == 0) row = line;
+  ASSERT_FALSE(row.empty());
+  std::vector<std::string> cells;
+  std::stringstream cs(row);
+  for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+  std::vector<log::Frame> frames = log::ReadDetectionLog(dir + "/t2.jsonl");
+  ASSERT_TRUE(frames[0].truth.has_value());
+  EXPECT_NEAR(frames[0].truth->x, std::stod(cells[7]), 1e-3);  // start_x (CSV precision)
+  EXPECT_NEAR(frames[0].truth->y, std::stod(cells[8]), 1e-3);
+}
+
+// The active policy's costs reach the planner (eq 20): with forward moves
+// priced out it turns through the views of its spot, with turns priced out
+// it drives.
+TEST(SimCliTest, PlannerCostOptionsSteerTheActivePolicy) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string dir = MakeTempDir("sim_costs");
+  // Executed forward moves and turns of all trials (columns of --trials-csv).
+  auto moves = [&](const char* option, const char* value) {
+    std::string csv_path = dir + "/" + std::string(option + 2) + ".csv";
+    testing::ProcessResult r =
+        RunSemloc({"sim", "--map", map, "--policy", "active", "--trials", "3", "--max-steps", "6",
+                   "--particles", "300", "--no-filter", option, value, "--trials-csv", csv_path});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream csv(csv_path);
+    std::string line;
+    std::getline(csv, line);
+    std::pair<int, int> forward_turns{0, 0};
+    while (std::getline(csv, line)) {
+      std::vector<std::string> cells;
+      std::stringstream cs(line);
+      for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+      forward_turns.first += std::stoi(cells[12]);   // forward_moves
+      forward_turns.second += std::stoi(cells[20]);  // turns
+    }
+    return forward_turns;
+  };
+  auto [forward_a, turns_a] = moves("--plan-forward-cost", "100");
+  EXPECT_EQ(forward_a, 0);
+  EXPECT_EQ(turns_a, 18);
+  auto [forward_b, turns_b] = moves("--plan-turn-cost", "100");
+  EXPECT_GT(forward_b, turns_b);
 }
 
 // `sim calibrate`: one row per belief and action, the means by kind in JSON.

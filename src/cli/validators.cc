@@ -1,0 +1,54 @@
+#include "cli/validators.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace semloc::cli {
+namespace {
+
+// The check shared by the three validators: `text` parses as a finite
+// double v with v >= min (v > min when `strict`) and v <= max; else the
+// message naming the requirement.
+std::string CheckFinite(const std::string& text, double min, bool strict, double max,
+                        const std::string& requirement) {
+  double v = 0;
+  std::istringstream in(text);
+  in >> v;
+  char rest = 0;
+  const bool parsed = !in.fail() && !(in >> rest);
+  if (!parsed || !std::isfinite(v) || v < min || (strict && v == min) || v > max)
+    return "must be " + requirement + " (got '" + text + "')";
+  return {};
+}
+
+std::string Number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+CLI::Validator FiniteRange(double min, double max) {
+  const std::string requirement = "a finite number in [" + Number(min) + ", " + Number(max) + "]";
+  return CLI::Validator(
+      [=](std::string& text) { return CheckFinite(text, min, false, max, requirement); },
+      "FLOAT in [" + Number(min) + " - " + Number(max) + "]");
+}
+
+CLI::Validator FiniteNonNegative() {
+  return CLI::Validator(
+      [](std::string& text) {
+        return CheckFinite(text, 0, false, HUGE_VAL, "a finite number >= 0");
+      },
+      "FLOAT >= 0");
+}
+
+CLI::Validator FinitePositive() {
+  return CLI::Validator(
+      [](std::string& text) { return CheckFinite(text, 0, true, HUGE_VAL, "a finite number > 0"); },
+      "FLOAT > 0");
+}
+
+}  // namespace semloc::cli
