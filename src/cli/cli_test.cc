@@ -48,7 +48,11 @@ TEST(Cli, NanIsRejectedByOptionName) {
       {"plan", "--map", map, "--belief", "b.json", "--bin-xy", "nan"},
       {"plan", "--map", map, "--belief", "b.json", "--odometry-noise", "inf"},
       {"rules", "run", "x.dl", "--timeout", "nan"},
-      {"rules", "test", "x.test", "--threshold", "nan"}};
+      {"rules", "test", "x.test", "--threshold", "nan"},
+      {"query", "--kb", "kb.sqlite", "q(X)", "--timeout", "nan"},
+      {"serve", "--query-timeout", "nan"},
+      {"localize", "--map", map, "--images", "folder", "--period", "nan"},
+      {"detect", "--models", "models", "img.png", "--period", "-1"}};
   for (const std::vector<std::string>& args : commands) {
     auto r = RunSemloc(args);
     EXPECT_EQ(r.exit_code, 2) << args[0] << " " << args[args.size() - 2];

@@ -20,6 +20,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
 #include "context/context_facts.h"
@@ -377,7 +378,8 @@ void RegisterLocalize(CLI::App& app) {
   cmd->add_option("--models", args->models_dir, "with --images: folder of object models (*.yml)");
   cmd->add_option("--camera", args->camera_path, "with --images: the camera file");
   cmd->add_option("--period", args->period,
-                  "with --images FOLDER: seconds between images (default 1)");
+                  "with --images FOLDER: seconds between images (default 1)")
+      ->check(FinitePositive());
   cmd->add_option("--log-out", args->log_out,
                   "with --images: also write the detections as a detection log here");
   cmd->add_option("--model", args->model, "measurement model: contextual (eq 13) or metric")

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "contextmap/contextual_map.h"
 #include "kb/database.h"
@@ -117,6 +118,7 @@ void RegisterQueryCommands(CLI::App& app) {
   query->add_option("--max-tuples", args->max_tuples, "Limit on derived tuples (exit 3)")
       ->capture_default_str();
   query->add_option("--timeout", args->timeout, "Limit on evaluation seconds (exit 3)")
+      ->check(FinitePositive())
       ->capture_default_str();
   query->callback([args] {
     rules::EngineOptions options;

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
 #include "service/server.h"
@@ -176,6 +177,7 @@ void RegisterServeCommands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   serve->add_option("--query-timeout", args->query_timeout, "Seconds a query may take (else 422)")
+      ->check(FinitePositive())
       ->capture_default_str();
   serve->add_option("--max-tuples", args->max_tuples, "Tuples a query may derive (else 422)")
       ->capture_default_str();

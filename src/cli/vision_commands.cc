@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "imageio/image_io.h"
 #include "log/detection_log.h"
@@ -187,8 +188,10 @@ void RegisterVisionCommands(CLI::App& app) {
                      "Write the detection log (JSON Lines) here");
   detect->add_option("--annotate", detect_args->annotate,
                      "Write each image with outlines and labels drawn into this directory");
-  detect->add_option("--period", detect_args->period,
-                     "Seconds between images given as arguments or as a folder (default 1)");
+  detect
+      ->add_option("--period", detect_args->period,
+                   "Seconds between images given as arguments or as a folder (default 1)")
+      ->check(FinitePositive());
   detect
       ->add_option("--min-inliers", detect_args->min_inliers,
                    "RANSAC inliers an object needs (default 10)")
