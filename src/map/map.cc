@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "map/map_index.h"
@@ -42,6 +43,17 @@ double WallCell(const Map& m, Vec2 lo, Vec2 hi) {
 // visibility query (radius max_range) then scans at most ~81 cells.
 double LandmarkCell(const Map& m, Vec2 lo, Vec2 hi) {
   return CellFor(lo, hi, m.landmarks.size(), 2.0, std::max(0.25, m.camera.max_range / 4));
+}
+
+// Corridor cells a quarter of the narrowest corridor wide, so that the cells
+// of a corridor's middle half lie wholly inside it (MapIndex::
+// CorridorCellInside), but no more than about 2^18 cells over the map.
+double CorridorCell(const Map& m, Vec2 lo, Vec2 hi) {
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (const Edge& e : m.edges)
+    if (e.width > 0) narrowest = std::min(narrowest, e.width);
+  if (!std::isfinite(narrowest)) return WallCell(m, lo, hi);
+  return std::max(narrowest / 4, std::sqrt(Area(lo, hi) / static_cast<double>(1 << 18)));
 }
 
 Vec2 NodePos(const Map& m, size_t i) { return {m.nodes[i].x, m.nodes[i].y}; }
@@ -88,7 +100,7 @@ MapIndex::MapIndex(const Map& m)
   node_grid_ = SpatialGrid(lo, hi, CellFor(lo, hi, m.nodes.size(), 2.0, 0.5));
   for (size_t i = 0; i < m.nodes.size(); ++i)
     node_grid_.AddPoint(static_cast<int>(i), NodePos(m, i));
-  corridor_grid_ = SpatialGrid(lo, hi, WallCell(m, lo, hi));
+  corridor_grid_ = SpatialGrid(lo, hi, CorridorCell(m, lo, hi));
   double total = 0;
   for (size_t i = 0; i < m.edges.size(); ++i) {
     const Edge& e = m.edges[i];
@@ -96,6 +108,23 @@ MapIndex::MapIndex(const Map& m)
     corridor_grid_.AddSegment(static_cast<int>(i), a, b, e.width / 2);
     total += (b - a).Norm() * e.width;
     cumulative_area_.push_back(total);
+  }
+  const size_t cells = static_cast<size_t>(corridor_grid_.cols()) * corridor_grid_.rows();
+  corridor_inside_.assign(cells, 0);
+  for (size_t c = 0; c < cells; ++c) {
+    Vec2 lo, hi;
+    corridor_grid_.CellBounds(c, lo, hi);
+    const Vec2 corners[] = {lo, {hi.x, lo.y}, {lo.x, hi.y}, hi};
+    for (int i : corridor_grid_.Cell(c)) {
+      const Edge& e = m.edges[i];
+      const Vec2 a = NodePos(m, e.from), b = NodePos(m, e.to);
+      const double inner = e.width / 2 - kInteriorMargin;
+      if (std::all_of(std::begin(corners), std::end(corners),
+                      [&](Vec2 q) { return PointSegmentDistance(q, a, b) <= inner; })) {
+        corridor_inside_[c] = 1;
+        break;
+      }
+    }
   }
 }
 
@@ -180,7 +209,10 @@ bool Map::InFreeSpace(Vec2 p) const {
   if (!index || !index->Covers(*this))
     return std::any_of(edges.begin(), edges.end(),
                        [&](const Edge& e) { return EdgeContains(*this, e, p); });
-  for (int e : index->corridors().At(p))
+  const SpatialGrid& corridors = index->corridors();
+  const size_t cell = corridors.CellIndex(p);
+  if (index->CorridorCellInside(cell) && corridors.Contains(p)) return true;
+  for (int e : corridors.Cell(cell))
     if (EdgeContains(*this, edges[e], p)) return true;
   return false;
 }

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "map/map.h"
+#include "map/map_index.h"
 #include "map/test_maps.h"
 
 namespace semloc::map {
@@ -139,6 +140,54 @@ TEST(MapGeometryTest, IndexedQueriesMatchBruteForce) {
       for (size_t i = 0; i < brute.landmarks.size(); ++i) n += brute.Visible(pose, int(i));
       return n;
     }());
+  }
+}
+
+// InFreeSpace's shortcut for corridor cells wholly inside a corridor
+// (map_index.h) gives the distance test's answer everywhere: at random
+// points, at points a hair inside and outside each corridor's border, on
+// cell sides and corners, and outside the grid (clamped into border cells);
+// and the shortcut is taken for a good share of the shipped map's corridors.
+TEST(MapGeometryTest, FreeSpaceShortcutMatchesTheDistanceTest) {
+  for (Map m : {LoadMap(testing::ShippedMap("paper_corridor.json")),
+                LoadMap(testing::ShippedMap("mrclam_semantic.json")), RandomMap(3)}) {
+    m.BuildIndex();
+    Map brute = Unindexed(m);
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> X(m.min.x - 3, m.max.x + 3), Y(m.min.y - 3, m.max.y + 3),
+        T(0, 1), A(-3.15, 3.15);
+    for (int q = 0; q < 20000; ++q) {
+      Vec2 p{X(rng), Y(rng)};
+      ASSERT_EQ(m.InFreeSpace(p), brute.InFreeSpace(p)) << m.name << " " << p.x << "," << p.y;
+    }
+    for (const Edge& e : m.edges) {
+      Vec2 a{m.nodes[e.from].x, m.nodes[e.from].y}, b{m.nodes[e.to].x, m.nodes[e.to].y};
+      Vec2 d = b - a;
+      double len = d.Norm();
+      if (len == 0) continue;
+      Vec2 normal{-d.y / len, d.x / len};
+      for (int k = 0; k < 20; ++k) {
+        Vec2 on = a + d * T(rng);
+        for (double off : {-1e-9, -1e-12, 0.0, 1e-12, 1e-9})
+          for (double side : {-1.0, 1.0}) {
+            Vec2 p = on + normal * (side * (e.width / 2 + off));
+            ASSERT_EQ(m.InFreeSpace(p), brute.InFreeSpace(p)) << m.name << " " << p.x << "," << p.y;
+          }
+      }
+    }
+    const SpatialGrid& grid = m.index->corridors();
+    int inside = 0, with_edges = 0;
+    for (size_t c = 0; c < static_cast<size_t>(grid.cols()) * grid.rows(); ++c) {
+      Vec2 lo, hi;
+      grid.CellBounds(c, lo, hi);
+      for (Vec2 p : {lo, hi, Vec2{lo.x, hi.y}, (lo + hi) * 0.5, Vec2{lo.x, (lo.y + hi.y) / 2}})
+        ASSERT_EQ(m.InFreeSpace(p), brute.InFreeSpace(p)) << m.name << " " << p.x << "," << p.y;
+      inside += m.index->CorridorCellInside(c);
+      with_edges += !grid.Cell(c).empty();
+    }
+    if (m.name == "paper_corridor") {
+      EXPECT_GT(inside, with_edges / 5) << inside << "/" << with_edges;
+    }
   }
 }
 

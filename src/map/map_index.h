@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "map/map.h"
 #include "map/spatial_grid.h"
@@ -24,6 +25,14 @@ class MapIndex {
   const SpatialGrid& landmarks() const { return landmark_grid_; }
   const SpatialGrid& corridors() const { return corridor_grid_; }
   const SpatialGrid& nodes() const { return node_grid_; }
+  // True when corridor cell `cell` lies wholly inside one edge's corridor:
+  // Map::InFreeSpace then answers "free" for a point of it without a
+  // distance test. A corridor (points within width/2 of a segment) is
+  // convex, so a cell whose four corners are inside it is inside it; the
+  // corners must clear the border by kInteriorMargin, so that a point
+  // rounded into the cell from just across its side is still inside.
+  bool CorridorCellInside(size_t cell) const { return corridor_inside_[cell] != 0; }
+  static constexpr double kInteriorMargin = 1e-9;  // metres
   // Cumulative corridor areas, for SampleFreeSpace.
   const std::vector<double>& cumulative_area() const { return cumulative_area_; }
 
@@ -31,6 +40,7 @@ class MapIndex {
   size_t walls_, landmarks_, edges_, nodes_;
   SpatialGrid wall_grid_, landmark_grid_, corridor_grid_, node_grid_;
   std::vector<double> cumulative_area_;
+  std::vector<unsigned char> corridor_inside_;  // per corridor cell, see CorridorCellInside
 };
 
 }  // namespace semloc::map

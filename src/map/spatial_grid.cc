@@ -57,6 +57,16 @@ size_t SpatialGrid::CellIndex(Vec2 p) const {
   return static_cast<size_t>(Row(p.y)) * cols_ + Col(p.x);
 }
 
+bool SpatialGrid::Contains(Vec2 p) const {
+  return !unbounded_ && p.x >= min_.x && p.x <= max_.x && p.y >= min_.y && p.y <= max_.y;
+}
+
+void SpatialGrid::CellBounds(size_t index, Vec2& lo, Vec2& hi) const {
+  const double col = static_cast<double>(index % cols_), row = static_cast<double>(index / cols_);
+  lo = {min_.x + col * cell_, min_.y + row * cell_};
+  hi = {lo.x + cell_, lo.y + cell_};
+}
+
 std::vector<Vec2> SpatialGrid::SamplesAlong(Vec2 a, Vec2 b) const {
   // Every point of the segment is within a quarter cell of a sample.
   if (cols_ == 1 && rows_ == 1) return {a};

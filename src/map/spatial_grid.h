@@ -33,6 +33,12 @@ class SpatialGrid {
   std::span<const int> At(Vec2 p) const { return Cell(CellIndex(p)); }
   std::span<const int> Cell(size_t index) const { return cells_[index]; }
   size_t CellIndex(Vec2 p) const;
+  // True when p lies in the grid's rectangle, which the cells tile exactly
+  // (false for NaN, and always for a grid too large for doubles): only then
+  // is CellIndex(p) the cell that holds p rather than a clamped border cell.
+  bool Contains(Vec2 p) const;
+  // The rectangle [lo, hi] of cell `index`.
+  void CellBounds(size_t index, Vec2& lo, Vec2& hi) const;
 
   // Calls fn(cell index) for each distinct cell the segment a-b passes
   // through (sampled every half cell, so consecutive repeats are skipped).
