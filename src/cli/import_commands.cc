@@ -107,7 +107,8 @@ void RegisterImportCommands(CLI::App& app) {
   mrclam->add_option("--duration", args->options.duration,
                      "Excerpt length in seconds (default: to the end)");
   mrclam->add_option("--max-truth-gap", args->options.max_truth_gap,
-                     "Omit truth where ground-truth samples are further apart (s, default 1)");
+                     "Omit truth where ground-truth samples are further apart (s, default 1)")
+      ->check(FiniteNonNegative());
   mrclam
       ->add_option("--max-odometry-step", args->options.max_odometry_step,
                    "Add frames without detections every S seconds inside longer gaps between\n"
