@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <utility>
 
 #include "common/error.h"
 
@@ -146,11 +148,56 @@ ActionModel::ActionModel(const map::Map& map, int max_forward_steps)
 }
 
 bool ActionModel::InFreeSpace(Vec2 p, double* clearance) const {
-  *clearance = 0;
+  return FreeReach(p, nullptr, clearance);
+}
+
+namespace {
+
+// The last t >= 0 at which p + t u (u a unit vector) is within r of the
+// segment [a, b] (p within it), or -1 when the ray misses it: the capsule is
+// the union of the swept rectangle and the two end disks, so its exit is the
+// largest of their exits.
+double CapsuleExit(Vec2 p, Vec2 u, Vec2 a, Vec2 b, double r) {
+  double exit = -1;
+  auto disk = [&](Vec2 c) {
+    const Vec2 w = p - c;
+    const double wu = w.Dot(u);
+    const double disc = wu * wu - (w.Dot(w) - r * r);
+    if (disc >= 0) exit = std::max(exit, -wu + std::sqrt(disc));
+  };
+  disk(a);
+  disk(b);
+  const Vec2 ab = b - a;
+  const double length = std::sqrt(ab.Dot(ab));
+  if (length > 0) {
+    const Vec2 e{ab.x / length, ab.y / length}, normal{-e.y, e.x};
+    // [lo, hi]: the ray's t with 0 <= along <= length and |across| <= r.
+    double lo = 0, hi = std::numeric_limits<double>::infinity();
+    auto slab = [&](double start, double rate, double min, double max) {
+      if (rate == 0) {
+        if (start < min || start > max) hi = -1;
+        return;
+      }
+      double t0 = (min - start) / rate, t1 = (max - start) / rate;
+      if (t0 > t1) std::swap(t0, t1);
+      lo = std::max(lo, t0);
+      hi = std::min(hi, t1);
+    };
+    slab((p - a).Dot(e), u.Dot(e), 0, length);
+    slab((p - a).Dot(normal), u.Dot(normal), -r, r);
+    if (lo <= hi && std::isfinite(hi)) exit = std::max(exit, hi);
+  }
+  return exit;
+}
+
+}  // namespace
+
+bool ActionModel::FreeReach(Vec2 p, const Vec2* dir, double* reach) const {
+  *reach = 0;
   if (map_.edges.empty()) {
     if (!(p.x >= map_.min.x && p.x <= map_.max.x && p.y >= map_.min.y && p.y <= map_.max.y))
       return false;
-    *clearance = std::min({p.x - map_.min.x, map_.max.x - p.x, p.y - map_.min.y, map_.max.y - p.y});
+    *reach = std::min({p.x - map_.min.x, map_.max.x - p.x, p.y - map_.min.y, map_.max.y - p.y});
     return true;
   }
   if (!corridors_.Contains(p)) return false;
@@ -175,26 +222,38 @@ bool ActionModel::InFreeSpace(Vec2 p, double* clearance) const {
       if (!(d <= e.half)) continue;
     }
     inside = true;
-    *clearance = std::max(*clearance, e.half - d);
+    *reach = std::max(*reach, e.half - d);
+    constexpr double kReachMargin = 1e-9;
+    if (dir != nullptr && d < e.half - 2 * kReachMargin) {
+      // Along the heading the corridor reaches to its capsule's exit; taken
+      // for a capsule kReachMargin narrower and kReachMargin short of the
+      // exit, so that every point before it is inside by that margin
+      // whatever the rounding (near a grazing exit the distance to the
+      // centre line changes only quadratically along the ray). p is inside
+      // that capsule, which is convex: the ray stays inside up to the exit.
+      const double exit = CapsuleExit(p, *dir, e.a, e.b, e.half - kReachMargin);
+      *reach = std::max(*reach, exit - kReachMargin);
+    }
   }
   return inside;
 }
 
 void ActionModel::ForwardWalk(const Pose2& pose, std::vector<ActionOutcome>& out) const {
   out.assign(static_cast<size_t>(max_steps_), ActionOutcome{pose, true});
-  double clearance = 0;
-  if (max_steps_ < 1 || !InFreeSpace(pose.position(), &clearance)) return;
   const Vec2 start = pose.position();
   const Vec2 dir{std::cos(pose.theta), std::sin(pose.theta)};
+  double clearance = 0;
+  if (max_steps_ < 1 || !FreeReach(start, &dir, &clearance)) return;
   const int n = static_cast<int>(samples_.size());
   // First sample outside the free space (n: none), skipping samples within
-  // the clearance of the last tested point.
+  // the reach of the last tested point (its clearance, or further along the
+  // heading inside its corridor: FreeReach).
   constexpr double kSafety = 1e-9;
   int first_bad = n;
   double safe_until = clearance - kSafety;
   for (int j = 0; j < n; ++j) {
     if (samples_[j] <= safe_until) continue;
-    if (!InFreeSpace(start + dir * samples_[j], &clearance)) {
+    if (!FreeReach(start + dir * samples_[j], &dir, &clearance)) {
       first_bad = j;
       break;
     }

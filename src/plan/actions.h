@@ -101,6 +101,10 @@ class ActionModel {
   int max_forward_steps() const { return max_steps_; }
 
  private:
+  // InFreeSpace(p, reach); with a (unit) heading `dir`, *reach is also at
+  // least the distance along dir within which every point is free (the exit
+  // of a corridor holding p, less a margin).
+  bool FreeReach(Vec2 p, const Vec2* dir, double* reach) const;
   const map::Map& map_;
   int max_steps_;
   std::vector<double> samples_;

@@ -161,7 +161,10 @@ TEST(ActionsTest, ForwardWalkAgreesWithApplyActionForEachK) {
 // shipped map and on the corridor with a wall.
 TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
   map::Map paper = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/paper_corridor.json");
-  for (const map::Map* m : {&paper}) {
+  // mrclam_semantic: corridors of two widths meeting at many angles.
+  map::Map mrclam =
+      map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/mrclam_semantic.json");
+  for (const map::Map* m : {&paper, &mrclam}) {
     ActionOptions o;
     o.max_forward_steps = 5;
     std::vector<Action> actions = MakeActions(*m, o);

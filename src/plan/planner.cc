@@ -1,9 +1,14 @@
 #include "plan/planner.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -17,8 +22,8 @@ namespace semloc::plan {
 struct Planner::Moved {
   int64_t key = 0;  // histogram bin of the moved pose
   int observation = 0;
-  int particle = 0;  // index into the Rank call's weights
   bool blocked = false;
+  // The particle is the index in its vector (the Rank call's particle order).
 };
 
 // Per-particle numbers of one Rank / Score call, shared by every action.
@@ -27,24 +32,85 @@ struct Planner::Weights {
   std::vector<double> wlogw;  // w log w (w > 0); empty: computed per bin
 };
 
-// p(o | o') and log p(o | o') for the observations of one Rank call,
-// computed once per pair (the log only when asked for: eq 15's q log q).
+// p(o | o') and its log for every pair of observation ids, computed on first
+// use and kept for the Planner's life (see the header comment). Rows (one per
+// observed id) are allocated under a mutex the first time they are needed;
+// entries are atomics written with the value every thread would compute, so
+// a race only computes a value twice.
+class Planner::LikelihoodMemo {
+ public:
+  LikelihoodMemo(const ConfusionModel& model, int observation_count)
+      : model_(model),
+        count_(observation_count),
+        rows_(std::make_unique<std::atomic<Entry*>[]>(observation_count)),
+        owned_(observation_count) {
+    for (int o = 0; o < count_; ++o) rows_[o].store(nullptr, std::memory_order_relaxed);
+  }
+  double Get(int observed, int predicted) {
+    std::atomic<double>& v = Row(observed)[predicted].value;
+    double value = v.load(std::memory_order_relaxed);
+    if (value < 0) {
+      value = model_.Likelihood(observed, predicted);
+      v.store(value, std::memory_order_relaxed);
+    }
+    return value;
+  }
+  double Log(int observed, int predicted) {
+    std::atomic<double>& l = Row(observed)[predicted].log;
+    double log = l.load(std::memory_order_relaxed);
+    if (std::isnan(log)) {
+      log = std::log(Get(observed, predicted));
+      l.store(log, std::memory_order_relaxed);
+    }
+    return log;
+  }
+
+ private:
+  struct Entry {
+    std::atomic<double> value{-1.0};                                    // < 0: not computed
+    std::atomic<double> log{std::numeric_limits<double>::quiet_NaN()};  // NaN: not computed
+  };
+  Entry* Row(int observed) {
+    Entry* row = rows_[observed].load(std::memory_order_acquire);
+    if (row != nullptr) return row;
+    std::lock_guard<std::mutex> lock(mutex_);
+    row = rows_[observed].load(std::memory_order_relaxed);
+    if (row == nullptr) {
+      owned_[observed] = std::make_unique<Entry[]>(count_);
+      row = owned_[observed].get();
+      rows_[observed].store(row, std::memory_order_release);
+    }
+    return row;
+  }
+
+  const ConfusionModel model_;  // a copy: copies of the Planner share the memo
+  int count_;
+  std::unique_ptr<std::atomic<Entry*>[]> rows_;
+  std::mutex mutex_;                             // guards owned_
+  std::vector<std::unique_ptr<Entry[]>> owned_;  // by observed id
+};
+
+// p(o | o') and log p(o | o') for the observations of one Rank call (the log
+// only when asked for: eq 15's q log q): read from the Planner's memo when it
+// has one, else computed once per pair of the call.
 class Planner::LikelihoodCache {
  public:
   LikelihoodCache(const ConfusionModel& model, int observation_count, const std::vector<int>& ids,
-                  bool cache_logs)
-      : model_(model),
-        compact_(observation_count, -1),
-        size_(static_cast<int>(ids.size())),
-        cache_logs_(cache_logs),
-        ids_(ids) {
+                  bool cache_logs, LikelihoodMemo* memo)
+      : model_(model), memo_(memo), cache_logs_(cache_logs) {
+    if (memo_ != nullptr) return;
+    compact_.assign(observation_count, -1);
+    size_ = static_cast<int>(ids.size());
     for (int i = 0; i < size_; ++i) compact_[ids[i]] = i;
     values_.assign(static_cast<size_t>(size_) * size_, {-1.0, 0.0});
   }
-  int Compact(int id) const { return compact_[id]; }
-  // By compact ids.
-  double Get(int observed, int predicted) { return Entry(observed, predicted).value; }
+  // By observation ids (of the call's `ids`).
+  double Get(int observed, int predicted) {
+    if (memo_ != nullptr) return memo_->Get(observed, predicted);
+    return Entry(observed, predicted).value;
+  }
   double Log(int observed, int predicted) {
+    if (memo_ != nullptr) return memo_->Log(observed, predicted);
     if (!cache_logs_) return std::log(Get(observed, predicted));
     Value& v = Entry(observed, predicted);
     if (!v.has_log) v.log = std::log(v.value), v.has_log = true;
@@ -57,18 +123,54 @@ class Planner::LikelihoodCache {
     bool has_log = false;
   };
   Value& Entry(int observed, int predicted) {
-    Value& v = values_[static_cast<size_t>(observed) * size_ + predicted];
-    if (v.value < 0) v.value = model_.Likelihood(ids_of(observed), ids_of(predicted));
+    Value& v = values_[static_cast<size_t>(compact_[observed]) * size_ + compact_[predicted]];
+    if (v.value < 0) v.value = model_.Likelihood(observed, predicted);
     return v;
   }
-  int ids_of(int compact) const { return ids_[compact]; }
 
   const ConfusionModel& model_;
+  LikelihoodMemo* memo_;
   std::vector<int> compact_;
-  int size_;
+  int size_ = 0;
   bool cache_logs_;
-  std::vector<int> ids_;
   std::vector<Value> values_;
+};
+
+// Evaluate's buffers, allocated once per Rank call and left empty by each
+// Evaluate for the next action (every action moves the same particles).
+struct Planner::EvaluateScratch {
+  // Cells (bin, outcome) -> mass, in an open-addressing table keyed by bin;
+  // a bin's further outcomes chain into `extra` (bins holding particles of
+  // several outcomes are rare: they straddle a node or sector boundary).
+  struct Slot {
+    int64_t key = -1;  // bin keys are >= 0
+    int outcome = 0;
+    int first = -1;  // the bin's particle while it holds only one, else -1
+    double mass = 0;
+    int extra = -1;  // first further cell of the bin in `extra`
+  };
+  struct Extra {
+    int outcome;
+    double mass;
+    int next;
+  };
+  struct Cell {
+    int outcome;
+    double mass;
+  };
+  std::vector<Slot> table;
+  std::vector<Extra> extra;
+  std::vector<int> local;  // observation id -> local outcome (-1: none)
+  std::vector<Cell> mixed;
+  std::vector<size_t> mixed_bounds;
+
+  // Sized for `particles` moved particles and `count` observation ids.
+  void Prepare(size_t particles, int count) {
+    size_t capacity = 16;
+    while (capacity < 2 * particles) capacity *= 2;
+    if (table.size() != capacity) table.assign(capacity, Slot{});
+    if (local.size() != static_cast<size_t>(count)) local.assign(count, -1);
+  }
 };
 
 namespace {
@@ -118,6 +220,8 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
       has_view[id] = 1;
       view_pose_[id] = {m.nodes[n].x, m.nodes[n].y, TurnedHeading(0.0, sector)};
     }
+  if (options_.share_work && predictor_.observation_count() <= kMaxMemoObservations)
+    memo_ = std::make_shared<LikelihoodMemo>(confusion_, predictor_.observation_count());
 }
 
 std::vector<log::Detection> Planner::ObservationFrame(int id) const {
@@ -174,13 +278,22 @@ double Planner::HeadingSd(const Action& action) const {
 }
 
 double Planner::NoisyHeading(double theta, double draw, double sd) {
-  return sd > 0 ? NormalizeAngle(theta + sd * draw) : theta;
+  if (!(sd > 0)) return theta;
+  // NormalizeAngle is the identity on (-pi, pi] (std::remainder is exact
+  // there): skip it for the usual small draw.
+  const double a = theta + sd * draw;
+  return a > -std::numbers::pi && a <= std::numbers::pi ? a : NormalizeAngle(a);
 }
 
 ActionOutcome Planner::MovedPose(const Pose2& pose, size_t particle, const Action& action,
                                  int frame) const {
+  return MovedPoseWithSd(pose, particle, action, frame, HeadingSd(action));
+}
+
+ActionOutcome Planner::MovedPoseWithSd(const Pose2& pose, size_t particle, const Action& action,
+                                       int frame, double heading_sd) const {
   ActionOutcome out = motion_.Apply(pose, action);
-  out.pose.theta = NoisyHeading(out.pose.theta, HeadingDraw(particle, frame), HeadingSd(action));
+  out.pose.theta = NoisyHeading(out.pose.theta, HeadingDraw(particle, frame), heading_sd);
   return out;
 }
 
@@ -196,8 +309,8 @@ class Planner::StepLikelihood {
   StepLikelihood(const Planner& planner, LikelihoodCache& cache, FilterLikelihood* filter)
       : planner_(planner), cache_(cache), filter_(filter) {}
   int count() const { return planner_.predictor_.observation_count(); }
-  double Prob(int o, int g) { return cache_.Get(cache_.Compact(o), cache_.Compact(g)); }
-  double LogProb(int o, int g) { return cache_.Log(cache_.Compact(o), cache_.Compact(g)); }
+  double Prob(int o, int g) { return cache_.Get(o, g); }
+  double LogProb(int o, int g) { return cache_.Log(o, g); }
   // Whether the posterior after o is the Bayes update with Prob (else: the
   // factor Post: the filter's likelihood with filter_posterior, else 1, the
   // moved belief).
@@ -238,12 +351,12 @@ class Planner::PairLikelihood {
   double Factor(int o, int g, int k, bool always) {
     if (!always && filter_) return filter_->Get(Part(o, k), Part(g, k));
     if (!always && !planner_.Informs(Part(o, k))) return 1.0;
-    return cache_.Get(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
+    return cache_.Get(Part(o, k), Part(g, k));
   }
   double LogFactor(int o, int g, int k, bool always) {
     if (!always && filter_) return std::log(filter_->Get(Part(o, k), Part(g, k)));
     if (!always && !planner_.Informs(Part(o, k))) return 0.0;
-    return cache_.Log(cache_.Compact(Part(o, k)), cache_.Compact(Part(g, k)));
+    return cache_.Log(Part(o, k), Part(g, k));
   }
 
   const Planner& planner_;
@@ -258,36 +371,26 @@ bool Planner::Informs(int observation) const {
 }
 
 template <typename Likelihood>
-ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& moved,
-                              const Weights& weights, Likelihood& likelihood) const {
+ActionScore Planner::Evaluate(const Action& action, std::span<const Moved> moved,
+                              const Weights& weights, Likelihood& likelihood,
+                              EvaluateScratch& scratch) const {
+  using Slot = EvaluateScratch::Slot;
   ActionScore score;
   score.action = action;
+  scratch.Prepare(moved.size(), likelihood.count());
   // Local outcome ids in order of first appearance (deterministic).
-  std::vector<int> local(likelihood.count(), -1);
+  std::vector<int>& local = scratch.local;
   std::vector<int> outcome_ids;  // local outcome -> observation id
   std::vector<double> outcome_mass;
-  // Cells (bin, outcome) -> mass, in an open-addressing table keyed by bin;
-  // a bin's further outcomes chain into `extra` (bins holding particles of
-  // several outcomes are rare: they straddle a node or sector boundary).
-  struct Slot {
-    int64_t key = -1;  // bin keys are >= 0
-    int outcome = 0;
-    int first = -1;  // the bin's particle while it holds only one, else -1
-    double mass = 0;
-    int extra = -1;  // first further cell of the bin in `extra`
-  };
-  struct Extra {
-    int outcome;
-    double mass;
-    int next;
-  };
-  size_t capacity = 16;
-  while (capacity < 2 * moved.size()) capacity *= 2;
-  std::vector<Slot> table(capacity);
-  std::vector<Extra> extra;
+  std::vector<Slot>& table = scratch.table;
+  std::vector<EvaluateScratch::Extra>& extra = scratch.extra;
+  extra.clear();
+  const size_t capacity = table.size();
   const int shift = 64 - std::countr_zero(capacity);
-  for (const Moved& m : moved) {
-    const double w = weights.w[m.particle];
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const Moved& m = moved[i];
+    const int particle = static_cast<int>(i);
+    const double w = weights.w[particle];
     if (m.blocked) score.blocked_weight += w;
     int& o = local[m.observation];
     if (o < 0) {
@@ -302,7 +405,7 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
     if (slot.key == -1) {
       slot.key = m.key;
       slot.outcome = o;
-      slot.first = m.particle;
+      slot.first = particle;
       slot.mass = w;
       continue;
     }
@@ -320,16 +423,16 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
       }
     }
   }
+  for (int id : outcome_ids) local[id] = -1;  // left empty for the next action
   const int groups = static_cast<int>(outcome_ids.size());
   std::vector<double> pure_mass(groups, 0.0), pure_mlogm(groups, 0.0);
-  struct Cell {
-    int outcome;
-    double mass;
-  };
-  std::vector<Cell> mixed;           // cells of bins holding several outcomes
-  std::vector<size_t> mixed_bounds;  // start of each mixed bin in `mixed`
+  // Cells of bins holding several outcomes, and the start of each such bin.
+  std::vector<EvaluateScratch::Cell>& mixed = scratch.mixed;
+  std::vector<size_t>& mixed_bounds = scratch.mixed_bounds;
+  mixed.clear();
+  mixed_bounds.clear();
   double moved_entropy = 0;
-  for (const Slot& slot : table) {
+  for (Slot& slot : table) {
     if (slot.key == -1) continue;
     if (slot.extra < 0) {
       if (slot.mass > 0) {
@@ -341,6 +444,7 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
         pure_mass[slot.outcome] += slot.mass;
         pure_mlogm[slot.outcome] += mlogm;
       }
+      slot = Slot{};  // left empty for the next action
       continue;
     }
     mixed_bounds.push_back(mixed.size());
@@ -351,6 +455,7 @@ ActionScore Planner::Evaluate(const Action& action, const std::vector<Moved>& mo
       bin_mass += extra[e].mass;
     }
     if (bin_mass > 0) moved_entropy -= bin_mass * std::log(bin_mass);
+    slot = Slot{};
   }
   mixed_bounds.push_back(mixed.size());
 
@@ -452,12 +557,12 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
 
   // Every particle moved by every action: one forward walk serves 1..K, and
   // the nearest node is found once per distinct position (turns stay put).
-  std::vector<std::vector<Moved>> moved(actions_.size());
-  for (auto& m : moved) m.reserve(particles.size());
+  // moved[a * n + i]: particle i after action a, in one buffer.
+  const size_t n = particles.size();
+  std::vector<Moved> moved(actions_.size() * n);
   std::vector<ActionOutcome> walk;
   for (size_t i = 0; i < particles.size(); ++i) {
     const Pose2& pose = particles[i].pose;
-    const int particle = static_cast<int>(i);
     const double draw = HeadingDraw(i, 0);
     motion_.ForwardWalk(pose, walk);
     const int here = predictor_.NearestNode(pose);
@@ -474,40 +579,41 @@ std::vector<ActionScore> Planner::Rank(std::span<const localize::Particle> parti
           last_position = out.pose.position();
           last_node = predictor_.NearestNode(out.pose);
         }
-        moved[a].push_back(
-            {localize::PoseBinKey(out.pose, b),
-             predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
-             particle, out.blocked});
+        moved[a * n + i] = {
+            localize::PoseBinKey(out.pose, b),
+            predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
+            out.blocked};
       } else if (share) {
         const double theta =
             NoisyHeading(TurnedHeading(pose.theta, action.sector), draw, heading_sd_[a]);
-        moved[a].push_back({here_xy | localize::PoseThetaKey(theta, b),
+        moved[a * n + i] = {here_xy | localize::PoseThetaKey(theta, b),
                             predictor_.PredictAt(here, ObservationPredictor::NearestSector(theta)),
-                            particle, false});
+                            false};
       } else {
         ActionOutcome out = ApplyAction(predictor_.map(), pose, action);
         out.pose.theta = NoisyHeading(out.pose.theta, draw, heading_sd_[a]);
-        moved[a].push_back(
-            {localize::PoseBinKey(out.pose, b),
-             predictor_.PredictAt(here, ObservationPredictor::NearestSector(out.pose.theta)),
-             particle, out.blocked});
+        moved[a * n + i] = {
+            localize::PoseBinKey(out.pose, b),
+            predictor_.PredictAt(here, ObservationPredictor::NearestSector(out.pose.theta)),
+            out.blocked};
       }
     }
   }
   std::vector<char> seen(predictor_.observation_count(), 0);
   std::vector<int> ids;
-  for (const auto& m : moved)
-    for (const Moved& x : m)
-      if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
-  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, share);
+  for (const Moved& x : moved)
+    if (!seen[x.observation]) seen[x.observation] = 1, ids.push_back(x.observation);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, share, memo_.get());
 
   std::optional<FilterLikelihood> filter;
   if (options_.filter_posterior) filter.emplace(*this, *options_.filter_posterior);
   StepLikelihood step(*this, cache, filter ? &*filter : nullptr);
   std::vector<ActionScore> scores;
   scores.reserve(actions_.size());
+  EvaluateScratch scratch;
   for (size_t a = 0; a < actions_.size(); ++a)
-    scores.push_back(Evaluate(actions_[a], moved[a], weights, step));
+    scores.push_back(Evaluate(actions_[a], std::span<const Moved>(moved).subspan(a * n, n), weights,
+                              step, scratch));
   if (options_.lookahead == 2)
     LookAhead(particles, moved, weights, filter ? &*filter : nullptr, scores);
   std::stable_sort(scores.begin(), scores.end(), [](const ActionScore& x, const ActionScore& y) {
@@ -524,27 +630,30 @@ ActionScore Planner::Score(std::span<const localize::Particle> particles,
   moved.reserve(particles.size());
   std::vector<char> seen(predictor_.observation_count(), 0);
   std::vector<int> ids;
+  const double heading_sd = HeadingSd(action);
   for (size_t i = 0; i < particles.size(); ++i) {
-    const ActionOutcome out = MovedPose(particles[i].pose, i, action);
-    Moved m{localize::PoseBinKey(out.pose, b), predictor_.Predict(out.pose), static_cast<int>(i),
-            out.blocked};
+    const ActionOutcome out = MovedPoseWithSd(particles[i].pose, i, action, 0, heading_sd);
+    Moved m{localize::PoseBinKey(out.pose, b), predictor_.Predict(out.pose), out.blocked};
     if (!seen[m.observation]) seen[m.observation] = 1, ids.push_back(m.observation);
     moved.push_back(m);
   }
-  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work,
+                        memo_.get());
   std::optional<FilterLikelihood> filter;
   if (options_.filter_posterior) filter.emplace(*this, *options_.filter_posterior);
   StepLikelihood step(*this, cache, filter ? &*filter : nullptr);
-  return Evaluate(action, moved, weights, step);
+  EvaluateScratch scratch;
+  return Evaluate(action, moved, weights, step, scratch);
 }
 
 // Lookahead 2 (see the header): every action followed by forward 1..K. The
 // second step starts from the pose the first left each particle at; its
 // frame is predicted there, and the pair of frames is one joint outcome.
-void Planner::LookAhead(std::span<const localize::Particle> particles,
-                        const std::vector<std::vector<Moved>>& first, const Weights& weights,
-                        FilterLikelihood* filter, std::vector<ActionScore>& scores) const {
+void Planner::LookAhead(std::span<const localize::Particle> particles, std::span<const Moved> first,
+                        const Weights& weights, FilterLikelihood* filter,
+                        std::vector<ActionScore>& scores) const {
   const localize::PoseBins b = bins();
+  const size_t n = particles.size();  // first[a * n + i]: particle i after action a
   std::vector<const Action*> forwards;
   std::vector<size_t> forward_index;  // index in actions_
   for (size_t a = 0; a < actions_.size(); ++a)
@@ -581,7 +690,7 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
         second[a][f].push_back(
             {localize::PoseBinKey(out.pose, b),
              predictor_.PredictAt(last_node, ObservationPredictor::NearestSector(out.pose.theta)),
-             static_cast<int>(i), first[a][i].blocked});
+             first[a * n + i].blocked});
       }
     }
   }
@@ -596,8 +705,9 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
   };
   for (size_t a = 0; a < actions_.size(); ++a)
     for (size_t f = 0; f < forwards.size(); ++f)
-      for (Moved& m : second[a][f]) {
-        const int o1 = first[a][m.particle].observation;
+      for (size_t i = 0; i < second[a][f].size(); ++i) {
+        Moved& m = second[a][f][i];
+        const int o1 = first[a * n + i].observation;
         note(o1);
         note(m.observation);
         const int64_t key = static_cast<int64_t>(o1) << 32 | m.observation;
@@ -605,12 +715,14 @@ void Planner::LookAhead(std::span<const localize::Particle> particles,
         if (fresh) pairs.push_back({o1, m.observation});
         m.observation = it->second;
       }
-  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work);
+  LikelihoodCache cache(confusion_, predictor_.observation_count(), ids, options_.share_work,
+                        memo_.get());
   PairLikelihood joint(*this, cache, pairs, filter);
+  EvaluateScratch scratch;
   for (size_t a = 0; a < scores.size(); ++a) {
     ActionScore& score = scores[a];  // still in action order
     for (size_t f = 0; f < forwards.size(); ++f) {
-      ActionScore two = Evaluate(score.action, second[a][f], weights, joint);
+      ActionScore two = Evaluate(score.action, second[a][f], weights, joint, scratch);
       two.utility = options_.alpha * two.information_gain - score.action.cost - forwards[f]->cost;
       if (two.utility > score.utility) {
         score.expected_entropy = two.expected_entropy;

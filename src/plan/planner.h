@@ -57,11 +57,17 @@
 // model's terms. Groups stand for their view, as in the grouping above.
 //
 // The Planner keeps references to the predictor (and through it the map);
-// both must outlive it. Rank and Score are const and use no shared scratch:
-// safe to call from many threads.
+// both must outlive it. Rank and Score are const and safe to call from many
+// threads: the only state they share is the memo of p(o | o') and its log
+// (share_work on, maps of at most kMaxMemoObservations ids), filled on first
+// use with atomic stores. p(o | o') is a pure function of the pair, so a
+// value is the same whichever call or thread computes it, and the memo
+// saves recomputing the sensor model's assignment sums on every plan (most
+// of a plan's time on maps of many alike landmarks, e.g. mrclam_semantic).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -126,6 +132,11 @@ struct ActionScore {
 
 class Planner {
  public:
+  // The p(o | o') memo covers every pair of a map of at most this many
+  // observation ids (16 bytes a pair, rows allocated as observations occur);
+  // larger maps cache per call.
+  static constexpr int kMaxMemoObservations = 1024;
+
   // Throws Error(kInput) for bad options (see MakeActions, ConfusionModel;
   // alpha, bin sizes must be finite and > 0, alpha >= 0).
   Planner(const ObservationPredictor& predictor, PlannerOptions options = {});
@@ -159,23 +170,28 @@ class Planner {
  private:
   struct Moved;  // one particle after an action
   struct Weights;
+  struct EvaluateScratch;
+  class LikelihoodMemo;
   class LikelihoodCache;
   class StepLikelihood;
   class PairLikelihood;
   class FilterLikelihood;
   Weights MakeWeights(std::span<const localize::Particle> particles) const;
   template <typename Likelihood>
-  ActionScore Evaluate(const Action& action, const std::vector<Moved>& moved,
-                       const Weights& weights, Likelihood& likelihood) const;
-  void LookAhead(std::span<const localize::Particle> particles,
-                 const std::vector<std::vector<Moved>>& first, const Weights& weights,
-                 FilterLikelihood* filter, std::vector<ActionScore>& scores) const;
+  ActionScore Evaluate(const Action& action, std::span<const Moved> moved, const Weights& weights,
+                       Likelihood& likelihood, EvaluateScratch& scratch) const;
+  void LookAhead(std::span<const localize::Particle> particles, std::span<const Moved> first,
+                 const Weights& weights, FilterLikelihood* filter,
+                 std::vector<ActionScore>& scores) const;
   // The heading noise draw of a particle (standard normal; 0 without noise).
   double HeadingDraw(size_t particle, int frame) const;
   // HeadingNoiseSd of the action under motion_noise (0 when unset).
   double HeadingSd(const Action& action) const;
   // theta + sd * draw, normalised (theta itself when sd is 0).
   static double NoisyHeading(double theta, double draw, double sd);
+  // MovedPose with the action's heading sd already computed.
+  ActionOutcome MovedPoseWithSd(const Pose2& pose, size_t particle, const Action& action, int frame,
+                                double heading_sd) const;
   // Whether the filter takes anything from a frame with this observation.
   bool Informs(int observation) const;
 
@@ -186,6 +202,8 @@ class Planner {
   ActionModel motion_;
   std::vector<double> heading_sd_;  // HeadingSd of each action
   std::vector<Pose2> view_pose_;    // ViewPose by observation id
+  // p(o | o') across calls (see the header comment); null: per call only.
+  std::shared_ptr<LikelihoodMemo> memo_;
 };
 
 }  // namespace semloc::plan

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <thread>
 
 #include "common/error.h"
 #include "localize/measurement_model.h"
@@ -68,6 +69,64 @@ std::vector<localize::Particle> Straddling(const map::Map& m, int a, int b, int 
   for (int i = 0; i < count; ++i)
     out.push_back({{mid.x + off(rng), mid.y + off(rng), theta(rng)}, weight(rng)});
   return out;
+}
+
+void ExpectSameScores(const std::vector<ActionScore>& a, const std::vector<ActionScore>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].action.name, b[i].action.name) << i;
+    EXPECT_EQ(a[i].expected_entropy, b[i].expected_entropy) << a[i].action.name;
+    EXPECT_EQ(a[i].information_gain, b[i].information_gain) << a[i].action.name;
+    EXPECT_EQ(a[i].moved_entropy, b[i].moved_entropy) << a[i].action.name;
+    EXPECT_EQ(a[i].outcomes, b[i].outcomes) << a[i].action.name;
+    EXPECT_EQ(a[i].then, b[i].then) << a[i].action.name;
+  }
+}
+
+// The p(o | o') memo a Planner keeps across calls: a plan is the same bit
+// for bit whatever the planner planned before and however many threads fill
+// the memo at once (each value is computed from its pair alone), and the
+// same to 1e-12 as a planner without it (share_work off: per-call caches).
+TEST(PlannerTest, LikelihoodMemoKeepsEveryPlanTheSame) {
+  Paper p(0.9, 0.6);
+  for (int lookahead : {1, 2}) {
+    PlannerOptions o;
+    o.actions.max_forward_steps = 3;
+    o.lookahead = lookahead;
+    o.motion_noise = localize::OdometryNoise{0.05, 0.02, 0.05, 0.02};
+    PlannerOptions unshared = o;
+    unshared.share_work = false;
+    const std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 600, 31),
+                                                               Straddling(p.map, 4, 5, 400, 32),
+                                                               RandomParticles(p.map, 300, 33)};
+    std::vector<std::vector<ActionScore>> fresh;
+    for (const auto& particles : sets) fresh.push_back(Planner(p.predictor, o).Rank(particles));
+    // One planner, the sets in reverse order: its memo warm from the others.
+    const Planner warm(p.predictor, o);
+    for (size_t k = sets.size(); k-- > 0;) ExpectSameScores(warm.Rank(sets[k]), fresh[k]);
+    for (size_t k = 0; k < sets.size(); ++k) ExpectSameScores(warm.Rank(sets[k]), fresh[k]);
+    // Threads filling one cold memo at once.
+    const Planner shared(p.predictor, o);
+    std::vector<std::vector<ActionScore>> threaded(sets.size());
+    std::vector<std::thread> threads;
+    for (size_t k = 0; k < sets.size(); ++k)
+      threads.emplace_back([&, k] { threaded[k] = shared.Rank(sets[k]); });
+    for (std::thread& t : threads) t.join();
+    for (size_t k = 0; k < sets.size(); ++k) ExpectSameScores(threaded[k], fresh[k]);
+    // A copy shares the memo and outlives the planner it was copied from.
+    std::optional<Planner> original(std::in_place, p.predictor, o);
+    ExpectSameScores(original->Rank(sets[0]), fresh[0]);
+    const Planner copy = *original;
+    original.reset();
+    ExpectSameScores(copy.Rank(sets[1]), fresh[1]);
+    const Planner without(p.predictor, unshared);
+    for (size_t k = 0; k < sets.size(); ++k) {
+      const std::vector<ActionScore> b = without.Rank(sets[k]);
+      ASSERT_EQ(b.size(), fresh[k].size());
+      for (size_t i = 0; i < b.size(); ++i)
+        EXPECT_NEAR(b[i].expected_entropy, fresh[k][i].expected_entropy, 1e-12);
+    }
+  }
 }
 
 TEST(PlannerTest, EntropyIsTheParticleFilterHistogramEntropy) {

@@ -7,6 +7,14 @@
 //  - BM_RankUnshared: Rank with PlannerOptions::share_work off (every action
 //    recomputes its logs and turned poses, as the planner did before the
 //    shared work; the same results, tested to 1e-12 in planner_test);
+//  - BM_RankNoisy: Rank with PlannerOptions::motion_noise set to the
+//    simulator's default odometry noise (sim::SimulatorOptions, alphas 0.05,
+//    0.02, 0.05, 0.02), as the closed loop, the CLI's sim and the service
+//    plan by default: each moved particle's heading gets its noise draw;
+//  - BM_RankCold: Rank on a Planner whose p(o | o') memo is empty (a fresh
+//    Planner per iteration, its construction not timed): the first plan of
+//    a Planner, which computes the sensor model's likelihoods it needs;
+//    BM_Rank is the steady state of a Planner that has planned before;
 //  - BM_RankLookahead: Rank with PlannerOptions::lookahead 2 (each action
 //    scored by the best sequence "action, then forward 1..K"): an option,
 //    timed separately from the one-step target;
@@ -45,7 +53,8 @@ struct MapSetup {
   map::Map map;
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<ObservationPredictor> predictor;
-  std::unique_ptr<Planner> planner, unshared, lookahead;
+  PlannerOptions options;  // BM_Rank's
+  std::unique_ptr<Planner> planner, unshared, lookahead, noisy;
 
   explicit MapSetup(const std::string& relative) {
     map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/" + relative);
@@ -53,7 +62,11 @@ struct MapSetup {
     predictor = std::make_unique<ObservationPredictor>(*cm);
     PlannerOptions o;
     o.actions.max_forward_steps = 5;  // 5 forward + 7 turns = 12 actions
+    options = o;
     planner = std::make_unique<Planner>(*predictor, o);
+    PlannerOptions with_noise = o;
+    with_noise.motion_noise = localize::OdometryNoise{0.05, 0.02, 0.05, 0.02};
+    noisy = std::make_unique<Planner>(*predictor, with_noise);
     o.lookahead = 2;
     lookahead = std::make_unique<Planner>(*predictor, o);
     o.lookahead = 1;
@@ -108,10 +121,10 @@ const std::vector<localize::Particle>& Particles(Setup& s, int which) {
 }
 MapSetup& MapOf(Setup& s, int which) { return which == 2 ? s.mrclam : s.paper; }
 
-// Eq 19 the slow way (see the header comment).
+// Eq 19 the slow way (see the header comment), on the planner's moved poses
+// (Planner::MovedPose: ApplyAction, then the heading noise draw if any).
 double BruteForce(const Planner& planner, std::span<const localize::Particle> particles,
                   const Action& action) {
-  const map::Map& map = planner.predictor().map();
   std::vector<std::pair<int64_t, double>> keyed(particles.size());
   std::vector<int> predicted(particles.size());
   std::vector<int> outcomes;
@@ -120,7 +133,7 @@ double BruteForce(const Planner& planner, std::span<const localize::Particle> pa
   std::vector<double> w(particles.size());
   std::vector<int64_t> keys(particles.size());
   for (size_t i = 0; i < particles.size(); ++i) {
-    Pose2 pose = ApplyAction(map, particles[i].pose, action).pose;
+    Pose2 pose = planner.MovedPose(particles[i].pose, i, action).pose;
     keys[i] = localize::PoseBinKey(pose, planner.bins());
     predicted[i] = planner.predictor().Predict(pose);
     w[i] = particles[i].weight / total;
@@ -170,21 +183,28 @@ bool Agree(benchmark::State& state, const Planner& planner,
   return true;
 }
 
-enum class Variant { kShared, kUnshared, kLookahead };
+enum class Variant { kShared, kUnshared, kLookahead, kNoisy, kCold };
 
 void RunRank(benchmark::State& state, Variant variant) {
   Setup& s = Shared();
   const int which = static_cast<int>(state.range(0));
   const MapSetup& m = MapOf(s, which);
-  const Planner& planner = variant == Variant::kShared     ? *m.planner
-                           : variant == Variant::kUnshared ? *m.unshared
-                                                           : *m.lookahead;
+  const Planner& planner = variant == Variant::kUnshared    ? *m.unshared
+                           : variant == Variant::kLookahead ? *m.lookahead
+                           : variant == Variant::kNoisy     ? *m.noisy
+                                                            : *m.planner;
   const std::vector<localize::Particle>& particles = Particles(s, which);
   // The sequences are checked in planner_test against a brute-force
   // two-frame update.
   if (variant != Variant::kLookahead && !Agree(state, planner, particles)) return;
+  std::unique_ptr<Planner> fresh;  // kCold: built (and freed) with the timer paused
   for (auto _ : state) {
-    std::vector<ActionScore> ranked = planner.Rank(particles);
+    if (variant == Variant::kCold) {
+      state.PauseTiming();
+      fresh = std::make_unique<Planner>(*m.predictor, m.options);
+      state.ResumeTiming();
+    }
+    std::vector<ActionScore> ranked = (fresh ? *fresh : planner).Rank(particles);
     if (ranked.size() != 12 || !std::isfinite(ranked[0].utility)) {
       state.SkipWithError("Rank returned a bad ranking");
       return;
@@ -199,6 +219,8 @@ void RunRank(benchmark::State& state, Variant variant) {
 void BM_Rank(benchmark::State& state) { RunRank(state, Variant::kShared); }
 void BM_RankUnshared(benchmark::State& state) { RunRank(state, Variant::kUnshared); }
 void BM_RankLookahead(benchmark::State& state) { RunRank(state, Variant::kLookahead); }
+void BM_RankNoisy(benchmark::State& state) { RunRank(state, Variant::kNoisy); }
+void BM_RankCold(benchmark::State& state) { RunRank(state, Variant::kCold); }
 
 void BM_BruteForce(benchmark::State& state) {
   Setup& s = Shared();
@@ -215,6 +237,8 @@ void BM_BruteForce(benchmark::State& state) {
 BENCHMARK(BM_Rank)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankUnshared)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankLookahead)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RankNoisy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RankCold)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BruteForce)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Keeps the CPU time per iteration of every run for the summary.
@@ -255,6 +279,12 @@ int main(int argc, char** argv) {
     if (unshared != reporter.ms_.end())
       std::printf("; unshared %.3f ms, speedup %.2f x", unshared->second,
                   unshared->second / rank->second);
+    auto noisy = reporter.ms_.find("BM_RankNoisy" + arg);
+    if (noisy != reporter.ms_.end())
+      std::printf("; motion noise %.3f ms = %.3f x target", noisy->second,
+                  noisy->second / semloc::plan::kTargetMs);
+    auto cold = reporter.ms_.find("BM_RankCold" + arg);
+    if (cold != reporter.ms_.end()) std::printf("; cold memo %.3f ms", cold->second);
     auto lookahead = reporter.ms_.find("BM_RankLookahead" + arg);
     if (lookahead != reporter.ms_.end())
       std::printf("; lookahead 2 %.3f ms = %.2f x one-step", lookahead->second,
