@@ -16,7 +16,6 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
-#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -59,7 +58,6 @@ struct SimArgs {
 
 sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.particles < 1) ThrowInput("sim: --particles must be at least 1");
-  // CLI11's range check lets NaN through (every comparison with it is false).
   sim::ClosedLoopOptions o;
   o.policy = policy;
   o.trials = a.trials;
@@ -131,9 +129,12 @@ void RunTrials(const SimArgs& a) {
       predictor = std::make_unique<plan::ObservationPredictor>(*cm);
     }
   std::vector<sim::ClosedLoopSummary> summaries;
+  sim::SimulatorOptions simulator;  // the same for every policy
   for (sim::Policy p : policies) {
     TrialProgress progress(sim::PolicyName(p));
-    summaries.push_back(sim::RunClosedLoop(map, predictor.get(), MakeOptions(a, p),
+    const sim::ClosedLoopOptions options = MakeOptions(a, p);
+    simulator = options.simulator;
+    summaries.push_back(sim::RunClosedLoop(map, predictor.get(), options,
                                            [&progress](int d, int t) { progress(d, t); }));
   }
   if (!a.trials_csv.empty()) {
@@ -178,7 +179,7 @@ void RunTrials(const SimArgs& a) {
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
     j["plausibility_filter"] = !a.no_filter;
-    const sim::SimulatorOptions& so = MakeOptions(a, policies.front()).simulator;
+    const sim::SimulatorOptions& so = simulator;
     j["simulator"] = {
         {"odometry",
          {so.odometry.alpha1, so.odometry.alpha2, so.odometry.alpha3, so.odometry.alpha4}},
@@ -311,13 +312,6 @@ struct SceneArgs {
   bool no_negative = false;
 };
 
-// A default value as help text ("0.05").
-std::string DefaultText(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
 void RegisterScene(CLI::App* sim) {
   auto args = std::make_shared<SceneArgs>();
   CLI::App* cmd = sim->add_subcommand(
@@ -442,32 +436,32 @@ void RegisterSimCommands(CLI::App& app) {
                   "simulated camera: p_detect at max range (default: the map camera's "
                   "p_detect_far, else 0.6)")
       ->check(FiniteRange(0.0, 1.0));
-  cmd->add_option("--odometry-noise", args->odometry_noise,
-                  "simulated robot: odometry noise alpha1..4, all this value (default " +
-                      DefaultText(kSimDefaults.odometry.alpha1) + ", " +
-                      DefaultText(kSimDefaults.odometry.alpha2) + ", " +
-                      DefaultText(kSimDefaults.odometry.alpha3) + ", " +
-                      DefaultText(kSimDefaults.odometry.alpha4) + "; the filter is given the same)")
-      ->check(FiniteNonNegative());
-  cmd->add_option("--p-misclass", args->p_misclass,
-                  "simulated camera: probability that a detection carries another class's label "
-                  "(default " +
-                      DefaultText(kSimDefaults.p_misclass) + ")")
-      ->check(FiniteRange(0.0, 1.0));
-  cmd->add_option("--false-positive-rate", args->false_positive_rate,
-                  "simulated camera: mean plausible false positives per frame (default " +
-                      DefaultText(kSimDefaults.false_positive_rate) + ")")
-      ->check(FiniteNonNegative());
-  cmd->add_option("--p-implausible", args->p_implausible,
-                  "simulated camera: probability of one implausible false positive per frame "
-                  "(default " +
-                      DefaultText(kSimDefaults.p_implausible) + ")")
-      ->check(FiniteRange(0.0, 1.0));
-  cmd->add_option("--symbol-noise-scale", args->symbol_noise_scale,
-                  "simulated camera: range and bearing noise as a multiple of the map's "
-                  "sigma_r and sigma_omega (default " +
-                      DefaultText(kSimDefaults.range_noise_scale) + ")")
-      ->check(FiniteNonNegative());
+  // A simulated noise source: unset keeps the simulator's default, which the
+  // help text states.
+  auto noise_option = [cmd](const char* name, std::optional<double>& value, const std::string& help,
+                            const std::string& default_text, const CLI::Validator& check) {
+    cmd->add_option(name, value, help + " (default " + default_text + ")")->check(check);
+  };
+  const localize::OdometryNoise& odometry = kSimDefaults.odometry;
+  noise_option("--odometry-noise", args->odometry_noise,
+               "simulated robot: odometry noise alpha1..4, all this value; the filter is given "
+               "the same",
+               CellText(odometry.alpha1) + ", " + CellText(odometry.alpha2) + ", " +
+                   CellText(odometry.alpha3) + ", " + CellText(odometry.alpha4),
+               FiniteNonNegative());
+  noise_option("--p-misclass", args->p_misclass,
+               "simulated camera: probability that a detection carries another class's label",
+               CellText(kSimDefaults.p_misclass), FiniteRange(0.0, 1.0));
+  noise_option("--false-positive-rate", args->false_positive_rate,
+               "simulated camera: mean plausible false positives per frame",
+               CellText(kSimDefaults.false_positive_rate), FiniteNonNegative());
+  noise_option("--p-implausible", args->p_implausible,
+               "simulated camera: probability of one implausible false positive per frame",
+               CellText(kSimDefaults.p_implausible), FiniteRange(0.0, 1.0));
+  noise_option("--symbol-noise-scale", args->symbol_noise_scale,
+               "simulated camera: range and bearing noise as a multiple of the map's sigma_r "
+               "and sigma_omega",
+               CellText(kSimDefaults.range_noise_scale), FiniteNonNegative());
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks, even "
                 "when the map knows p_detect (for comparisons)");

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <string>
 
+#include "cli/output.h"
+
 namespace semloc::cli {
 namespace {
 
@@ -22,19 +24,14 @@ std::string CheckFinite(const std::string& text, double min, bool strict, double
   return {};
 }
 
-std::string Number(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
 }  // namespace
 
 CLI::Validator FiniteRange(double min, double max) {
-  const std::string requirement = "a finite number in [" + Number(min) + ", " + Number(max) + "]";
+  const std::string requirement =
+      "a finite number in [" + CellText(min) + ", " + CellText(max) + "]";
   return CLI::Validator(
       [=](std::string& text) { return CheckFinite(text, min, false, max, requirement); },
-      "FLOAT in [" + Number(min) + " - " + Number(max) + "]");
+      "FLOAT in [" + CellText(min) + " - " + CellText(max) + "]");
 }
 
 CLI::Validator FiniteNonNegative() {
