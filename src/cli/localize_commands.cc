@@ -44,6 +44,7 @@ struct LocalizeArgs {
   int particles = 2000;
   int min_particles = 0, max_particles = 0;  // 0: derived from --particles
   uint64_t seed = 1;
+  double z_rand = localize::MeasurementOptions{}.z_rand;
   int threads = 0;
   bool no_filter = false;
   OutputFormat format = OutputFormat::kTable;
@@ -53,8 +54,9 @@ struct LocalizeArgs {
 // overrides).
 localize::RunOptions MakeRunOptions(const std::string& model, const std::string& init,
                                     int particles, int min_particles, int max_particles,
-                                    uint64_t seed) {
+                                    uint64_t seed, double z_rand) {
   if (particles < 1) ThrowInput("--particles must be at least 1");
+  if (!(z_rand > 0 && z_rand <= 1)) ThrowInput("--z-rand must lie in (0, 1]");
   localize::RunOptions o;
   (void)localize::ParseInitMode(init);
   if (model != "contextual" && model != "metric")
@@ -69,6 +71,7 @@ localize::RunOptions MakeRunOptions(const std::string& model, const std::string&
   if (o.filter.particles > o.filter.max_particles) o.filter.particles = o.filter.max_particles;
   if (o.filter.particles < o.filter.min_particles) o.filter.particles = o.filter.min_particles;
   o.filter.seed = seed;
+  o.measurement.z_rand = z_rand;
   return o;
 }
 
@@ -115,6 +118,7 @@ nlohmann::json ResultJson(const std::string& map_path, const std::string& log_pa
   j["init"] = o.init == localize::InitMode::kGlobal ? "global" : "truth";
   j["particles"] = o.filter.particles;
   j["seed"] = o.filter.seed;
+  j["z_rand"] = o.measurement.z_rand;
   return j;
 }
 
@@ -154,8 +158,8 @@ void RunOne(const LocalizeArgs& a) {
   if (a.image_list.empty() && !a.log_out.empty())
     ThrowInput("localize: --log-out writes the detections of --images; there are none with --log");
   if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
-  localize::RunOptions o =
-      MakeRunOptions(a.model, a.init, a.particles, a.min_particles, a.max_particles, a.seed);
+  localize::RunOptions o = MakeRunOptions(a.model, a.init, a.particles, a.min_particles,
+                                          a.max_particles, a.seed, a.z_rand);
   map::Map map = map::LoadMap(a.map_path);
   const std::string source = a.image_list.empty() ? a.log_path : a.image_list;
   std::vector<log::Frame> frames = ReadRunFrames(a);
@@ -198,7 +202,7 @@ void RunOne(const LocalizeArgs& a) {
 }
 
 // Manifest: {"runs": [{"name", "map", "log", "model", "init", "particles",
-// "min_particles", "max_particles", "seed", "trajectory"}, ...]} (or the
+// "min_particles", "max_particles", "seed", "z_rand", "trajectory"}, ...]} (or the
 // array itself). Only map and log are required; the rest default to the
 // command line's values. Relative paths are relative to the manifest's
 // folder.
@@ -228,8 +232,8 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
     std::string where = a.manifest_path + ": runs[" + std::to_string(i) + "]";
     if (!r.is_object()) ThrowInput(where + ": must be an object");
     static const std::vector<std::string> known = {
-        "name",      "map",           "log",           "model", "init",
-        "particles", "min_particles", "max_particles", "seed",  "trajectory"};
+        "name",          "map",           "log",  "model",  "init",      "particles",
+        "min_particles", "max_particles", "seed", "z_rand", "trajectory"};
     for (auto it = r.begin(); it != r.end(); ++it)
       if (std::find(known.begin(), known.end(), it.key()) == known.end())
         ThrowInput(where + ": unknown field '" + it.key() + "'" + DidYouMean(it.key(), known));
@@ -244,7 +248,7 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
       run.options = MakeRunOptions(
           r.value("model", a.model), r.value("init", a.init), r.value("particles", a.particles),
           r.value("min_particles", a.min_particles), r.value("max_particles", a.max_particles),
-          r.value("seed", a.seed));
+          r.value("seed", a.seed), r.value("z_rand", a.z_rand));
       out.push_back(std::move(run));
     } catch (const nlohmann::json::exception& e) {
       ThrowInput(where + ": " + e.what());
@@ -394,6 +398,11 @@ void RegisterLocalize(CLI::App& app) {
                   "ground-truth pose")
       ->check(CLI::IsMember({"global", "truth"}));
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
+      ->capture_default_str();
+  cmd->add_option("--z-rand", args->z_rand,
+                  "outlier floor of each detection's likelihood, as AMCL's z_rand (both models; "
+                  "docs/localizer.md); in (0, 1]")
+      ->check(FinitePositive())
       ->capture_default_str();
   cmd->add_option("--rules", args->rules_dir,
                   "rules folder of the plausibility filter (default: the bundled rules/)");

@@ -49,7 +49,8 @@ struct SimArgs {
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
   bool revisit_views = false, plan_noise_free_moves = false, plan_filter_posterior = false;
-  double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
+  double p_detect_near = -1, p_detect_far = -1;           // < 0: not given
+  double z_rand = localize::MeasurementOptions{}.z_rand;  // the filter's outlier floor
   // The simulated robot's noise (sim/simulator.h); unset: SimulatorOptions'.
   std::optional<double> odometry_noise, p_misclass, false_positive_rate, p_implausible,
       symbol_noise_scale;
@@ -80,6 +81,8 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.symbol_noise_scale)
     o.simulator.range_noise_scale = o.simulator.bearing_noise_scale = *a.symbol_noise_scale;
   o.measurement.negative_information = !a.no_negative;
+  if (!(a.z_rand > 0 && a.z_rand <= 1)) ThrowInput("sim: --z-rand must lie in (0, 1]");
+  o.measurement.z_rand = a.z_rand;
   o.filter.particles = o.filter.max_particles = a.particles;
   o.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
   o.planner.actions = a.plan_actions;
@@ -179,6 +182,7 @@ void RunTrials(const SimArgs& a) {
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
     j["plausibility_filter"] = !a.no_filter;
+    j["z_rand"] = a.z_rand;
     const sim::SimulatorOptions& so = simulator;
     j["simulator"] = {
         {"odometry",
@@ -465,6 +469,11 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks, even "
                 "when the map knows p_detect (for comparisons)");
+  cmd->add_option("--z-rand", args->z_rand,
+                  "the filter's outlier floor of each detection's likelihood (as AMCL's z_rand; "
+                  "docs/localizer.md); in (0, 1]")
+      ->check(FinitePositive())
+      ->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");

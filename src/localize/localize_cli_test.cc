@@ -79,6 +79,47 @@ TEST(LocalizeCliTest, SameSeedSameTrajectoryCsv) {
   EXPECT_NE(a, c);
 }
 
+// --z-rand reaches the measurement model (the trajectory's entropies change)
+// and the result JSON; values outside (0, 1] are usage errors, on the command
+// line and in a manifest.
+TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
+  std::string dir = MakeTempDir("loc_cli_zrand");
+  std::string log = WriteSyntheticLog(dir);
+  const std::string map = SourcePath("data/maps/mrclam.json");
+  auto run = [&](const std::vector<std::string>& extra, const std::string& name) {
+    std::vector<std::string> args = {"localize",
+                                     "--map",
+                                     map,
+                                     "--log",
+                                     log,
+                                     "--particles",
+                                     "300",
+                                     "--out",
+                                     dir + "/" + name + ".json",
+                                     "--trajectory",
+                                     dir + "/" + name + ".csv"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  nlohmann::json plain = run({}, "plain"), flat = run({"--z-rand", "0.5"}, "flat");
+  EXPECT_DOUBLE_EQ(plain["z_rand"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(flat["z_rand"].get<double>(), 0.5);
+  EXPECT_NE(ReadAll(dir + "/plain.csv"), ReadAll(dir + "/flat.csv"));
+  for (const char* bad : {"0", "1.5", "nan", "-0.1"}) {
+    auto r = RunSemloc(
+        {"localize", "--map", map, "--log", log, "--out", dir + "/x.json", "--z-rand", bad});
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--z-rand"), std::string::npos) << r.err;
+  }
+  WriteFile(dir + "/m.json",
+            nlohmann::json({{"runs", {{{"map", map}, {"log", log}, {"z_rand", 2}}}}}).dump());
+  auto r = RunSemloc({"localize", "--manifest", dir + "/m.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("runs[0]"), std::string::npos) << r.err;
+}
+
 struct BadLog {
   const char* name;
   const char* second_line;

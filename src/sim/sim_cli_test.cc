@@ -139,6 +139,32 @@ TEST(SimCliTest, NoiseOptionsReachTheSimulatorAndAreEchoed) {
   EXPECT_GT(detections("5"), detections("0") + 20);
 }
 
+// --z-rand is the filter's outlier floor: echoed, and the trials' beliefs
+// (final errors of the per-trial CSV) change with it; out of (0, 1] is a usage
+// error.
+TEST(SimCliTest, ZRandReachesTheFilterAndIsEchoed) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string dir = MakeTempDir("sim_zrand");
+  auto run = [&](const char* z) {
+    const std::string csv = dir + "/trials_" + z + ".csv";
+    testing::ProcessResult r =
+        RunSemloc({"sim", "--map", map, "--policy", "forward", "--trials", "3", "--max-steps", "6",
+                   "--particles", "300", "--z-rand", z, "--json", "--trials-csv", csv});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["z_rand"].get<double>(), std::stod(z));
+    std::ifstream in(csv);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  EXPECT_NE(run("0.05"), run("0.5"));
+  for (const char* bad : {"0", "2", "nan"}) {
+    testing::ProcessResult r = RunSemloc({"sim", "--map", map, "--trials", "1", "--z-rand", bad});
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--z-rand"), std::string::npos) << r.err;
+  }
+}
+
 // `sim --out --trial I` records trial I: its first truth is trial I's start
 // in --trials-csv.
 TEST(SimCliTest, TrialOptionRecordsThatTrial) {

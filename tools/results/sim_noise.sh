@@ -2,7 +2,8 @@
 # Which of the simulated robot's noise sources cost the active policy its
 # successes (issue 7, docs/simulator.md "Session 7")? Runs the closed loop on
 # MAP once with the simulator's defaults, once with each source switched off
-# alone, once noise-free, and once each with more particles; prints one
+# alone, once noise-free, once each with more particles, and once each with
+# a lower outlier floor z_rand of the filter (Session 8); prints one
 # markdown row per run: success_rate, median_steps, mean_plan_ms and the
 # failure kinds of --trials-csv (sim::ClassifyFailure).
 #
@@ -12,7 +13,8 @@
 # Environment: SEMLOC (binary), MAP (default data/maps/paper_corridor.json),
 # TRIALS (200), MAX_STEPS (40), SEED (1), THREADS (default: cores; results do
 # not depend on it), OUT (work folder, default build/results/sim_noise),
-# SIM_ARGS (extra arguments for every run).
+# SIM_ARGS (extra arguments for every run), ONLY (an extended regular
+# expression: only the runs whose names match, e.g. ONLY='defaults|z_rand').
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SEMLOC=${SEMLOC:-$ROOT/build/default/bin/semloc}
@@ -23,6 +25,7 @@ SEED=${SEED:-1}
 THREADS=${THREADS:-$(nproc)}
 OUT=${OUT:-$ROOT/build/results/sim_noise}
 read -r -a EXTRA <<< "${SIM_ARGS:-}"
+ONLY=${ONLY:-}
 
 [[ -x $SEMLOC ]] || { echo "sim_noise.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
 mkdir -p "$OUT"
@@ -32,6 +35,7 @@ echo "|---|---|---|---|---|"
 i=0
 while IFS='|' read -r name flags; do
   i=$((i + 1))
+  [[ -z $ONLY ]] || [[ $name =~ $ONLY ]] || continue
   read -r -a run_flags <<< "$flags"
   json=$("$SEMLOC" sim --map "$MAP" --policy active --trials "$TRIALS" --max-steps "$MAX_STEPS" \
     --seed "$SEED" --threads "$THREADS" --json --trials-csv "$OUT/run$i.csv" \
@@ -55,4 +59,7 @@ no range or bearing noise|--symbol-noise-scale 0
 noise-free|--noise-free
 5000 particles|--particles 5000
 10000 particles|--particles 10000
+filter z_rand 0.02|--z-rand 0.02
+filter z_rand 0.01|--z-rand 0.01
+filter z_rand 0.005|--z-rand 0.005
 RUNS
