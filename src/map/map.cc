@@ -62,6 +62,79 @@ bool EdgeContains(const Map& m, const Edge& e, Vec2 p) {
   return PointSegmentDistance(p, NodePos(m, e.from), NodePos(m, e.to)) <= e.width / 2;
 }
 
+// The last t >= 0 at which p + t u (u a unit vector) is within r of the
+// segment [a, b] (p within it), or -1 when the ray misses it: the capsule is
+// the union of the swept rectangle and the two end disks, so its exit is the
+// largest of their exits.
+double CapsuleExit(Vec2 p, Vec2 u, Vec2 a, Vec2 b, double r) {
+  double exit = -1;
+  auto disk = [&](Vec2 c) {
+    const Vec2 w = p - c;
+    const double wu = w.Dot(u);
+    const double disc = wu * wu - (w.Dot(w) - r * r);
+    if (disc >= 0) exit = std::max(exit, -wu + std::sqrt(disc));
+  };
+  disk(a);
+  disk(b);
+  const Vec2 ab = b - a;
+  const double length = std::sqrt(ab.Dot(ab));
+  if (length > 0) {
+    const Vec2 e{ab.x / length, ab.y / length}, normal{-e.y, e.x};
+    // [lo, hi]: the ray's t with 0 <= along <= length and |across| <= r.
+    double lo = 0, hi = std::numeric_limits<double>::infinity();
+    auto slab = [&](double start, double rate, double min, double max) {
+      if (rate == 0) {
+        if (start < min || start > max) hi = -1;
+        return;
+      }
+      double t0 = (min - start) / rate, t1 = (max - start) / rate;
+      if (t0 > t1) std::swap(t0, t1);
+      lo = std::max(lo, t0);
+      hi = std::min(hi, t1);
+    };
+    slab((p - a).Dot(e), u.Dot(e), 0, length);
+    slab((p - a).Dot(normal), u.Dot(normal), -r, r);
+    if (lo <= hi && std::isfinite(hi)) exit = std::max(exit, hi);
+  }
+  return exit;
+}
+
+// FreeReach's share of one corridor (centre line a-b, half width `half`):
+// false when p is outside it (EdgeContains' answer); else raises *reach to
+// p's depth in it and, with a heading, to its exit along the heading.
+bool CorridorReach(Vec2 p, Vec2 a, Vec2 b, double half, const Vec2* dir, double* reach) {
+  // EdgeContains' test (distance <= width / 2) on the squared distance,
+  // with the PointSegmentDistance it uses only where the two could disagree
+  // (within 1e-12 of the corridor's edge).
+  const Vec2 ab = b - a;
+  const double len2 = ab.Dot(ab);
+  const double t = len2 > 0 ? std::clamp((p - a).Dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const Vec2 off = p - (a + ab * t);
+  const double d2 = off.Dot(off), half2 = half * half;
+  double d;
+  if (d2 > half2 * (1 + 1e-12)) {
+    return false;
+  } else if (d2 < half2 * (1 - 1e-12)) {
+    d = std::sqrt(d2);  // a depth estimate only: the callers keep a margin
+  } else {
+    d = PointSegmentDistance(p, a, b);
+    if (!(d <= half)) return false;
+  }
+  *reach = std::max(*reach, half - d);
+  constexpr double kMargin = Map::kReachMargin;
+  if (dir != nullptr && d < half - 2 * kMargin) {
+    // Along the heading the corridor reaches to its capsule's exit; taken
+    // for a capsule kMargin narrower and kMargin short of the exit, so that
+    // every point before it is inside by that margin whatever the rounding
+    // (near a grazing exit the distance to the centre line changes only
+    // quadratically along the ray). p is inside that capsule, which is
+    // convex: the ray stays inside up to the exit.
+    const double exit = CapsuleExit(p, *dir, a, b, half - kMargin);
+    *reach = std::max(*reach, exit - kMargin);
+  }
+  return true;
+}
+
 }  // namespace
 
 double Camera::DetectionProbability(double range) const {
@@ -106,6 +179,7 @@ MapIndex::MapIndex(const Map& m)
     const Edge& e = m.edges[i];
     Vec2 a = NodePos(m, e.from), b = NodePos(m, e.to);
     corridor_grid_.AddSegment(static_cast<int>(i), a, b, e.width / 2);
+    corridor_segments_.push_back({a, b, e.width / 2});
     total += (b - a).Norm() * e.width;
     cumulative_area_.push_back(total);
   }
@@ -215,6 +289,28 @@ bool Map::InFreeSpace(Vec2 p) const {
   for (int e : corridors.Cell(cell))
     if (EdgeContains(*this, edges[e], p)) return true;
   return false;
+}
+
+std::optional<double> Map::FreeReach(Vec2 p, const Vec2* dir) const {
+  if (edges.empty()) {
+    if (!(p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y)) return std::nullopt;
+    return std::min({p.x - min.x, max.x - p.x, p.y - min.y, max.y - p.y});
+  }
+  bool inside = false;
+  double reach = 0;
+  if (!index || !index->Covers(*this)) {
+    for (const Edge& e : edges)
+      inside |=
+          CorridorReach(p, NodePos(*this, e.from), NodePos(*this, e.to), e.width / 2, dir, &reach);
+  } else {
+    const std::vector<MapIndex::CorridorSegment>& segments = index->corridor_segments();
+    for (int i : index->corridors().At(p)) {
+      const MapIndex::CorridorSegment& c = segments[i];
+      inside |= CorridorReach(p, c.a, c.b, c.half, dir, &reach);
+    }
+  }
+  if (!inside) return std::nullopt;
+  return reach;
 }
 
 Vec2 Map::SampleFreeSpace(std::mt19937_64& rng) const {

@@ -129,6 +129,16 @@ struct Map {
   // True when p lies in some edge corridor (within width/2 of the edge's
   // segment), or inside the bounds when the map has no edges.
   bool InFreeSpace(Vec2 p) const;
+  // InFreeSpace(p) with a distance: nullopt when p is not free; else a
+  // distance within which every point around p is free too (its depth
+  // inside the corridor that holds it deepest; the distance to the bounds'
+  // border without edges), and with a unit heading `dir`, at least the
+  // distance along dir within which every point is free (where the ray
+  // leaves a corridor holding p, less kReachMargin). The free/not-free
+  // answer is InFreeSpace's, bit for bit. For walks that test many points
+  // (the planner's forward moves skip the samples within the reach).
+  std::optional<double> FreeReach(Vec2 p, const Vec2* dir = nullptr) const;
+  static constexpr double kReachMargin = 1e-9;  // metres
   // A point drawn from the free space: an edge chosen with probability
   // proportional to its corridor area (length x width), then a uniform point
   // of its rectangle; uniform in the bounds when there are no edges. Points

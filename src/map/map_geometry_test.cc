@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "map/map.h"
@@ -270,6 +271,62 @@ TEST(MapGeometryTest, DistanceToNearestWall) {
   EXPECT_DOUBLE_EQ(m.DistanceToNearestWall({4.5, 4}), 0.5);
   Map none;
   EXPECT_TRUE(std::isinf(none.DistanceToNearestWall({0, 0})));
+}
+
+// FreeReach says "free" exactly where InFreeSpace does (indexed and not), at
+// random points and a hair either side of each corridor's border; every
+// point within the reach around a free point is free, and so is every point
+// along the heading up to the directional reach.
+TEST(MapGeometryTest, FreeReachIsInFreeSpaceWithADistanceThatHolds) {
+  Map no_edges = Small();
+  no_edges.edges.clear();
+  no_edges.BuildIndex();
+  for (Map m : {LoadMap(testing::ShippedMap("paper_corridor.json")),
+                LoadMap(testing::ShippedMap("mrclam_semantic.json")), RandomMap(5), no_edges}) {
+    m.BuildIndex();
+    const Map brute = Unindexed(m);
+    std::mt19937_64 rng(6);
+    std::uniform_real_distribution<double> X(m.min.x - 3, m.max.x + 3), Y(m.min.y - 3, m.max.y + 3),
+        T(0, 1), A(-3.15, 3.15);
+    int free = 0, along = 0;
+    for (int q = 0; q < 5000; ++q) {
+      const Vec2 p{X(rng), Y(rng)};
+      const double a = A(rng);
+      const Vec2 dir{std::cos(a), std::sin(a)};
+      const std::optional<double> reach = m.FreeReach(p), ahead = m.FreeReach(p, &dir);
+      ASSERT_EQ(reach.has_value(), m.InFreeSpace(p)) << m.name << " " << p.x << "," << p.y;
+      ASSERT_EQ(brute.FreeReach(p, &dir), ahead) << m.name << " " << p.x << "," << p.y;
+      if (!reach) {
+        ASSERT_FALSE(ahead.has_value());
+        continue;
+      }
+      ++free;
+      ASSERT_GE(*reach, 0.0);
+      ASSERT_GE(*ahead, *reach);
+      const double b = A(rng);
+      const Vec2 around = p + Vec2{std::cos(b), std::sin(b)} * (*reach * T(rng));
+      ASSERT_TRUE(m.InFreeSpace(around)) << m.name << " " << around.x << "," << around.y;
+      const Vec2 forward = p + dir * (*ahead * T(rng));
+      ASSERT_TRUE(m.InFreeSpace(forward)) << m.name << " " << forward.x << "," << forward.y;
+      along += *ahead > *reach + 0.5;
+    }
+    EXPECT_GT(free, 100) << m.name;
+    if (!m.edges.empty()) {
+      EXPECT_GT(along, free / 10) << m.name << ": the heading reaches further";
+    }
+    for (const Edge& e : m.edges) {
+      const Vec2 a{m.nodes[e.from].x, m.nodes[e.from].y}, b{m.nodes[e.to].x, m.nodes[e.to].y};
+      const Vec2 d = b - a;
+      const double len = d.Norm();
+      if (len == 0) continue;
+      const Vec2 normal{-d.y / len, d.x / len};
+      const Vec2 on = a + d * T(rng);
+      for (double off : {-1e-9, -1e-12, 0.0, 1e-12, 1e-9}) {
+        const Vec2 p = on + normal * (e.width / 2 + off);
+        ASSERT_EQ(m.FreeReach(p).has_value(), brute.InFreeSpace(p)) << m.name;
+      }
+    }
+  }
 }
 
 }  // namespace

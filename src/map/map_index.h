@@ -33,6 +33,13 @@ class MapIndex {
   // rounded into the cell from just across its side is still inside.
   bool CorridorCellInside(size_t cell) const { return corridor_inside_[cell] != 0; }
   static constexpr double kInteriorMargin = 1e-9;  // metres
+  // Each edge's corridor (centre line and half width), by edge index, for
+  // Map::FreeReach's per-point loop.
+  struct CorridorSegment {
+    Vec2 a, b;
+    double half = 0;
+  };
+  const std::vector<CorridorSegment>& corridor_segments() const { return corridor_segments_; }
   // Cumulative corridor areas, for SampleFreeSpace.
   const std::vector<double>& cumulative_area() const { return cumulative_area_; }
 
@@ -40,6 +47,7 @@ class MapIndex {
   size_t walls_, landmarks_, edges_, nodes_;
   SpatialGrid wall_grid_, landmark_grid_, corridor_grid_, node_grid_;
   std::vector<double> cumulative_area_;
+  std::vector<CorridorSegment> corridor_segments_;
   std::vector<unsigned char> corridor_inside_;  // per corridor cell, see CorridorCellInside
 };
 

@@ -19,7 +19,6 @@
 #include "common/geometry.h"
 #include "localize/motion_model.h"
 #include "map/map.h"
-#include "plan/candidate_grid.h"
 
 namespace semloc::plan {
 
@@ -81,10 +80,9 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
 
 // ActionModel: ApplyAction and ForwardWalk for many poses on one map (the
 // planner moves every particle by every action), with the same results.
-// Free space is tested with the map's own predicate (within width/2 of an
-// edge segment, or inside the bounds without edges) on a raster of candidate
-// corridors; samples closer to a tested point than its clearance are inside
-// the same corridor and are skipped. The wall test is one line-of-sight
+// Free space is tested with Map::FreeReach (InFreeSpace's answer, with the
+// distance a point's corridor reaches along the heading); samples within
+// that reach of a tested point are free too and are skipped. The wall test is one line-of-sight
 // query from the start to the last free sample (and a bisection when that is
 // blocked), which covers every sample-to-sample segment on the line.
 // Immutable; the map must outlive it.
@@ -95,26 +93,13 @@ class ActionModel {
   ActionOutcome Apply(const Pose2& pose, const Action& action) const;
   // Forward 1..max_forward_steps (out[k - 1] is forward k).
   void ForwardWalk(const Pose2& pose, std::vector<ActionOutcome>& out) const;
-  // Map::InFreeSpace(p); *clearance: a distance within which every point is
-  // free too (0 when outside).
-  bool InFreeSpace(Vec2 p, double* clearance) const;
   int max_forward_steps() const { return max_steps_; }
 
  private:
-  // InFreeSpace(p, reach); with a (unit) heading `dir`, *reach is also at
-  // least the distance along dir within which every point is free (the exit
-  // of a corridor holding p, less a margin).
-  bool FreeReach(Vec2 p, const Vec2* dir, double* reach) const;
   const map::Map& map_;
   int max_steps_;
   std::vector<double> samples_;
   std::vector<int> step_end_;
-  struct Segment {
-    Vec2 a, b;           // the edge's centre line
-    double half, half2;  // width / 2 and its square
-  };
-  std::vector<Segment> segments_;  // by edge index
-  CandidateGrid corridors_;
 };
 
 }  // namespace semloc::plan
