@@ -131,28 +131,26 @@ w(f"resample) while all {len(all_rows)} runs share the machine's cores.")
 w("")
 w(f"### Seed {seed}")
 w("")
-w("| map | model | init | robot | ate_rmse_m | converged | time_to_converge_s | ate_rmse_converged_m | node_accuracy | mean_update_ms |")
-w("|---|---|---|---|---|---|---|---|---|---|")
-for r in rows:
-    m, model, init, robot = r["name"].split("/")
-    if "error" in r:
-        w(f"| {m} | {model} | {init} | {robot} | error: {r['error']} | | | | | |")
-        continue
-    w(f"| {m} | {model} | {init} | {robot[5:]} | {fmt(r['ate_rmse_m'])} | {fmt(r['converged'])} | "
-      f"{fmt(r['time_to_converge_s'], 1)} | {fmt(r['ate_rmse_converged_m'])} | "
-      f"{fmt(r['node_accuracy'])} | {fmt(r['mean_update_ms'], 3)} |")
+def write_table(rows, columns):
+    # One row per run cell: map, model, init, robot, then `columns` ((header, value) pairs).
+    w("| map | model | init | robot | " + " | ".join(h for h, _ in columns) + " |")
+    w("|---|---|---|---|" + "---|" * len(columns))
+    for r in rows:
+        m, model, init, robot = r["name"].split("/")
+        if "error" in r:
+            w(f"| {m} | {model} | {init} | {robot} | error: {r['error']} |" + " |" * (len(columns) - 1))
+            continue
+        w(f"| {m} | {model} | {init} | {robot[5:]} | " + " | ".join(v(r) for _, v in columns) + " |")
+common = [("ate_rmse_m", lambda r: fmt(r["ate_rmse_m"])),
+          ("converged", lambda r: fmt(r["converged"])),
+          ("time_to_converge_s", lambda r: fmt(r["time_to_converge_s"], 1)),
+          ("ate_rmse_converged_m", lambda r: fmt(r["ate_rmse_converged_m"])),
+          ("node_accuracy", lambda r: fmt(r["node_accuracy"]))]
+write_table(rows, common + [("mean_update_ms", lambda r: fmt(r["mean_update_ms"], 3))])
 w("")
 w(f"### Median over seeds {', '.join(seeds)} (a run that did not converge counts as +inf; converged = runs that did)")
 w("")
-w("| map | model | init | robot | ate_rmse_m | converged | time_to_converge_s | ate_rmse_converged_m | node_accuracy |")
-w("|---|---|---|---|---|---|---|---|---|")
-for r in med_rows:
-    m, model, init, robot = r["name"].split("/")
-    if "error" in r:
-        w(f"| {m} | {model} | {init} | {robot} | error: {r['error']} | | | | |")
-        continue
-    w(f"| {m} | {model} | {init} | {robot[5:]} | {fmt(r['ate_rmse_m'])} | {r['converged_runs']} | "
-      f"{fmt(r['time_to_converge_s'], 1)} | {fmt(r['ate_rmse_converged_m'])} | {fmt(r['node_accuracy'])} |")
+write_table(med_rows, [(h, (lambda r: r["converged_runs"]) if h == "converged" else v) for h, v in common])
 w("")
 w("## Targets (issue 6)")
 w("")
