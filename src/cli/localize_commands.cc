@@ -56,7 +56,8 @@ localize::RunOptions MakeRunOptions(const std::string& model, const std::string&
                                     int particles, int min_particles, int max_particles,
                                     uint64_t seed, double z_rand) {
   if (particles < 1) ThrowInput("--particles must be at least 1");
-  if (!(z_rand > 0 && z_rand <= 1)) ThrowInput("--z-rand must lie in (0, 1]");
+  // The command line's --z-rand is checked when parsed; a manifest's is not.
+  if (!(z_rand > 0 && z_rand <= 1)) ThrowInput("z_rand (--z-rand) must lie in (0, 1]");
   localize::RunOptions o;
   (void)localize::ParseInitMode(init);
   if (model != "contextual" && model != "metric")
@@ -401,8 +402,8 @@ void RegisterLocalize(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--z-rand", args->z_rand,
                   "outlier floor of each detection's likelihood, as AMCL's z_rand (both models; "
-                  "docs/localizer.md); in (0, 1]")
-      ->check(FinitePositive())
+                  "docs/localizer.md)")
+      ->check(FinitePositiveAtMost(1.0))
       ->capture_default_str();
   cmd->add_option("--rules", args->rules_dir,
                   "rules folder of the plausibility filter (default: the bundled rules/)");

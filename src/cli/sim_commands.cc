@@ -81,7 +81,6 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   if (a.symbol_noise_scale)
     o.simulator.range_noise_scale = o.simulator.bearing_noise_scale = *a.symbol_noise_scale;
   o.measurement.negative_information = !a.no_negative;
-  if (!(a.z_rand > 0 && a.z_rand <= 1)) ThrowInput("sim: --z-rand must lie in (0, 1]");
   o.measurement.z_rand = a.z_rand;
   o.filter.particles = o.filter.max_particles = a.particles;
   o.filter.min_particles = localize::DefaultMinParticles(a.particles, a.particles);
@@ -471,8 +470,8 @@ void RegisterSimCommands(CLI::App& app) {
                 "when the map knows p_detect (for comparisons)");
   cmd->add_option("--z-rand", args->z_rand,
                   "the filter's outlier floor of each detection's likelihood (as AMCL's z_rand; "
-                  "docs/localizer.md); in (0, 1]")
-      ->check(FinitePositive())
+                  "docs/localizer.md)")
+      ->check(FinitePositiveAtMost(1.0))
       ->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");

@@ -48,4 +48,11 @@ CLI::Validator FinitePositive() {
       "FLOAT > 0");
 }
 
+CLI::Validator FinitePositiveAtMost(double max) {
+  const std::string requirement = "a finite number in (0, " + CellText(max) + "]";
+  return CLI::Validator(
+      [=](std::string& text) { return CheckFinite(text, 0, true, max, requirement); },
+      "FLOAT in (0 - " + CellText(max) + "]");
+}
+
 }  // namespace semloc::cli

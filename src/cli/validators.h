@@ -17,5 +17,7 @@ CLI::Validator FiniteRange(double min, double max);
 CLI::Validator FiniteNonNegative();
 // A finite number > 0.
 CLI::Validator FinitePositive();
+// A finite number in (0, max].
+CLI::Validator FinitePositiveAtMost(double max);
 
 }  // namespace semloc::cli

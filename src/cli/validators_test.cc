@@ -28,6 +28,14 @@ TEST(ValidatorsTest, NonNegativeAndPositiveDifferAtZero) {
   }
 }
 
+TEST(ValidatorsTest, PositiveAtMostExcludesZeroAndIncludesTheMaximum) {
+  CLI::Validator v = FinitePositiveAtMost(1.0);
+  for (const char* ok : {"1", "0.5", "1e-9"}) EXPECT_EQ(Verdict(v, ok), "") << ok;
+  for (const char* bad : {"0", "-0", "1.0001", "nan", "inf", "-0.5"})
+    EXPECT_NE(Verdict(v, bad), "") << bad;
+  EXPECT_NE(Verdict(v, "0").find("(0, 1]"), std::string::npos) << Verdict(v, "0");
+}
+
 // Through CLI11: a rejected value is a parse error naming the option.
 TEST(ValidatorsTest, ARejectedValueIsAParseErrorNamingTheOption) {
   CLI::App app;

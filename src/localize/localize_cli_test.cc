@@ -113,11 +113,23 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_NE(r.err.find("--z-rand"), std::string::npos) << r.err;
   }
+  // A manifest run's "z_rand" overrides the command line's, which is the
+  // default of the other runs.
+  nlohmann::json runs = {{{"map", map}, {"log", log}, {"particles", 300}, {"z_rand", 0.5}},
+                         {{"map", map}, {"log", log}, {"particles", 300}}};
+  WriteFile(dir + "/ok.json", nlohmann::json({{"runs", runs}}).dump());
+  auto r = RunSemloc(
+      {"localize", "--manifest", dir + "/ok.json", "--z-rand", "0.2", "--out", dir + "/all.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json all = nlohmann::json::parse(ReadAll(dir + "/all.json"));
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_DOUBLE_EQ(all[0]["z_rand"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(all[1]["z_rand"].get<double>(), 0.2);
   WriteFile(dir + "/m.json",
             nlohmann::json({{"runs", {{{"map", map}, {"log", log}, {"z_rand", 2}}}}}).dump());
-  auto r = RunSemloc({"localize", "--manifest", dir + "/m.json"});
+  r = RunSemloc({"localize", "--manifest", dir + "/m.json"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("runs[0]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("runs[0]: z_rand"), std::string::npos) << r.err;
 }
 
 struct BadLog {

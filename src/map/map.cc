@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <utility>
 
 #include "map/map_index.h"
 
@@ -58,6 +59,11 @@ double CorridorCell(const Map& m, Vec2 lo, Vec2 hi) {
 
 Vec2 NodePos(const Map& m, size_t i) { return {m.nodes[i].x, m.nodes[i].y}; }
 
+// The free space of a map without edges (NaN is outside).
+bool InBounds(const Map& m, Vec2 p) {
+  return p.x >= m.min.x && p.x <= m.max.x && p.y >= m.min.y && p.y <= m.max.y;
+}
+
 bool EdgeContains(const Map& m, const Edge& e, Vec2 p) {
   return PointSegmentDistance(p, NodePos(m, e.from), NodePos(m, e.to)) <= e.width / 2;
 }
@@ -101,7 +107,8 @@ double CapsuleExit(Vec2 p, Vec2 u, Vec2 a, Vec2 b, double r) {
 
 // FreeReach's share of one corridor (centre line a-b, half width `half`):
 // false when p is outside it (EdgeContains' answer); else raises *reach to
-// p's depth in it and, with a heading, to its exit along the heading.
+// p's depth in it less kReachMargin and, with a heading, to its exit along
+// the heading (less the margin too).
 bool CorridorReach(Vec2 p, Vec2 a, Vec2 b, double half, const Vec2* dir, double* reach) {
   // EdgeContains' test (distance <= width / 2) on the squared distance,
   // with the PointSegmentDistance it uses only where the two could disagree
@@ -120,8 +127,8 @@ bool CorridorReach(Vec2 p, Vec2 a, Vec2 b, double half, const Vec2* dir, double*
     d = PointSegmentDistance(p, a, b);
     if (!(d <= half)) return false;
   }
-  *reach = std::max(*reach, half - d);
   constexpr double kMargin = Map::kReachMargin;
+  *reach = std::max(*reach, half - d - kMargin);
   if (dir != nullptr && d < half - 2 * kMargin) {
     // Along the heading the corridor reaches to its capsule's exit; taken
     // for a capsule kMargin narrower and kMargin short of the exit, so that
@@ -279,7 +286,7 @@ std::vector<int> Map::LandmarksNear(Vec2 p, double radius) const {
 }
 
 bool Map::InFreeSpace(Vec2 p) const {
-  if (edges.empty()) return p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y;
+  if (edges.empty()) return InBounds(*this, p);
   if (!index || !index->Covers(*this))
     return std::any_of(edges.begin(), edges.end(),
                        [&](const Edge& e) { return EdgeContains(*this, e, p); });
@@ -293,8 +300,9 @@ bool Map::InFreeSpace(Vec2 p) const {
 
 std::optional<double> Map::FreeReach(Vec2 p, const Vec2* dir) const {
   if (edges.empty()) {
-    if (!(p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y)) return std::nullopt;
-    return std::min({p.x - min.x, max.x - p.x, p.y - min.y, max.y - p.y});
+    if (!InBounds(*this, p)) return std::nullopt;
+    return std::max(0.0,
+                    std::min({p.x - min.x, max.x - p.x, p.y - min.y, max.y - p.y}) - kReachMargin);
   }
   bool inside = false;
   double reach = 0;
@@ -306,7 +314,7 @@ std::optional<double> Map::FreeReach(Vec2 p, const Vec2* dir) const {
     const std::vector<MapIndex::CorridorSegment>& segments = index->corridor_segments();
     for (int i : index->corridors().At(p)) {
       const MapIndex::CorridorSegment& c = segments[i];
-      inside |= CorridorReach(p, c.a, c.b, c.half, dir, &reach);
+      inside |= CorridorReach(p, c.a, c.b, c.half_width, dir, &reach);
     }
   }
   if (!inside) return std::nullopt;

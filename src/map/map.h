@@ -7,9 +7,9 @@
 // "file: <json path>: <what is wrong>" (and line:col for JSON syntax errors).
 // A loaded Map is immutable and safe to share between threads.
 //
-// Geometry queries (LineOfSight, LandmarksNear, InFreeSpace) go through
-// uniform grids built by BuildIndex() (LoadMap calls it), so their cost
-// depends on the local density of walls/landmarks, not on the map's size. A
+// Geometry queries (LineOfSight, LandmarksNear, InFreeSpace, FreeReach) go
+// through uniform grids built by BuildIndex() (LoadMap calls it), so their
+// cost depends on the local density of walls/landmarks, not on the map's size. A
 // Map assembled by hand works without BuildIndex() too (brute force), and
 // falls back to brute force whenever its vectors changed size after the
 // index was built. The file format is described in docs/maps.md.
@@ -130,11 +130,12 @@ struct Map {
   // segment), or inside the bounds when the map has no edges.
   bool InFreeSpace(Vec2 p) const;
   // InFreeSpace(p) with a distance: nullopt when p is not free; else a
-  // distance within which every point around p is free too (its depth
+  // distance >= 0 within which every point around p is free too (its depth
   // inside the corridor that holds it deepest; the distance to the bounds'
   // border without edges), and with a unit heading `dir`, at least the
   // distance along dir within which every point is free (where the ray
-  // leaves a corridor holding p, less kReachMargin). The free/not-free
+  // leaves a corridor holding p); each less kReachMargin, so that rounding
+  // cannot carry a point within the reach outside. The free/not-free
   // answer is InFreeSpace's, bit for bit. For walks that test many points
   // (the planner's forward moves skip the samples within the reach).
   std::optional<double> FreeReach(Vec2 p, const Vec2* dir = nullptr) const;

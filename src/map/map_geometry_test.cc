@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 
@@ -308,6 +309,10 @@ TEST(MapGeometryTest, FreeReachIsInFreeSpaceWithADistanceThatHolds) {
       ASSERT_TRUE(m.InFreeSpace(around)) << m.name << " " << around.x << "," << around.y;
       const Vec2 forward = p + dir * (*ahead * T(rng));
       ASSERT_TRUE(m.InFreeSpace(forward)) << m.name << " " << forward.x << "," << forward.y;
+      // The ends themselves (what ForwardWalk's skipping relies on).
+      const Vec2 rim = p + Vec2{std::cos(b), std::sin(b)} * *reach, end = p + dir * *ahead;
+      ASSERT_TRUE(m.InFreeSpace(rim)) << m.name << " " << rim.x << "," << rim.y;
+      ASSERT_TRUE(m.InFreeSpace(end)) << m.name << " " << end.x << "," << end.y;
       along += *ahead > *reach + 0.5;
     }
     EXPECT_GT(free, 100) << m.name;
@@ -321,11 +326,20 @@ TEST(MapGeometryTest, FreeReachIsInFreeSpaceWithADistanceThatHolds) {
       if (len == 0) continue;
       const Vec2 normal{-d.y / len, d.x / len};
       const Vec2 on = a + d * T(rng);
-      for (double off : {-1e-9, -1e-12, 0.0, 1e-12, 1e-9}) {
+      for (double off : {-1e-9, -1e-12, -1e-13, 0.0, 1e-13, 1e-12, 1e-9}) {
         const Vec2 p = on + normal * (e.width / 2 + off);
         ASSERT_EQ(m.FreeReach(p).has_value(), brute.InFreeSpace(p)) << m.name;
       }
     }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const Vec2 nan_dir{nan, nan},
+        inside = m.edges.empty() ? (m.min + m.max) * 0.5
+                                 : Vec2{m.nodes[m.edges[0].from].x, m.nodes[m.edges[0].from].y};
+    EXPECT_FALSE(m.FreeReach({nan, 1.0}).has_value()) << m.name;
+    EXPECT_FALSE(brute.FreeReach({1.0, nan}).has_value()) << m.name;
+    const std::optional<double> nan_heading = m.FreeReach(inside, &nan_dir);
+    ASSERT_TRUE(nan_heading.has_value()) << m.name;
+    EXPECT_EQ(*nan_heading, *m.FreeReach(inside)) << m.name << ": a NaN heading adds no reach";
   }
 }
 

@@ -34,10 +34,11 @@ class MapIndex {
   bool CorridorCellInside(size_t cell) const { return corridor_inside_[cell] != 0; }
   static constexpr double kInteriorMargin = 1e-9;  // metres
   // Each edge's corridor (centre line and half width), by edge index, for
-  // Map::FreeReach's per-point loop.
+  // Map::FreeReach's per-point loop; like the grids, a snapshot of the map's
+  // geometry when the index was built.
   struct CorridorSegment {
     Vec2 a, b;
-    double half = 0;
+    double half_width = 0;
   };
   const std::vector<CorridorSegment>& corridor_segments() const { return corridor_segments_; }
   // Cumulative corridor areas, for SampleFreeSpace.

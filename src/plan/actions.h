@@ -82,9 +82,10 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
 // planner moves every particle by every action), with the same results.
 // Free space is tested with Map::FreeReach (InFreeSpace's answer, with the
 // distance a point's corridor reaches along the heading); samples within
-// that reach of a tested point are free too and are skipped. The wall test is one line-of-sight
-// query from the start to the last free sample (and a bisection when that is
-// blocked), which covers every sample-to-sample segment on the line.
+// that reach of a tested point are free too and are skipped. The wall test
+// is one line-of-sight query from the start to the last free sample (and a
+// bisection when that is blocked), which covers every sample-to-sample
+// segment on the line.
 // Immutable; the map must outlive it.
 class ActionModel {
  public:

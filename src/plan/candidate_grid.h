@@ -1,8 +1,8 @@
 // CandidateGrid: a raster over a box whose cells each list the items (node or
 // edge indices) that can matter to a point of the cell, filled once by a
-// caller-supplied function. The planner uses it to answer "nearest node" and
-// "inside which corridors" for tens of thousands of particle poses per plan
-// with a cell lookup and a few exact tests, where the map's own queries walk
+// caller-supplied function. The planner's ObservationPredictor uses it to
+// answer "nearest node" for tens of thousands of particle poses per plan
+// with a cell lookup and a few exact tests, where the map's own query walks
 // rings of grid cells. The answers are those of the exact tests on the
 // candidates; the grid only prunes. Immutable after construction.
 #pragma once

@@ -12,7 +12,9 @@
 # folder for logs and results), PARTICLES (default 2000), SEEDS (default
 # "1 2 3"; the first one is the per-run table's), DOC (the markdown file to
 # write, default docs/results.md), THREADS (worker threads of the manifest
-# run, default all cores; 1 on a shared machine).
+# run, default all cores; 1 on a shared machine), Z_RAND (the measurement
+# models' outlier floor for every run, `semloc localize --z-rand`; default:
+# the localizer's).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SEMLOC=${SEMLOC:-$ROOT/build/default/bin/semloc}
@@ -23,6 +25,7 @@ SEEDS=${SEEDS:-1 2 3}
 SEED=${SEEDS%% *}
 DOC=${DOC:-$ROOT/docs/results.md}
 THREADS=${THREADS:-}
+export Z_RAND=${Z_RAND:-}
 
 [[ -x $SEMLOC ]] || { echo "mrclam.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
 [[ -d $DATASET ]] || { echo "mrclam.sh: no dataset at $DATASET (set DATASET)" >&2; exit 2; }
@@ -66,7 +69,7 @@ print(json.dumps({"runs": runs}, indent=1))
 PY
 start=$(date +%s.%N)
 "$SEMLOC" localize --manifest "$OUT/manifest.json" --out "$OUT/results.json" --format csv \
-  ${THREADS:+--threads "$THREADS"} > "$OUT/results.csv"
+  ${THREADS:+--threads "$THREADS"} ${Z_RAND:+--z-rand "$Z_RAND"} > "$OUT/results.csv"
 end=$(date +%s.%N)
 
 # 3. One whole robot log alone, for wall time and peak memory (longest log,
@@ -74,7 +77,8 @@ end=$(date +%s.%N)
 cut -d' ' -f1 /proc/loadavg > "$OUT/load.txt"
 /usr/bin/time -f "%e %M %U %S" -o "$OUT/time.txt" "$SEMLOC" localize \
   --map "$ROOT/data/maps/mrclam.json" --log "$OUT/mrclam_robot3.jsonl" --model contextual \
-  --init global --particles "$PARTICLES" --seed "$SEED" --out "$OUT/single.json" > /dev/null
+  --init global --particles "$PARTICLES" --seed "$SEED" ${Z_RAND:+--z-rand "$Z_RAND"} \
+  --out "$OUT/single.json" > /dev/null
 
 # 4. The report: the generated table and target checks, then the hand-written
 #    analysis in tools/results/mrclam_notes.md.
@@ -120,7 +124,9 @@ w("tubes, commanded odometry, Vicon truth), imported with `semloc import mrclam`
 w(f"with `semloc localize --manifest` at {particles} particles (KLD-adaptive, min")
 w(f"max(100, N/10)), seeds {', '.join(seeds)}. All parameters come from the map (camera, symbol")
 w("thresholds, noise) or the localizer's defaults (docs/localizer.md); nothing is set per")
-w("robot. Every frame goes through the plausibility rules (rules/plausibility.dl, no pose):")
+z_rand = os.environ.get("Z_RAND")
+w(f"robot{f' (z_rand {z_rand} for every run: Z_RAND)' if z_rand else ''}. Every frame goes "
+  "through the plausibility rules (rules/plausibility.dl, no pose):")
 w("robot detections and unknown barcodes are rejected before the update (`detections_rejected`).")
 w("")
 w("Metrics (DESIGN.md): `ate_rmse_m` position RMSE over all frames; `converged` / `time_to_converge_s`:")
