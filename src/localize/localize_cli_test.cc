@@ -3,11 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
+#include "common/text.h"
 #include "localize/synthetic.h"
 #include "support/process.h"
 
@@ -18,13 +18,6 @@ using semloc::testing::MakeTempDir;
 using semloc::testing::RunSemloc;
 using semloc::testing::SourcePath;
 using semloc::testing::WriteFile;
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A synthetic drive through the MRCLAM arena map: detections of the map's
 // landmarks seen from a known path, so the answer is known.
@@ -50,7 +43,7 @@ TEST(LocalizeCliTest, RunsALogAndPrintsTheDesignMetrics) {
                       "--out", dir + "/r.json", "--trajectory", dir + "/t.csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j, nlohmann::json::parse(ReadAll(dir + "/r.json")));
+  EXPECT_EQ(j, nlohmann::json::parse(ReadFile(dir + "/r.json")));
   for (const char* key : {"ate_rmse_m", "converged", "time_to_converge_s", "ate_rmse_converged_m",
                           "node_accuracy", "frames", "detections_in", "detections_rejected",
                           "mean_update_ms", "p99_update_ms", "detections_unmatched"})
@@ -58,7 +51,7 @@ TEST(LocalizeCliTest, RunsALogAndPrintsTheDesignMetrics) {
   EXPECT_EQ(j["frames"], 300);
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_LT(j["ate_rmse_converged_m"].get<double>(), 0.5);
-  std::string csv = ReadAll(dir + "/t.csv");
+  std::string csv = ReadFile(dir + "/t.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 301);
   EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
 }
@@ -71,7 +64,7 @@ TEST(LocalizeCliTest, SameSeedSameTrajectoryCsv) {
                         "--particles", "500", "--seed", seed, "--out", dir + "/" + name + ".json",
                         "--trajectory", dir + "/" + name + ".csv"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    return ReadAll(dir + "/" + name + ".csv");
+    return ReadFile(dir + "/" + name + ".csv");
   };
   std::string a = run("9", "a"), b = run("9", "b"), c = run("10", "c");
   EXPECT_FALSE(a.empty());
@@ -106,7 +99,7 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
   nlohmann::json plain = run({}, "plain"), flat = run({"--z-rand", "0.5"}, "flat");
   EXPECT_DOUBLE_EQ(plain["z_rand"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(flat["z_rand"].get<double>(), 0.5);
-  EXPECT_NE(ReadAll(dir + "/plain.csv"), ReadAll(dir + "/flat.csv"));
+  EXPECT_NE(ReadFile(dir + "/plain.csv"), ReadFile(dir + "/flat.csv"));
   for (const char* bad : {"0", "1.5", "nan", "-0.1"}) {
     auto r = RunSemloc(
         {"localize", "--map", map, "--log", log, "--out", dir + "/x.json", "--z-rand", bad});
@@ -121,7 +114,7 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
   auto r = RunSemloc(
       {"localize", "--manifest", dir + "/ok.json", "--z-rand", "0.2", "--out", dir + "/all.json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  nlohmann::json all = nlohmann::json::parse(ReadAll(dir + "/all.json"));
+  nlohmann::json all = nlohmann::json::parse(ReadFile(dir + "/all.json"));
   ASSERT_EQ(all.size(), 2u);
   EXPECT_DOUBLE_EQ(all[0]["z_rand"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(all[1]["z_rand"].get<double>(), 0.2);
@@ -260,7 +253,7 @@ TEST(LocalizeCliTest, ManifestRunsInParallelIntoOneTable) {
   EXPECT_EQ(rows[1]["init"], "truth");
   EXPECT_EQ(rows[1]["frames"], 300);
   EXPECT_NE(rows[2]["error"].get<std::string>().find("nope.jsonl"), std::string::npos);
-  nlohmann::json all = nlohmann::json::parse(ReadAll(dir + "/all.json"));
+  nlohmann::json all = nlohmann::json::parse(ReadFile(dir + "/all.json"));
   EXPECT_TRUE(all[0].contains("ate_rmse_m"));
   // A manifest with an unknown field is an input error naming it.
   WriteFile(dir + "/bad.json", R"({"runs": [{"map": "a", "log": "b", "modle": "metric"}]})");

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/text.h"
 #include "log/detection_log.h"
 #include "support/process.h"
 
@@ -152,10 +153,7 @@ TEST(SimCliTest, ZRandReachesTheFilterAndIsEchoed) {
                    "--particles", "300", "--z-rand", z, "--json", "--trials-csv", csv});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["z_rand"].get<double>(), std::stod(z));
-    std::ifstream in(csv);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
+    return ReadFile(csv);
   };
   EXPECT_NE(run("0.05"), run("0.5"));
   for (const char* bad : {"0", "2", "nan"}) {
