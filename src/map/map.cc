@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "map/map_index.h"
@@ -148,6 +149,15 @@ double Camera::DetectionProbability(double range) const {
   double span = max_range - min_range;
   double f = span > 0 ? std::clamp((range - min_range) / span, 0.0, 1.0) : 0.0;
   return p_detect_near + f * (p_detect_far - p_detect_near);
+}
+
+int Camera::BearingSectorsInView() const {
+  int sectors = 0;
+  for (int k = 0; k < 8; ++k) {
+    double centre = std::abs(NormalizeAngle(k * std::numbers::pi / 4));
+    if (centre - std::numbers::pi / 8 <= fov / 2) ++sectors;
+  }
+  return std::max(1, sectors);
 }
 
 SymbolDefinitions DefaultSymbols() {

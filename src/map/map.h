@@ -68,8 +68,20 @@ struct Camera {
   // then draws no information from landmarks it predicts but does not see.
   double p_detect_near = 0, p_detect_far = 0;
   bool KnowsDetectionProbability() const { return p_detect_near > 0 || p_detect_far > 0; }
+  // Expected number of detections a frame that no landmark explains (false
+  // positives and misclassifications of map classes that pass the
+  // plausibility filter), as `semloc calibrate` measures it; < 0 (the
+  // default) means "not known". The localizer derives its per-detection
+  // outlier floor from it and the planner its false-positive rate.
+  double false_positive_rate = -1;
+  bool KnowsFalsePositiveRate() const { return false_positive_rate >= 0; }
   // p_detect at `range` (clamped to [min_range, max_range]).
   double DetectionProbability(double range) const;
+  // The bearing sectors (8, centred on k * pi/4, each pi/4 wide) that
+  // overlap the horizontal field of view: where a detection can fall. The
+  // localizer's outlier floor and the planner's false-positive model both
+  // spread a false detection uniformly over these sectors.
+  int BearingSectorsInView() const;
 };
 
 // Qualitative symbols (paper II.A) and their metric meaning. Distance and

@@ -151,7 +151,7 @@ std::vector<std::string> Names(const Reader& r, const json& j, const std::string
 Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
   Obj o(r, j, path,
         {"fov", "max_range", "min_range", "mount_height", "vertical_fov", "intrinsics",
-         "image_size", "distortion", "p_detect_near", "p_detect_far"});
+         "image_size", "distortion", "p_detect_near", "p_detect_far", "false_positive_rate"});
   Camera c;
   c.fov = o.Positive("fov", c.fov);
   if (c.fov > 2 * std::numbers::pi) r.Fail(o.Path("fov"), "must be at most 2*pi radians");
@@ -168,6 +168,11 @@ Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
     *field = o.NonNegative(key, *field);
     if (*field > 1) r.Fail(o.Path(key), "must be a probability in [0, 1]");
   }
+  if (o.Has("false_positive_rate"))
+    // Positive: a camera stated never to err would let one false detection
+    // zero the weight of the true pose (the localizer's floor is
+    // proportional to it).
+    c.false_positive_rate = o.Positive("false_positive_rate", 0.0);
   if (o.Has("intrinsics")) {
     Obj in(r, o.Get("intrinsics"), o.Path("intrinsics"), {"fx", "fy", "cx", "cy"});
     c.fx = in.Positive("fx", c.fx);

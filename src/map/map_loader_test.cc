@@ -263,6 +263,16 @@ TEST(MapLoaderTest, DetectionProbabilityFallsLinearlyWithRange) {
   EXPECT_EQ(ErrorOf(doc), "bad.json: $.camera.p_detect_far: must be a probability in [0, 1]");
 }
 
+TEST(MapLoaderTest, FalsePositiveRateIsOptionalAndPositive) {
+  json doc = SmallMapJson();
+  EXPECT_FALSE(ParseMap(doc.dump(), "m.json").camera.KnowsFalsePositiveRate());
+  doc["camera"] = {{"false_positive_rate", 0.25}};
+  EXPECT_TRUE(ParseMap(doc.dump(), "m.json").camera.KnowsFalsePositiveRate());
+  EXPECT_DOUBLE_EQ(ParseMap(doc.dump(), "m.json").camera.false_positive_rate, 0.25);
+  doc["camera"]["false_positive_rate"] = 0;
+  EXPECT_EQ(ErrorOf(doc), "bad.json: $.camera.false_positive_rate: must be positive, got 0");
+}
+
 TEST(MapLoaderTest, KeysGivenTwiceAreRejected) {
   std::string text = R"({"name": "x", "bounds": {"min": [0, 0], "max": [1, 1], "min": [2, 2]}})";
   EXPECT_EQ(ErrorOf(text), "bad.json: $.bounds.min: key given twice in one object");

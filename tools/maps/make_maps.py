@@ -139,10 +139,15 @@ def paper_corridor():
                        "(fig 5) and a fire plug tells the first apart after a left turn (fig 6).",
         "bounds": {"min": [0, 0], "max": [W, H]},
         "step_length": 1.0,
-        # A consumer webcam on a ~1.1 m mast of a Pioneer 3-AT.
+        # A consumer webcam on a ~1.1 m mast of a Pioneer 3-AT. The simulator is
+        # the only camera that sees this map: p_detect is its default, and
+        # false_positive_rate is what `semloc calibrate` measures on its
+        # filtered logs (docs/calibration.md; 0.0477 over 9,003 frames, random
+        # policy, seeds 11-13).
         "camera": {"fov": r(fov), "max_range": 8.0, "min_range": 0.3, "mount_height": 1.1,
                    "vertical_fov": vfov, "intrinsics": intrinsics,
-                   "image_size": {"width": 640, "height": 480}, "p_detect_near": 0.95, "p_detect_far": 0.6},
+                   "image_size": {"width": 640, "height": 480}, "p_detect_near": 0.95, "p_detect_far": 0.6,
+                   "false_positive_rate": 0.048},
         "symbols": default_symbols(),
         "landmarks": landmarks,
         "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
