@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,7 @@
 #include "context/context_facts.h"
 #include "filter/plausibility_filter.h"
 #include "localize/belief_file.h"
+#include "localize/measurement_model.h"
 #include "localize/runner.h"
 #include "log/detection_log.h"
 #include "map/map.h"
@@ -44,7 +46,7 @@ struct LocalizeArgs {
   int particles = 2000;
   int min_particles = 0, max_particles = 0;  // 0: derived from --particles
   uint64_t seed = 1;
-  double z_rand = localize::MeasurementOptions{}.z_rand;
+  std::optional<double> z_rand;  // unset: the map's camera, else the default
   int threads = 0;
   bool no_filter = false;
   OutputFormat format = OutputFormat::kTable;
@@ -54,10 +56,10 @@ struct LocalizeArgs {
 // overrides).
 localize::RunOptions MakeRunOptions(const std::string& model, const std::string& init,
                                     int particles, int min_particles, int max_particles,
-                                    uint64_t seed, double z_rand) {
+                                    uint64_t seed, std::optional<double> z_rand) {
   if (particles < 1) ThrowInput("--particles must be at least 1");
   // The command line's --z-rand is checked when parsed; a manifest's is not.
-  if (!(z_rand > 0 && z_rand <= 1)) ThrowInput("z_rand (--z-rand) must lie in (0, 1]");
+  if (z_rand && !(*z_rand > 0 && *z_rand <= 1)) ThrowInput("z_rand (--z-rand) must lie in (0, 1]");
   localize::RunOptions o;
   (void)localize::ParseInitMode(init);
   if (model != "contextual" && model != "metric")
@@ -110,8 +112,9 @@ class ProgressBar {
   int last_ = -1;
 };
 
-nlohmann::json ResultJson(const std::string& map_path, const std::string& log_path,
-                          const localize::RunOptions& o, const localize::RunMetrics& m) {
+nlohmann::json ResultJson(const std::string& map_path, const map::Map& map,
+                          const std::string& log_path, const localize::RunOptions& o,
+                          const localize::RunMetrics& m) {
   nlohmann::json j = m.ToJson();
   j["map"] = map_path;
   j["log"] = log_path;
@@ -119,7 +122,9 @@ nlohmann::json ResultJson(const std::string& map_path, const std::string& log_pa
   j["init"] = o.init == localize::InitMode::kGlobal ? "global" : "truth";
   j["particles"] = o.filter.particles;
   j["seed"] = o.filter.seed;
-  j["z_rand"] = o.measurement.z_rand;
+  localize::OutlierFloor floor = localize::DescribeOutlierFloor(o.model, map, o.measurement);
+  j["z_rand"] = std::isnan(floor.z_rand) ? nlohmann::json(nullptr) : nlohmann::json(floor.z_rand);
+  j["z_rand_source"] = floor.source;
   return j;
 }
 
@@ -192,7 +197,7 @@ void RunOne(const LocalizeArgs& a) {
     if (!*csv) ThrowRuntime(a.trajectory_path + ": write failed");
   }
   if (!a.belief_out.empty()) localize::WriteBeliefFile(a.belief_out, belief);
-  nlohmann::json result = ResultJson(a.map_path, a.log_path, o, m);
+  nlohmann::json result = ResultJson(a.map_path, map, a.log_path, o, m);
   if (!a.image_list.empty()) {
     result["images"] = a.image_list;
     result["log"] = a.log_out;  // "" when the detections were not saved
@@ -249,7 +254,8 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
       run.options = MakeRunOptions(
           r.value("model", a.model), r.value("init", a.init), r.value("particles", a.particles),
           r.value("min_particles", a.min_particles), r.value("max_particles", a.max_particles),
-          r.value("seed", a.seed), r.value("z_rand", a.z_rand));
+          r.value("seed", a.seed),
+          r.contains("z_rand") ? std::optional<double>(r.at("z_rand").get<double>()) : a.z_rand);
       out.push_back(std::move(run));
     } catch (const nlohmann::json::exception& e) {
       ThrowInput(where + ": " + e.what());
@@ -342,7 +348,7 @@ void RunManifest(const LocalizeArgs& a) {
                   m.node_accuracy, int64_t{m.frames}, int64_t{m.detections_in},
                   int64_t{m.detections_rejected}, int64_t{m.detections_unmatched}, m.mean_update_ms,
                   m.p99_update_ms, o.wall_s, std::string("")});
-      j = ResultJson(r.map_path, r.log_path, r.options, m);
+      j = ResultJson(r.map_path, *maps.at(r.map_path), r.log_path, r.options, m);
     } else {
       failed = true;
       for (int k = 0; k < 11; ++k) row.push_back(std::string(""));
@@ -402,9 +408,9 @@ void RegisterLocalize(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--z-rand", args->z_rand,
                   "outlier floor of each detection's likelihood, as AMCL's z_rand (both models; "
-                  "docs/localizer.md)")
-      ->check(FinitePositiveAtMost(1.0))
-      ->capture_default_str();
+                  "default: derived from the map camera's false_positive_rate when the map "
+                  "gives it, else 0.05; docs/localizer.md)")
+      ->check(FinitePositiveAtMost(1.0));
   cmd->add_option("--rules", args->rules_dir,
                   "rules folder of the plausibility filter (default: the bundled rules/)");
   cmd->add_flag("--no-filter", args->no_filter,

@@ -49,8 +49,8 @@ struct SimArgs {
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
   bool revisit_views = false, plan_noise_free_moves = false, plan_filter_posterior = false;
-  double p_detect_near = -1, p_detect_far = -1;           // < 0: not given
-  double z_rand = localize::MeasurementOptions{}.z_rand;  // the filter's outlier floor
+  double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
+  std::optional<double> z_rand;  // the filter's outlier floor; unset: the map's, else 0.05
   // The simulated robot's noise (sim/simulator.h); unset: SimulatorOptions'.
   std::optional<double> odometry_noise, p_misclass, false_positive_rate, p_implausible,
       symbol_noise_scale;
@@ -181,7 +181,11 @@ void RunTrials(const SimArgs& a) {
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
     j["plausibility_filter"] = !a.no_filter;
-    j["z_rand"] = a.z_rand;
+    localize::MeasurementOptions measurement;
+    measurement.z_rand = a.z_rand;
+    localize::OutlierFloor floor = localize::DescribeOutlierFloor("contextual", map, measurement);
+    j["z_rand"] = floor.z_rand;
+    j["z_rand_source"] = floor.source;
     const sim::SimulatorOptions& so = simulator;
     j["simulator"] = {
         {"odometry",
@@ -470,9 +474,9 @@ void RegisterSimCommands(CLI::App& app) {
                 "when the map knows p_detect (for comparisons)");
   cmd->add_option("--z-rand", args->z_rand,
                   "the filter's outlier floor of each detection's likelihood (as AMCL's z_rand; "
-                  "docs/localizer.md)")
-      ->check(FinitePositiveAtMost(1.0))
-      ->capture_default_str();
+                  "default: derived from the map camera's false_positive_rate when the map "
+                  "gives it, else 0.05; docs/localizer.md)")
+      ->check(FinitePositiveAtMost(1.0));
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");

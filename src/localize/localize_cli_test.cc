@@ -98,8 +98,43 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
   };
   nlohmann::json plain = run({}, "plain"), flat = run({"--z-rand", "0.5"}, "flat");
   EXPECT_DOUBLE_EQ(plain["z_rand"].get<double>(), 0.05);
+  EXPECT_EQ(plain["z_rand_source"], "default");
   EXPECT_DOUBLE_EQ(flat["z_rand"].get<double>(), 0.5);
+  EXPECT_EQ(flat["z_rand_source"], "option");
   EXPECT_NE(ReadFile(dir + "/plain.csv"), ReadFile(dir + "/flat.csv"));
+  // Unset, the floor comes from the camera's false_positive_rate, when the
+  // map states one (measurement_model.h): another trajectory; the metric
+  // model's floor depends on each detection's range, so it echoes null.
+  nlohmann::json m = nlohmann::json::parse(ReadFile(map));
+  m["camera"]["false_positive_rate"] = 0.01;
+  const std::string stated = dir + "/stated_map.json";
+  WriteFile(stated, m.dump());
+  auto run_on = [&](const std::string& map_path, const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"localize",
+                                     "--map",
+                                     map_path,
+                                     "--log",
+                                     log,
+                                     "--particles",
+                                     "300",
+                                     "--out",
+                                     dir + "/stated.json",
+                                     "--trajectory",
+                                     dir + "/stated.csv"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  nlohmann::json derived = run_on(stated, {});
+  EXPECT_EQ(derived["z_rand_source"], "map");
+  EXPECT_GT(derived["z_rand"].get<double>(), 0);
+  EXPECT_LT(derived["z_rand"].get<double>(), 0.01);  // lambda / classes x Z_d Z_b / cells
+  EXPECT_NE(ReadFile(dir + "/stated.csv"), ReadFile(dir + "/plain.csv"));
+  nlohmann::json metric = run_on(stated, {"--model", "metric"});
+  EXPECT_TRUE(metric["z_rand"].is_null()) << metric.dump();
+  EXPECT_EQ(metric["z_rand_source"], "map");
+  EXPECT_EQ(run_on(stated, {"--z-rand", "0.5"})["z_rand_source"], "option");
   for (const char* bad : {"0", "1.5", "nan", "-0.1"}) {
     auto r = RunSemloc(
         {"localize", "--map", map, "--log", log, "--out", dir + "/x.json", "--z-rand", bad});

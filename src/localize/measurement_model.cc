@@ -37,7 +37,12 @@ int PairBand(double dx, double dy, double band0, double band1) {
 
 LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
     : map_(map), options_(options) {
-  if (!(options_.z_rand > 0)) ThrowInput("measurement model: z_rand must be positive");
+  if (options_.z_rand) {
+    if (!(*options_.z_rand > 0 && *options_.z_rand <= 1))
+      ThrowInput("measurement model: z_rand must lie in (0, 1]");
+    z_rand_ = *options_.z_rand;
+    z_rand_source_ = "option";
+  }
   if (!(options_.cache_cell > 0)) ThrowInput("measurement model: cache cell must be positive");
   if (!(options_.miss_floor > 0 && options_.miss_floor <= 1))
     ThrowInput("measurement model: miss_floor must lie in (0, 1]");
@@ -47,6 +52,12 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
     landmark_class_.push_back(it->second);
   }
   slot_of_class_.assign(class_of_.size(), -1);
+  if (!options_.z_rand && map.camera.KnowsFalsePositiveRate()) {
+    z_rand_source_ = "map";  // the model's constructor sets z_rand_
+    floor_from_map_ = true;
+    class_clutter_rate_ =
+        map.camera.false_positive_rate / static_cast<double>(std::max<size_t>(1, class_of_.size()));
+  }
   slot_begin_.assign(1, 0);
   max_range2_ = map.camera.max_range * map.camera.max_range;
   double cone_half = map.camera.fov / 2 + 3 * map.symbols.sigma_omega;
@@ -296,6 +307,18 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
   nd_ = symbols_.distance_symbols();
   for (double u : map.symbols.relation_upper) band_upper2_.push_back(u * u);
   sight_needed_ = true;
+  if (floor_from_map_) {
+    // Header comment: lambda / classes x Z_d Z_b / (distance symbols x
+    // sectors in view); a uniform p(s) = 1 makes the Expected*Agreement
+    // sums the normalisers.
+    std::vector<double> ones(nd_, 1.0);
+    double z_d = 0;
+    for (int s = 0; s < nd_; ++s) z_d += context::ExpectedOrdinalAgreement(ones, s) / nd_;
+    std::vector<double> ones_b(context::kBearingSectors, 1.0);
+    double z_b = context::ExpectedCircularAgreement(ones_b, 0);
+    z_rand_ =
+        std::min(1.0, class_clutter_rate_ * z_d * z_b / (nd_ * map.camera.BearingSectorsInView()));
+  }
   static_assert(context::kRelationSymbols <= 8, "relation symbol sets are 8-bit masks");
   for (int left = 0; left < 2; ++left)
     for (int band = 0; band < 3; ++band)
@@ -438,13 +461,13 @@ double ContextualModel::DetectionLikelihood(const Pose2& pose) {
   for (size_t j = 0; j < n; ++j) {
     if (context[j] == 0) {
       // z_rand + score * object * 0, without computing eq 9.
-      weight *= options_.z_rand;
+      weight *= z_rand_;
       continue;
     }
     // Object term, eq 9, once per class and pose.
     double& object = slot_object_[dets[j].slot];
     if (object < 0) object = ObjectTerm(pose, dets[j].slot);
-    weight *= options_.z_rand + dets[j].score * object * std::min(context[j], 1.0);
+    weight *= z_rand_ + dets[j].score * object * std::min(context[j], 1.0);
   }
   return weight;
 }
@@ -455,12 +478,22 @@ MetricModel::MetricModel(const map::Map& map, MeasurementOptions options)
     : LandmarkModel(map, options) {
   context::SymbolModel check(map.symbols);  // validates the noise definitions
   inv_sigma_w_ = 1.0 / map.symbols.sigma_omega;
+  if (floor_from_map_) z_rand_ = std::nan("");  // per detection
 }
 
 void MetricModel::PrepareFrame() {
   inv_sigma_r_.clear();
-  for (const MatchedDetection& d : dets_)
-    inv_sigma_r_.push_back(1.0 / (map_.symbols.sigma_r0 + map_.symbols.sigma_r_per_m * d.range));
+  floor_.clear();
+  // Header comment: clutter density lambda / (classes x range span x fov)
+  // in the units of the unnormalised Gaussian.
+  const map::Camera& c = map_.camera;
+  const double clutter = class_clutter_rate_ * 2 * std::numbers::pi * map_.symbols.sigma_omega /
+                         ((c.max_range - c.min_range) * std::min(c.fov, 2 * std::numbers::pi));
+  for (const MatchedDetection& d : dets_) {
+    const double sigma_r = map_.symbols.sigma_r0 + map_.symbols.sigma_r_per_m * d.range;
+    inv_sigma_r_.push_back(1.0 / sigma_r);
+    floor_.push_back(floor_from_map_ ? std::min(1.0, clutter * sigma_r) : z_rand_);
+  }
 }
 
 double MetricModel::DetectionLikelihood(const Pose2& /*pose*/) {
@@ -484,9 +517,16 @@ double MetricModel::DetectionLikelihood(const Pose2& /*pose*/) {
       double ew = AngleDiff(d.bearing, bearing_[a]) * inv_sigma_w_;
       sum += std::exp(-0.5 * (er * er + ew * ew));
     }
-    weight *= options_.z_rand + d.score * std::min(sum, 1.0);
+    weight *= floor_[j] + d.score * std::min(sum, 1.0);
   }
   return weight;
+}
+
+OutlierFloor DescribeOutlierFloor(const std::string& name, const map::Map& map,
+                                  const MeasurementOptions& options) {
+  std::unique_ptr<MeasurementModel> model = MakeMeasurementModel(name, map, options);
+  const auto& landmarks = static_cast<const LandmarkModel&>(*model);
+  return {landmarks.z_rand(), landmarks.z_rand_source()};
 }
 
 std::unique_ptr<MeasurementModel> MakeMeasurementModel(const std::string& name, const map::Map& map,

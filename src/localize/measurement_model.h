@@ -28,6 +28,23 @@
 //    z_rand + p(o|z) * term(x), term in [0, 1], so one bad detection scales a
 //    particle's weight by at most 1/z_rand instead of zeroing it, and a low
 //    recognition score p(o|z) flattens the detection's influence.
+//    MeasurementOptions::z_rand sets it; unset, it comes from the map's
+//    camera when that states its false_positive_rate lambda (expected false
+//    detections a frame, `semloc calibrate`): false detections as a Poisson
+//    clutter process spread uniformly over the (class, distance symbol,
+//    bearing sector in view) cells, as the planner's sensor model has them
+//    (plan/sensor_confusion.h), so that each detection's factor is "a
+//    landmark explains it, or clutter does" in the units of term(x). The
+//    contextual model's term is eq 10's agreement f_c, a probability over
+//    the observed symbols up to the normaliser Z = sum_s f_c(s) (Z_d for
+//    distance, averaged over the predicted symbol; Z_b for the bearing), so
+//        z_rand = lambda Z_d Z_b / (classes x distance symbols x sectors).
+//    The metric model's term is the Gaussian of eqs 6-7 without its
+//    normaliser 2 pi sigma_r(r) sigma_omega, and clutter is uniform in range
+//    and bearing, so its floor depends on the detection's range r:
+//        z_rand(r) = lambda 2 pi sigma_r(r) sigma_omega
+//                    / (classes x (max_range - min_range) x fov).
+//    Neither set nor stated: kDefaultZRand for every detection.
 //  - Negative information (eq 9 over the whole class vector), only when the
 //    map's camera knows its detection probability p_detect(r)
 //    (map::Camera::KnowsDetectionProbability): every landmark that the map
@@ -51,6 +68,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <unordered_map>
@@ -63,8 +81,13 @@
 
 namespace semloc::localize {
 
+// The outlier floor when neither the options nor the map give one.
+inline constexpr double kDefaultZRand = 0.05;
+
 struct MeasurementOptions {
-  double z_rand = 0.05;  // outlier floor per detection (see above)
+  // Outlier floor per detection, in (0, 1]; unset: from the map's camera's
+  // false_positive_rate, else kDefaultZRand (see above).
+  std::optional<double> z_rand;
   // Probability that a landmark the map shows in view is hidden or gone (see
   // above): the floor of the factor of one missed landmark, in (0, 1].
   double miss_floor = 0.05;
@@ -118,6 +141,11 @@ class LandmarkModel : public MeasurementModel {
   // True when the model applies negative information (the map knows
   // p_detect and the options allow it).
   bool negative_information() const { return negative_; }
+  // Where the outlier floor comes from: "option", "map" or "default".
+  const char* z_rand_source() const { return z_rand_source_; }
+  // The floor of every detection; NaN when it depends on the detection
+  // (the metric model with the map's floor, see above).
+  double z_rand() const { return z_rand_; }
 
  protected:
   struct MatchedDetection {
@@ -169,6 +197,14 @@ class LandmarkModel : public MeasurementModel {
   std::vector<int> slot_begin_;        // slots() + 1 offsets into candidates_
   int unreported_end_ = 0;             // end of the unreported candidates
   bool negative_ = false;
+  // The outlier floor (options, else default; a model deriving it from the
+  // map's false_positive_rate sets it in its constructor) and its source.
+  double z_rand_ = kDefaultZRand;
+  const char* z_rand_source_ = "default";
+  bool floor_from_map_ = false;  // z_rand_source_ is "map"
+  // The map camera's false_positive_rate divided by the classes of the map:
+  // the clutter rate of one class, when the floor comes from the map.
+  double class_clutter_rate_ = 0;
   double max_range2_ = 0, min_range2_ = 0;
   double cone_cos_ = -1;       // cos of the candidate cone's half angle
   bool sight_needed_ = false;  // set by models that use Candidate::sight_clear
@@ -330,10 +366,20 @@ class MetricModel : public LandmarkModel {
   void PrepareFrame() override;
   double DetectionLikelihood(const Pose2& pose) override;
   std::vector<double> inv_sigma_r_;
+  std::vector<double> floor_;  // per matched detection: its outlier floor
   double inv_sigma_w_ = 0;
   // Per-pose scratch: range and bearing of each candidate.
   std::vector<double> range_, bearing_;
 };
+
+// The outlier floor model `name` uses on `map` with `options`, for reports:
+// its value (NaN when it depends on the detection) and its source.
+struct OutlierFloor {
+  double z_rand = kDefaultZRand;
+  const char* source = "default";
+};
+OutlierFloor DescribeOutlierFloor(const std::string& name, const map::Map& map,
+                                  const MeasurementOptions& options);
 
 // "contextual" or "metric"; throws Error(kInput) otherwise.
 std::unique_ptr<MeasurementModel> MakeMeasurementModel(const std::string& name, const map::Map& map,

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <set>
+#include <string>
 
 #include "common/error.h"
 #include "localize/synthetic.h"
@@ -387,6 +389,40 @@ double ReferenceMissFactor(const map::Map& m, const std::vector<ReferenceDetecti
 }
 
 // Eq 13 with eqs 5-10 as the ContextualModel header states them.
+// The outlier floors as the header states them, written out independently:
+// the options' z_rand, else from the camera's false_positive_rate lambda
+// spread over (class, distance symbol, bearing sector in view), else 0.05.
+double ReferenceClasses(const map::Map& m) {
+  std::set<std::string> classes;
+  for (const map::Landmark& l : m.landmarks) classes.insert(l.cls);
+  return static_cast<double>(classes.size());
+}
+double ReferenceContextualFloor(const map::Map& m, const MeasurementOptions& o) {
+  if (o.z_rand) return *o.z_rand;
+  if (!m.camera.KnowsFalsePositiveRate()) return 0.05;
+  const int nd = static_cast<int>(m.symbols.distance.size());
+  double z_d = 0;  // sum_s exp(-(s - p)^2), averaged over p
+  for (int p = 0; p < nd; ++p)
+    for (int s = 0; s < nd; ++s) z_d += std::exp(-(s - p) * (s - p)) / nd;
+  double z_b = 0;  // the circular sum over the 8 sectors
+  for (int k = 0; k < 8; ++k) {
+    int d = std::min(k, 8 - k);
+    z_b += std::exp(-d * d);
+  }
+  int sectors = 0;  // sectors whose pi/4 span meets [-fov/2, fov/2]
+  for (int k = -3; k <= 4; ++k)
+    if (std::abs(k) * std::numbers::pi / 4 - std::numbers::pi / 8 <= m.camera.fov / 2) ++sectors;
+  return m.camera.false_positive_rate / ReferenceClasses(m) * z_d * z_b / (nd * sectors);
+}
+double ReferenceMetricFloor(const map::Map& m, const MeasurementOptions& o, double range) {
+  if (o.z_rand) return *o.z_rand;
+  if (!m.camera.KnowsFalsePositiveRate()) return 0.05;
+  double sigma_r = m.symbols.sigma_r0 + m.symbols.sigma_r_per_m * range;
+  double clutter_density = m.camera.false_positive_rate / ReferenceClasses(m) /
+                           ((m.camera.max_range - m.camera.min_range) * m.camera.fov);
+  return clutter_density * 2 * std::numbers::pi * sigma_r * m.symbols.sigma_omega;
+}
+
 LikelihoodTerms ReferenceContextual(const map::Map& m, const std::vector<log::Detection>& frame,
                                     const Pose2& pose, const MeasurementOptions& o) {
   context::SymbolModel symbols(m.symbols);
@@ -432,7 +468,7 @@ LikelihoodTerms ReferenceContextual(const map::Map& m, const std::vector<log::De
       context += term;
     }
     double object = visible ? 1.0 : std::exp(-1.0);
-    t.detections *= o.z_rand + d.score * object * std::min(context, 1.0);
+    t.detections *= ReferenceContextualFloor(m, o) + d.score * object * std::min(context, 1.0);
   }
   return t;
 }
@@ -452,7 +488,7 @@ LikelihoodTerms ReferenceMetric(const map::Map& m, const std::vector<log::Detect
       double ew = AngleDiff(d.bearing, BearingTo(pose, {l.x, l.y})) / m.symbols.sigma_omega;
       sum += std::exp(-0.5 * (er * er + ew * ew));
     }
-    t.detections *= o.z_rand + d.score * std::min(sum, 1.0);
+    t.detections *= ReferenceMetricFloor(m, o, d.range) + d.score * std::min(sum, 1.0);
   }
   return t;
 }
@@ -508,7 +544,8 @@ int CompareWithReference(const map::Map& m, int frames, uint64_t seed,
         EXPECT_NEAR(got.negative, want.negative, 1e-12 * want.negative) << name << " frame " << f;
         EXPECT_EQ(model.Likelihood(pose), got.detections * got.negative) << name;
         // The frame's last detection is unmatched: the floor is z_rand^matched.
-        if (is_contextual && want.detections > 2 * std::pow(o.z_rand, dets.size() - 1))
+        if (is_contextual &&
+            want.detections > 2 * std::pow(ReferenceContextualFloor(m, o), dets.size() - 1))
           ++informative;
       }
     }
@@ -521,6 +558,50 @@ TEST(ReferenceComparisonTest, ModelsEqualTheEquationsOnTheCorridorMapWithWalls) 
   ASSERT_FALSE(m.walls.empty());
   EXPECT_GT(CompareWithReference(m, 12, 1), 200);
   EXPECT_GT(CompareWithReference(CameraKnowsPDetect(m, 0.95, 0.6), 12, 2), 200);
+}
+
+map::Map CameraKnowsFalsePositiveRate(map::Map m, double rate) {
+  m.camera.false_positive_rate = rate;
+  return m;
+}
+
+TEST(ReferenceComparisonTest, ModelsEqualTheEquationsWithTheFloorTheCameraImplies) {
+  map::Map m = map::LoadMap(semloc::testing::SourcePath("data/maps/paper_corridor.json"));
+  for (double rate : {0.02, 0.3}) {
+    map::Map clutter = CameraKnowsFalsePositiveRate(m, rate);
+    EXPECT_GT(CompareWithReference(clutter, 12, 1), 200) << rate;
+    EXPECT_GT(CompareWithReference(CameraKnowsPDetect(clutter, 0.9, 0.5), 12, 2), 200) << rate;
+  }
+  map::Map mrclam = map::LoadMap(semloc::testing::SourcePath("data/maps/mrclam.json"));
+  EXPECT_GT(CompareWithReference(CameraKnowsFalsePositiveRate(mrclam, 0.1), 8, 7), 200);
+}
+
+TEST(OutlierFloorTest, TheOptionOverridesTheCameraWhoseRateOverridesTheDefault) {
+  map::Map m = map::LoadMap(semloc::testing::SourcePath("data/maps/paper_corridor.json"));
+  m.camera.false_positive_rate = -1;
+  OutlierFloor plain = DescribeOutlierFloor("contextual", m, {});
+  EXPECT_EQ(plain.z_rand, kDefaultZRand);
+  EXPECT_STREQ(plain.source, "default");
+  map::Map clutter = CameraKnowsFalsePositiveRate(m, 0.06);
+  OutlierFloor from_map = DescribeOutlierFloor("contextual", clutter, {});
+  EXPECT_STREQ(from_map.source, "map");
+  EXPECT_DOUBLE_EQ(from_map.z_rand, ReferenceContextualFloor(clutter, {}));
+  // Proportional to the rate: twice the clutter, twice the floor.
+  EXPECT_DOUBLE_EQ(
+      DescribeOutlierFloor("contextual", CameraKnowsFalsePositiveRate(m, 0.12), {}).z_rand,
+      2 * from_map.z_rand);
+  MeasurementOptions set;
+  set.z_rand = 0.2;
+  OutlierFloor option = DescribeOutlierFloor("contextual", clutter, set);
+  EXPECT_EQ(option.z_rand, 0.2);
+  EXPECT_STREQ(option.source, "option");
+  // The metric floor depends on the detection's range: no single value.
+  OutlierFloor metric = DescribeOutlierFloor("metric", clutter, {});
+  EXPECT_TRUE(std::isnan(metric.z_rand));
+  EXPECT_STREQ(metric.source, "map");
+  EXPECT_EQ(DescribeOutlierFloor("metric", clutter, set).z_rand, 0.2);
+  set.z_rand = 0.0;
+  EXPECT_THROW(ContextualModel(clutter, set), Error);
 }
 
 TEST(ReferenceComparisonTest, ModelsEqualTheEquationsOnSemanticAndIdentityMrclamMaps) {

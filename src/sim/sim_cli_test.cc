@@ -156,6 +156,16 @@ TEST(SimCliTest, ZRandReachesTheFilterAndIsEchoed) {
     return ReadFile(csv);
   };
   EXPECT_NE(run("0.05"), run("0.5"));
+  // Unset: the floor paper_corridor.json's camera implies (its
+  // false_positive_rate, measurement_model.h).
+  testing::ProcessResult unset =
+      RunSemloc({"sim", "--map", map, "--policy", "forward", "--trials", "1", "--max-steps", "2",
+                 "--particles", "100", "--json"});
+  ASSERT_EQ(unset.exit_code, 0) << unset.err;
+  nlohmann::json j = nlohmann::json::parse(unset.out);
+  EXPECT_EQ(j["z_rand_source"], "map");
+  EXPECT_GT(j["z_rand"].get<double>(), 0);
+  EXPECT_LT(j["z_rand"].get<double>(), 0.05);
   for (const char* bad : {"0", "2", "nan"}) {
     testing::ProcessResult r = RunSemloc({"sim", "--map", map, "--trials", "1", "--z-rand", bad});
     EXPECT_EQ(r.exit_code, 2) << bad;
