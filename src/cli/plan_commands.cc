@@ -29,6 +29,8 @@ struct PlanArgs {
   double bin_theta_degrees = 10.0;
   double p_detect = plan::kDefaultPDetect;
   bool p_detect_given = false;  // --p-detect overrides the map's camera
+  double false_positives = plan::kDefaultFalsePositiveRate;
+  bool false_positives_given = false;  // --false-positives overrides the map's camera
   // The filter's odometry noise the particles move with (plan/planner.h
   // "Motion noise"): alpha1..4 all this value; default the localizer's.
   double odometry_noise = localize::OdometryNoise{}.alpha1;
@@ -40,6 +42,7 @@ struct PlanArgs {
 void RunPlan(PlanArgs a) {
   a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
   if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
+  if (a.false_positives_given) a.options.confusion.p_false_positive = a.false_positives;
   if (a.filter_posterior) a.options.filter_posterior = localize::MeasurementOptions{};
   if (!a.noise_free_moves) {
     const double n = a.odometry_noise;
@@ -78,6 +81,8 @@ void RunPlan(PlanArgs a) {
     for (size_t d = 0; d < map.symbols.distance.size(); ++d)
       std::cout << " " << map.symbols.distance[d].name << " "
                 << c.DetectProbability(static_cast<int>(d));
+    std::cout << "; false positives " << c.FalsePositiveRate() << " a frame ("
+              << c.FalsePositiveSource() << ")";
     std::cout << "; an empty frame "
               << (c.EmptyObservationInforms() ? "is evidence (negative information)"
                                               : "leaves the belief unchanged")
@@ -123,10 +128,11 @@ void RegisterPlanCommands(CLI::App& app) {
                   "sensor model: probability that a distance/bearing/relation symbol is right")
       ->check(FiniteRange(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--false-positives", args->options.confusion.p_false_positive,
-                  "sensor model: expected false detections per frame")
-      ->check(FiniteNonNegative())
-      ->capture_default_str();
+  CLI::Option* false_positives = cmd->add_option(
+      "--false-positives", args->false_positives,
+      "sensor model: expected false detections per frame (default: the map camera's\n"
+      "false_positive_rate when the map gives it, else 0.05)");
+  false_positives->check(FiniteNonNegative());
   cmd->add_option("--bin-xy", args->options.bin_xy, "entropy histogram cell, metres (eq 15)")
       ->check(FinitePositive())
       ->capture_default_str();
@@ -145,8 +151,9 @@ void RegisterPlanCommands(CLI::App& app) {
                 "each predicted view's posterior is the localizer's contextual update (eq 18\n"
                 "with the measurement model's terms), not the sensor model's Bayes update");
   AddFormatOption(cmd, &args->format);
-  cmd->callback([args, p_detect] {
+  cmd->callback([args, p_detect, false_positives] {
     args->p_detect_given = p_detect->count() > 0;
+    args->false_positives_given = false_positives->count() > 0;
     RunPlan(*args);
   });
 }

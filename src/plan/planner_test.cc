@@ -32,6 +32,7 @@ map::Map PaperMap(double p_near, double p_far) {
   map::Map m = map::LoadMap(Source("data/maps/paper_corridor.json"));
   m.camera.p_detect_near = p_near;
   m.camera.p_detect_far = p_far;
+  m.camera.false_positive_rate = -1;  // the tests below state the rate they assume
   return m;
 }
 
@@ -634,6 +635,26 @@ TEST(PlannerTest, AnEmptyObservationInformsExactlyWhenTheMapKnowsPDetect) {
   EXPECT_NEAR(g_off, old_gain(pd_off), 1e-12);
 }
 
+TEST(PlannerTest, FalsePositiveRateIsSetElseTheMapsCameraElseTheDefault) {
+  Paper p;
+  ConfusionModel plain(p.predictor, {});
+  EXPECT_STREQ(plain.FalsePositiveSource(), "default");
+  EXPECT_EQ(plain.FalsePositiveRate(), kDefaultFalsePositiveRate);
+  p.map.camera.false_positive_rate = 0.3;  // the predictor reads the map it was built on
+  ConfusionModel from_map(p.predictor, {});
+  EXPECT_STREQ(from_map.FalsePositiveSource(), "map");
+  EXPECT_EQ(from_map.FalsePositiveRate(), 0.3);
+  // Nothing seen where nothing is predicted: no false positive, exp(-lambda).
+  EXPECT_NEAR(from_map.Likelihood(0, 0), std::exp(-0.3), 1e-12);
+  SensorConfusion set;
+  set.p_false_positive = 0.01;
+  ConfusionModel given(p.predictor, set);
+  EXPECT_STREQ(given.FalsePositiveSource(), "set");
+  EXPECT_NEAR(given.Likelihood(0, 0), std::exp(-0.01), 1e-12);
+  set.p_false_positive = -1;
+  EXPECT_THROW(ConfusionModel(p.predictor, set), Error);
+}
+
 TEST(PlannerTest, DetectProbabilityComesFromTheMapsCameraBySymbol) {
   Paper known(0.95, 0.5);
   ConfusionModel from_map(known.predictor, {});
@@ -654,7 +675,9 @@ TEST(PlannerTest, DetectProbabilityComesFromTheMapsCameraBySymbol) {
     EXPECT_NEAR(from_map.Likelihood(0, g),
                 std::exp(-0.05) * (1 - from_map.DetectProbability(o.sightings[0].distance)), 1e-12);
   }
-  ConfusionModel set(known.predictor, {0.6});
+  SensorConfusion p_detect_set;
+  p_detect_set.p_detect = 0.6;
+  ConfusionModel set(known.predictor, p_detect_set);
   EXPECT_STREQ(set.DetectSource(), "set");
   EXPECT_EQ(set.DetectProbability(0), 0.6);
   Paper unknown;

@@ -16,18 +16,18 @@ ConfusionModel::ConfusionModel(const ObservationPredictor& predictor, SensorConf
   if ((confusion.p_detect && !probability(*confusion.p_detect)) ||
       !probability(confusion.p_symbol_correct))
     ThrowInput("planner: p_detect and p_symbol_correct must be probabilities in [0, 1]");
-  if (!std::isfinite(confusion.p_false_positive) || confusion.p_false_positive < 0)
-    ThrowInput("planner: the false-positive rate must be a finite number >= 0");
   const map::Map& map = predictor.map();
-  // Bearing sectors a detection can fall in: those overlapping the field of view.
-  int sectors = 0;
-  for (int k = 0; k < 8; ++k) {
-    double centre = std::abs(NormalizeAngle(k * std::numbers::pi / 4));
-    if (centre - std::numbers::pi / 8 <= map.camera.fov / 2) ++sectors;
-  }
+  false_positive_source_ = confusion.p_false_positive            ? "set"
+                           : map.camera.KnowsFalsePositiveRate() ? "map"
+                                                                 : "default";
+  false_positive_rate_ = confusion.p_false_positive            ? *confusion.p_false_positive
+                         : map.camera.KnowsFalsePositiveRate() ? map.camera.false_positive_rate
+                                                               : kDefaultFalsePositiveRate;
+  if (!std::isfinite(false_positive_rate_) || false_positive_rate_ < 0)
+    ThrowInput("planner: the false-positive rate must be a finite number >= 0");
   const double classes = std::max<size_t>(1, predictor.classes().size());
   const double distances = std::max<size_t>(1, map.symbols.distance.size());
-  clutter_density_ = 1.0 / (classes * distances * std::max(1, sectors));
+  clutter_density_ = 1.0 / (classes * distances * map.camera.BearingSectorsInView());
   const bool known = map.camera.KnowsDetectionProbability();
   empty_informs_ = known && confusion.negative_information;
   detect_source_ = confusion.p_detect ? "set" : known ? "map" : "default";
@@ -58,7 +58,7 @@ double ConfusionModel::Likelihood(int observed_id, int predicted_id) const {
   const int m = static_cast<int>(t.sightings.size());
   const int distances = static_cast<int>(map.symbols.distance.size());
   const int relations = static_cast<int>(map.symbols.relation.size());
-  const double lambda = confusion_.p_false_positive;
+  const double lambda = false_positive_rate_;
   const double clutter = lambda * clutter_density_;
   const double uniform_relation = relations > 0 ? 1.0 / relations : 1.0;
 

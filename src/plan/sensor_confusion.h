@@ -10,7 +10,9 @@
 //    probability p_symbol_correct, else one of the neighbouring symbols
 //    (ordinal neighbours for distance and relation, circular for bearing;
 //    the paper's symbol noise is Gaussian in the metric value, eqs 6-8);
-//  - false positives: a Poisson number with mean p_false_positive, each of a
+//  - false positives: a Poisson number with mean p_false_positive (unset:
+//    the map camera's false_positive_rate when it states one, else
+//    kDefaultFalsePositiveRate; FalsePositiveRate() is the one used), each of a
 //    uniform class, distance symbol and bearing sector within the camera's
 //    field of view; relations involving a false positive are uniform.
 // p(o | o') sums over every assignment of o's sightings to o' sightings of
@@ -50,13 +52,14 @@
 
 namespace semloc::plan {
 
-inline constexpr double kDefaultPDetect = 0.9;  // when neither set nor known to the map
+inline constexpr double kDefaultPDetect = 0.9;             // when neither set nor known to the map
+inline constexpr double kDefaultFalsePositiveRate = 0.05;  // likewise
 
 struct SensorConfusion {
   // A predicted sighting is reported; unset: from the map (see above).
   std::optional<double> p_detect;
-  double p_symbol_correct = 0.8;   // its distance / bearing / relation symbol is right
-  double p_false_positive = 0.05;  // expected extra sightings per frame
+  double p_symbol_correct = 0.8;           // its distance / bearing / relation symbol is right
+  std::optional<double> p_false_positive;  // expected extra sightings per frame
   // Mirrors localize::MeasurementOptions::negative_information: false plans
   // for a filter that ignores missed sightings even on a map that knows p_detect.
   bool negative_information = true;
@@ -77,6 +80,10 @@ class ConfusionModel {
   double DetectProbability(int distance) const { return detect_[distance]; }
   // Where p_detect came from: "set", "map" or "default".
   const char* DetectSource() const { return detect_source_; }
+  // The false-positive rate used (see above) and where it came from: "set",
+  // "map" or "default".
+  double FalsePositiveRate() const { return false_positive_rate_; }
+  const char* FalsePositiveSource() const { return false_positive_source_; }
   // p of one false positive's (class, distance symbol, bearing sector).
   double clutter_density() const { return clutter_density_; }
   // True when the filter treats an empty frame as evidence (missed
@@ -93,6 +100,8 @@ class ConfusionModel {
   double clutter_density_ = 1;  // p of one false positive's (class, distance, bearing)
   std::vector<double> detect_;  // p_detect by distance symbol
   const char* detect_source_ = "default";
+  double false_positive_rate_ = kDefaultFalsePositiveRate;
+  const char* false_positive_source_ = "default";
   bool empty_informs_ = false;
 };
 

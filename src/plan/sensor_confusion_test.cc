@@ -34,7 +34,7 @@ double Reference(const ObservationPredictor& pred, const ConfusionModel& model, 
   const int n = static_cast<int>(o.sightings.size()), m = static_cast<int>(t.sightings.size());
   const int distances = static_cast<int>(map.symbols.distance.size());
   const int relations = static_cast<int>(map.symbols.relation.size());
-  const double p = model.confusion().p_symbol_correct, lambda = model.confusion().p_false_positive;
+  const double p = model.confusion().p_symbol_correct, lambda = model.FalsePositiveRate();
   auto symbol = [&](int reported, int truth, int count, bool circular) -> double {
     if (truth < 0 || reported < 0) return 1;
     if (reported == truth) return p;
@@ -58,7 +58,7 @@ double Reference(const ObservationPredictor& pred, const ConfusionModel& model, 
       double f = 1;
       for (int a = 0; a < n; ++a) {
         if (assigned[a] < 0) {
-          f *= model.confusion().p_false_positive * model.clutter_density();
+          f *= model.FalsePositiveRate() * model.clutter_density();
           continue;
         }
         const PredictedSighting& x = o.sightings[a];

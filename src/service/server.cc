@@ -635,7 +635,11 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
     po.confusion.p_detect = r.Number("p_detect", 0, 0, 1);
   }
   number("p_symbol", po.confusion.p_symbol_correct, 0, 1);
-  number("false_positives", po.confusion.p_false_positive, 0, 100);
+  if (r.Optional("false_positives")) {
+    // Unset: the map camera's false_positive_rate when it states one.
+    custom = true;
+    po.confusion.p_false_positive = r.Number("false_positives", 0, 0, 100);
+  }
   number("bin_xy", po.bin_xy, 1e-3, 1e3);
   double bin_theta_degrees = po.bin_theta * 180 / std::numbers::pi;
   number("bin_theta", bin_theta_degrees, 1e-3, 360);
