@@ -4,12 +4,23 @@
 // its errors.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "support/process.h"
 
 namespace semloc::testing {
 namespace {
+
+// The snippet's camera.false_positive_rate (what goes into the map), or a
+// test failure when it is missing.
+double SnippetFalsePositiveRate(const nlohmann::json& report) {
+  const nlohmann::json& snippet = report.at("map_snippet");
+  EXPECT_TRUE(snippet.contains("camera") && snippet["camera"].contains("false_positive_rate"))
+      << snippet.dump();
+  if (!snippet.contains("camera") || !snippet["camera"].contains("false_positive_rate")) return -1;
+  return snippet["camera"]["false_positive_rate"].get<double>();
+}
 
 TEST(CalibrateCli, RecoversTheSimulatorsParameters) {
   std::string dir = MakeTempDir("calibrate_sim");
@@ -44,6 +55,85 @@ TEST(CalibrateCli, RecoversTheSimulatorsParameters) {
   EXPECT_LT(j["odometry"]["alpha4"].get<double>(), 0.05);
   EXPECT_TRUE(j["map_snippet"].contains("camera"));
   EXPECT_TRUE(j["map_snippet"]["symbols"].contains("noise"));
+  // The simulator's false positives (plausible and implausible ones of map
+  // classes) and misclassifications: a non-zero rate, into the snippet
+  // rounded to 1e-4.
+  double rate = j["false_positive_rate"].get<double>();
+  EXPECT_GT(rate, 0.01);
+  EXPECT_NEAR(SnippetFalsePositiveRate(j), rate, 0.005 * rate);
+}
+
+// A log without false positives cannot tell its rate from zero, which a map
+// may not state: the snippet gives half of one over the log's frames, and
+// the map it makes loads.
+TEST(CalibrateCli, NoFalsePositiveGivesARateAMapAccepts) {
+  std::string dir = MakeTempDir("calibrate_fp0");
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string log = dir + "/clean.jsonl";
+  ProcessResult sim = RunSemloc({"sim", "--map", map, "--policy", "random", "--steps", "40",
+                                 "--noise-free", "--particles", "100", "--out", log});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  ProcessResult r = RunSemloc({"calibrate", "--map", map, "--log", log, "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["false_positives"].get<int>(), 0);
+  const double half = 0.5 / j["frames_with_truth"].get<int>();
+  EXPECT_NEAR(SnippetFalsePositiveRate(j), half, 0.005 * half);  // 3 significant digits
+  std::ifstream in(map);
+  nlohmann::json m = nlohmann::json::parse(in);
+  m["camera"]["false_positive_rate"] = j["map_snippet"]["camera"]["false_positive_rate"];
+  WriteFile(dir + "/calibrated.json", m.dump());
+  ProcessResult check = RunSemloc({"map", "check", dir + "/calibrated.json"});
+  EXPECT_EQ(check.exit_code, 0) << check.err << check.out;
+}
+
+TEST(CalibrateCli, FalsePositiveRateOfTheFilteredLog) {
+  // docs/calibration.md's workflow: the localizer sees detections after the
+  // plausibility filter, so the map's rate is measured on a filtered log.
+  std::string dir = MakeTempDir("calibrate_fp");
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string log = dir + "/sim.jsonl", filtered = dir + "/filtered.jsonl";
+  ProcessResult sim = RunSemloc({"sim", "--map", map, "--policy", "random", "--steps", "1500",
+                                 "--seed", "5", "--particles", "200", "--out", log});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  ProcessResult f = RunSemloc({"filter", "--map", map, "--log", log, "--out", filtered});
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  ProcessResult raw = RunSemloc({"calibrate", "--map", map, "--log", log, "--format", "json"});
+  ASSERT_EQ(raw.exit_code, 0) << raw.err;
+  ProcessResult r = RunSemloc({"calibrate", "--map", map, "--log", filtered, "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json jr = nlohmann::json::parse(raw.out), j = nlohmann::json::parse(r.out);
+  double raw_rate = jr["false_positive_rate"].get<double>();
+  double rate = j["false_positive_rate"].get<double>();
+  // The filter drops the simulator's implausible detections of map classes
+  // (floating, beyond range, ...); what is left is its plausible false
+  // positives (Poisson 0.05 a frame) plus misclassifications outside the gate.
+  EXPECT_LT(rate, raw_rate);
+  EXPECT_NEAR(rate, 0.05, 0.03);
+  EXPECT_NEAR(SnippetFalsePositiveRate(j), rate, 0.005 * rate);
+  // The table shows it next to the map's value: "-" on a map without one,
+  // the value on a map that states it.
+  std::ifstream in(map);
+  nlohmann::json m = nlohmann::json::parse(in);
+  auto table_row = [&](const std::string& path) {
+    ProcessResult t = RunSemloc({"calibrate", "--map", path, "--log", filtered});
+    EXPECT_EQ(t.exit_code, 0) << t.err;
+    EXPECT_NE(t.out.find("\"false_positive_rate\""), std::string::npos) << t.out;
+    size_t row = t.out.find("false_positive_rate (per frame)");
+    EXPECT_NE(row, std::string::npos) << t.out;
+    return row == std::string::npos ? std::string()
+                                    : t.out.substr(row, t.out.find('\n', row) - row);
+  };
+  m["camera"].erase("false_positive_rate");
+  std::string unstated = dir + "/unstated.json";
+  WriteFile(unstated, m.dump());
+  std::string line = table_row(unstated);
+  EXPECT_NE(line.find(" - "), std::string::npos) << line;
+  m["camera"]["false_positive_rate"] = 0.0123;
+  std::string stated = dir + "/stated.json";
+  WriteFile(stated, m.dump());
+  line = table_row(stated);
+  EXPECT_NE(line.find(" 0.0123 "), std::string::npos) << line;
 }
 
 TEST(CalibrateCli, TinyMrclamDatasetByHand) {
@@ -76,6 +166,8 @@ TEST(CalibrateCli, TinyMrclamDatasetByHand) {
   EXPECT_EQ(j["in_view_detected"], 0);
   EXPECT_FALSE(j["noise_fitted"].get<bool>());
   EXPECT_FALSE(j["map_snippet"].contains("symbols"));
+  // One false positive in three frames with truth.
+  EXPECT_NEAR(SnippetFalsePositiveRate(j), 0.333, 1e-12);  // 3 significant digits
 
   ProcessResult table = RunSemloc({"calibrate", "--map", map, "--log", log});
   ASSERT_EQ(table.exit_code, 0) << table.err;

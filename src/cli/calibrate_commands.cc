@@ -23,8 +23,10 @@ struct CalibrateArgs {
   OutputFormat format = OutputFormat::kTable;
 };
 
-// Rounded for display and for pasting into a map (4 significant decimals).
-double Round(double v, double unit = 1e-4) { return std::round(v / unit) * unit; }
+// Rounded for display and for pasting into a map (4 decimals by default).
+// Dividing by the integer 1 / unit gives the double nearest the decimal
+// (0.826, not 0.8260000000000001 as multiplying by 1e-3 does).
+double Round(double v, double unit = 1e-4) { return std::round(v / unit) / std::round(1 / unit); }
 
 nlohmann::json StatsJson(const calibrate::ErrorStats& s) {
   return {{"count", s.count},          {"median", s.median},   {"robust_sigma", s.robust_sigma},
@@ -38,6 +40,16 @@ nlohmann::json MapSnippet(const calibrate::CalibrationReport& r, const map::Map&
   if (r.detection_fitted)
     j["camera"] = {{"p_detect_near", Round(r.p_detect_near, 1e-3)},
                    {"p_detect_far", Round(r.p_detect_far, 1e-3)}};
+  // Every log with truth measures it (Calibrate throws without truth), to 3
+  // significant digits: real rates are small (MRCLAM: 0.0005 a frame) and
+  // fixed decimals would round them to zero, which a map may not state (the
+  // localizer's floor is proportional to it). A log with no false positive
+  // cannot tell its rate from zero: half of one over its frames stands in.
+  const double rate = r.false_positives > 0
+                          ? r.false_positive_rate
+                          : 0.5 / static_cast<double>(std::max(1, r.frames_with_truth));
+  const double scale = std::pow(10.0, 2 - std::floor(std::log10(rate)));  // an integer power
+  j["camera"]["false_positive_rate"] = std::round(rate * scale) / scale;
   if (r.noise_fitted)
     j["symbols"]["noise"] = {{"sigma_r0", Round(r.sigma_r0)},
                              {"sigma_r_per_m", Round(r.sigma_r_per_m)},
@@ -180,6 +192,8 @@ void PrintReportTables(const calibrate::CalibrationReport& r, const map::Map& ma
       {"p_detect_near", fitted(r.detection_fitted, r.p_detect_near), c.p_detect_near, "camera"});
   fit.rows.push_back(
       {"p_detect_far", fitted(r.detection_fitted, r.p_detect_far), c.p_detect_far, "camera"});
+  fit.rows.push_back({"false_positive_rate (per frame)", r.false_positive_rate,
+                      fitted(c.KnowsFalsePositiveRate(), c.false_positive_rate), "camera"});
   const auto& o = r.odometry;
   const std::string odo = "localizer OdometryNoise";
   fit.rows.push_back({"alpha1 (rot from rot)", fitted(r.odometry_fitted, o.alpha1), 0.2, odo});
@@ -223,8 +237,11 @@ void RegisterCalibrateCommands(CLI::App& app) {
       "sigma_r0 + sigma_r_per_m * r and sigma_omega, the detection probability of landmarks\n"
       "Map::Visible from the true pose with the fitted p_detect_near/far, false-positive and\n"
       "unknown-label rates, the odometry model's alpha1..alpha4 and gains, and a JSON\n"
-      "snippet for the map's \"camera\" and \"symbols.noise\". Several --log files are\n"
-      "pooled into one estimate (odometry steps never span two logs). docs/calibration.md.\n"
+      "snippet for the map's \"camera\" (p_detect_near/far, false_positive_rate) and\n"
+      "\"symbols.noise\". The localizer sees detections after the plausibility filter, so\n"
+      "calibrate a filtered log (semloc filter --map MAP --log LOG --out F.jsonl) for the\n"
+      "map's false_positive_rate. Several --log files are pooled into one estimate\n"
+      "(odometry steps never span two logs). docs/calibration.md.\n"
       "Exit 2 on a bad map or log, or a log without truth.");
   cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)")->required();
   cmd->add_option("--log", args->log_paths,
