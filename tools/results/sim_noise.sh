@@ -3,7 +3,8 @@
 # successes (issue 7, docs/simulator.md "Session 7")? Runs the closed loop on
 # MAP once with the simulator's defaults, once with each source switched off
 # alone, once noise-free, once each with more particles, and once each with
-# a lower outlier floor z_rand of the filter (Session 8); prints one
+# a set outlier floor z_rand of the filter (Session 8; the default is the
+# floor the map's false_positive_rate implies, or 0.05, Session 9); prints one
 # markdown row per run: success_rate, median_steps, mean_plan_ms and the
 # failure kinds of --trials-csv (sim::ClassifyFailure).
 #
@@ -59,6 +60,7 @@ no range or bearing noise|--symbol-noise-scale 0
 noise-free|--noise-free
 5000 particles|--particles 5000
 10000 particles|--particles 10000
+filter z_rand 0.05 (no map floor)|--z-rand 0.05
 filter z_rand 0.02|--z-rand 0.02
 filter z_rand 0.01|--z-rand 0.01
 filter z_rand 0.005|--z-rand 0.005
