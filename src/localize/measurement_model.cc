@@ -307,17 +307,23 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
   nd_ = symbols_.distance_symbols();
   for (double u : map.symbols.relation_upper) band_upper2_.push_back(u * u);
   sight_needed_ = true;
+  frame_floor_ = z_rand_;
   if (floor_from_map_) {
     // Header comment: lambda / classes x Z_d Z_b / (distance symbols x
-    // sectors in view); a uniform p(s) = 1 makes the Expected*Agreement
-    // sums the normalisers.
-    std::vector<double> ones(nd_, 1.0);
-    double z_d = 0;
-    for (int s = 0; s < nd_; ++s) z_d += context::ExpectedOrdinalAgreement(ones, s) / nd_;
+    // sectors in view), and Z_rel / relation symbols per other detection;
+    // a uniform p(s) = 1 makes the Expected*Agreement sums the normalisers
+    // (ordinal ones averaged over the predicted symbol).
+    auto ordinal_normaliser = [](int symbols) {
+      std::vector<double> ones(symbols, 1.0);
+      double z = 0;
+      for (int s = 0; s < symbols; ++s) z += context::ExpectedOrdinalAgreement(ones, s) / symbols;
+      return z;
+    };
     std::vector<double> ones_b(context::kBearingSectors, 1.0);
-    double z_b = context::ExpectedCircularAgreement(ones_b, 0);
-    z_rand_ =
-        std::min(1.0, class_clutter_rate_ * z_d * z_b / (nd_ * map.camera.BearingSectorsInView()));
+    const double z_b = context::ExpectedCircularAgreement(ones_b, 0);
+    z_rand_ = std::min(1.0, class_clutter_rate_ * ordinal_normaliser(nd_) * z_b /
+                                (nd_ * map.camera.BearingSectorsInView()));
+    relation_clutter_ = ordinal_normaliser(context::kRelationSymbols) / context::kRelationSymbols;
   }
   static_assert(context::kRelationSymbols <= 8, "relation symbol sets are 8-bit masks");
   for (int left = 0; left < 2; ++left)
@@ -328,6 +334,11 @@ ContextualModel::ContextualModel(const map::Map& map, MeasurementOptions options
 
 void ContextualModel::PrepareFrame() {
   size_t n = dets_.size();
+  // The clutter floor of a detection with n - 1 partners (header comment).
+  frame_floor_ =
+      floor_from_map_ && n > 1
+          ? std::min(1.0, z_rand_ * std::pow(relation_clutter_, static_cast<double>(n - 1)))
+          : z_rand_;
   slot_object_.assign(slots(), -1);
   e_dist_.assign(n * nd_, 0);
   e_bear_.assign(n, {});
@@ -461,13 +472,13 @@ double ContextualModel::DetectionLikelihood(const Pose2& pose) {
   for (size_t j = 0; j < n; ++j) {
     if (context[j] == 0) {
       // z_rand + score * object * 0, without computing eq 9.
-      weight *= z_rand_;
+      weight *= frame_floor_;
       continue;
     }
     // Object term, eq 9, once per class and pose.
     double& object = slot_object_[dets[j].slot];
     if (object < 0) object = ObjectTerm(pose, dets[j].slot);
-    weight *= z_rand_ + dets[j].score * object * std::min(context[j], 1.0);
+    weight *= frame_floor_ + dets[j].score * object * std::min(context[j], 1.0);
   }
   return weight;
 }

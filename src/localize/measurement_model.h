@@ -38,7 +38,13 @@
 //    contextual model's term is eq 10's agreement f_c, a probability over
 //    the observed symbols up to the normaliser Z = sum_s f_c(s) (Z_d for
 //    distance, averaged over the predicted symbol; Z_b for the bearing), so
-//        z_rand = lambda Z_d Z_b / (classes x distance symbols x sectors).
+//        z_rand = lambda Z_d Z_b / (classes x distance symbols x sectors);
+//    eq 10 also multiplies the term by the relation agreement with each
+//    other detection of the frame, and a false detection's relations are
+//    uniform (as the planner has them), so a frame of n matched detections
+//    multiplies each one's floor by (Z_rel / relation symbols)^(n - 1), Z_rel
+//    the relations' normaliser (z_rand() reports the floor of a frame's only
+//    detection).
 //    The metric model's term is the Gaussian of eqs 6-7 without its
 //    normaliser 2 pi sigma_r(r) sigma_omega, and clutter is uniform in range
 //    and bearing, so its floor depends on the detection's range r:
@@ -143,8 +149,9 @@ class LandmarkModel : public MeasurementModel {
   bool negative_information() const { return negative_; }
   // Where the outlier floor comes from: "option", "map" or "default".
   const char* z_rand_source() const { return z_rand_source_; }
-  // The floor of every detection; NaN when it depends on the detection
-  // (the metric model with the map's floor, see above).
+  // The floor of a detection (of a frame's only detection, for the
+  // contextual model's floor from the map); NaN when it depends on the
+  // detection's range (the metric model with the map's floor, see above).
   double z_rand() const { return z_rand_; }
 
  protected:
@@ -315,6 +322,10 @@ class ContextualModel : public LandmarkModel {
   double ObjectTerm(const Pose2& pose, int slot) const;
   context::SymbolModel symbols_;
   int nd_ = 0;  // distance symbols
+  // The outlier floor of this frame's detections: z_rand_, times
+  // relation_clutter_ per other detection when it comes from the map.
+  double frame_floor_ = kDefaultZRand;
+  double relation_clutter_ = 1;  // Z_rel / relation symbols (header comment)
   // Per matched detection: E f_c tables over the predicted symbol.
   std::vector<double> e_dist_;                                        // j * nd_ + s
   std::vector<std::array<double, context::kBearingSectors>> e_bear_;  // j

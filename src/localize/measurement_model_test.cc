@@ -397,13 +397,19 @@ double ReferenceClasses(const map::Map& m) {
   for (const map::Landmark& l : m.landmarks) classes.insert(l.cls);
   return static_cast<double>(classes.size());
 }
-double ReferenceContextualFloor(const map::Map& m, const MeasurementOptions& o) {
+// sum_s exp(-(s - p)^2) over `symbols` ordinal symbols, averaged over p.
+double ReferenceOrdinalNormaliser(int symbols) {
+  double z = 0;
+  for (int p = 0; p < symbols; ++p)
+    for (int s = 0; s < symbols; ++s) z += std::exp(-(s - p) * (s - p)) / symbols;
+  return z;
+}
+// The floor of each of a frame's `matched` detections.
+double ReferenceContextualFloor(const map::Map& m, const MeasurementOptions& o, int matched = 1) {
   if (o.z_rand) return *o.z_rand;
   if (!m.camera.KnowsFalsePositiveRate()) return 0.05;
   const int nd = static_cast<int>(m.symbols.distance.size());
-  double z_d = 0;  // sum_s exp(-(s - p)^2), averaged over p
-  for (int p = 0; p < nd; ++p)
-    for (int s = 0; s < nd; ++s) z_d += std::exp(-(s - p) * (s - p)) / nd;
+  const double z_d = ReferenceOrdinalNormaliser(nd);
   double z_b = 0;  // the circular sum over the 8 sectors
   for (int k = 0; k < 8; ++k) {
     int d = std::min(k, 8 - k);
@@ -411,8 +417,11 @@ double ReferenceContextualFloor(const map::Map& m, const MeasurementOptions& o) 
   }
   int sectors = 0;  // sectors whose pi/4 span meets [-fov/2, fov/2]
   for (int k = -3; k <= 4; ++k)
-    if (std::abs(k) * std::numbers::pi / 4 - std::numbers::pi / 8 <= m.camera.fov / 2) ++sectors;
-  return m.camera.false_positive_rate / ReferenceClasses(m) * z_d * z_b / (nd * sectors);
+    if (std::abs(k) * std::numbers::pi / 4 - std::numbers::pi / 8 < m.camera.fov / 2) ++sectors;
+  const double single = std::min(
+      1.0, m.camera.false_positive_rate / ReferenceClasses(m) * z_d * z_b / (nd * sectors));
+  // Uniform relations (6 symbols) to each of the other detections.
+  return std::min(1.0, single * std::pow(ReferenceOrdinalNormaliser(6) / 6, matched - 1));
 }
 double ReferenceMetricFloor(const map::Map& m, const MeasurementOptions& o, double range) {
   if (o.z_rand) return *o.z_rand;
@@ -420,7 +429,7 @@ double ReferenceMetricFloor(const map::Map& m, const MeasurementOptions& o, doub
   double sigma_r = m.symbols.sigma_r0 + m.symbols.sigma_r_per_m * range;
   double clutter_density = m.camera.false_positive_rate / ReferenceClasses(m) /
                            ((m.camera.max_range - m.camera.min_range) * m.camera.fov);
-  return clutter_density * 2 * std::numbers::pi * sigma_r * m.symbols.sigma_omega;
+  return std::min(1.0, clutter_density * 2 * std::numbers::pi * sigma_r * m.symbols.sigma_omega);
 }
 
 LikelihoodTerms ReferenceContextual(const map::Map& m, const std::vector<log::Detection>& frame,
@@ -468,7 +477,8 @@ LikelihoodTerms ReferenceContextual(const map::Map& m, const std::vector<log::De
       context += term;
     }
     double object = visible ? 1.0 : std::exp(-1.0);
-    t.detections *= ReferenceContextualFloor(m, o) + d.score * object * std::min(context, 1.0);
+    t.detections *= ReferenceContextualFloor(m, o, static_cast<int>(dets.size())) +
+                    d.score * object * std::min(context, 1.0);
   }
   return t;
 }
@@ -544,8 +554,9 @@ int CompareWithReference(const map::Map& m, int frames, uint64_t seed,
         EXPECT_NEAR(got.negative, want.negative, 1e-12 * want.negative) << name << " frame " << f;
         EXPECT_EQ(model.Likelihood(pose), got.detections * got.negative) << name;
         // The frame's last detection is unmatched: the floor is z_rand^matched.
+        const int matched = static_cast<int>(dets.size()) - 1;  // the last is unmatched
         if (is_contextual &&
-            want.detections > 2 * std::pow(ReferenceContextualFloor(m, o), dets.size() - 1))
+            want.detections > 2 * std::pow(ReferenceContextualFloor(m, o, matched), matched))
           ++informative;
       }
     }
@@ -574,6 +585,16 @@ TEST(ReferenceComparisonTest, ModelsEqualTheEquationsWithTheFloorTheCameraImplie
   }
   map::Map mrclam = map::LoadMap(semloc::testing::SourcePath("data/maps/mrclam.json"));
   EXPECT_GT(CompareWithReference(CameraKnowsFalsePositiveRate(mrclam, 0.1), 8, 7), 200);
+}
+
+TEST(OutlierFloorTest, PaperCorridorsCameraGivesTheDocumentedFloor) {
+  // docs/localizer.md: lambda 0.048, 5 classes, 3 distance symbols, 3 sectors.
+  map::Map m = map::LoadMap(semloc::testing::SourcePath("data/maps/paper_corridor.json"));
+  OutlierFloor floor = DescribeOutlierFloor("contextual", m, {});
+  EXPECT_STREQ(floor.source, "map");
+  EXPECT_NEAR(floor.z_rand, 0.00284, 0.000005);
+  // A rate so high that clutter explains anything: the floor stops at 1.
+  EXPECT_EQ(DescribeOutlierFloor("contextual", CameraKnowsFalsePositiveRate(m, 50), {}).z_rand, 1);
 }
 
 TEST(OutlierFloorTest, TheOptionOverridesTheCameraWhoseRateOverridesTheDefault) {

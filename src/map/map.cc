@@ -155,7 +155,7 @@ int Camera::BearingSectorsInView() const {
   int sectors = 0;
   for (int k = 0; k < 8; ++k) {
     double centre = std::abs(NormalizeAngle(k * std::numbers::pi / 4));
-    if (centre - std::numbers::pi / 8 <= fov / 2) ++sectors;
+    if (centre - std::numbers::pi / 8 < fov / 2) ++sectors;  // touching is not overlapping
   }
   return std::max(1, sectors);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <random>
 
@@ -22,6 +23,18 @@ Map Small() { return ParseMap(SmallMapJson().dump(), "small.json"); }
 Map Unindexed(Map m) {
   m.index.reset();
   return m;
+}
+
+TEST(MapGeometryTest, BearingSectorsInViewAreThoseTheFieldOfViewOverlaps) {
+  Camera c;
+  c.fov = 60 * std::numbers::pi / 180;  // front and the two sectors at +-45 degrees
+  EXPECT_EQ(c.BearingSectorsInView(), 3);
+  c.fov = std::numbers::pi / 4;  // exactly front's span: its neighbours only touch it
+  EXPECT_EQ(c.BearingSectorsInView(), 1);
+  c.fov = std::numbers::pi / 4 + 1e-6;
+  EXPECT_EQ(c.BearingSectorsInView(), 3);
+  c.fov = 2 * std::numbers::pi;
+  EXPECT_EQ(c.BearingSectorsInView(), 8);
 }
 
 TEST(MapGeometryTest, LineOfSightThroughAndAroundWalls) {

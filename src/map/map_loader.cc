@@ -173,6 +173,10 @@ Camera ReadCamera(const Reader& r, const json& j, const std::string& path) {
     // zero the weight of the true pose (the localizer's floor is
     // proportional to it).
     c.false_positive_rate = o.Positive("false_positive_rate", 0.0);
+  // The planner's p(nothing false) = exp(-rate) must not underflow; 100 a
+  // frame is the service's bound on its false_positives too.
+  if (c.false_positive_rate > 100)
+    r.Fail(o.Path("false_positive_rate"), "must be at most 100 a frame");
   if (o.Has("intrinsics")) {
     Obj in(r, o.Get("intrinsics"), o.Path("intrinsics"), {"fx", "fy", "cx", "cy"});
     c.fx = in.Positive("fx", c.fx);

@@ -269,6 +269,8 @@ TEST(MapLoaderTest, FalsePositiveRateIsOptionalAndPositive) {
   doc["camera"] = {{"false_positive_rate", 0.25}};
   EXPECT_TRUE(ParseMap(doc.dump(), "m.json").camera.KnowsFalsePositiveRate());
   EXPECT_DOUBLE_EQ(ParseMap(doc.dump(), "m.json").camera.false_positive_rate, 0.25);
+  doc["camera"]["false_positive_rate"] = 101;
+  EXPECT_EQ(ErrorOf(doc), "bad.json: $.camera.false_positive_rate: must be at most 100 a frame");
   doc["camera"]["false_positive_rate"] = 0;
   EXPECT_EQ(ErrorOf(doc), "bad.json: $.camera.false_positive_rate: must be positive, got 0");
 }

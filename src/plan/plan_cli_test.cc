@@ -30,6 +30,30 @@ std::string TwoModeBelief() {
   return nlohmann::json{{"map", "paper_corridor"}, {"t", 0.0}, {"particles", particles}}.dump();
 }
 
+// The sensor line names the false-positive rate and its source: the map's
+// camera (paper_corridor.json states 0.048), else --false-positives; the
+// ranking follows it.
+TEST(PlanCliTest, FalsePositiveRateComesFromTheMapUnlessGiven) {
+  const std::string dir = MakeTempDir("plan_cli_fp");
+  WriteFile(dir + "/belief.json", TwoModeBelief());
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto from_map = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json"});
+  ASSERT_EQ(from_map.exit_code, 0) << from_map.err;
+  EXPECT_NE(from_map.out.find("false positives 0.048 a frame (map)"), std::string::npos)
+      << from_map.out;
+  auto set = RunSemloc(
+      {"plan", "--map", map, "--belief", dir + "/belief.json", "--false-positives", "0.5"});
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  EXPECT_NE(set.out.find("false positives 0.5 a frame (set)"), std::string::npos) << set.out;
+  auto json_of = [&](const char* rate) {
+    auto r = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json", "--format", "json",
+                        "--false-positives", rate});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out)[0]["expected_entropy"].get<double>();
+  };
+  EXPECT_NE(json_of("0.048"), json_of("0.5"));
+}
+
 TEST(PlanCliTest, PrintsEveryActionBestFirst) {
   const std::string dir = MakeTempDir("plan_cli");
   WriteFile(dir + "/belief.json", TwoModeBelief());

@@ -382,10 +382,10 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
     // Eq 17 as the planner defines it (planner.h): the gain may be negative
     // on a map without p_detect, where an empty frame leaves the belief as it
     // is instead of updating it.
-    EXPECT_NEAR(actions[i]["information_gain"].get<double>(),
-                actions[i]["moved_entropy"].get<double>() -
-                    actions[i]["expected_entropy"].get<double>(),
-                1e-9);
+    EXPECT_NEAR(
+        actions[i]["information_gain"].get<double>(),
+        actions[i]["moved_entropy"].get<double>() - actions[i]["expected_entropy"].get<double>(),
+        1e-9);
     EXPECT_GE(actions[i]["expected_entropy"].get<double>(), 0);
     if (i > 0) {
       EXPECT_GE(actions[i - 1]["utility"], actions[i]["utility"]) << i;
@@ -406,6 +406,20 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
     EXPECT_EQ(actions[i]["outcomes"], rows[i]["outcomes"]) << i;
     EXPECT_EQ(actions[i]["likely_observation"], rows[i]["likely_observation"]) << i;
   }
+
+  // false_positives absent: the map camera's rate, and mrclam.json states
+  // none, so the default 0.05; given, it replaces it.
+  json same = Json(Post("/plan", R"j({"false_positives": 0.05})j", {}));
+  json more = Json(Post("/plan", R"j({"false_positives": 2})j", {}));
+  ASSERT_EQ(same["actions"].size(), actions.size());
+  for (size_t i = 0; i < actions.size(); ++i)
+    EXPECT_EQ(same["actions"][i]["expected_entropy"], actions[i]["expected_entropy"]) << i;
+  bool changed = false;
+  for (const json& a : more["actions"])
+    for (const json& b : actions)
+      if (a["action"] == b["action"] && a["expected_entropy"] != b["expected_entropy"])
+        changed = true;
+  EXPECT_TRUE(changed);
 
   // Options: K = 1 leaves one forward action; `actions` keeps the ranks of
   // the full ranking; `limit` cuts the list.
