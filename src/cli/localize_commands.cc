@@ -406,11 +406,7 @@ void RegisterLocalize(CLI::App& app) {
       ->check(CLI::IsMember({"global", "truth"}));
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
       ->capture_default_str();
-  cmd->add_option("--z-rand", args->z_rand,
-                  "outlier floor of each detection's likelihood, as AMCL's z_rand (both models; "
-                  "default: derived from the map camera's false_positive_rate when the map "
-                  "gives it, else 0.05; docs/localizer.md)")
-      ->check(FinitePositiveAtMost(1.0));
+  AddZRandOption(cmd, &args->z_rand);
   cmd->add_option("--rules", args->rules_dir,
                   "rules folder of the plausibility filter (default: the bundled rules/)");
   cmd->add_flag("--no-filter", args->no_filter,

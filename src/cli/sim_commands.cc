@@ -305,6 +305,7 @@ void RegisterCalibrate(CLI::App* sim) {
                 "the planner's posteriors are the filter's contextual update (eq 18)");
   cmd->add_flag("--no-filter", args->sim.no_filter, "skip the plausibility filter");
   cmd->add_flag("--noise-free", args->sim.noise_free, "exact motion and detections");
+  AddZRandOption(cmd, &args->sim.z_rand);
   cmd->add_option("--rules", args->sim.rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_flag("--json", args->sim.json, "print JSON (same as --format json)");
   AddFormatOption(cmd, &args->sim.format);
@@ -317,6 +318,7 @@ struct SceneArgs {
   double filter_noise = -1;  // < 0: not given
   uint64_t seed = 1;
   bool no_negative = false;
+  std::optional<double> z_rand;  // unset: the map's floor, else 0.05
 };
 
 void RegisterScene(CLI::App* sim) {
@@ -347,6 +349,7 @@ void RegisterScene(CLI::App* sim) {
       ->check(FiniteRange(0.0, 10.0));
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks");
+  AddZRandOption(cmd, &args->z_rand);
   cmd->callback([args] {
     map::Map map = map::LoadMap(args->map_path);
     sim::PaperSceneOptions o;
@@ -359,6 +362,7 @@ void RegisterScene(CLI::App* sim) {
     o.rules_dir = args->rules_dir;
     o.out_dir = args->out_dir;
     o.measurement.negative_information = !args->no_negative;
+    o.measurement.z_rand = args->z_rand;
     o.planner.lookahead = args->lookahead;
     if (args->filter_noise >= 0) {
       const double f = args->filter_noise;
@@ -472,11 +476,7 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks, even "
                 "when the map knows p_detect (for comparisons)");
-  cmd->add_option("--z-rand", args->z_rand,
-                  "the filter's outlier floor of each detection's likelihood (as AMCL's z_rand; "
-                  "default: derived from the map camera's false_positive_rate when the map "
-                  "gives it, else 0.05; docs/localizer.md)")
-      ->check(FinitePositiveAtMost(1.0));
+  AddZRandOption(cmd, &args->z_rand);
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");

@@ -55,4 +55,13 @@ CLI::Validator FinitePositiveAtMost(double max) {
       "FLOAT in (0 - " + CellText(max) + "]");
 }
 
+CLI::Option* AddZRandOption(CLI::App* cmd, std::optional<double>* z_rand) {
+  return cmd
+      ->add_option("--z-rand", *z_rand,
+                   "the filter's outlier floor of each detection's likelihood, as AMCL's z_rand "
+                   "(both models; default: derived from the map camera's false_positive_rate "
+                   "when the map gives it, else 0.05; docs/localizer.md)")
+      ->check(FinitePositiveAtMost(1.0));
+}
+
 }  // namespace semloc::cli

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 
 namespace semloc::cli {
 
@@ -19,5 +20,10 @@ CLI::Validator FiniteNonNegative();
 CLI::Validator FinitePositive();
 // A finite number in (0, max].
 CLI::Validator FinitePositiveAtMost(double max);
+
+// --z-rand, the measurement models' outlier floor, in (0, 1]; unset leaves
+// the floor to the map's camera (localize/measurement_model.h). One help
+// text and one check for every command that runs the filter.
+CLI::Option* AddZRandOption(CLI::App* cmd, std::optional<double>* z_rand);
 
 }  // namespace semloc::cli

@@ -61,6 +61,12 @@ TEST(SimCliTest, SceneWritesBothPictures) {
   EXPECT_TRUE(j.contains("modes_before"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig5_belief.png"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig6_belief.png"));
+  // --z-rand replaces the floor the map's camera implies: another belief.
+  testing::ProcessResult set =
+      RunSemloc({"sim", "scene", "--map", SourcePath("data/maps/paper_corridor.json"), "--out-dir",
+                 dir, "--particles", "1000", "--z-rand", "0.05"});
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  EXPECT_NE(nlohmann::json::parse(set.out)["entropy_before"], j["entropy_before"]);
 }
 
 TEST(SimCliTest, BadInputExitsWithTwo) {
@@ -96,6 +102,11 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--beliefs"), std::string::npos) << r.err;
   EXPECT_EQ(RunSemloc({"sim", "calibrate", "--map", "/nonexistent.json"}).exit_code, 2);
+  for (const char* command : {"scene", "calibrate"}) {
+    testing::ProcessResult z = RunSemloc({"sim", command, "--map", map, "--z-rand", "0"});
+    EXPECT_EQ(z.exit_code, 2) << command;
+    EXPECT_NE(z.err.find("--z-rand"), std::string::npos) << z.err;
+  }
 }
 
 // The simulated robot's noise is set from the command line and echoed in the
@@ -248,6 +259,13 @@ TEST(SimCliTest, CalibratePrintsExpectedAndRealisedGains) {
     EXPECT_TRUE(j["turn"].contains(key)) << key;
     EXPECT_TRUE(j["rows"][0].contains(key)) << key;
   }
+  // --z-rand reaches the filter whose realised gains are measured.
+  testing::ProcessResult set = RunSemloc(
+      {"sim", "calibrate", "--map", SourcePath("data/maps/paper_corridor.json"), "--beliefs", "1",
+       "--draws", "2", "--particles", "200", "--json", "--z-rand", "0.5"});
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  EXPECT_NE(nlohmann::json::parse(set.out)["turn"]["realised_filter"],
+            j["turn"]["realised_filter"]);
 }
 
 }  // namespace
