@@ -27,10 +27,6 @@ struct PlanArgs {
   std::string map_path, belief_path, rules_dir;
   plan::PlannerOptions options;
   double bin_theta_degrees = 10.0;
-  double p_detect = plan::kDefaultPDetect;
-  bool p_detect_given = false;  // --p-detect overrides the map's camera
-  double false_positives = plan::kDefaultFalsePositiveRate;
-  bool false_positives_given = false;  // --false-positives overrides the map's camera
   // The filter's odometry noise the particles move with (plan/planner.h
   // "Motion noise"): alpha1..4 all this value; default the localizer's.
   double odometry_noise = localize::OdometryNoise{}.alpha1;
@@ -41,8 +37,6 @@ struct PlanArgs {
 
 void RunPlan(PlanArgs a) {
   a.options.bin_theta = a.bin_theta_degrees * std::numbers::pi / 180;
-  if (a.p_detect_given) a.options.confusion.p_detect = a.p_detect;
-  if (a.false_positives_given) a.options.confusion.p_false_positive = a.false_positives;
   if (a.filter_posterior) a.options.filter_posterior = localize::MeasurementOptions{};
   if (!a.noise_free_moves) {
     const double n = a.odometry_noise;
@@ -118,21 +112,21 @@ void RegisterPlanCommands(CLI::App& app) {
   cmd->add_option("--alpha", args->options.alpha, "weight of the information gain (eq 20)")
       ->check(FiniteNonNegative())
       ->capture_default_str();
-  CLI::Option* p_detect = cmd->add_option(
-      "--p-detect", args->p_detect,
-      "sensor model: probability that a visible landmark is detected, for every distance\n"
-      "(default: the map camera's p_detect_near/far at each distance symbol's reference\n"
-      "distance when the map gives them, else 0.9)");
-  p_detect->check(FiniteRange(0.0, 1.0));
+  // --p-detect and --false-positives fill the sensor model's optionals
+  // directly: unset, the model takes them from the map's camera.
+  cmd->add_option("--p-detect", args->options.confusion.p_detect,
+                  "sensor model: probability that a visible landmark is detected, for every "
+                  "distance\n(default: the map camera's p_detect_near/far at each distance "
+                  "symbol's reference\ndistance when the map gives them, else 0.9)")
+      ->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--p-symbol", args->options.confusion.p_symbol_correct,
                   "sensor model: probability that a distance/bearing/relation symbol is right")
       ->check(FiniteRange(0.0, 1.0))
       ->capture_default_str();
-  CLI::Option* false_positives = cmd->add_option(
-      "--false-positives", args->false_positives,
-      "sensor model: expected false detections per frame (default: the map camera's\n"
-      "false_positive_rate when the map gives it, else 0.05)");
-  false_positives->check(FiniteNonNegative());
+  cmd->add_option("--false-positives", args->options.confusion.p_false_positive,
+                  "sensor model: expected false detections per frame (default: the map "
+                  "camera's\nfalse_positive_rate when the map gives it, else 0.05)")
+      ->check(FiniteNonNegative());
   cmd->add_option("--bin-xy", args->options.bin_xy, "entropy histogram cell, metres (eq 15)")
       ->check(FinitePositive())
       ->capture_default_str();
@@ -151,11 +145,7 @@ void RegisterPlanCommands(CLI::App& app) {
                 "each predicted view's posterior is the localizer's contextual update (eq 18\n"
                 "with the measurement model's terms), not the sensor model's Bayes update");
   AddFormatOption(cmd, &args->format);
-  cmd->callback([args, p_detect, false_positives] {
-    args->p_detect_given = p_detect->count() > 0;
-    args->false_positives_given = false_positives->count() > 0;
-    RunPlan(*args);
-  });
+  cmd->callback([args] { RunPlan(*args); });
 }
 
 }  // namespace semloc::cli

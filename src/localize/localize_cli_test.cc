@@ -79,10 +79,11 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
   std::string dir = MakeTempDir("loc_cli_zrand");
   std::string log = WriteSyntheticLog(dir);
   const std::string map = SourcePath("data/maps/mrclam.json");
-  auto run = [&](const std::vector<std::string>& extra, const std::string& name) {
+  auto run_on = [&](const std::string& map_path, const std::vector<std::string>& extra,
+                    const std::string& name) {
     std::vector<std::string> args = {"localize",
                                      "--map",
-                                     map,
+                                     map_path,
                                      "--log",
                                      log,
                                      "--particles",
@@ -95,6 +96,9 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
     auto r = RunSemloc(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return nlohmann::json::parse(r.out);
+  };
+  auto run = [&](const std::vector<std::string>& extra, const std::string& name) {
+    return run_on(map, extra, name);
   };
   nlohmann::json plain = run({}, "plain"), flat = run({"--z-rand", "0.5"}, "flat");
   EXPECT_DOUBLE_EQ(plain["z_rand"].get<double>(), 0.05);
@@ -109,32 +113,15 @@ TEST(LocalizeCliTest, ZRandReachesTheModelAndIsEchoed) {
   m["camera"]["false_positive_rate"] = 0.01;
   const std::string stated = dir + "/stated_map.json";
   WriteFile(stated, m.dump());
-  auto run_on = [&](const std::string& map_path, const std::vector<std::string>& extra) {
-    std::vector<std::string> args = {"localize",
-                                     "--map",
-                                     map_path,
-                                     "--log",
-                                     log,
-                                     "--particles",
-                                     "300",
-                                     "--out",
-                                     dir + "/stated.json",
-                                     "--trajectory",
-                                     dir + "/stated.csv"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    auto r = RunSemloc(args);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    return nlohmann::json::parse(r.out);
-  };
-  nlohmann::json derived = run_on(stated, {});
+  nlohmann::json derived = run_on(stated, {}, "stated");
   EXPECT_EQ(derived["z_rand_source"], "map");
   EXPECT_GT(derived["z_rand"].get<double>(), 0);
   EXPECT_LT(derived["z_rand"].get<double>(), 0.01);  // lambda / classes x Z_d Z_b / cells
   EXPECT_NE(ReadFile(dir + "/stated.csv"), ReadFile(dir + "/plain.csv"));
-  nlohmann::json metric = run_on(stated, {"--model", "metric"});
+  nlohmann::json metric = run_on(stated, {"--model", "metric"}, "stated");
   EXPECT_TRUE(metric["z_rand"].is_null()) << metric.dump();
   EXPECT_EQ(metric["z_rand_source"], "map");
-  EXPECT_EQ(run_on(stated, {"--z-rand", "0.5"})["z_rand_source"], "option");
+  EXPECT_EQ(run_on(stated, {"--z-rand", "0.5"}, "stated")["z_rand_source"], "option");
   for (const char* bad : {"0", "1.5", "nan", "-0.1"}) {
     auto r = RunSemloc(
         {"localize", "--map", map, "--log", log, "--out", dir + "/x.json", "--z-rand", bad});

@@ -41,7 +41,6 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
     if (!(*options_.z_rand > 0 && *options_.z_rand <= 1))
       ThrowInput("measurement model: z_rand must lie in (0, 1]");
     z_rand_ = *options_.z_rand;
-    z_rand_source_ = "option";
   }
   if (!(options_.cache_cell > 0)) ThrowInput("measurement model: cache cell must be positive");
   if (!(options_.miss_floor > 0 && options_.miss_floor <= 1))
@@ -53,8 +52,7 @@ LandmarkModel::LandmarkModel(const map::Map& map, MeasurementOptions options)
   }
   slot_of_class_.assign(class_of_.size(), -1);
   if (!options_.z_rand && map.camera.KnowsFalsePositiveRate()) {
-    z_rand_source_ = "map";  // the model's constructor sets z_rand_
-    floor_from_map_ = true;
+    floor_from_map_ = true;  // the model's constructor sets z_rand_
     class_clutter_rate_ =
         map.camera.false_positive_rate / static_cast<double>(std::max<size_t>(1, class_of_.size()));
   }
@@ -489,21 +487,23 @@ MetricModel::MetricModel(const map::Map& map, MeasurementOptions options)
     : LandmarkModel(map, options) {
   context::SymbolModel check(map.symbols);  // validates the noise definitions
   inv_sigma_w_ = 1.0 / map.symbols.sigma_omega;
-  if (floor_from_map_) z_rand_ = std::nan("");  // per detection
+  if (floor_from_map_) {
+    z_rand_ = std::nan("");  // per detection
+    // Header comment: clutter density lambda / (classes x range span x fov)
+    // in the units of the unnormalised Gaussian, per metre of sigma_r.
+    const map::Camera& c = map.camera;
+    clutter_per_sigma_r_ = class_clutter_rate_ * 2 * std::numbers::pi * map.symbols.sigma_omega /
+                           ((c.max_range - c.min_range) * std::min(c.fov, 2 * std::numbers::pi));
+  }
 }
 
 void MetricModel::PrepareFrame() {
   inv_sigma_r_.clear();
   floor_.clear();
-  // Header comment: clutter density lambda / (classes x range span x fov)
-  // in the units of the unnormalised Gaussian.
-  const map::Camera& c = map_.camera;
-  const double clutter = class_clutter_rate_ * 2 * std::numbers::pi * map_.symbols.sigma_omega /
-                         ((c.max_range - c.min_range) * std::min(c.fov, 2 * std::numbers::pi));
   for (const MatchedDetection& d : dets_) {
     const double sigma_r = map_.symbols.sigma_r0 + map_.symbols.sigma_r_per_m * d.range;
     inv_sigma_r_.push_back(1.0 / sigma_r);
-    floor_.push_back(floor_from_map_ ? std::min(1.0, clutter * sigma_r) : z_rand_);
+    floor_.push_back(floor_from_map_ ? std::min(1.0, clutter_per_sigma_r_ * sigma_r) : z_rand_);
   }
 }
 

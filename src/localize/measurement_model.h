@@ -148,7 +148,9 @@ class LandmarkModel : public MeasurementModel {
   // p_detect and the options allow it).
   bool negative_information() const { return negative_; }
   // Where the outlier floor comes from: "option", "map" or "default".
-  const char* z_rand_source() const { return z_rand_source_; }
+  const char* z_rand_source() const {
+    return options_.z_rand ? "option" : floor_from_map_ ? "map" : "default";
+  }
   // The floor of a detection (of a frame's only detection, for the
   // contextual model's floor from the map); NaN when it depends on the
   // detection's range (the metric model with the map's floor, see above).
@@ -205,10 +207,9 @@ class LandmarkModel : public MeasurementModel {
   int unreported_end_ = 0;             // end of the unreported candidates
   bool negative_ = false;
   // The outlier floor (options, else default; a model deriving it from the
-  // map's false_positive_rate sets it in its constructor) and its source.
+  // map's false_positive_rate sets it in its constructor).
   double z_rand_ = kDefaultZRand;
-  const char* z_rand_source_ = "default";
-  bool floor_from_map_ = false;  // z_rand_source_ is "map"
+  bool floor_from_map_ = false;  // no option, and the map states its rate
   // The map camera's false_positive_rate divided by the classes of the map:
   // the clutter rate of one class, when the floor comes from the map.
   double class_clutter_rate_ = 0;
@@ -377,7 +378,8 @@ class MetricModel : public LandmarkModel {
   void PrepareFrame() override;
   double DetectionLikelihood(const Pose2& pose) override;
   std::vector<double> inv_sigma_r_;
-  std::vector<double> floor_;  // per matched detection: its outlier floor
+  std::vector<double> floor_;       // per matched detection: its outlier floor
+  double clutter_per_sigma_r_ = 0;  // floor_ = this x sigma_r(r) with the map's floor
   double inv_sigma_w_ = 0;
   // Per-pose scratch: range and bearing of each candidate.
   std::vector<double> range_, bearing_;
