@@ -190,6 +190,11 @@ TEST(PlanCliTest, BadInputExitsTwoWithTheFieldPath) {
   EXPECT_EQ(r.exit_code, 2);
   r = RunSemloc({"plan", "--map", map, "--belief", dir + "/good.json", "--p-detect", "2"});
   EXPECT_EQ(r.exit_code, 2);
+  for (const char* bad : {"-1", "nan"}) {
+    r = RunSemloc({"plan", "--map", map, "--belief", dir + "/good.json", "--false-positives", bad});
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--false-positives"), std::string::npos) << r.err;
+  }
   r = RunSemloc({"plan", "--map", map, "--belief", dir + "/missing.json"});
   EXPECT_EQ(r.exit_code, 2);
 }
