@@ -331,6 +331,31 @@ std::optional<double> Map::FreeReach(Vec2 p, const Vec2* dir) const {
   return reach;
 }
 
+std::optional<double> Map::CorridorAxis(Vec2 p, double heading, double tolerance) const {
+  std::optional<double> best;
+  double best_off = tolerance;
+  auto consider = [&](Vec2 a, Vec2 b, double half) {
+    double reach = 0;
+    if ((b - a).Norm() == 0 || !CorridorReach(p, a, b, half, nullptr, &reach)) return;
+    const double along = std::atan2(b.y - a.y, b.x - a.x);
+    for (double axis : {along, NormalizeAngle(along + std::numbers::pi)}) {
+      const double off = std::abs(AngleDiff(axis, heading));
+      if (off <= best_off) {
+        best_off = off;
+        best = NormalizeAngle(axis);
+      }
+    }
+  };
+  if (!index || !index->Covers(*this)) {
+    for (const Edge& e : edges) consider(NodePos(*this, e.from), NodePos(*this, e.to), e.width / 2);
+  } else {
+    const std::vector<MapIndex::CorridorSegment>& segments = index->corridor_segments();
+    for (int i : index->corridors().At(p))
+      consider(segments[i].a, segments[i].b, segments[i].half_width);
+  }
+  return best;
+}
+
 Vec2 Map::SampleFreeSpace(std::mt19937_64& rng) const {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   if (edges.empty()) {

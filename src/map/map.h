@@ -152,6 +152,12 @@ struct Map {
   // (the planner's forward moves skip the samples within the reach).
   std::optional<double> FreeReach(Vec2 p, const Vec2* dir = nullptr) const;
   static constexpr double kReachMargin = 1e-9;  // metres
+  // The direction (radians, (-pi, pi]) along an edge corridor holding p,
+  // either way along the edge, that is nearest to `heading`, when it is
+  // within `tolerance` of it; nullopt when p is in no corridor, no corridor's
+  // axis is that close, or the map has no edges. A robot told to move
+  // forward in a corridor drives along it (plan/actions.h, corridor mode).
+  std::optional<double> CorridorAxis(Vec2 p, double heading, double tolerance) const;
   // A point drawn from the free space: an edge chosen with probability
   // proportional to its corridor area (length x width), then a uniform point
   // of its rectangle; uniform in the bounds when there are no edges. Points

@@ -67,6 +67,33 @@ TEST(MapGeometryTest, FreeSpaceIsTheCorridors) {
   EXPECT_FALSE(no_edges.InFreeSpace({11, 4}));
 }
 
+// The corridor axis nearest the heading, either way along the edge, within
+// the tolerance; at a junction the axis of whichever corridor fits best.
+TEST(MapGeometryTest, CorridorAxisIsTheEdgeDirectionNearestTheHeading) {
+  constexpr double kPi = std::numbers::pi, kTol = kPi / 4;
+  for (const Map& m : {Small(), Unindexed(Small())}) {  // one edge (1,1)-(9,1), width 1.5
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1.5}, 0.3, kTol), 0.0);
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1.5}, -0.7, kTol), 0.0);
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1.5}, 2.9, kTol), kPi);
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1.5}, -2.9, kTol), kPi);
+    EXPECT_FALSE(m.CorridorAxis({5, 1.5}, kPi / 2, kTol));  // across the corridor
+    EXPECT_FALSE(m.CorridorAxis({5, 1.5}, 0.3, 0.2));       // further off than allowed
+    EXPECT_FALSE(m.CorridorAxis({5, 4}, 0.0, kTol));        // outside every corridor
+  }
+  Map ell = Small();  // add a corridor north from n2: (9,1)-(9,5)
+  ell.nodes.push_back({"n3", 9, 5});
+  ell.edges.push_back({1, 2, 1.5});
+  ell.BuildIndex();
+  EXPECT_DOUBLE_EQ(*ell.CorridorAxis({9, 1.2}, 1.2, kTol), kPi / 2);  // the junction
+  EXPECT_DOUBLE_EQ(*ell.CorridorAxis({9, 1.2}, 0.4, kTol), 0.0);
+  EXPECT_DOUBLE_EQ(*ell.CorridorAxis({9, 3}, -1.2, kTol), -kPi / 2);
+  EXPECT_FALSE(ell.CorridorAxis({9, 3}, 0.0, kTol));  // only the north corridor holds it
+  Map no_edges = Small();
+  no_edges.edges.clear();
+  no_edges.BuildIndex();
+  EXPECT_FALSE(no_edges.CorridorAxis({5, 1}, 0.0, kTol));
+}
+
 TEST(MapGeometryTest, FreeSpaceIncludesTheCorridorsBoundary) {
   // Points exactly half a width from an edge are inside, just beyond it
   // outside, also where that distance is along the edge (beyond its ends)
