@@ -81,6 +81,10 @@ void RunPlan(PlanArgs a) {
               << (c.EmptyObservationInforms() ? "is evidence (negative information)"
                                               : "leaves the belief unchanged")
               << "\n";
+    std::cout << "actions: forward 1.." << a.options.actions.max_forward_steps << " x "
+              << map.step_length << " m "
+              << (a.options.actions.along_corridor ? "along the corridor" : "straight")
+              << " (--forward-mode), 7 turns\n";
   }
   PrintTable(t, a.format, std::cout);
 }
@@ -109,6 +113,7 @@ void RegisterPlanCommands(CLI::App& app) {
   cmd->add_option("--turn-cost", args->options.actions.turn_cost, "cost of a turn")
       ->check(FiniteNonNegative())
       ->capture_default_str();
+  AddForwardModeOption(cmd, &args->options.actions.along_corridor);
   cmd->add_option("--alpha", args->options.alpha, "weight of the information gain (eq 20)")
       ->check(FiniteNonNegative())
       ->capture_default_str();

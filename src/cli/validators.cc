@@ -64,4 +64,16 @@ CLI::Option* AddZRandOption(CLI::App* cmd, std::optional<double>* z_rand) {
       ->check(FinitePositiveAtMost(1.0));
 }
 
+CLI::Option* AddForwardModeOption(CLI::App* cmd, bool* along_corridor) {
+  return cmd
+      ->add_option_function<std::string>(
+          "--forward-mode",
+          [along_corridor](const std::string& mode) { *along_corridor = mode == "corridor"; },
+          "how forward_k drives: straight along the heading, or corridor: first turn "
+          "onto the axis of the map's edge corridor nearest the heading (within 45 "
+          "degrees), then drive (plan/actions.h)")
+      ->check(CLI::IsMember({"straight", "corridor"}))
+      ->default_str(*along_corridor ? "corridor" : "straight");
+}
+
 }  // namespace semloc::cli

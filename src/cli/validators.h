@@ -26,4 +26,9 @@ CLI::Validator FinitePositiveAtMost(double max);
 // text and one check for every command that runs the filter.
 CLI::Option* AddZRandOption(CLI::App* cmd, std::optional<double>* z_rand);
 
+// --forward-mode straight|corridor: how a forward action drives
+// (plan::ActionOptions::along_corridor, plan/actions.h). One help text for
+// every command that moves or predicts with the planner's actions.
+CLI::Option* AddForwardModeOption(CLI::App* cmd, bool* along_corridor);
+
 }  // namespace semloc::cli

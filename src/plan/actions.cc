@@ -27,6 +27,7 @@ std::vector<Action> MakeActions(const map::Map& map, const ActionOptions& option
     a.steps = k;
     a.cost = options.forward_cost * k;
     a.name = "forward_" + std::to_string(k);
+    a.along_corridor = options.along_corridor;
     actions.push_back(a);
   }
   for (int s = 1; s < 8; ++s) {
@@ -55,10 +56,16 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
   }
 }
 
-void ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
-                 std::vector<ActionOutcome>& out) {
-  out.assign(static_cast<size_t>(std::max(max_steps, 0)), ActionOutcome{pose, true});
-  if (max_steps < 1 || !map.InFreeSpace(pose.position())) return;
+double ForwardHeading(const map::Map& map, const Pose2& pose, bool along_corridor) {
+  if (!along_corridor) return pose.theta;
+  return map.CorridorAxis(pose.position(), pose.theta, kCorridorTolerance).value_or(pose.theta);
+}
+
+void ForwardWalk(const map::Map& map, const Pose2& start_pose, int max_steps,
+                 std::vector<ActionOutcome>& out, bool along_corridor) {
+  out.assign(static_cast<size_t>(std::max(max_steps, 0)), ActionOutcome{start_pose, true});
+  if (max_steps < 1 || !map.InFreeSpace(start_pose.position())) return;
+  const Pose2 pose{start_pose.x, start_pose.y, ForwardHeading(map, start_pose, along_corridor)};
   std::vector<double> samples;
   std::vector<int> step_end;
   ForwardSamples(map.step_length, max_steps, samples, step_end);
@@ -80,9 +87,10 @@ void ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
   }
 }
 
-std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps) {
+std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
+                                       bool along_corridor) {
   std::vector<ActionOutcome> out;
-  ForwardWalk(map, pose, max_steps, out);
+  ForwardWalk(map, pose, max_steps, out, along_corridor);
   return out;
 }
 
@@ -110,23 +118,26 @@ ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& 
     return {{pose.x, pose.y, NormalizeAngle(pose.theta + action.sector * std::numbers::pi / 4)},
             false};
   if (action.steps < 1) return {pose, false};
-  return ForwardWalk(map, pose, action.steps).back();
+  return ForwardWalk(map, pose, action.steps, action.along_corridor).back();
 }
 
 }  // namespace semloc::plan
 
 namespace semloc::plan {
 
-ActionModel::ActionModel(const map::Map& map, int max_forward_steps)
-    : map_(map), max_steps_(std::max(0, max_forward_steps)) {
+ActionModel::ActionModel(const map::Map& map, int max_forward_steps, bool along_corridor)
+    : map_(map), max_steps_(std::max(0, max_forward_steps)), along_corridor_(along_corridor) {
   ForwardSamples(map.step_length, max_steps_, samples_, step_end_);
 }
 
-void ActionModel::ForwardWalk(const Pose2& pose, std::vector<ActionOutcome>& out) const {
-  out.assign(static_cast<size_t>(max_steps_), ActionOutcome{pose, true});
+void ActionModel::ForwardWalk(const Pose2& start_pose, std::vector<ActionOutcome>& out) const {
+  out.assign(static_cast<size_t>(max_steps_), ActionOutcome{start_pose, true});
+  if (max_steps_ < 1) return;
+  const Pose2 pose{start_pose.x, start_pose.y,
+                   along_corridor_ ? ForwardHeading(map_, start_pose, true) : start_pose.theta};
   const Vec2 start = pose.position();
   const Vec2 dir{std::cos(pose.theta), std::sin(pose.theta)};
-  std::optional<double> reach = max_steps_ < 1 ? std::nullopt : map_.FreeReach(start, &dir);
+  std::optional<double> reach = map_.FreeReach(start, &dir);
   if (!reach) return;
   const int n = static_cast<int>(samples_.size());
   // First sample outside the free space (n: none), skipping samples within
@@ -169,7 +180,8 @@ void ActionModel::ForwardWalk(const Pose2& pose, std::vector<ActionOutcome>& out
 }
 
 ActionOutcome ActionModel::Apply(const Pose2& pose, const Action& action) const {
-  if (action.kind == Action::Kind::kTurn || action.steps < 1 || action.steps > max_steps_)
+  if (action.kind == Action::Kind::kTurn || action.steps < 1 || action.steps > max_steps_ ||
+      action.along_corridor != along_corridor_)
     return ApplyAction(map_, pose, action);
   std::vector<ActionOutcome> out;
   ForwardWalk(pose, out);

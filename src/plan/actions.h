@@ -27,6 +27,8 @@ struct Action {
   Kind kind = Kind::kForward;
   int steps = 0;   // kForward: 1..K
   int sector = 0;  // kTurn: 1..7 (bearing sector index, counter-clockwise)
+  // kForward: drive along the corridor (ForwardHeading), not the heading.
+  bool along_corridor = false;
   double cost = 0;
   std::string name;  // "forward_2", "turn_left_front", ...
 };
@@ -35,6 +37,9 @@ struct ActionOptions {
   int max_forward_steps = 3;  // K
   double forward_cost = 0.1;  // per step
   double turn_cost = 0.05;    // per turn action
+  // Forward moves drive along the corridor the robot stands in (see
+  // ForwardHeading) instead of straight along its heading.
+  bool along_corridor = false;
 };
 
 // Forward 1..K then the 7 turns, in that order. Sector names come from the
@@ -52,6 +57,18 @@ inline constexpr double kForwardSample = 0.1;
 
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action);
 
+// The heading a forward move from `pose` drives along. Straight (the
+// default): pose.theta. Along the corridor: the axis of the map's edge
+// corridor holding the position nearest to the heading, when it is within
+// kCorridorTolerance (Map::CorridorAxis), so a robot a few degrees off the
+// corridor's direction turns onto it first and then drives, as a robot
+// that keeps to its corridor does; otherwise pose.theta. The rest of the
+// move (samples, blocking) is the straight move's from the turned pose; an
+// outcome's heading is the one driven along, blocked or not (a pose outside
+// the free space does not move or turn).
+inline constexpr double kCorridorTolerance = 0.7853981633974483;  // pi / 4
+double ForwardHeading(const map::Map& map, const Pose2& pose, bool along_corridor);
+
 // The standard deviation of the heading after `action` under the odometry
 // motion model the filter predicts with (localize/motion_model.h): the rot1
 // and rot2 noise of the commanded increment (a turn: (0, 0, sector pi/4); a
@@ -67,10 +84,11 @@ double HeadingNoiseSd(const Action& action, double step_length,
 double TurnedHeading(double theta, int sector);
 
 // Outcomes of forward 1..max_steps from `pose` (out[k - 1] is forward k).
-std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps);
+std::vector<ActionOutcome> ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
+                                       bool along_corridor = false);
 // The same into `out` (resized), without allocating when it has the capacity.
 void ForwardWalk(const map::Map& map, const Pose2& pose, int max_steps,
-                 std::vector<ActionOutcome>& out);
+                 std::vector<ActionOutcome>& out, bool along_corridor = false);
 
 // The distances along the heading at which a forward move of 1..max_steps
 // is checked (every kForwardSample metres and each step's end), and the
@@ -89,7 +107,7 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
 // Immutable; the map must outlive it.
 class ActionModel {
  public:
-  ActionModel(const map::Map& map, int max_forward_steps);
+  ActionModel(const map::Map& map, int max_forward_steps, bool along_corridor = false);
 
   ActionOutcome Apply(const Pose2& pose, const Action& action) const;
   // Forward 1..max_forward_steps (out[k - 1] is forward k).
@@ -99,6 +117,7 @@ class ActionModel {
  private:
   const map::Map& map_;
   int max_steps_;
+  bool along_corridor_;
   std::vector<double> samples_;
   std::vector<int> step_end_;
 };

@@ -140,6 +140,43 @@ TEST(ActionsTest, ForwardStopsWhereTheFreeSpaceEnds) {
   EXPECT_DOUBLE_EQ(out.pose.x, 3);
 }
 
+// Corridor mode: a heading within 45 degrees of the corridor's axis is turned
+// onto it before the robot drives; further off, the move is the straight one.
+TEST(ActionsTest, ForwardAlongTheCorridorTurnsOntoItsAxisFirst) {
+  map::Map m = Corridor(false);
+  ActionOptions o;
+  o.along_corridor = true;
+  std::vector<Action> a = MakeActions(m, o);
+  ASSERT_TRUE(a[1].along_corridor);
+  EXPECT_FALSE(a[3].along_corridor);  // a turn
+  ActionOutcome out = ApplyAction(m, {1, 0.5, 0.3}, a[1]);
+  EXPECT_FALSE(out.blocked);
+  EXPECT_NEAR(out.pose.x, 3, 1e-12);
+  EXPECT_NEAR(out.pose.y, 0.5, 1e-12);
+  EXPECT_EQ(out.pose.theta, 0.0);
+  out = ApplyAction(m, {5, -0.5, 2.6}, a[1]);  // 31 degrees off -x
+  EXPECT_NEAR(out.pose.x, 3, 1e-12);
+  EXPECT_NEAR(out.pose.y, -0.5, 1e-12);
+  EXPECT_EQ(out.pose.theta, kPi);
+  // 69 degrees off the axis: straight along the heading, out of the corridor.
+  out = ApplyAction(m, {5, 0, 1.2}, a[1]);
+  EXPECT_TRUE(out.blocked);
+  EXPECT_EQ(out.pose.theta, 1.2);
+  EXPECT_LT(out.pose.y, 1.0);
+  // Straight mode from the first pose drives along 0.3 rad.
+  ActionOutcome straight = ApplyAction(m, {1, 0.5, 0.3}, MakeActions(m, {})[1]);
+  EXPECT_TRUE(straight.blocked);
+  EXPECT_EQ(straight.pose.theta, 0.3);
+  EXPECT_EQ(ForwardHeading(m, {1, 0.5, 0.3}, false), 0.3);
+  EXPECT_EQ(ForwardHeading(m, {1, 0.5, 0.3}, true), 0.0);
+  // The walk gives every k from the turned pose.
+  std::vector<ActionOutcome> walk = ForwardWalk(m, {1, 0.5, 0.3}, 3, true);
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_NEAR(walk[k - 1].pose.x, 1 + k, 1e-12);
+    EXPECT_EQ(walk[k - 1].pose.theta, 0.0);
+  }
+}
+
 TEST(ActionsTest, ForwardWalkAgreesWithApplyActionForEachK) {
   map::Map m = Corridor(true);
   ActionOptions o;
@@ -164,32 +201,34 @@ TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
   // mrclam_semantic: corridors of two widths meeting at many angles.
   map::Map mrclam =
       map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/mrclam_semantic.json");
-  for (const map::Map* m : {&paper, &mrclam}) {
-    ActionOptions o;
-    o.max_forward_steps = 5;
-    std::vector<Action> actions = MakeActions(*m, o);
-    ActionModel model(*m, 5);
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> x(m->min.x - 1, m->max.x + 1),
-        y(m->min.y - 1, m->max.y + 1), theta(-kPi, kPi);
-    int blocked = 0, moved = 0;
-    for (int i = 0; i < 3000; ++i) {
-      // Mostly free-space poses, some anywhere.
-      Vec2 p = i % 4 == 0 ? Vec2{x(rng), y(rng)} : m->SampleFreeSpace(rng);
-      Pose2 pose{p.x, p.y, theta(rng)};
-      for (const Action& a : actions) {
-        ActionOutcome fast = model.Apply(pose, a), slow = ApplyAction(*m, pose, a);
-        ASSERT_EQ(fast.pose.x, slow.pose.x) << a.name << " from " << p.x << "," << p.y;
-        ASSERT_EQ(fast.pose.y, slow.pose.y) << a.name;
-        ASSERT_EQ(fast.pose.theta, slow.pose.theta) << a.name;
-        ASSERT_EQ(fast.blocked, slow.blocked) << a.name;
-        blocked += slow.blocked ? 1 : 0;
-        moved += a.kind == Action::Kind::kForward && !slow.blocked ? 1 : 0;
+  for (const map::Map* m : {&paper, &mrclam})
+    for (bool along_corridor : {false, true}) {
+      ActionOptions o;
+      o.max_forward_steps = 5;
+      o.along_corridor = along_corridor;
+      std::vector<Action> actions = MakeActions(*m, o);
+      ActionModel model(*m, 5, along_corridor);
+      std::mt19937_64 rng(3);
+      std::uniform_real_distribution<double> x(m->min.x - 1, m->max.x + 1),
+          y(m->min.y - 1, m->max.y + 1), theta(-kPi, kPi);
+      int blocked = 0, moved = 0;
+      for (int i = 0; i < 3000; ++i) {
+        // Mostly free-space poses, some anywhere.
+        Vec2 p = i % 4 == 0 ? Vec2{x(rng), y(rng)} : m->SampleFreeSpace(rng);
+        Pose2 pose{p.x, p.y, theta(rng)};
+        for (const Action& a : actions) {
+          ActionOutcome fast = model.Apply(pose, a), slow = ApplyAction(*m, pose, a);
+          ASSERT_EQ(fast.pose.x, slow.pose.x) << a.name << " from " << p.x << "," << p.y;
+          ASSERT_EQ(fast.pose.y, slow.pose.y) << a.name;
+          ASSERT_EQ(fast.pose.theta, slow.pose.theta) << a.name;
+          ASSERT_EQ(fast.blocked, slow.blocked) << a.name;
+          blocked += slow.blocked ? 1 : 0;
+          moved += a.kind == Action::Kind::kForward && !slow.blocked ? 1 : 0;
+        }
       }
+      EXPECT_GT(blocked, 1000);
+      EXPECT_GT(moved, 1000);
     }
-    EXPECT_GT(blocked, 1000);
-    EXPECT_GT(moved, 1000);
-  }
   map::Map corridor = Corridor(true);
   ActionModel model(corridor, 3);
   std::vector<Action> actions = MakeActions(corridor, {});

@@ -54,6 +54,21 @@ TEST(PlanCliTest, FalsePositiveRateComesFromTheMapUnlessGiven) {
   EXPECT_NE(json_of("0.048"), json_of("0.5"));
 }
 
+// The table names how forward moves drive (--forward-mode, plan/actions.h).
+TEST(PlanCliTest, TableNamesTheForwardMode) {
+  const std::string dir = MakeTempDir("plan_cli_mode");
+  WriteFile(dir + "/belief.json", TwoModeBelief());
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto straight = RunSemloc({"plan", "--map", map, "--belief", dir + "/belief.json"});
+  ASSERT_EQ(straight.exit_code, 0) << straight.err;
+  EXPECT_NE(straight.out.find("actions: forward 1..3 x 1 m straight"), std::string::npos)
+      << straight.out;
+  auto corridor = RunSemloc(
+      {"plan", "--map", map, "--belief", dir + "/belief.json", "--forward-mode", "corridor"});
+  ASSERT_EQ(corridor.exit_code, 0) << corridor.err;
+  EXPECT_NE(corridor.out.find("x 1 m along the corridor"), std::string::npos) << corridor.out;
+}
+
 TEST(PlanCliTest, PrintsEveryActionBestFirst) {
   const std::string dir = MakeTempDir("plan_cli");
   WriteFile(dir + "/belief.json", TwoModeBelief());

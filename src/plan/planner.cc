@@ -200,7 +200,7 @@ Planner::Planner(const ObservationPredictor& predictor, PlannerOptions options)
       options_(options),
       actions_(MakeActions(predictor.map(), options.actions)),
       confusion_(predictor, options.confusion),
-      motion_(predictor.map(), options.actions.max_forward_steps) {
+      motion_(predictor.map(), options.actions.max_forward_steps, options.actions.along_corridor) {
   if (!std::isfinite(options.alpha) || options.alpha < 0)
     ThrowInput("planner: alpha must be a finite number >= 0");
   if (!std::isfinite(options.bin_xy) || options.bin_xy <= 0 || !std::isfinite(options.bin_theta) ||

@@ -221,6 +221,8 @@ TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
       Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
       PlannerOptions o;
       if (noise) o.motion_noise = kRobotNoise;
+      // Corridor-following forward moves (plan/actions.h) with the noise.
+      o.actions.along_corridor = noise;
       Planner planner(p.predictor, o);
       ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
       std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
