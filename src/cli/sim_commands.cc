@@ -180,6 +180,7 @@ void RunTrials(const SimArgs& a) {
     j["seed"] = a.seed;
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
+    j["forward_mode"] = a.plan_actions.along_corridor ? "corridor" : "straight";
     j["plausibility_filter"] = !a.no_filter;
     localize::MeasurementOptions measurement;
     measurement.z_rand = a.z_rand;
@@ -306,6 +307,7 @@ void RegisterCalibrate(CLI::App* sim) {
   cmd->add_flag("--no-filter", args->sim.no_filter, "skip the plausibility filter");
   cmd->add_flag("--noise-free", args->sim.noise_free, "exact motion and detections");
   AddZRandOption(cmd, &args->sim.z_rand);
+  AddForwardModeOption(cmd, &args->sim.plan_actions.along_corridor);
   cmd->add_option("--rules", args->sim.rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_flag("--json", args->sim.json, "print JSON (same as --format json)");
   AddFormatOption(cmd, &args->sim.format);
@@ -317,7 +319,7 @@ struct SceneArgs {
   int heading = -1, particles = 5000, observations = 3, lookahead = 1;
   double filter_noise = -1;  // < 0: not given
   uint64_t seed = 1;
-  bool no_negative = false;
+  bool no_negative = false, along_corridor = false;
   std::optional<double> z_rand;  // unset: the map's floor, else 0.05
 };
 
@@ -350,6 +352,7 @@ void RegisterScene(CLI::App* sim) {
   cmd->add_flag("--no-negative-information", args->no_negative,
                 "the filter ignores landmarks it predicts in view but the frame lacks");
   AddZRandOption(cmd, &args->z_rand);
+  AddForwardModeOption(cmd, &args->along_corridor);
   cmd->callback([args] {
     map::Map map = map::LoadMap(args->map_path);
     sim::PaperSceneOptions o;
@@ -364,6 +367,7 @@ void RegisterScene(CLI::App* sim) {
     o.measurement.negative_information = !args->no_negative;
     o.measurement.z_rand = args->z_rand;
     o.planner.lookahead = args->lookahead;
+    o.planner.actions.along_corridor = args->along_corridor;
     if (args->filter_noise >= 0) {
       const double f = args->filter_noise;
       o.filter_odometry = localize::OdometryNoise{f, f, f, f};
@@ -399,6 +403,7 @@ void RegisterSimCommands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--forward-steps", args->forward_steps, "K of the actions forward_1..forward_K")
       ->capture_default_str();
+  AddForwardModeOption(cmd, &args->plan_actions.along_corridor);
   cmd->add_option("--lookahead", args->lookahead,
                   "active policy: 1 = greedy one action (eq 20); 2 = score each action by the "
                   "best sequence it starts (the action, then forward 1..K), execute the first")

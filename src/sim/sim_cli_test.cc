@@ -151,6 +151,23 @@ TEST(SimCliTest, NoiseOptionsReachTheSimulatorAndAreEchoed) {
   EXPECT_GT(detections("5"), detections("0") + 20);
 }
 
+// Three short trials of the forward policy with `option value`: the one-policy
+// JSON summary and the --trials-csv text.
+struct ForwardTrials {
+  nlohmann::json summary;
+  std::string csv;
+};
+ForwardTrials RunForwardTrials(const std::string& map, const std::string& dir,
+                               const std::string& option, const std::string& value) {
+  const std::string csv = dir + "/trials_" + value + ".csv";
+  testing::ProcessResult r =
+      RunSemloc({"sim", "--map", map, "--policy", "forward", "--trials", "3", "--max-steps", "8",
+                 "--particles", "300", option, value, "--json", "--trials-csv", csv});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return {};
+  return {nlohmann::json::parse(r.out), ReadFile(csv)};
+}
+
 // --z-rand is the filter's outlier floor: echoed, and the trials' beliefs
 // (final errors of the per-trial CSV) change with it; out of (0, 1] is a usage
 // error.
@@ -158,13 +175,9 @@ TEST(SimCliTest, ZRandReachesTheFilterAndIsEchoed) {
   std::string map = SourcePath("data/maps/paper_corridor.json");
   std::string dir = MakeTempDir("sim_zrand");
   auto run = [&](const char* z) {
-    const std::string csv = dir + "/trials_" + z + ".csv";
-    testing::ProcessResult r =
-        RunSemloc({"sim", "--map", map, "--policy", "forward", "--trials", "3", "--max-steps", "6",
-                   "--particles", "300", "--z-rand", z, "--json", "--trials-csv", csv});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["z_rand"].get<double>(), std::stod(z));
-    return ReadFile(csv);
+    ForwardTrials t = RunForwardTrials(map, dir, "--z-rand", z);
+    EXPECT_DOUBLE_EQ(t.summary["z_rand"].get<double>(), std::stod(z));
+    return t.csv;
   };
   EXPECT_NE(run("0.05"), run("0.5"));
   // Unset: the floor paper_corridor.json's camera implies (its
@@ -181,6 +194,30 @@ TEST(SimCliTest, ZRandReachesTheFilterAndIsEchoed) {
     testing::ProcessResult r = RunSemloc({"sim", "--map", map, "--trials", "1", "--z-rand", bad});
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_NE(r.err.find("--z-rand"), std::string::npos) << r.err;
+  }
+}
+
+// --forward-mode corridor reaches the robot and the planner (plan/actions.h):
+// the same trials drive other paths; any other mode is a usage error on
+// every command that has the option.
+TEST(SimCliTest, ForwardModeChangesTheTrialsAndIsChecked) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string dir = MakeTempDir("sim_forward_mode");
+  auto run = [&](const char* mode) {
+    ForwardTrials t = RunForwardTrials(map, dir, "--forward-mode", mode);
+    EXPECT_EQ(t.summary["forward_mode"], mode);
+    return t.csv;
+  };
+  EXPECT_NE(run("straight"), run("corridor"));
+  for (std::vector<std::string> args :
+       {std::vector<std::string>{"sim", "--map", map, "--trials", "1"},
+        std::vector<std::string>{"sim", "scene", "--map", map},
+        std::vector<std::string>{"sim", "calibrate", "--map", map},
+        std::vector<std::string>{"plan", "--map", map, "--belief", dir + "/none.json"}}) {
+    args.insert(args.end(), {"--forward-mode", "diagonal"});
+    testing::ProcessResult r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 2) << args[1];
+    EXPECT_NE(r.err.find("--forward-mode"), std::string::npos) << r.err;
   }
 }
 

@@ -222,10 +222,14 @@ log::Frame Simulator::Observe(const log::Odometry& odom) {
 
 StepResult Simulator::Execute(const plan::Action& action) {
   Pose2 command;  // robot-frame increment the robot is told to make
+  // A forward move along the corridor turns onto its axis first (plan/actions.h).
+  double align = 0;
   if (action.kind == plan::Action::Kind::kTurn) {
     command.theta = NormalizeAngle(action.sector * std::numbers::pi / 4);
   } else {
-    command.x = action.steps * map_.step_length;
+    align = AngleDiff(plan::ForwardHeading(map_, pose_, action.along_corridor), pose_.theta);
+    const double length = action.steps * map_.step_length;
+    command = {length * std::cos(align), length * std::sin(align), align};
   }
   Pose2 actual = localize::SampleOdometry(pose_, command, options_.odometry, rng_);
   StepResult result;
@@ -248,8 +252,9 @@ StepResult Simulator::Execute(const plan::Action& action) {
   // A turn's small translation noise may hit a wall; the turn still happens.
   if (action.kind == plan::Action::Kind::kTurn) result.blocked = false;
   double dtheta = AngleDiff(actual.theta, pose_.theta);
-  // A blocked move turns only as much as it drove.
-  if (action.kind == plan::Action::Kind::kForward) dtheta *= fraction;
+  // A blocked move turns only as much as it drove, after the turn onto the
+  // corridor, which it made before driving.
+  if (action.kind == plan::Action::Kind::kForward) dtheta = align + (dtheta - align) * fraction;
   pose_ = {reached.x, reached.y, NormalizeAngle(pose_.theta + dtheta)};
   log::Odometry odom;
   odom.kind = log::Odometry::Kind::kIncrement;

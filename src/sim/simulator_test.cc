@@ -96,6 +96,33 @@ TEST(SimulatorTest, NoiseFreeMotionIsExactAndStopsAtWalls) {
   EXPECT_GT(s.frame.t, 0);
 }
 
+// Corridor mode: the robot turns onto the corridor's axis, then drives; the
+// odometry holds both (an increment whose direction and rotation are the turn).
+TEST(SimulatorTest, ForwardAlongTheCorridorTurnsOntoItsAxisAndSaysSo) {
+  map::Map m = PaperMap();
+  Simulator sim(m, SimulatorOptions::NoiseFree(), 1);
+  sim.Reset({1.0, 4.0, std::numbers::pi / 2 - 0.3});  // west corridor, 17 degrees off north
+  plan::Action forward = Forward(3);
+  forward.along_corridor = true;
+  StepResult s = sim.Execute(forward);
+  EXPECT_FALSE(s.blocked);
+  EXPECT_NEAR(sim.pose().x, 1.0, 1e-9);
+  EXPECT_NEAR(sim.pose().y, 7.0, 1e-9);
+  EXPECT_NEAR(sim.pose().theta, std::numbers::pi / 2, 1e-9);
+  EXPECT_NEAR(s.frame.odom.dtheta, 0.3, 1e-9);
+  EXPECT_NEAR(s.frame.odom.dx, 3 * std::cos(0.3), 1e-9);
+  EXPECT_NEAR(s.frame.odom.dy, 3 * std::sin(0.3), 1e-9);
+  // Blocked at the corridor's north end: the turn is made, the drive is cut short.
+  sim.Reset({1.0, 24.0, std::numbers::pi / 2 + 0.2});
+  s = sim.Execute(forward);
+  EXPECT_TRUE(s.blocked);
+  EXPECT_NEAR(sim.pose().theta, std::numbers::pi / 2, 1e-9);
+  EXPECT_NEAR(s.frame.odom.dtheta, -0.2, 1e-9);
+  EXPECT_LT(sim.pose().y, 26.5);
+  EXPECT_NEAR(std::hypot(s.frame.odom.dx, s.frame.odom.dy), sim.pose().y - 24.0, 1e-9);
+  EXPECT_NEAR(sim.pose().x, 1.0, 1e-9);
+}
+
 TEST(SimulatorTest, NoisyRobotNeverLeavesTheFreeSpace) {
   map::Map m = PaperMap();
   SimulatorOptions o;
