@@ -627,6 +627,13 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
       static_cast<int>(r.Integer("max_forward", po.actions.max_forward_steps, 1, 100));
   number("forward_cost", po.actions.forward_cost, 0, 1e6);
   number("turn_cost", po.actions.turn_cost, 0, 1e6);
+  if (std::optional<std::string> mode = r.OptionalString("forward_mode")) {
+    // How forward_k drives (plan/actions.h), as `semloc plan --forward-mode`.
+    if (*mode != "straight" && *mode != "corridor")
+      ThrowBadField("forward_mode", "must be straight or corridor, got \"" + *mode + "\"");
+    custom = true;
+    po.actions.along_corridor = *mode == "corridor";
+  }
   number("alpha", po.alpha, 0, 1e6);
   if (r.Optional("p_detect")) {
     // Unset, the planner takes p_detect from the map's camera (as `semloc

@@ -439,6 +439,9 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
   EXPECT_EQ(some["actions"][1]["action"], last);
   EXPECT_EQ(some["actions"][1]["rank"], 10);
   EXPECT_EQ(Json(Post("/plan", R"j({"limit": 3})j", {}))["actions"].size(), 3u);
+  // forward_mode: corridor moves (plan/actions.h) rank every action too.
+  json corridor = Json(Post("/plan", R"j({"forward_mode": "corridor"})j", {}));
+  EXPECT_EQ(corridor["actions"].size(), actions.size());
 }
 
 TEST_F(ServerTest, PlanRefusesBadOptionsWithTheirPath) {
@@ -448,6 +451,8 @@ TEST_F(ServerTest, PlanRefusesBadOptionsWithTheirPath) {
       {R"j({"p_symbol": -0.1})j", "p_symbol"},
       {R"j({"actions": ["forward_1", "turn_lft"]})j", "actions[1]"},
       {R"j({"max_steps": 3})j", "max_steps"},
+      {R"j({"forward_mode": "diagonal"})j", "forward_mode"},
+      {R"j({"forward_mode": 1})j", "forward_mode"},
   };
   for (const auto& [body, path] : cases) {
     auto r = Post("/plan", body, {});
