@@ -15,6 +15,9 @@
 //    Planner per iteration, its construction not timed): the first plan of
 //    a Planner, which computes the sensor model's likelihoods it needs;
 //    BM_Rank is the steady state of a Planner that has planned before;
+//  - BM_RankCorridor: Rank with forward moves along the corridor
+//    (ActionOptions::along_corridor, plan/actions.h), checked against the
+//    brute force like BM_Rank;
 //  - BM_RankLookahead: Rank with PlannerOptions::lookahead 2 (each action
 //    scored by the best sequence "action, then forward 1..K"): an option,
 //    timed separately from the one-step target;
@@ -54,7 +57,7 @@ struct MapSetup {
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<ObservationPredictor> predictor;
   PlannerOptions options;  // BM_Rank's
-  std::unique_ptr<Planner> planner, unshared, lookahead, noisy;
+  std::unique_ptr<Planner> planner, unshared, lookahead, noisy, corridor;
 
   explicit MapSetup(const std::string& relative) {
     map = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/" + relative);
@@ -67,6 +70,9 @@ struct MapSetup {
     PlannerOptions with_noise = o;
     with_noise.motion_noise = localize::OdometryNoise{0.05, 0.02, 0.05, 0.02};
     noisy = std::make_unique<Planner>(*predictor, with_noise);
+    PlannerOptions along = o;
+    along.actions.along_corridor = true;
+    corridor = std::make_unique<Planner>(*predictor, along);
     o.lookahead = 2;
     lookahead = std::make_unique<Planner>(*predictor, o);
     o.lookahead = 1;
@@ -183,7 +189,7 @@ bool Agree(benchmark::State& state, const Planner& planner,
   return true;
 }
 
-enum class Variant { kShared, kUnshared, kLookahead, kNoisy, kCold };
+enum class Variant { kShared, kUnshared, kLookahead, kNoisy, kCold, kCorridor };
 
 void RunRank(benchmark::State& state, Variant variant) {
   Setup& s = Shared();
@@ -192,6 +198,7 @@ void RunRank(benchmark::State& state, Variant variant) {
   const Planner& planner = variant == Variant::kUnshared    ? *m.unshared
                            : variant == Variant::kLookahead ? *m.lookahead
                            : variant == Variant::kNoisy     ? *m.noisy
+                           : variant == Variant::kCorridor  ? *m.corridor
                                                             : *m.planner;
   const std::vector<localize::Particle>& particles = Particles(s, which);
   // The sequences are checked in planner_test against a brute-force
@@ -221,6 +228,7 @@ void BM_RankUnshared(benchmark::State& state) { RunRank(state, Variant::kUnshare
 void BM_RankLookahead(benchmark::State& state) { RunRank(state, Variant::kLookahead); }
 void BM_RankNoisy(benchmark::State& state) { RunRank(state, Variant::kNoisy); }
 void BM_RankCold(benchmark::State& state) { RunRank(state, Variant::kCold); }
+void BM_RankCorridor(benchmark::State& state) { RunRank(state, Variant::kCorridor); }
 
 void BM_BruteForce(benchmark::State& state) {
   Setup& s = Shared();
@@ -239,6 +247,7 @@ BENCHMARK(BM_RankUnshared)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankLookahead)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankNoisy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankCold)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RankCorridor)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BruteForce)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Keeps the CPU time per iteration of every run for the summary.
@@ -283,6 +292,10 @@ int main(int argc, char** argv) {
     if (noisy != reporter.ms_.end())
       std::printf("; motion noise %.3f ms = %.3f x target", noisy->second,
                   noisy->second / semloc::plan::kTargetMs);
+    auto corridor = reporter.ms_.find("BM_RankCorridor" + arg);
+    if (corridor != reporter.ms_.end())
+      std::printf("; corridor moves %.3f ms = %.3f x target", corridor->second,
+                  corridor->second / semloc::plan::kTargetMs);
     auto cold = reporter.ms_.find("BM_RankCold" + arg);
     if (cold != reporter.ms_.end()) std::printf("; cold memo %.3f ms", cold->second);
     auto lookahead = reporter.ms_.find("BM_RankLookahead" + arg);
