@@ -28,6 +28,7 @@
 #ifdef SEMLOC_HAVE_CLOSED_LOOP
 #include "contextmap/contextual_map.h"
 #include "log/detection_log.h"
+#include "plan/actions.h"
 #include "plan/observation_predictor.h"
 #include "sim/closed_loop.h"
 #include "sim/gain_calibration.h"
@@ -180,7 +181,7 @@ void RunTrials(const SimArgs& a) {
     j["seed"] = a.seed;
     j["max_steps"] = a.max_steps;
     j["particles"] = a.particles;
-    j["forward_mode"] = a.plan_actions.along_corridor ? "corridor" : "straight";
+    j["forward_mode"] = plan::ForwardModeName(a.plan_actions.along_corridor);
     j["plausibility_filter"] = !a.no_filter;
     localize::MeasurementOptions measurement;
     measurement.z_rand = a.z_rand;

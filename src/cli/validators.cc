@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/output.h"
+#include "plan/actions.h"
 
 namespace semloc::cli {
 namespace {
@@ -68,12 +69,14 @@ CLI::Option* AddForwardModeOption(CLI::App* cmd, bool* along_corridor) {
   return cmd
       ->add_option_function<std::string>(
           "--forward-mode",
-          [along_corridor](const std::string& mode) { *along_corridor = mode == "corridor"; },
+          [along_corridor](const std::string& mode) {
+            *along_corridor = plan::ParseForwardMode(mode);
+          },
           "how forward_k drives: straight along the heading, or corridor: first turn "
-          "onto the axis of the map's edge corridor nearest the heading (within 45 "
+          "onto the axis of the map's edge corridor nearest the heading (within 40 "
           "degrees), then drive (plan/actions.h)")
-      ->check(CLI::IsMember({"straight", "corridor"}))
-      ->default_str(*along_corridor ? "corridor" : "straight");
+      ->check(CLI::IsMember({plan::ForwardModeName(false), plan::ForwardModeName(true)}))
+      ->default_str(plan::ForwardModeName(*along_corridor));
 }
 
 }  // namespace semloc::cli

@@ -333,14 +333,14 @@ std::optional<double> Map::FreeReach(Vec2 p, const Vec2* dir) const {
 
 std::optional<double> Map::CorridorAxis(Vec2 p, double heading, double tolerance) const {
   std::optional<double> best;
-  double best_off = tolerance;
+  double best_off = 0;
   auto consider = [&](Vec2 a, Vec2 b, double half) {
     double reach = 0;
     if ((b - a).Norm() == 0 || !CorridorReach(p, a, b, half, nullptr, &reach)) return;
     const double along = std::atan2(b.y - a.y, b.x - a.x);
     for (double axis : {along, NormalizeAngle(along + std::numbers::pi)}) {
       const double off = std::abs(AngleDiff(axis, heading));
-      if (off <= best_off) {
+      if (off <= tolerance && (!best || off < best_off)) {
         best_off = off;
         best = NormalizeAngle(axis);
       }

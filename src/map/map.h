@@ -157,6 +157,8 @@ struct Map {
   // within `tolerance` of it; nullopt when p is in no corridor, no corridor's
   // axis is that close, or the map has no edges. A robot told to move
   // forward in a corridor drives along it (plan/actions.h, corridor mode).
+  // On an exact tie the first edge in the map's order (from-to direction
+  // before its reverse) wins.
   std::optional<double> CorridorAxis(Vec2 p, double heading, double tolerance) const;
   // A point drawn from the free space: an edge chosen with probability
   // proportional to its corridor area (length x width), then a uniform point

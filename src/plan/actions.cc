@@ -56,6 +56,17 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
   }
 }
 
+const char* ForwardModeName(bool along_corridor) {
+  return along_corridor ? "corridor" : "straight";
+}
+
+bool ParseForwardMode(const std::string& name) {
+  if (name == "corridor") return true;
+  if (name != "straight")
+    ThrowInput("forward mode must be straight or corridor, got \"" + name + "\"");
+  return false;
+}
+
 double ForwardHeading(const map::Map& map, const Pose2& pose, bool along_corridor) {
   if (!along_corridor) return pose.theta;
   return map.CorridorAxis(pose.position(), pose.theta, kCorridorTolerance).value_or(pose.theta);
@@ -133,8 +144,7 @@ ActionModel::ActionModel(const map::Map& map, int max_forward_steps, bool along_
 void ActionModel::ForwardWalk(const Pose2& start_pose, std::vector<ActionOutcome>& out) const {
   out.assign(static_cast<size_t>(max_steps_), ActionOutcome{start_pose, true});
   if (max_steps_ < 1) return;
-  const Pose2 pose{start_pose.x, start_pose.y,
-                   along_corridor_ ? ForwardHeading(map_, start_pose, true) : start_pose.theta};
+  const Pose2 pose{start_pose.x, start_pose.y, ForwardHeading(map_, start_pose, along_corridor_)};
   const Vec2 start = pose.position();
   const Vec2 dir{std::cos(pose.theta), std::sin(pose.theta)};
   std::optional<double> reach = map_.FreeReach(start, &dir);

@@ -6,13 +6,15 @@
 // ApplyAction is the deterministic (noise-free) pose transition the planner
 // predicts with: a turn rotates by sector * pi/4 in place (counter-clockwise,
 // heading normalised to (-pi, pi]); a forward move advances step_length * k
-// along the heading and stops short (at the last free point, sampled every
+// along the heading (in corridor mode first turned onto the corridor's axis:
+// ForwardHeading) and stops short (at the last free point, sampled every
 // kForwardSample metres) where it would leave the map's free space or cross a
 // wall, reporting `blocked`. A pose that starts outside the free space does
 // not move (blocked). ForwardWalk gives the outcomes of forward 1..K from one
 // walk (the planner's fast path; same results as ApplyAction for each k).
 #pragma once
 
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -58,23 +60,33 @@ inline constexpr double kForwardSample = 0.1;
 ActionOutcome ApplyAction(const map::Map& map, const Pose2& pose, const Action& action);
 
 // The heading a forward move from `pose` drives along. Straight (the
-// default): pose.theta. Along the corridor: the axis of the map's edge
-// corridor holding the position nearest to the heading, when it is within
-// kCorridorTolerance (Map::CorridorAxis), so a robot a few degrees off the
-// corridor's direction turns onto it first and then drives, as a robot
+// default): pose.theta. Along the corridor: of the map's edge corridors
+// holding the position, the axis direction nearest the heading, when it is
+// within kCorridorTolerance (Map::CorridorAxis), so a robot a few degrees off
+// the corridor's direction turns onto it first and then drives, as a robot
 // that keeps to its corridor does; otherwise pose.theta. The rest of the
 // move (samples, blocking) is the straight move's from the turned pose; an
 // outcome's heading is the one driven along, blocked or not (a pose outside
-// the free space does not move or turn).
-inline constexpr double kCorridorTolerance = 0.7853981633974483;  // pi / 4
+// the free space does not move or turn). The tolerance is 40 degrees, below
+// the 45 of a half-sector turn: after turn_left_front on a corridor's axis
+// the robot faces the diagonal, and whether it then snaps to either axis
+// must not be decided by rounding; it drives the diagonal.
+inline constexpr double kCorridorTolerance = 2 * std::numbers::pi / 9;
 double ForwardHeading(const map::Map& map, const Pose2& pose, bool along_corridor);
+
+// The names of the two forward modes ("straight", "corridor") for options,
+// requests and echoes; ParseForwardMode throws Error(kInput) for any other.
+const char* ForwardModeName(bool along_corridor);
+bool ParseForwardMode(const std::string& name);
 
 // The standard deviation of the heading after `action` under the odometry
 // motion model the filter predicts with (localize/motion_model.h): the rot1
 // and rot2 noise of the commanded increment (a turn: (0, 0, sector pi/4); a
 // forward move: (step_length k, 0, 0)), sqrt(sd_rot1^2 + sd_rot2^2). It is
 // the part of the motion noise that decides which sector the camera faces
-// after the move, hence which landmarks the next frame can hold.
+// after the move, hence which landmarks the next frame can hold. In corridor
+// mode it is still the straight move's: the turn onto the axis (a particle's
+// own, unknown until the move) adds rotation noise this leaves out.
 double HeadingNoiseSd(const Action& action, double step_length,
                       const localize::OdometryNoise& noise);
 
@@ -103,7 +115,9 @@ void ForwardSamples(double step_length, int max_steps, std::vector<double>& samp
 // that reach of a tested point are free too and are skipped. The wall test
 // is one line-of-sight query from the start to the last free sample (and a
 // bisection when that is blocked), which covers every sample-to-sample
-// segment on the line.
+// segment on the line. `along_corridor` is the mode of ForwardWalk; Apply
+// takes each action's own mode (an action of the other mode goes through
+// ApplyAction).
 // Immutable; the map must outlive it.
 class ActionModel {
  public:

@@ -211,7 +211,7 @@ TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
       std::mt19937_64 rng(3);
       std::uniform_real_distribution<double> x(m->min.x - 1, m->max.x + 1),
           y(m->min.y - 1, m->max.y + 1), theta(-kPi, kPi);
-      int blocked = 0, moved = 0;
+      int blocked = 0, moved = 0, turned = 0;
       for (int i = 0; i < 3000; ++i) {
         // Mostly free-space poses, some anywhere.
         Vec2 p = i % 4 == 0 ? Vec2{x(rng), y(rng)} : m->SampleFreeSpace(rng);
@@ -224,10 +224,23 @@ TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
           ASSERT_EQ(fast.blocked, slow.blocked) << a.name;
           blocked += slow.blocked ? 1 : 0;
           moved += a.kind == Action::Kind::kForward && !slow.blocked ? 1 : 0;
+          turned += a.kind == Action::Kind::kForward && slow.pose.theta != pose.theta ? 1 : 0;
         }
+        // An action of the other mode than the model's goes through ApplyAction.
+        Action other = actions[0];
+        other.along_corridor = !along_corridor;
+        ActionOutcome fast = model.Apply(pose, other), slow = ApplyAction(*m, pose, other);
+        ASSERT_EQ(fast.pose.x, slow.pose.x);
+        ASSERT_EQ(fast.pose.theta, slow.pose.theta);
       }
       EXPECT_GT(blocked, 1000);
       EXPECT_GT(moved, 1000);
+      // Corridor mode turns most forward moves onto an axis; straight never turns.
+      if (along_corridor) {
+        EXPECT_GT(turned, 3000);
+      } else {
+        EXPECT_EQ(turned, 0);
+      }
     }
   map::Map corridor = Corridor(true);
   ActionModel model(corridor, 3);

@@ -67,6 +67,27 @@ TEST(PlanCliTest, TableNamesTheForwardMode) {
       {"plan", "--map", map, "--belief", dir + "/belief.json", "--forward-mode", "corridor"});
   ASSERT_EQ(corridor.exit_code, 0) << corridor.err;
   EXPECT_NE(corridor.out.find("x 1 m along the corridor"), std::string::npos) << corridor.out;
+  // The mode reaches the planner: on a belief whose headings are 17 degrees
+  // off the corridors, forward moves score otherwise in the two modes.
+  nlohmann::json particles = nlohmann::json::array();
+  for (int i = 0; i < 30; ++i) {
+    particles.push_back({1.0, 2.5 + 0.5 * i, 1.5708 - 0.3, 1.0});
+    particles.push_back({13.0, 24.0 - 0.5 * i, -1.5708 + 0.3, 1.0});
+  }
+  WriteFile(dir + "/skewed.json",
+            nlohmann::json{{"map", "paper_corridor"}, {"t", 0.0}, {"particles", particles}}.dump());
+  auto ranking = [&](const char* mode) {
+    auto r = RunSemloc({"plan", "--map", map, "--belief", dir + "/skewed.json", "--format", "json",
+                        "--forward-mode", mode});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::map<std::string, double> entropy;
+    for (const nlohmann::json& row : nlohmann::json::parse(r.out))
+      entropy[row["action"].get<std::string>()] = row["expected_entropy"].get<double>();
+    return entropy;
+  };
+  std::map<std::string, double> s = ranking("straight"), c = ranking("corridor");
+  EXPECT_EQ(s["turn_left"], c["turn_left"]);
+  EXPECT_NE(s["forward_3"], c["forward_3"]);
 }
 
 TEST(PlanCliTest, PrintsEveryActionBestFirst) {

@@ -217,30 +217,30 @@ const localize::OdometryNoise kRobotNoise{0.05, 0.02, 0.05, 0.02};
 
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
   for (bool noise : {false, true})
-    for (double p_far : {0.0, 0.5}) {  // p_detect unknown / known to the map
-      Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
-      PlannerOptions o;
-      if (noise) o.motion_noise = kRobotNoise;
-      // Corridor-following forward moves (plan/actions.h) with the noise.
-      o.actions.along_corridor = noise;
-      Planner planner(p.predictor, o);
-      ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
-      std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
-                                                           Straddling(p.map, 2, 3, 300, 8),
-                                                           Straddling(p.map, 20, 21, 300, 9)};
-      for (const auto& particles : sets) {
-        std::vector<ActionScore> ranked = planner.Rank(particles);
-        ASSERT_EQ(ranked.size(), planner.actions().size());
-        for (const ActionScore& s : ranked) {
-          double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
-          EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
-          ActionScore one = planner.Score(particles, s.action);
-          EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
-          EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
-          EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+    for (double p_far : {0.0, 0.5})                // p_detect unknown / known to the map
+      for (bool along_corridor : {false, true}) {  // forward modes (plan/actions.h)
+        Paper p(p_far > 0 ? 0.95 : 0.0, p_far);
+        PlannerOptions o;
+        if (noise) o.motion_noise = kRobotNoise;
+        o.actions.along_corridor = along_corridor;
+        Planner planner(p.predictor, o);
+        ASSERT_EQ(planner.confusion().EmptyObservationInforms(), p_far > 0);
+        std::vector<std::vector<localize::Particle>> sets = {RandomParticles(p.map, 300, 7),
+                                                             Straddling(p.map, 2, 3, 300, 8),
+                                                             Straddling(p.map, 20, 21, 300, 9)};
+        for (const auto& particles : sets) {
+          std::vector<ActionScore> ranked = planner.Rank(particles);
+          ASSERT_EQ(ranked.size(), planner.actions().size());
+          for (const ActionScore& s : ranked) {
+            double brute = BruteForceExpectedEntropy(p, planner, particles, s.action);
+            EXPECT_NEAR(s.expected_entropy, brute, 1e-9) << s.action.name;
+            ActionScore one = planner.Score(particles, s.action);
+            EXPECT_NEAR(one.expected_entropy, s.expected_entropy, 1e-12);
+            EXPECT_NEAR(one.information_gain, s.information_gain, 1e-12);
+            EXPECT_GE(s.information_gain, -1e-9) << s.action.name;  // mutual information
+          }
         }
       }
-    }
 }
 
 // Eq 19 applied to two frames, the slow way: every particle moved by

@@ -628,11 +628,14 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   number("forward_cost", po.actions.forward_cost, 0, 1e6);
   number("turn_cost", po.actions.turn_cost, 0, 1e6);
   if (std::optional<std::string> mode = r.OptionalString("forward_mode")) {
-    // How forward_k drives (plan/actions.h), as `semloc plan --forward-mode`.
-    if (*mode != "straight" && *mode != "corridor")
-      ThrowBadField("forward_mode", "must be straight or corridor, got \"" + *mode + "\"");
-    custom = true;
-    po.actions.along_corridor = *mode == "corridor";
+    // How forward_k drives (plan/actions.h), as `semloc plan --forward-mode`;
+    // it must be how the client's robot executes forward moves.
+    try {
+      po.actions.along_corridor = plan::ParseForwardMode(*mode);
+    } catch (const Error& e) {
+      ThrowBadField("forward_mode", e.what());
+    }
+    custom |= po.actions.along_corridor != PlanDefaults().actions.along_corridor;
   }
   number("alpha", po.alpha, 0, 1e6);
   if (r.Optional("p_detect")) {

@@ -439,9 +439,17 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
   EXPECT_EQ(some["actions"][1]["action"], last);
   EXPECT_EQ(some["actions"][1]["rank"], 10);
   EXPECT_EQ(Json(Post("/plan", R"j({"limit": 3})j", {}))["actions"].size(), 3u);
-  // forward_mode: corridor moves (plan/actions.h) rank every action too.
+  // forward_mode: corridor moves (plan/actions.h) rank every action too, and
+  // some forward action scores otherwise than it does driving straight.
   json corridor = Json(Post("/plan", R"j({"forward_mode": "corridor"})j", {}));
-  EXPECT_EQ(corridor["actions"].size(), actions.size());
+  ASSERT_EQ(corridor["actions"].size(), actions.size());
+  bool forward_changed = false;
+  for (const json& a : corridor["actions"])
+    for (const json& b : actions)
+      if (a["action"] == b["action"] && a["kind"] == "forward" &&
+          a["expected_entropy"] != b["expected_entropy"])
+        forward_changed = true;
+  EXPECT_TRUE(forward_changed);
 }
 
 TEST_F(ServerTest, PlanRefusesBadOptionsWithTheirPath) {

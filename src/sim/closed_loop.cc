@@ -67,11 +67,13 @@ class PolicyRunner {
   double last_gain() const { return last_gain_; }
 
   // What the robot did: a turn takes the view of its new heading sector (relative to
-  // the spot's first heading); a forward move that went anywhere starts a new spot.
-  void Executed(const plan::Action& action, bool blocked) {
+  // the spot's first heading); a forward move that went anywhere, or turned onto its
+  // corridor's axis (`odom_turn`, corridor mode) and so left the spot's sector grid,
+  // starts a new spot.
+  void Executed(const plan::Action& action, bool blocked, double odom_turn) {
     if (action.kind == plan::Action::Kind::kTurn) {
       heading_ = (heading_ + action.sector) % kSectors;
-    } else if (!blocked) {
+    } else if (!blocked || odom_turn != 0) {
       viewed_.fill(false);
       heading_ = 0;
     }
@@ -188,7 +190,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     ++r.decisions;
     StepResult s = sim.Execute(action);
     blocked = s.blocked;
-    policy.Executed(action, s.blocked);
+    policy.Executed(action, s.blocked, s.frame.odom.dtheta);
     process(s.frame);
     if (o.policy == Policy::kActive) {
       GainRecord& g = action.kind == plan::Action::Kind::kTurn ? r.turn_gains : r.forward_gains;

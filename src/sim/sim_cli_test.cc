@@ -217,7 +217,9 @@ TEST(SimCliTest, ForwardModeChangesTheTrialsAndIsChecked) {
     args.insert(args.end(), {"--forward-mode", "diagonal"});
     testing::ProcessResult r = RunSemloc(args);
     EXPECT_EQ(r.exit_code, 2) << args[1];
-    EXPECT_NE(r.err.find("--forward-mode"), std::string::npos) << r.err;
+    // The option's own check, not "arguments were not expected".
+    EXPECT_NE(r.err.find("--forward-mode: diagonal not in {straight,corridor}"), std::string::npos)
+        << r.err;
   }
 }
 
