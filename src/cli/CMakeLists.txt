@@ -1,7 +1,8 @@
 add_library(semloc_cli_output STATIC output.cc validators.cc)
 target_include_directories(semloc_cli_output PUBLIC ${PROJECT_SOURCE_DIR}/src)
-# semloc_plan for the forward modes' names (AddForwardModeOption).
-target_link_libraries(semloc_cli_output PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json semloc_plan)
+target_link_libraries(semloc_cli_output PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The forward modes' names (AddForwardModeOption).
+target_link_libraries(semloc_cli_output PRIVATE semloc_plan)
 
 add_executable(semloc
   main.cc

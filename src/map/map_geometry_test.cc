@@ -92,6 +92,18 @@ TEST(MapGeometryTest, CorridorAxisIsTheEdgeDirectionNearestTheHeading) {
   no_edges.edges.clear();
   no_edges.BuildIndex();
   EXPECT_FALSE(no_edges.CorridorAxis({5, 1}, 0.0, kTol));
+  // An exact tie (the heading on the bisector of two corridors 90 degrees
+  // apart) goes to the first edge in the map's order, indexed or not.
+  Map cross = Small();
+  cross.nodes.push_back({"n3", 5, -3});
+  cross.nodes.push_back({"n4", 5, 5});
+  cross.edges.push_back({2, 3, 1.5});  // a corridor along +y through (5, 1)
+  cross.BuildIndex();
+  for (const Map& m : {cross, Unindexed(cross)}) {
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1}, kPi / 4, kTol), 0.0);             // edge n1-n2
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1}, 3 * kPi / 4, kTol), kPi);         // its reverse
+    EXPECT_DOUBLE_EQ(*m.CorridorAxis({5, 1}, kPi / 4 + 0.01, kTol), kPi / 2);  // nearer +y
+  }
 }
 
 TEST(MapGeometryTest, FreeSpaceIncludesTheCorridorsBoundary) {

@@ -62,8 +62,7 @@ const char* ForwardModeName(bool along_corridor) {
 
 bool ParseForwardMode(const std::string& name) {
   if (name == "corridor") return true;
-  if (name != "straight")
-    ThrowInput("forward mode must be straight or corridor, got \"" + name + "\"");
+  if (name != "straight") ThrowInput("must be straight or corridor, got \"" + name + "\"");
   return false;
 }
 

@@ -75,7 +75,8 @@ inline constexpr double kCorridorTolerance = 2 * std::numbers::pi / 9;
 double ForwardHeading(const map::Map& map, const Pose2& pose, bool along_corridor);
 
 // The names of the two forward modes ("straight", "corridor") for options,
-// requests and echoes; ParseForwardMode throws Error(kInput) for any other.
+// requests and echoes; ParseForwardMode throws Error(kInput) for any other
+// name (the message names neither the option nor the field: callers add it).
 const char* ForwardModeName(bool along_corridor);
 bool ParseForwardMode(const std::string& name);
 

@@ -169,6 +169,13 @@ TEST(ActionsTest, ForwardAlongTheCorridorTurnsOntoItsAxisFirst) {
   EXPECT_EQ(straight.pose.theta, 0.3);
   EXPECT_EQ(ForwardHeading(m, {1, 0.5, 0.3}, false), 0.3);
   EXPECT_EQ(ForwardHeading(m, {1, 0.5, 0.3}, true), 0.0);
+  // The tolerance is 40 degrees: 39 degrees off the axis snaps, 42 drives
+  // straight (the diagonal after a *_front turn, 45, is not decided by rounding).
+  constexpr double kDegree = kPi / 180;
+  EXPECT_EQ(ForwardHeading(m, {5, 0, 39 * kDegree}, true), 0.0);
+  EXPECT_EQ(ForwardHeading(m, {5, 0, -39 * kDegree}, true), 0.0);
+  EXPECT_EQ(ForwardHeading(m, {5, 0, 42 * kDegree}, true), 42 * kDegree);
+  EXPECT_EQ(ForwardHeading(m, {5, 0, kPi / 4}, true), kPi / 4);
   // The walk gives every k from the turned pose.
   std::vector<ActionOutcome> walk = ForwardWalk(m, {1, 0.5, 0.3}, 3, true);
   for (int k = 1; k <= 3; ++k) {
@@ -198,7 +205,8 @@ TEST(ActionsTest, ForwardWalkAgreesWithApplyActionForEachK) {
 // shipped map and on the corridor with a wall.
 TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
   map::Map paper = map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/paper_corridor.json");
-  // mrclam_semantic: corridors of two widths meeting at many angles.
+  // mrclam_semantic: an overlapping grid of corridors of two widths (every
+  // free point lies in a horizontal and a vertical corridor).
   map::Map mrclam =
       map::LoadMap(std::string(SEMLOC_SOURCE_DIR) + "/data/maps/mrclam_semantic.json");
   for (const map::Map* m : {&paper, &mrclam})
@@ -231,7 +239,9 @@ TEST(ActionsTest, ActionModelAgreesWithApplyAction) {
         other.along_corridor = !along_corridor;
         ActionOutcome fast = model.Apply(pose, other), slow = ApplyAction(*m, pose, other);
         ASSERT_EQ(fast.pose.x, slow.pose.x);
+        ASSERT_EQ(fast.pose.y, slow.pose.y);
         ASSERT_EQ(fast.pose.theta, slow.pose.theta);
+        ASSERT_EQ(fast.blocked, slow.blocked);
       }
       EXPECT_GT(blocked, 1000);
       EXPECT_GT(moved, 1000);

@@ -215,6 +215,28 @@ double BruteForceExpectedEntropy(const Paper& p, const Planner& planner,
 // (sim/simulator.h), for planners that move particles with motion noise.
 const localize::OdometryNoise kRobotNoise{0.05, 0.02, 0.05, 0.02};
 
+// The forward mode reaches the planner's moves: on random particles some
+// forward action scores otherwise along the corridor than straight, and no
+// turn does (turns do not depend on it).
+TEST(PlannerTest, ForwardModeChangesTheForwardScoresOnly) {
+  Paper p(0.95, 0.5);
+  PlannerOptions straight, corridor;
+  corridor.actions.along_corridor = true;
+  const std::vector<localize::Particle> particles = RandomParticles(p.map, 500, 31);
+  std::vector<ActionScore> a = Planner(p.predictor, straight).Rank(particles),
+                           b = Planner(p.predictor, corridor).Rank(particles);
+  int forward_changed = 0;
+  for (const ActionScore& x : a)
+    for (const ActionScore& y : b)
+      if (x.action.name == y.action.name) {
+        if (x.action.kind == Action::Kind::kTurn)
+          EXPECT_EQ(x.expected_entropy, y.expected_entropy) << x.action.name;
+        else
+          forward_changed += x.expected_entropy != y.expected_entropy ? 1 : 0;
+      }
+  EXPECT_EQ(forward_changed, 3);  // forward_1..3
+}
+
 TEST(PlannerTest, GroupingEqualsTheBruteForceExpectation) {
   for (bool noise : {false, true})
     for (double p_far : {0.0, 0.5})                // p_detect unknown / known to the map

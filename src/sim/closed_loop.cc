@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -67,13 +68,17 @@ class PolicyRunner {
   double last_gain() const { return last_gain_; }
 
   // What the robot did: a turn takes the view of its new heading sector (relative to
-  // the spot's first heading); a forward move that went anywhere, or turned onto its
-  // corridor's axis (`odom_turn`, corridor mode) and so left the spot's sector grid,
-  // starts a new spot.
+  // the spot's first heading); a forward move that went anywhere starts a new spot. A
+  // blocked forward move in corridor mode still turned onto its corridor's axis
+  // (`odom_turn`): it takes the view of the sector that turn rounds to (usually the
+  // one it faced: the turn is under 40 degrees).
   void Executed(const plan::Action& action, bool blocked, double odom_turn) {
     if (action.kind == plan::Action::Kind::kTurn) {
       heading_ = (heading_ + action.sector) % kSectors;
-    } else if (!blocked || odom_turn != 0) {
+    } else if (blocked) {
+      const long turned = std::lround(odom_turn / (std::numbers::pi / 4));
+      heading_ = static_cast<int>(((heading_ + turned) % kSectors + kSectors) % kSectors);
+    } else {
       viewed_.fill(false);
       heading_ = 0;
     }

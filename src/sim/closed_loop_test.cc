@@ -153,24 +153,26 @@ TEST_F(ClosedLoopTest, RecordRunOfTrialIReplaysTrialIOfTheClosedLoop) {
 // The heading sectors (relative to the spot's first heading) that the active
 // policy's recorded run views from each spot it stands at: a frame's odometry
 // is the command scaled by the part of it the robot made (a turn's dtheta is
-// sector x pi/4; an unblocked forward move's dx is a whole number of steps,
-// and it starts a new spot). Returns how many views repeated
-// one already taken from the same spot while another sector was still unseen.
+// sector x pi/4; an unblocked forward move drives a whole number of steps,
+// straight or after turning onto its corridor, and starts a new spot; a
+// blocked one in corridor mode turns by dtheta, which rounds to a sector).
+// Returns how many views repeated one already taken from the same spot while
+// another sector was still unseen.
 int RepeatedViews(const std::vector<log::Frame>& frames, double step_length) {
   std::array<bool, 8> viewed{};
   viewed[0] = true;
   int heading = 0, repeats = 0;
   for (size_t i = 1; i < frames.size(); ++i) {
     const log::Odometry& odom = frames[i].odom;
-    const double steps = odom.dx / step_length;
-    if (odom.dx > 0 && std::abs(steps - std::round(steps)) < 1e-9) {
+    const double steps = std::hypot(odom.dx, odom.dy) / step_length;
+    if (steps > 0.5 && std::abs(steps - std::round(steps)) < 1e-9) {
       viewed.fill(false);
       heading = 0;
     } else if (odom.dtheta != 0) {
       const bool unseen_left = std::find(viewed.begin(), viewed.end(), false) != viewed.end();
       const int sector = static_cast<int>(std::lround(odom.dtheta / (std::numbers::pi / 4)));
       heading = ((heading + sector) % 8 + 8) % 8;
-      if (viewed[heading] && unseen_left) ++repeats;
+      if (sector != 0 && viewed[heading] && unseen_left) ++repeats;
     }
     viewed[heading] = true;
   }
@@ -193,6 +195,13 @@ TEST_F(ClosedLoopTest, ActivePolicyTakesEachViewOfASpotOnce) {
     repeats_allowed += RepeatedViews(RecordRun(map_, predictor_.get(), o), map_.step_length);
   }
   EXPECT_GT(repeats_allowed, 0);
+  // Corridor mode: forward moves turn onto the axis first, blocked or not.
+  o.revisit_views = false;
+  o.planner.actions.along_corridor = true;
+  for (uint64_t seed : {1, 2, 3}) {
+    o.seed = seed;
+    EXPECT_EQ(RepeatedViews(RecordRun(map_, predictor_.get(), o), map_.step_length), 0) << seed;
+  }
 }
 
 // Failure kinds from the belief after the last frame (closed_loop.h).
