@@ -140,7 +140,7 @@ TEST(ActionsTest, ForwardStopsWhereTheFreeSpaceEnds) {
   EXPECT_DOUBLE_EQ(out.pose.x, 3);
 }
 
-// Corridor mode: a heading within 45 degrees of the corridor's axis is turned
+// Corridor mode: a heading within 40 degrees of the corridor's axis is turned
 // onto it before the robot drives; further off, the move is the straight one.
 TEST(ActionsTest, ForwardAlongTheCorridorTurnsOntoItsAxisFirst) {
   map::Map m = Corridor(false);

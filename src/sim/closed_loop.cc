@@ -9,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <mutex>
-#include <numbers>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -20,6 +19,7 @@
 #include "filter/plausibility_filter.h"
 #include "localize/measurement_model.h"
 #include "plan/actions.h"
+#include "plan/observation_predictor.h"
 
 namespace semloc::sim {
 namespace {
@@ -76,8 +76,7 @@ class PolicyRunner {
     if (action.kind == plan::Action::Kind::kTurn) {
       heading_ = (heading_ + action.sector) % kSectors;
     } else if (blocked) {
-      const long turned = std::lround(odom_turn / (std::numbers::pi / 4));
-      heading_ = static_cast<int>(((heading_ + turned) % kSectors + kSectors) % kSectors);
+      heading_ = (heading_ + plan::ObservationPredictor::NearestSector(odom_turn)) % kSectors;
     } else {
       viewed_.fill(false);
       heading_ = 0;
