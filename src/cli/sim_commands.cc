@@ -41,7 +41,7 @@ namespace semloc::cli {
 namespace {
 
 struct SimArgs {
-  std::string map_path, policy = "active", out_path, rules_dir, trials_csv;
+  std::string map_path, policy = "active", out_path, rules_dir, trials_csv, trace_path;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0, trial = 0;
   int forward_steps = 3, lookahead = 1;
   double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
@@ -203,6 +203,36 @@ void RunTrials(const SimArgs& a) {
   PrintTable(table, a.json ? OutputFormat::kJson : a.format, std::cout);
 }
 
+// `semloc sim --trace`: one CSV row per frame of the recorded run (sim::BeliefTrace;
+// the columns of a cluster the belief does not have are empty).
+void WriteTrace(const std::string& path, const std::vector<sim::BeliefTrace>& trace) {
+  std::ofstream csv(path, std::ios::binary | std::ios::trunc);
+  if (!csv) ThrowInput(path + ": cannot create the file");
+  csv << "step,action,blocked,truth_x,truth_y,truth_theta,detections,rejected,particles,injected,"
+         "entropy,weight_near_truth,localized";
+  for (int c = 1; c <= 3; ++c)
+    for (const char* field : {"weight", "x", "y", "theta", "error_m"})
+      csv << ",cluster" << c << "_" << field;
+  csv << "\n";
+  for (const sim::BeliefTrace& t : trace) {
+    csv << t.step << "," << t.action << "," << (t.blocked ? 1 : 0) << "," << t.truth.x << ","
+        << t.truth.y << "," << t.truth.theta << "," << t.detections << "," << t.rejected << ","
+        << t.particles << "," << t.injected << "," << t.entropy << "," << t.weight_near_truth << ","
+        << (t.localized ? 1 : 0);
+    for (size_t c = 0; c < 3; ++c) {
+      if (c < t.clusters.size()) {
+        const sim::BeliefTrace::Cluster& k = t.clusters[c];
+        csv << "," << k.weight << "," << k.pose.x << "," << k.pose.y << "," << k.pose.theta << ","
+            << k.error;
+      } else {
+        csv << ",,,,,";
+      }
+    }
+    csv << "\n";
+  }
+  if (!csv) ThrowRuntime(path + ": write failed");
+}
+
 void WriteLog(const SimArgs& a) {
   map::Map map = map::LoadMap(a.map_path);
   sim::Policy policy = sim::ParsePolicy(a.policy == "all" ? "active" : a.policy);
@@ -216,8 +246,10 @@ void WriteLog(const SimArgs& a) {
   SimArgs b = a;
   b.max_steps = a.steps;
   sim::TrialResult r;
-  std::vector<log::Frame> frames =
-      sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r, a.trial);
+  std::vector<sim::BeliefTrace> trace;
+  std::vector<log::Frame> frames = sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r,
+                                                  a.trial, a.trace_path.empty() ? nullptr : &trace);
+  if (!a.trace_path.empty()) WriteTrace(a.trace_path, trace);
   std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
   if (!out) ThrowInput(a.out_path + ": cannot create the output file");
   for (const log::Frame& f : frames) log::WriteFrame(out, f);
@@ -230,7 +262,9 @@ void WriteLog(const SimArgs& a) {
                       {"trial", a.trial},
                       {"detections", r.detections},
                       {"localized", r.success},
-                      {"localized_at_step", r.success ? nlohmann::json(r.steps) : nullptr}};
+                      {"localized_at_step", r.success ? nlohmann::json(r.steps) : nullptr},
+                      {"failure", sim::FailureKindName(r.failure)}};
+  if (!a.trace_path.empty()) j["trace"] = a.trace_path;
   std::cout << j.dump(2) << "\n";
 }
 
@@ -492,6 +526,10 @@ void RegisterSimCommands(CLI::App& app) {
                   "with --out: record trial I of --seed (its start, noise and choices, as "
                   "numbered in --trials-csv)")
       ->capture_default_str();
+  cmd->add_option("--trace", args->trace_path,
+                  "with --out: the filter's belief after every frame of the recorded run as CSV "
+                  "(action, truth, weight within the success radius of the truth, the three "
+                  "heaviest clusters and their errors; docs/simulator.md)");
   AddFormatOption(cmd, &args->format);
   RegisterScene(cmd);
   RegisterCalibrate(cmd);
@@ -506,6 +544,7 @@ void RegisterSimCommands(CLI::App& app) {
     } else {
       if (args->steps > 0) ThrowInput("sim: --steps goes with --out LOG.jsonl");
       if (args->trial != 0) ThrowInput("sim: --trial goes with --out LOG.jsonl");
+      if (!args->trace_path.empty()) ThrowInput("sim: --trace goes with --out LOG.jsonl");
       RunTrials(*args);
     }
   });

@@ -114,7 +114,9 @@ class PolicyRunner {
 };
 
 // The belief against the truth (the success test and the failure analysis).
-BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, double* error) {
+// `estimate` (optional) gets the filter's estimate the check used.
+BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, double* error,
+                        localize::Estimate* estimate = nullptr) {
   localize::Estimate e = pf.ComputeEstimate();
   BeliefCheck b;
   double total = 0;
@@ -133,7 +135,30 @@ BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, 
   const localize::Hypothesis& top = e.hypotheses.front();
   b.top_weight = top.weight / total;
   b.top_error = (top.pose.position() - truth.position()).Norm();
+  if (estimate) *estimate = std::move(e);
   return b;
+}
+
+// The trace entry of the frame just taken (see BeliefTrace); `estimate` is the
+// one CheckBelief computed for it.
+BeliefTrace TraceBelief(const localize::ParticleFilter& pf, const localize::Estimate& estimate,
+                        const Pose2& truth, const SuccessCriterion& success) {
+  BeliefTrace t;
+  t.truth = truth;
+  t.particles = static_cast<int>(pf.particles().size());
+  t.entropy = pf.Entropy();
+  double total = 0, near = 0;
+  for (const localize::Particle& p : pf.particles()) {
+    total += p.weight;
+    if ((p.pose.position() - truth.position()).Norm() <= success.radius) near += p.weight;
+  }
+  if (!(total > 0)) return t;
+  t.weight_near_truth = near / total;
+  for (const localize::Hypothesis& h : estimate.hypotheses) {
+    if (t.clusters.size() == 3) break;
+    t.clusters.push_back({h.weight / total, h.pose, (h.pose.position() - truth.position()).Norm()});
+  }
+  return t;
 }
 
 // Issue 7 item 5: the heaviest cluster holds >= cluster_weight of the weight
@@ -148,7 +173,8 @@ struct Worker {
 
 TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
                      const std::vector<plan::Action>& actions, const plan::Planner* planner,
-                     Worker& worker, int trial, std::vector<log::Frame>* frames = nullptr) {
+                     Worker& worker, int trial, std::vector<log::Frame>* frames = nullptr,
+                     std::vector<BeliefTrace>* trace = nullptr) {
   TrialResult r;
   r.trial = trial;
   Simulator sim(map, o.simulator, TrialSeed(o.seed, trial, 0));
@@ -160,6 +186,8 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   PolicyRunner policy(o.policy, actions, planner, o.revisit_views, TrialSeed(o.seed, trial, 2));
 
   double realized_gain = 0;
+  FrameOutcome last;  // of the frame just taken
+  int last_detections = 0;
   auto process = [&](const log::Frame& frame) {
     if (frames) frames->push_back(frame);
     // Eq 17 as realised: recorded for the active policy only.
@@ -169,15 +197,31 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     r.rejected += f.rejected;
     r.injected += f.injected;
     realized_gain = f.gain;
+    last = f;
+    last_detections = static_cast<int>(frame.detections.size());
   };
 
   log::Frame frame = sim.Observe();
   process(frame);
   int run = 0;  // consecutive localized frames
   bool blocked = false;
+  std::string last_action;  // the action that led to the current frame
   for (int step = 0;; ++step) {
-    r.final_belief = CheckBelief(pf, sim.pose(), &r.final_error);
-    if (Localized(r.final_belief, o.success)) {
+    localize::Estimate estimate;
+    r.final_belief = CheckBelief(pf, sim.pose(), &r.final_error, trace ? &estimate : nullptr);
+    const bool localized = Localized(r.final_belief, o.success);
+    if (trace) {
+      BeliefTrace t = TraceBelief(pf, estimate, sim.pose(), o.success);
+      t.step = step;
+      t.action = last_action;
+      t.blocked = blocked;
+      t.detections = last_detections;
+      t.rejected = last.rejected;
+      t.injected = last.injected;
+      t.localized = localized;
+      trace->push_back(std::move(t));
+    }
+    if (localized) {
       if (++run >= o.success.consecutive && !r.success) {
         r.success = true;
         r.steps = step - o.success.consecutive + 1;
@@ -194,6 +238,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     ++r.decisions;
     StepResult s = sim.Execute(action);
     blocked = s.blocked;
+    last_action = action.name;
     policy.Executed(action, s.blocked, s.frame.odom.dtheta);
     process(s.frame);
     if (o.policy == Policy::kActive) {
@@ -276,7 +321,8 @@ localize::OdometryNoise ClosedLoopFilterOdometry(const ClosedLoopOptions& o) {
 }
 
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
-                                  const ClosedLoopOptions& o, TrialResult* result, int trial) {
+                                  const ClosedLoopOptions& o, TrialResult* result, int trial,
+                                  std::vector<BeliefTrace>* trace) {
   if (o.max_steps < 1) ThrowInput("sim: --steps must be at least 1");
   if (trial < 0) ThrowInput("sim: --trial must be at least 0");
   if (o.policy == Policy::kActive && predictor == nullptr)
@@ -287,7 +333,7 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
     planner = std::make_unique<plan::Planner>(*predictor, ClosedLoopPlanner(o));
   Worker worker{MakePlausibilityFilter(map, o)};
   std::vector<log::Frame> frames;
-  TrialResult r = RunTrial(map, o, actions, planner.get(), worker, trial, &frames);
+  TrialResult r = RunTrial(map, o, actions, planner.get(), worker, trial, &frames, trace);
   if (result) *result = r;
   return frames;
 }

@@ -173,14 +173,39 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
                                 const ClosedLoopOptions& options,
                                 const TrialProgressFn& progress = nullptr);
 
+// The filter's belief after one frame of a recorded trial, against the truth
+// (why a trial failed, frame by frame: `semloc sim --trace`).
+struct BeliefTrace {
+  int step = 0;                  // actions executed before the frame
+  std::string action;            // the action that led to the frame ("" for step 0)
+  bool blocked = false;          // that action was a forward move the walls stopped
+  Pose2 truth;                   // the robot's true pose at the frame
+  int detections = 0;            // detections of the frame, before the plausibility filter
+  int rejected = 0;              // of which the plausibility filter dropped
+  int particles = 0;             // the filter's particle count after the frame
+  int injected = 0;              // recovery particles of the frame's update
+  double entropy = 0;            // eq 15, nats
+  double weight_near_truth = 0;  // share of the weight within SuccessCriterion::radius of the truth
+  bool localized = false;        // the frame passes the success test (Localized)
+  // The heaviest clusters (ParticleFilter::ComputeEstimate, at most 3): the
+  // share of the weight, the mean pose, and the mean's distance to the truth.
+  struct Cluster {
+    double weight = 0;
+    Pose2 pose;
+    double error = 0;
+  };
+  std::vector<Cluster> clusters;
+};
+
 // Trial `trial` of the seed (the same start, noise and choices as trial
 // `trial` of RunClosedLoop) driven for exactly max_steps actions; returns
 // every frame (the first without odometry), each with its truth: a detection
 // log `semloc localize` can replay. `result` (optional) gets the trial's
-// outcome. Throws Error(kInput) for max_steps < 1 or trial < 0.
+// outcome, `trace` (optional) one BeliefTrace per frame. Throws
+// Error(kInput) for max_steps < 1 or trial < 0.
 std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPredictor* predictor,
                                   const ClosedLoopOptions& options, TrialResult* result = nullptr,
-                                  int trial = 0);
+                                  int trial = 0, std::vector<BeliefTrace>* trace = nullptr);
 
 // The closed loop's plausibility filter (rules_dir's rules/plausibility.dl);
 // null when !plausibility_filter.

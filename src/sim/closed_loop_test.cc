@@ -131,6 +131,66 @@ TEST_F(ClosedLoopTest, RecordRunGivesALogWithTruthForEveryStep) {
   EXPECT_EQ(r.steps_run, 12);
 }
 
+// The trace has one entry per frame and agrees with the frames, the trial's
+// outcome and the success test: a localized entry is one whose heaviest
+// cluster holds >= 80% within 1 m, the trial's steps are the first of three
+// localized entries in a row, and the weight near the truth is a share.
+TEST_F(ClosedLoopTest, RecordRunTracesTheBeliefOfEveryFrame) {
+  for (Policy policy : {Policy::kActive, Policy::kRandom}) {
+    ClosedLoopOptions o = Small(policy);
+    o.plausibility_filter = true;
+    o.max_steps = 20;
+    TrialResult r;
+    std::vector<BeliefTrace> trace;
+    std::vector<log::Frame> frames = RecordRun(map_, predictor_.get(), o, &r, 2, &trace);
+    ASSERT_EQ(trace.size(), frames.size());
+    int run = 0, first = -1;
+    for (size_t i = 0; i < trace.size(); ++i) {
+      const BeliefTrace& t = trace[i];
+      EXPECT_EQ(t.step, static_cast<int>(i));
+      EXPECT_EQ(t.action.empty(), i == 0) << i;
+      EXPECT_DOUBLE_EQ(t.truth.x, frames[i].truth->x) << i;
+      EXPECT_EQ(t.detections, static_cast<int>(frames[i].detections.size())) << i;
+      EXPECT_LE(t.rejected, t.detections) << i;
+      EXPECT_GE(t.weight_near_truth, 0);
+      EXPECT_LE(t.weight_near_truth, 1 + 1e-12);
+      ASSERT_FALSE(t.clusters.empty()) << i;
+      ASSERT_LE(t.clusters.size(), 3u);
+      double sum = 0;
+      for (size_t c = 0; c < t.clusters.size(); ++c) {
+        sum += t.clusters[c].weight;
+        if (c > 0) {
+          EXPECT_GE(t.clusters[c - 1].weight, t.clusters[c].weight);
+        }
+        EXPECT_NEAR(t.clusters[c].error,
+                    (t.clusters[c].pose.position() - t.truth.position()).Norm(), 1e-12);
+      }
+      EXPECT_LE(sum, 1 + 1e-9);
+      EXPECT_EQ(t.localized, t.clusters[0].weight >= o.success.cluster_weight &&
+                                 t.clusters[0].error <= o.success.radius)
+          << i;
+      run = t.localized ? run + 1 : 0;
+      if (run == o.success.consecutive && first < 0)
+        first = static_cast<int>(i) - o.success.consecutive + 1;
+      if (i > 0 && frames[i].odom.dx == 0 && frames[i].odom.dtheta != 0) {
+        EXPECT_EQ(t.action.rfind("turn_", 0), 0u) << i << " " << t.action;
+      }
+    }
+    EXPECT_EQ(r.success, first >= 0);
+    if (r.success) {
+      EXPECT_EQ(r.steps, first);
+    }
+    // The last entry is the trial's final belief.
+    EXPECT_NEAR(trace.back().clusters[0].error, r.final_belief.top_error, 1e-12);
+    // Tracing changes nothing of the run.
+    TrialResult untraced;
+    std::vector<log::Frame> again = RecordRun(map_, predictor_.get(), o, &untraced, 2);
+    ASSERT_EQ(again.size(), frames.size());
+    EXPECT_DOUBLE_EQ(untraced.final_error, r.final_error);
+    EXPECT_DOUBLE_EQ(again.back().truth->x, frames.back().truth->x);
+  }
+}
+
 // RecordRun(trial i) replays trial i of RunClosedLoop: the same start, the
 // same actions and so the same outcome (a failing trial can be looked at).
 TEST_F(ClosedLoopTest, RecordRunOfTrialIReplaysTrialIOfTheClosedLoop) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -49,6 +50,62 @@ TEST(SimCliTest, RecordedLogReplaysWithLocalize) {
   ASSERT_EQ(l.exit_code, 0) << l.err;
   nlohmann::json j = nlohmann::json::parse(l.out);
   EXPECT_EQ(j["frames"], 16);
+}
+
+// --trace writes one CSV row per frame of the recorded run, whose last row
+// agrees with the run's outcome; the same command writes the same trace.
+TEST(SimCliTest, TraceWritesTheBeliefOfEveryFrame) {
+  std::string dir = MakeTempDir("sim_cli_trace");
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto run = [&](const std::string& trace) {
+    return RunSemloc({"sim", "--map", map, "--policy", "active", "--steps", "12", "--out",
+                      dir + "/run.jsonl", "--trace", trace, "--trial", "3", "--particles", "300"});
+  };
+  testing::ProcessResult r = run(dir + "/a.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["trace"], dir + "/a.csv");
+  std::ifstream in(dir + "/a.csv");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 14u);  // header + 13 frames
+  auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (!line.empty() && line.back() == ',') f.push_back("");
+    return f;
+  };
+  const std::vector<std::string> header = fields(lines[0]);
+  ASSERT_EQ(header.size(), 28u);
+  EXPECT_EQ(header[0], "step");
+  EXPECT_EQ(header[11], "weight_near_truth");
+  EXPECT_EQ(header[27], "cluster3_error_m");
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> f = fields(lines[i]);
+    ASSERT_EQ(f.size(), header.size()) << lines[i];
+    EXPECT_EQ(std::stoi(f[0]), static_cast<int>(i) - 1);
+    EXPECT_EQ(f[1].empty(), i == 1) << lines[i];
+    const double near = std::stod(f[11]);
+    EXPECT_GE(near, 0);
+    EXPECT_LE(near, 1.0);
+  }
+  // The first frame is the log's first truth.
+  std::vector<log::Frame> frames = log::ReadDetectionLog(dir + "/run.jsonl");
+  ASSERT_EQ(frames.size(), 13u);
+  EXPECT_NEAR(std::stod(fields(lines[1])[3]), frames[0].truth->x, 1e-4);
+  ASSERT_EQ(run(dir + "/b.csv").exit_code, 0);
+  std::ifstream a(dir + "/a.csv"), b(dir + "/b.csv");
+  std::string ta((std::istreambuf_iterator<char>(a)), {}),
+      tb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(ta, tb);
+  // --trace without --out is an error, as --trial is.
+  testing::ProcessResult bad = RunSemloc({"sim", "--map", map, "--trace", dir + "/c.csv"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--trace goes with --out"), std::string::npos) << bad.err;
+  testing::ProcessResult unwritable = run(dir + "/no/such/dir/t.csv");
+  EXPECT_EQ(unwritable.exit_code, 2);
+  EXPECT_NE(unwritable.err.find("cannot create"), std::string::npos) << unwritable.err;
 }
 
 TEST(SimCliTest, SceneWritesBothPictures) {
