@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -178,6 +179,38 @@ TEST(LocalizeCliTest, BadLogsGiveFileLineErrors) {
         << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
   }
+}
+
+// A frame whose odometry no robot on the map can make is an input error at its
+// line (it used to turn the belief into NaN and exit 0); a log without truth
+// reports no error figures rather than 0.
+TEST(LocalizeCliTest, ImpossibleOdometryAndMissingTruth) {
+  std::string dir = MakeTempDir("loc_cli_odom");
+  const std::string first = R"({"t": 0, "odom": null, "detections": []})";
+  WriteFile(dir + "/huge.jsonl",
+            first + "\n" +
+                R"({"t": 1, "odom": {"dx": 1e160, "dy": 0, "dtheta": 0}, "detections": []})" +
+                "\n");
+  auto r = RunSemloc({"localize", "--map", SourcePath("data/maps/paper_corridor.json"), "--log",
+                      dir + "/huge.jsonl", "--out", dir + "/huge.json", "--belief-out",
+                      dir + "/huge_belief.json"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("huge.jsonl:2: odometry increment"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("longer than the map"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/huge_belief.json"));
+  WriteFile(dir + "/no_truth.jsonl",
+            first + "\n" +
+                R"({"t": 1, "odom": {"dx": 0.5, "dy": 0, "dtheta": 0.1}, "detections": []})" +
+                "\n");
+  auto ok =
+      RunSemloc({"localize", "--map", SourcePath("data/maps/paper_corridor.json"), "--log",
+                 dir + "/no_truth.jsonl", "--out", dir + "/no_truth.json", "--format", "json"});
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  nlohmann::json j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["frames_with_truth"], 0);
+  EXPECT_TRUE(j["ate_rmse_m"].is_null()) << j.dump();
+  EXPECT_TRUE(j["node_accuracy"].is_null()) << j.dump();
+  EXPECT_FALSE(j["converged"].get<bool>());
 }
 
 TEST(LocalizeCliTest, UnknownLabelsAreCountedNotFatal) {

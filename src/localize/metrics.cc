@@ -13,11 +13,13 @@ nlohmann::json OrNull(const std::optional<double>& v) {
 }  // namespace
 
 nlohmann::json RunMetrics::ToJson() const {
-  return {{"ate_rmse_m", ate_rmse_m},
+  // Without a frame with truth there is no error to report: null, not 0.
+  const bool truth = frames_with_truth > 0;
+  return {{"ate_rmse_m", truth ? nlohmann::json(ate_rmse_m) : nlohmann::json(nullptr)},
           {"converged", converged},
           {"time_to_converge_s", OrNull(time_to_converge_s)},
           {"ate_rmse_converged_m", OrNull(ate_rmse_converged_m)},
-          {"node_accuracy", node_accuracy},
+          {"node_accuracy", truth ? nlohmann::json(node_accuracy) : nlohmann::json(nullptr)},
           {"frames", frames},
           {"frames_with_truth", frames_with_truth},
           {"detections_in", detections_in},

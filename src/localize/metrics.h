@@ -9,7 +9,8 @@
 // truth in [t_f, t_f + 10 s] has position error < 1.0 m, and the log reaches
 // t_f + 10 s. time_to_converge_s = t_f - t_first_frame;
 // ate_rmse_converged_m is the RMSE over the frames from f on. When the run
-// never converges both are null in the JSON.
+// never converges both are null in the JSON; when no frame has truth,
+// ate_rmse_m and node_accuracy are null too.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 
@@ -65,8 +66,35 @@ void ParticleFilter::SetParticles(std::vector<Particle> particles) {
 
 void ParticleFilter::Predict(const Pose2& increment) {
   if (increment.x == 0 && increment.y == 0 && increment.theta == 0) return;
+  // Bad input must not turn the belief into NaN (the noise of a move of
+  // 1e160 m overflows): a move longer than the map cannot happen between two
+  // frames of a robot on it, and the sampled poses must stay finite.
+  auto describe = [&] {
+    std::ostringstream s;
+    s << "odometry increment (dx " << increment.x << ", dy " << increment.y << ", dtheta "
+      << increment.theta << ")";
+    return s.str();
+  };
+  if (!std::isfinite(increment.x) || !std::isfinite(increment.y) || !std::isfinite(increment.theta))
+    ThrowInput(describe() + " is not finite");
+  const double extent = (map_.max - map_.min).Norm();
+  const double length = std::hypot(increment.x, increment.y);
+  if (length > extent) {
+    std::ostringstream s;
+    s << describe() << ": a move of " << length << " m is longer than the map's bounds (" << extent
+      << " m diagonal)";
+    ThrowInput(s.str());
+  }
   OdometryStep step = MakeOdometryStep(increment, options_.odometry);
-  for (Particle& p : particles_) p.pose = SampleOdometry(p.pose, step, rng_, unit_normal_);
+  // Moved into scratch_ and swapped in only when every pose is finite, so
+  // that a bad increment leaves the belief as it was.
+  scratch_ = particles_;
+  for (Particle& p : scratch_) {
+    p.pose = SampleOdometry(p.pose, step, rng_, unit_normal_);
+    if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta))
+      ThrowInput(describe() + ": its motion noise is not finite (the turn is too large)");
+  }
+  particles_.swap(scratch_);
 }
 
 void ParticleFilter::Normalize() {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
@@ -154,6 +155,36 @@ TEST(ParticleFilterTest, FrameWithoutDetectionsChangesNothing) {
   EXPECT_FALSE(r.resampled);
   ASSERT_EQ(pf.particles().size(), before.size());
   for (size_t i = 0; i < before.size(); ++i) EXPECT_EQ(pf.particles()[i].pose.x, before[i].pose.x);
+}
+
+// An odometry increment no robot on the map can make (not finite, longer than
+// the map, or noise that overflows) is refused and leaves the belief as it
+// was; an ordinary one moves it.
+TEST(ParticleFilterTest, ImpossibleOdometryIsRefusedAndChangesNothing) {
+  map::Map m = MakeArena({});
+  ParticleFilter pf(m, Options(50));
+  pf.InitGlobal();
+  const auto before = pf.particles();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double diagonal = (m.max - m.min).Norm();
+  for (const Pose2& bad : {Pose2{1e160, 0, 0}, Pose2{0, std::nan(""), 0}, Pose2{0, 0, inf},
+                           Pose2{diagonal * 1.01, 0, 0}, Pose2{0, -diagonal * 1.01, 0}}) {
+    try {
+      pf.Predict(bad);
+      ADD_FAILURE() << bad.x << " " << bad.y << " " << bad.theta << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kInput);
+      EXPECT_NE(std::string(e.what()).find("odometry increment"), std::string::npos) << e.what();
+    }
+    ASSERT_EQ(pf.particles().size(), before.size());
+    for (size_t i = 0; i < before.size(); ++i) {
+      EXPECT_EQ(pf.particles()[i].pose.x, before[i].pose.x);
+      EXPECT_EQ(pf.particles()[i].pose.theta, before[i].pose.theta);
+    }
+  }
+  pf.Predict({diagonal * 0.5, 0, 0.1});
+  EXPECT_NE(pf.particles()[0].pose.x, before[0].pose.x);
+  for (const Particle& p : pf.particles()) EXPECT_TRUE(std::isfinite(p.pose.x));
 }
 
 TEST(ParticleFilterTest, EmptyFrameMovesWeightAwayFromPosesThatPredictALandmark) {

@@ -53,7 +53,16 @@ RunMetrics RunLocalization(const map::Map& map, const std::vector<log::Frame>& f
   for (size_t fi = 0; fi < frames.size(); ++fi) {
     const log::Frame& frame = frames[fi];
     metrics.detections_in += static_cast<int>(frame.detections.size());
-    FrameOutcome step = StepFrame(map, frame, detection_filter, *model, pf);
+    FrameOutcome step;
+    try {
+      step = StepFrame(map, frame, detection_filter, *model, pf);
+    } catch (const Error& e) {
+      // A frame the filter refuses (an impossible odometry increment): name
+      // the log line, as the log reader does for malformed frames.
+      if (e.kind() != Error::Kind::kInput) throw;
+      ThrowInput(source + (frame.line > 0 ? ":" + std::to_string(frame.line) : "") + ": " +
+                 e.what());
+    }
     metrics.detections_rejected += static_cast<int>(step.filtered.rejected.size());
     metrics.detections_unmatched += step.unmatched();
     const Estimate& est = step.estimate;

@@ -173,6 +173,17 @@ TEST_F(ServerTest, FramesBeliefAndReset) {
   EXPECT_EQ(belief["particles"].size(), last["belief"]["particles"].get<size_t>());
   EXPECT_EQ(Json(client_->Get("/belief?view=summary"))["frames"], 21);
 
+  // A frame whose odometry no robot on the map can make: 400, and the belief
+  // is what it was (no NaN, no frame counted).
+  const json before = Json(client_->Get("/belief"));
+  json huge = json::parse(lines[6]);
+  huge["odom"] = {{"dx", 1e160}, {"dy", 0}, {"dtheta", 0}};
+  auto refused = Post("/frames", huge.dump());
+  EXPECT_EQ(refused->status, 400) << refused->body;
+  EXPECT_NE(refused->body.find("odometry increment"), std::string::npos) << refused->body;
+  EXPECT_EQ(Json(client_->Get("/belief")), before);
+  EXPECT_EQ(Json(client_->Get("/belief?view=summary"))["frames"], 21);
+
   auto reset = Post("/reset", R"j({"init": "pose", "pose": {"x": 1, "y": -2, "theta": 0.5},
                                   "sigma_xy": 0.05})j");
   ASSERT_EQ(reset->status, 200) << reset->body;
