@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "rules/lexer.h"
 
@@ -22,6 +23,10 @@ struct SyntaxError {
   SourceLocation location;
   std::string message;
   std::string help;
+  // Set for "nested too deeply": the backtracking between a parenthesised
+  // body and a parenthesised expression must not retry, since both readings
+  // nest as deeply (and retrying at every level would be quadratic).
+  bool too_deep = false;
 };
 
 using Conjunction = std::vector<Literal>;
@@ -99,6 +104,55 @@ class Parser : private TokenCursor {
   }
 
  private:
+  // ---- nesting limit (kMaxExpressionDepth, parser.h) ------------------------
+  // One level the parser recurses into — a parenthesis, a unary minus, the
+  // right side of '^', a functor's arguments, an aggregate, a parenthesised
+  // body — opened at token `t`, for the lifetime of the object. Bounding
+  // these bounds the parser's own recursion. The level must leave room for
+  // at least a leaf under it.
+  class Level {
+   public:
+    Level(Parser& parser, const Token& t) : parser_(parser) {
+      parser_.CheckDepth(t, 2);
+      ++parser_.nesting_;
+    }
+    ~Level() { --parser_.nesting_; }
+    Level(const Level&) = delete;
+    Level& operator=(const Level&) = delete;
+
+   private:
+    Parser& parser_;
+  };
+
+  // Fails at `t` when `levels` more levels under the ones open now exceed
+  // the limit.
+  void CheckDepth(const Token& t, int levels) const {
+    if (nesting_ + levels <= kMaxExpressionDepth) return;
+    SyntaxError e{Where(t),
+                  "expression nested too deeply (more than " + std::to_string(kMaxExpressionDepth) +
+                      " levels)",
+                  "split the expression with intermediate variables, e.g. A = ..., B = A + ...; "
+                  "every operator, parenthesis, unary minus, functor call and aggregate counts "
+                  "as one level"};
+    e.too_deep = true;
+    throw e;
+  }
+
+  // Depth of the tree under `e` (parentheses included), as Make recorded it.
+  int LevelOf(const ExprPtr& e) const {
+    auto it = levels_.find(e.get());
+    return it == levels_.end() ? 1 : it->second;
+  }
+  int LevelOf(const Literal& l) const {
+    int level = 0;
+    if (l.kind == Literal::Kind::kComparison) {
+      level = std::max(LevelOf(l.lhs), LevelOf(l.rhs));
+    } else {
+      for (const ExprPtr& a : l.atom.args) level = std::max(level, LevelOf(a));
+    }
+    return level;
+  }
+
   // ---- token helpers (Peek, Take, IsPunct, ... come from TokenCursor) -------
   SourceLocation Where(const Token& t) const { return {file_, t.line, t.column}; }
 
@@ -435,13 +489,14 @@ class Parser : private TokenCursor {
       // parenthesised expression: try the first, fall back to the second.
       size_t save = position();
       try {
-        Take();
+        Level level(*this, Take());
         Disjunction inner = Body();
         if (IsPunct(")") && !IsComparison(Peek(1)) && !IsArithmetic(Peek(1))) {
           Take();
           return inner;
         }
-      } catch (const SyntaxError&) {
+      } catch (const SyntaxError& e) {
+        if (e.too_deep) throw;
       }
       Seek(save);
     }
@@ -477,9 +532,22 @@ class Parser : private TokenCursor {
   }
 
   // ---- expressions ---------------------------------------------------------
-  ExprPtr Make(Expr e) { return std::make_shared<const Expr>(std::move(e)); }
+  // Every node is made here, recording the depth of its tree: one more than
+  // its deepest argument or aggregate-body term.
+  ExprPtr Make(Expr e) {
+    int level = 0;
+    for (const ExprPtr& a : e.args) level = std::max(level, LevelOf(a));
+    for (const Literal& l : e.aggregate_body) level = std::max(level, LevelOf(l));
+    ExprPtr made = std::make_shared<const Expr>(std::move(e));
+    levels_[made.get()] = level + 1;
+    return made;
+  }
 
+  // Operator chains (1 + 1 + ...) grow the tree without recursing in the
+  // parser, so their depth is checked here, at the operator that makes it
+  // too deep.
   ExprPtr Binary(const Token& op, ExprPtr lhs, ExprPtr rhs) {
+    CheckDepth(op, 1 + std::max(LevelOf(lhs), LevelOf(rhs)));
     Expr e;
     e.kind = Expr::Kind::kBinary;
     e.location = lhs->location;
@@ -524,6 +592,7 @@ class Parser : private TokenCursor {
       e.kind = Expr::Kind::kUnary;
       e.name = "-";
       e.location = Where(minus);
+      Level level(*this, minus);
       e.args = {Unary()};
       return Make(std::move(e));
     }
@@ -535,7 +604,12 @@ class Parser : private TokenCursor {
     ExprPtr base = Primary();
     if (IsPunct("^")) {
       const Token& op = Take();
-      return Binary(op, base, Unary());
+      ExprPtr exponent;
+      {
+        Level level(*this, op);
+        exponent = Unary();
+      }
+      return Binary(op, base, exponent);
     }
     return base;
   }
@@ -615,6 +689,7 @@ class Parser : private TokenCursor {
 
   ExprPtr Aggregate() {
     const Token& t = Take();
+    Level level(*this, t);
     Expr e;
     e.kind = Expr::Kind::kAggregate;
     e.location = Where(t);
@@ -664,13 +739,19 @@ class Parser : private TokenCursor {
         break;
       case TokenKind::kPunct:
         if (t.text == "(") {
-          Take();
-          ExprPtr inner = Expression();
+          ExprPtr inner;
+          {
+            Level level(*this, Take());
+            inner = Expression();
+          }
           Expect(")", "to close the parenthesis");
+          // The parenthesis counts as a level of its own (the node is new
+          // and referenced only here).
+          levels_[inner.get()] = LevelOf(inner) + 1;
           return inner;
         }
         if (t.text == "@") {
-          Take();
+          Level level(*this, Take());
           Expr e;
           e.kind = Expr::Kind::kUserFunctor;
           e.location = Where(t);
@@ -691,6 +772,7 @@ class Parser : private TokenCursor {
              "built-in functors are cat, strlen, substr, to_string, to_number, min, max, abs, "
              "sqrt, sin, cos, atan2, floor, ceil, ...; user-defined ones are called as @name(...)");
       }
+      Level level(*this, t);
       Expr e;
       e.kind = Expr::Kind::kFunctor;
       e.location = Where(t);
@@ -718,6 +800,8 @@ class Parser : private TokenCursor {
   std::string file_;
   bool query_syntax_;
   DiagnosticList& diagnostics_;
+  int nesting_ = 0;                              // Level objects alive
+  std::unordered_map<const Expr*, int> levels_;  // tree depth by node, see Make
 };
 
 class ProgramReader {

@@ -10,6 +10,14 @@
 //    cycle is an error naming the chain.
 //  - Soufflé features outside the subset (components, eqrel, unsigned,
 //    union types, ...) are reported as "not supported".
+//  - An expression is at most kMaxExpressionDepth levels deep: every binary
+//    operator (a chain 1 + 1 + 1 is one level per '+'), parenthesis, unary
+//    minus, functor call and aggregate counts as one, and so do the
+//    constant or variable at the bottom and a parenthesised body around
+//    it. Deeper is the error "expression nested too deeply (more than N
+//    levels)" at the operator or opening token of the level too many. Every later pass (analysis,
+//    planning, evaluation, printing, destruction of the tree) recurses over
+//    expressions, so this bound is what keeps them within the stack.
 //  - In program syntax every identifier in argument position is a variable
 //    (Soufflé); symbol constants are quoted strings. In query syntax
 //    (`semloc query`, explain goals) identifiers starting with a lowercase
@@ -25,6 +33,11 @@
 #include "rules/diagnostics.h"
 
 namespace semloc::rules {
+
+// Far deeper than any rule a person writes (semloc's own stay below 10), and
+// shallow enough that the recursive passes need well under 1 MiB of stack
+// even with AddressSanitizer's larger frames.
+inline constexpr int kMaxExpressionDepth = 256;
 
 // Reads and parses `path` (and its includes). A missing file is a diagnostic.
 Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics);

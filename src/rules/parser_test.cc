@@ -148,5 +148,81 @@ TEST(ParserTest, IncludeCycleIsReported) {
   EXPECT_EQ(p.declarations.size(), 2u);
 }
 
+std::string Repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+// The single diagnostic of parsing `text`: "line:col: message", or "" when
+// it parses.
+std::string OnlyDiagnostic(const std::string& text) {
+  DiagnosticList d;
+  Parse(text, d);
+  if (d.diagnostics().empty()) return "";
+  EXPECT_EQ(d.diagnostics().size(), 1u);
+  const Diagnostic& first = d.diagnostics()[0];
+  return std::to_string(first.location.line) + ":" + std::to_string(first.location.column) + ": " +
+         first.message;
+}
+
+// kMaxExpressionDepth counts the leaf too: 255 operators, parentheses,
+// minus signs or functor calls above a constant are the most there can be.
+TEST(ParserTest, ExpressionsNestedDeeperThanTheLimitAreAnErrorAtTheTokenTooMany) {
+  ASSERT_EQ(kMaxExpressionDepth, 256);
+  const std::string too_deep = ": expression nested too deeply (more than 256 levels)";
+  // A left-associative chain: the 256th '+' is at column 4 * 256 + 1.
+  EXPECT_EQ(OnlyDiagnostic("r(1" + Repeat(" + 1", 255) + ")."), "");
+  EXPECT_EQ(OnlyDiagnostic("r(1" + Repeat(" + 1", 256) + ")."), "1:1025" + too_deep);
+  EXPECT_EQ(OnlyDiagnostic("r(1" + Repeat(" * 2", 256) + ")."), "1:1025" + too_deep);
+  // Far longer chains stop at the same place (the fuzzer's crash).
+  EXPECT_EQ(OnlyDiagnostic("r(1" + Repeat(" + 1", 20000) + ")."), "1:1025" + too_deep);
+  // Parentheses: the 256th '(' is at column 2 + 256.
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("(", 255) + "1" + Repeat(")", 255) + ")."), "");
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("(", 256) + "1" + Repeat(")", 256) + ")."),
+            "1:258" + too_deep);
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("(", 10000) + "1" + Repeat(")", 10000) + ")."),
+            "1:258" + too_deep);
+  // Unary minus above a variable (above a number the last one folds into it).
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("- ", 255) + "X)."), "");
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("- ", 256) + "X)."), "1:513" + too_deep);
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("-", 100000) + "X)."), "1:258" + too_deep);
+  // Functor arguments and the right-associative '^'.
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("abs(", 255) + "1" + Repeat(")", 255) + ")."), "");
+  EXPECT_EQ(OnlyDiagnostic("r(" + Repeat("abs(", 256) + "1" + Repeat(")", 256) + ")."),
+            "1:1023" + too_deep);
+  EXPECT_EQ(OnlyDiagnostic("r(2" + Repeat("^2", 255) + ")."), "");
+  EXPECT_EQ(OnlyDiagnostic("r(2" + Repeat("^2", 256) + ")."), "1:514" + too_deep);
+  // Levels add up across kinds: 100 parentheses around a chain of 155
+  // operators make 256 levels with the leaf, one more operator is too many.
+  EXPECT_EQ(
+      OnlyDiagnostic("r(" + Repeat("(", 100) + "1" + Repeat(" + 1", 155) + Repeat(")", 100) + ")."),
+      "");
+  EXPECT_EQ(
+      OnlyDiagnostic("r(" + Repeat("(", 100) + "1" + Repeat(" + 1", 156) + Repeat(")", 100) + ")."),
+      "1:" + std::to_string(102 + 1 + 4 * 155 + 2) + too_deep);
+  // A parenthesised body nests alike.
+  EXPECT_EQ(OnlyDiagnostic("p(X) :- " + Repeat("(", 256) + "q(X)" + Repeat(")", 256) + "."),
+            "1:264" + too_deep);
+}
+
+TEST(ParserTest, TooDeepExpressionReportsAndParsingGoesOn) {
+  DiagnosticList d;
+  Program p = Parse("r(1" + Repeat(" + 1", 300) + ").\nr(2).\n", d);
+  ASSERT_EQ(d.error_count(), 1u);
+  EXPECT_NE(d.diagnostics()[0].help.find("intermediate variables"), std::string::npos);
+  ASSERT_EQ(p.clauses.size(), 1u);
+  EXPECT_EQ(ToString(*p.clauses[0].head.args[0]), "2");
+  // Queries and goals have the same limit.
+  DiagnosticList q;
+  ParseQuery("p(X), X = " + Repeat("(", 300) + "1" + Repeat(")", 300), "<query>", q);
+  ASSERT_EQ(q.error_count(), 1u);
+  EXPECT_EQ(q.diagnostics()[0].location.column, 11 + 255);
+  DiagnosticList g;
+  ParseGoal("p(" + Repeat("-", 300) + "X)", "<goal>", g);
+  ASSERT_EQ(g.error_count(), 1u);
+  EXPECT_EQ(g.diagnostics()[0].location.column, 3 + 255);
+}
+
 }  // namespace
 }  // namespace semloc::rules
