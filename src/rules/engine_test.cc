@@ -221,6 +221,49 @@ TEST(EngineTest, ProvenanceGivesProofTree) {
   EXPECT_EQ(json["premises"][1]["input"], true);
 }
 
+// t(k) rests on t(k-1) twice (directly and through s), so its proof tree has
+// about 2^k tuples at any depth: printing stops after kMaxSteps of them.
+TEST(EngineTest, ProofOfExponentialSizeIsCutAfterMaxSteps) {
+  EngineOptions options;
+  options.provenance = true;
+  Harness h(
+      ".decl t(n: number)\n.decl s(n: number)\nt(0).\n"
+      "t(n) :- t(m), s(m), n = m + 1, m < 40.\ns(n) :- t(n).\n",
+      options);
+  h.Run();
+  int t = h.program().RelationId("t");
+  const kb::Relation& rel = h.engine().relation(t);
+  uint32_t row = 0;
+  while (row < rel.size() && rel.Row(row)[0] != 40) ++row;
+  ASSERT_LT(row, rel.size());
+  ProofPrinter printer(h.program(), h.db(), h.engine().relations(), h.engine().provenance());
+  std::string text = printer.Text(t, row, 64);
+  size_t tuples = 0;
+  for (size_t at = text.find("  [rule "); at != std::string::npos;
+       at = text.find("  [rule ", at + 1)) {
+    ++tuples;
+  }
+  EXPECT_EQ(tuples, static_cast<size_t>(ProofPrinter::kMaxSteps));
+  EXPECT_NE(text.find("  ... (proof cut after 10000 tuples)\n"), std::string::npos);
+  // The depth limit alone, far below kMaxSteps, prints the whole tree as before.
+  EXPECT_EQ(printer.Text(t, row, 3).find("proof cut"), std::string::npos);
+
+  nlohmann::json json = printer.Json(t, row, 64);
+  size_t nodes = 0;
+  bool noted = false;
+  std::vector<const nlohmann::json*> stack = {&json};
+  while (!stack.empty()) {
+    const nlohmann::json& node = *stack.back();
+    stack.pop_back();
+    ++nodes;
+    if (node.value("note", "") == "proof cut after 10000 tuples") noted = true;
+    if (!node.contains("premises")) continue;  // an input fact
+    for (const nlohmann::json& p : node["premises"]) stack.push_back(&p);
+  }
+  EXPECT_EQ(nodes, static_cast<size_t>(ProofPrinter::kMaxSteps));
+  EXPECT_TRUE(noted);
+}
+
 // A naive reference evaluator for random programs over binary relations:
 // rules h(x,y) :- a(x,y) | a(y,x) | a(x,w), b(w,y) | a(x,y), !b(x,y).
 struct RandomRule {

@@ -1,5 +1,7 @@
 #include "rules/provenance.h"
 
+#include <algorithm>
+
 namespace semloc::rules {
 
 void Provenance::Record(uint32_t relation, uint32_t row, int32_t clause,
@@ -53,8 +55,23 @@ std::string ProofPrinter::TupleText(uint32_t relation, uint32_t row) const {
   return out + ")";
 }
 
-void ProofPrinter::TextRec(uint32_t relation, uint32_t row, int depth, int max_depth,
+ProofPrinter::Walk ProofPrinter::Start(int max_depth) {
+  int depth = std::max(1, max_depth);
+  return {std::min(depth, kMaxDepth), depth > kMaxDepth};
+}
+
+// Why premises were left out, when it is not just the caller's max_depth.
+std::string ProofPrinter::CutNote(const Walk& walk, bool by_depth) {
+  if (!by_depth) return "proof cut after " + std::to_string(kMaxSteps) + " tuples";
+  if (walk.clamped) {
+    return "proof cut at " + std::to_string(kMaxDepth) + " levels, the most a proof prints";
+  }
+  return "";
+}
+
+void ProofPrinter::TextRec(uint32_t relation, uint32_t row, int depth, Walk& walk,
                            std::string& out) const {
+  ++walk.steps;
   std::string indent(static_cast<size_t>(depth) * 2, ' ');
   Provenance::Derivation d = provenance_.Get(relation, row);
   out += indent + TupleText(relation, row);
@@ -64,20 +81,37 @@ void ProofPrinter::TextRec(uint32_t relation, uint32_t row, int depth, int max_d
   }
   const Clause& c = program_.program.clauses[d.clause];
   out += "  [rule " + c.location.ToString() + ": " + c.text + "]\n";
-  if (depth + 1 >= max_depth) {
-    if (!d.premises.empty()) out += indent + "  ...\n";
+  bool by_depth = depth + 1 >= walk.max_depth;
+  if (by_depth || walk.steps >= kMaxSteps) {
+    if (!d.premises.empty()) {
+      std::string note = CutNote(walk, by_depth);
+      out += indent + "  ..." + (note.empty() ? "" : " (" + note + ")") + "\n";
+    }
     return;
   }
-  for (const PremiseRef& p : d.premises) TextRec(p.relation, p.row, depth + 1, max_depth, out);
+  for (size_t i = 0; i < d.premises.size(); ++i) {
+    if (walk.steps >= kMaxSteps) {
+      out += indent + "  ... (" + CutNote(walk, false) + ")\n";
+      return;
+    }
+    TextRec(d.premises[i].relation, d.premises[i].row, depth + 1, walk, out);
+  }
 }
 
 std::string ProofPrinter::Text(uint32_t relation, uint32_t row, int max_depth) const {
   std::string out;
-  TextRec(relation, row, 0, std::max(1, max_depth), out);
+  Walk walk = Start(max_depth);
+  TextRec(relation, row, 0, walk, out);
   return out;
 }
 
 nlohmann::json ProofPrinter::Json(uint32_t relation, uint32_t row, int max_depth) const {
+  Walk walk = Start(max_depth);
+  return JsonRec(relation, row, 0, walk);
+}
+
+nlohmann::json ProofPrinter::JsonRec(uint32_t relation, uint32_t row, int depth, Walk& walk) const {
+  ++walk.steps;
   nlohmann::json node;
   node["tuple"] = TupleText(relation, row);
   node["relation"] = relations_[relation]->name();
@@ -90,11 +124,15 @@ nlohmann::json ProofPrinter::Json(uint32_t relation, uint32_t row, int max_depth
   node["rule"] = c.text;
   node["location"] = c.location.ToString();
   nlohmann::json premises = nlohmann::json::array();
-  if (max_depth > 1) {
-    for (const PremiseRef& p : d.premises)
-      premises.push_back(Json(p.relation, p.row, max_depth - 1));
-  } else if (!d.premises.empty()) {
-    node["truncated"] = true;
+  bool by_depth = depth + 1 >= walk.max_depth;
+  for (size_t i = 0; i < d.premises.size(); ++i) {
+    if (by_depth || walk.steps >= kMaxSteps) {
+      node["truncated"] = true;
+      std::string note = CutNote(walk, by_depth);
+      if (!note.empty()) node["note"] = note;
+      break;
+    }
+    premises.push_back(JsonRec(d.premises[i].relation, d.premises[i].row, depth + 1, walk));
   }
   node["premises"] = std::move(premises);
   return node;

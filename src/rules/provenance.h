@@ -54,8 +54,21 @@ class Provenance {
 };
 
 // Renders proof trees of tuples of `program` evaluated into `db`.
+//
+// Contract: a proof is cut (its premises left out, with a marker: "..." in
+// text, "truncated": true in JSON) below `max_depth` levels, and never
+// deeper than kMaxDepth whatever `max_depth` asks for; then the marker says
+// so ("cut at 256 levels, the most a proof prints", JSON "note"). A proof
+// also stops growing after kMaxSteps tuples (a tuple may support many
+// others, so a tree of modest depth can still have exponentially many
+// nodes); the tuples left out are marked alike. Both bounds keep the
+// output, the time and the recursion (one stack frame a level) small: a
+// chain proof kMaxDepth deep is well under 1 MiB of text or JSON.
 class ProofPrinter {
  public:
+  static constexpr int kMaxDepth = 256;
+  static constexpr int kMaxSteps = 10000;
+
   ProofPrinter(const AnalyzedProgram& program, const kb::Database& db,
                const std::vector<const kb::Relation*>& relations, const Provenance& provenance)
       : program_(program), db_(db), relations_(relations), provenance_(provenance) {}
@@ -67,7 +80,17 @@ class ProofPrinter {
   std::string TupleText(uint32_t relation, uint32_t row) const;
 
  private:
-  void TextRec(uint32_t relation, uint32_t row, int depth, int max_depth, std::string& out) const;
+  // A proof under way: its depth limit (clamped), whether it was clamped,
+  // and the tuples printed so far.
+  struct Walk {
+    int max_depth;
+    bool clamped;
+    int steps = 0;
+  };
+  static Walk Start(int max_depth);
+  static std::string CutNote(const Walk& walk, bool by_depth);
+  void TextRec(uint32_t relation, uint32_t row, int depth, Walk& walk, std::string& out) const;
+  nlohmann::json JsonRec(uint32_t relation, uint32_t row, int depth, Walk& walk) const;
 
   const AnalyzedProgram& program_;
   const kb::Database& db_;

@@ -36,8 +36,10 @@ std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::str
 
 // Parses `goal_text` (query syntax, e.g. "path(1, 3)" or "rejected(d7, R)"),
 // and renders the proof trees of up to `limit` matching tuples, `depth`
-// levels deep, as text or as a JSON array. Needs an engine run with
-// provenance on. Throws Error(kInput) for a bad goal or when nothing matches.
+// levels deep, as text or as a JSON array; a `depth` beyond
+// ProofPrinter::kMaxDepth, or a proof of more than ProofPrinter::kMaxSteps
+// tuples, is cut with a marker that says so (rules/provenance.h). Needs an
+// engine run with provenance on. Throws Error(kInput) for a bad goal or when nothing matches.
 std::string ExplainGoal(Engine& engine, const std::string& goal_text, int depth, size_t limit,
                         bool json);
 
