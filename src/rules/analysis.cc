@@ -116,14 +116,12 @@ class ClauseChecker {
 
   ClauseTypes Run() {
     CheckAtoms();
-    CountOccurrences();
     InferVariableTypes(clause_.body);
     CheckHead();
     CheckBody(clause_.body);
     std::set<std::string> bound;
     Ground(clause_.body, bound);
     for (const ExprPtr& a : clause_.head.args) RequireBound(*a, bound, "the rule head");
-    WarnSingletons();
     for (const auto& [name, type] : var_types_) {
       if (type != Type::kUnknown) types_.variables[name] = Concrete(type);
     }
@@ -131,6 +129,9 @@ class ClauseChecker {
   }
 
   bool failed() const { return failed_; }
+  // "location name" of every variable reported as not grounded: such a
+  // variable is often also a singleton, and one diagnostic is enough.
+  const std::set<std::string>& ungrounded() const { return ungrounded_; }
 
  private:
   void Error(const SourceLocation& where, std::string message, std::string help) {
@@ -166,27 +167,23 @@ class ClauseChecker {
                 std::to_string(rel->types.size()) + " attribute" +
                 (rel->types.size() == 1 ? "" : "s") + " but is used here with " +
                 std::to_string(atom.args.size()),
-            "match its declaration at " + rel->location.ToString());
+            ArityHelp(*rel));
     }
   }
 
-  void CountOccurrences() {
-    auto count = [&](const Expr& v) {
-      auto [it, inserted] = occurrences_.try_emplace(v.name, 0);
-      ++it->second;
-      if (inserted) first_location_[v.name] = v.location;
-    };
-    for (const ExprPtr& a : clause_.head.args) ForEachVariable(*a, count);
-    ForEachVariable(clause_.body, count);
-  }
-
-  void WarnSingletons() {
-    for (const auto& [name, n] : occurrences_) {
-      if (n != 1 || name.empty() || name[0] == '_' || reported_.count(name)) continue;
-      diagnostics_.AddWarning(first_location_[name],
-                              "variable '" + name + "' occurs only once in this rule",
-                              "replace it with '_' if any value will do, or check its spelling");
+  // Points at the declaration; a relation declared without a location (one
+  // of a database or knowledge base, declared by the host) is spelled out
+  // instead, since there is nothing in the source to point at.
+  static std::string ArityHelp(const RelationInfo& rel) {
+    std::string where = rel.location.ToString();
+    if (!where.empty()) return "match its declaration at " + where;
+    std::string signature = rel.name + "(";
+    for (size_t i = 0; i < rel.types.size(); ++i) {
+      if (i) signature += ", ";
+      if (i < rel.attribute_names.size()) signature += rel.attribute_names[i] + ": ";
+      signature += kb::ColumnTypeName(rel.types[i]);
     }
+    return "match its declaration, " + signature + ")";
   }
 
   // ---- types ---------------------------------------------------------------
@@ -683,6 +680,7 @@ class ClauseChecker {
     if (e.kind == Expr::Kind::kVariable) {
       if (!bound.count(e.name) && !reported_.count(e.name)) {
         reported_.insert(e.name);
+        ungrounded_.insert(e.location.ToString() + " " + e.name);
         Error(e.location, "variable '" + e.name + "' is not grounded in " + where,
               "bind '" + e.name + "' in a positive body atom, e.g. p(" + e.name +
                   "), or assign it with " + e.name + " = <expression>");
@@ -775,9 +773,8 @@ class ClauseChecker {
   ClauseTypes types_;
   std::map<std::string, Type> var_types_;
   std::map<std::string, std::string> var_type_origin_;
-  std::map<std::string, int> occurrences_;
-  std::map<std::string, SourceLocation> first_location_;
   std::set<std::string> reported_;
+  std::set<std::string> ungrounded_;
 };
 
 class Analyzer {
@@ -945,10 +942,12 @@ class Analyzer {
     out_.clause_types.resize(out_.program.clauses.size());
     out_.clause_heads.assign(out_.program.clauses.size(), -1);
     bool inferred_done = false;
+    std::set<std::string> ungrounded;
     for (const Clause& c : out_.program.clauses) {
       bool inferred = c.head.relation == options_.inferred_relation;
       ClauseChecker checker(out_, c, diagnostics_, inferred);
       out_.clause_types[c.id] = checker.Run();
+      ungrounded.insert(checker.ungrounded().begin(), checker.ungrounded().end());
       out_.clause_heads[c.id] = out_.RelationId(c.head.relation);
       if (inferred && !checker.failed()) {
         RelationInfo& rel = out_.relations[out_.RelationId(c.head.relation)];
@@ -968,6 +967,11 @@ class Analyzer {
                                 "use one type for each variable in every alternative");
         }
       }
+    }
+    for (const SingletonVariable& v : FindSingletonVariables(out_.program.clauses)) {
+      if (ungrounded.count(v.location.ToString() + " " + v.name)) continue;
+      diagnostics_.AddWarning(v.location, "variable '" + v.name + "' occurs only once in this rule",
+                              "replace it with '_' if any value will do, or check its spelling");
     }
   }
 
@@ -1128,6 +1132,39 @@ std::string AnalyzedProgram::DidYouMeanRelation(std::string_view name) const {
   names.reserve(relations.size());
   for (const RelationInfo& r : relations) names.push_back(r.name);
   return DidYouMean(name, names);
+}
+
+std::vector<SingletonVariable> FindSingletonVariables(const std::vector<Clause>& clauses) {
+  // Occurrence nodes of one variable in one rule; the head apart from the
+  // body because a query's head reuses its body's nodes (rules/query.h).
+  struct Occurrences {
+    std::set<const Expr*> head, body;
+  };
+  std::vector<SingletonVariable> out;
+  std::map<std::string, Occurrences> rule;
+  auto flush = [&] {
+    for (const auto& [name, o] : rule) {
+      if (o.head.size() + o.body.size() != 1 || name.empty() || name[0] == '_') continue;
+      const Expr* only = o.head.empty() ? *o.body.begin() : *o.head.begin();
+      out.push_back({name, only->location});
+    }
+    rule.clear();
+  };
+  for (size_t i = 0; i < clauses.size(); ++i) {
+    const Clause& c = clauses[i];
+    // The parser emits a rule's clauses one after another, all with its
+    // head's location and its text.
+    if (i > 0 && (c.location.ToString() != clauses[i - 1].location.ToString() ||
+                  c.text != clauses[i - 1].text)) {
+      flush();
+    }
+    for (const ExprPtr& a : c.head.args) {
+      ForEachVariable(*a, [&](const Expr& v) { rule[v.name].head.insert(&v); });
+    }
+    ForEachVariable(c.body, [&](const Expr& v) { rule[v.name].body.insert(&v); });
+  }
+  flush();
+  return out;
 }
 
 AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,

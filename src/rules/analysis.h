@@ -8,7 +8,8 @@
 // (with did-you-mean), arity and type mismatches, ungrounded variables in
 // heads, negations, comparisons and functor arguments, unknown functors,
 // negation or aggregation through recursion (naming the cycle of
-// relations), and singleton variables (warning). When diagnostics has no
+// relations), and singleton variables (warning, per rule as written:
+// FindSingletonVariables). When diagnostics has no
 // errors afterwards, the returned AnalyzedProgram is well-formed and can be
 // evaluated: every clause is range-restricted and well-typed, and every
 // negated or aggregated relation lies in a strictly earlier stratum.
@@ -84,6 +85,22 @@ struct AnalyzeOptions {
 
 AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
                         const AnalyzeOptions& options = {});
+
+// A variable that occurs only once in a rule, at `location`.
+struct SingletonVariable {
+  std::string name;
+  SourceLocation location;
+};
+
+// The singleton variables of `clauses` (Analyze's warning, and `semloc rules
+// lint`'s), counted per rule as written, not per clause: the clauses one
+// rule becomes (one per `;` alternative, rules/ast.h) follow each other with
+// the same head location and text and share the nodes of their common part,
+// so an occurrence is a distinct variable node over all of them. A variable
+// written twice, in one alternative or in two, or in an alternative and the
+// common part, is no singleton; one written once anywhere in the rule is.
+// Names starting with '_' are exempt. In rule order, by name within a rule.
+std::vector<SingletonVariable> FindSingletonVariables(const std::vector<Clause>& clauses);
 
 // Parses and analyses a file; throws Error(kInput) with every diagnostic
 // rendered when there is an error. Warnings are appended to `warnings`

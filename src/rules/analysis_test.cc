@@ -134,6 +134,56 @@ TEST(AnalysisTest, SingletonVariableIsAWarning) {
   EXPECT_EQ(w.location.column, 14);
 }
 
+// The clauses a `;` rule becomes each hold only some of its occurrences;
+// singletons are counted over the rule as written (plausibility.dl's
+// sight_blocked and outranks rules warned falsely when counted per clause).
+TEST(AnalysisTest, SingletonsAreCountedOverTheWholeDisjunctiveRule) {
+  Checked c = Check(
+      ".decl p(x: number)\n.decl q(x: number, y: number)\n"
+      "p(A) :- q(A, MB), (A = 0 ; A = MB ; q(A, X), X > 1 ; q(A, Z)).\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  // MB: once in the common part, once in an alternative. X: twice in one
+  // alternative. Z: once in the whole rule, and reported once, not once
+  // per clause.
+  ASSERT_EQ(c.diagnostics.diagnostics().size(), 1u) << c.rendered;
+  const Diagnostic& w = c.diagnostics.diagnostics()[0];
+  EXPECT_EQ(w.severity, Diagnostic::Severity::kWarning);
+  EXPECT_EQ(w.message, "variable 'Z' occurs only once in this rule");
+  EXPECT_EQ(w.location.ToString(), "t.dl:3:59");
+}
+
+TEST(AnalysisTest, FindSingletonVariablesKeepsRulesApart) {
+  DiagnosticList d;
+  Program p = ParseProgramText(
+      "a(X) :- b(X, Y) ; c(X).\na(X) :- b(X, Y), c(Y).\na(_X) :- b(1, _Y).\n", "t.dl", d);
+  ASSERT_FALSE(d.HasErrors());
+  ASSERT_EQ(p.clauses.size(), 4u);
+  std::vector<SingletonVariable> s = FindSingletonVariables(p.clauses);
+  // Only the first rule's Y; the second rule's Y does not rescue it, and
+  // names starting with '_' are exempt.
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].name, "Y");
+  EXPECT_EQ(s[0].location.ToString(), "t.dl:1:14");
+}
+
+TEST(AnalysisTest, ArityMismatchPointsAtTheDeclarationOrSpellsItOut) {
+  Checked c = Check(".decl e(a: number, b: symbol)\n.decl f(a: number)\nf(x) :- e(x).\n");
+  const Diagnostic& located = OnlyError(c);
+  EXPECT_EQ(located.location.ToString(), "t.dl:3:9");
+  EXPECT_EQ(located.help, "match its declaration at t.dl:1:7");
+  // A declaration without a location (made by the host, as a database's
+  // relations are): nothing to point at, so the help gives the signature.
+  DiagnosticList d;
+  Program p = ParseProgramText(".decl f(a: number)\nf(x) :- e(x).\n", "t.dl", d);
+  Declaration host;
+  host.name = "e";
+  host.attributes = {{"a", "number", {}}, {"b", "symbol", {}}};
+  p.declarations.push_back(host);
+  Analyze(std::move(p), d);
+  ASSERT_EQ(d.error_count(), 1u);
+  EXPECT_EQ(d.diagnostics()[0].help, "match its declaration, e(a: number, b: symbol)");
+}
+
 TEST(AnalysisTest, CollectsSeveralErrorsInOneFile) {
   Checked c = Check(
       ".decl p(x: number)\n.decl q(x: number)\nq(y) :- p(x).\nq(x) :- r(x).\nq(x) :- p(x, x).\n");

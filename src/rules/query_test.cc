@@ -99,6 +99,11 @@ TEST_F(QueryTest, UnknownRelationAndWrongArityAreExplained) {
   std::string arity = ErrorOf("near(X)");
   EXPECT_NE(arity.find("'near' has 2 attributes but is used here with 1"), std::string::npos)
       << arity;
+  // The database's relations have no declaration in any source to point at.
+  EXPECT_NE(arity.find("help: match its declaration, near(a: symbol, b: symbol)\n"),
+            std::string::npos)
+      << arity;
+  EXPECT_EQ(arity.find("declaration at"), std::string::npos) << arity;
   std::string type = ErrorOf("dist(X, robot)");
   EXPECT_NE(type.find("type mismatch"), std::string::npos) << type;
   std::string ungrounded = ErrorOf("near(X, _), Y > 1");

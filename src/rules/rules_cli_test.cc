@@ -128,5 +128,138 @@ TEST_F(RulesCliTest, QueryRejectsMissingOrNonSqliteKb) {
   EXPECT_EQ(nothing.exit_code, 2);
 }
 
+std::string Repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+// Expressions deeper than the parser's limit (rules/parser.h) are an error
+// at the operator too many, in every command that reads rules; at the limit
+// every later pass (evaluation, formatting, lint) still works.
+TEST_F(RulesCliTest, TooDeepExpressionIsAnErrorInEveryCommand) {
+  const std::string head = ".decl p(a: number)\n.output p\np(X) :- X = 1";
+  WriteFile(dir_ + "/deep.dl", head + Repeat(" + 1", 255) + ".\n");
+  WriteFile(dir_ + "/chain.dl", head + Repeat(" + 1", 20000) + ".\n");
+  // "p(X) :- X = 1" is 13 columns; the 256th '+' is at 15 + 4 * 255.
+  const std::string error =
+      dir_ + "/chain.dl:3:1035: error: expression nested too deeply (more than 256 levels)";
+  for (std::string command : {"check", "run", "lint", "fmt"}) {
+    std::vector<std::string> args = {"rules", command, dir_ + "/chain.dl"};
+    if (command == "run") args.insert(args.end(), {"-D", "-"});
+    auto r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+    EXPECT_NE(r.err.find(error), std::string::npos) << command << ": " << r.err;
+  }
+  auto run = RunSemloc({"rules", "run", dir_ + "/deep.dl", "-D", "-"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("\n256\n"), std::string::npos) << run.out;
+  // fmt wraps the long line (exit 1 with the diff): its round trip through
+  // the parser and ToString holds at the limit.
+  auto fmt = RunSemloc({"rules", "fmt", "--check", dir_ + "/deep.dl"});
+  EXPECT_EQ(fmt.exit_code, 1) << fmt.err;
+  EXPECT_NE(fmt.out.find("+++ b/"), std::string::npos) << fmt.out;
+  auto lint = RunSemloc({"rules", "lint", dir_ + "/deep.dl"});
+  EXPECT_EQ(lint.exit_code, 0) << lint.err;
+  EXPECT_NE(lint.out.find("0 warnings"), std::string::npos) << lint.out;
+  // Nested parentheses and unary minus signs (the fuzzer's crashes).
+  WriteFile(dir_ + "/parens.dl",
+            head + " + " + Repeat("(", 10000) + "1" + Repeat(")", 10000) + ".\n");
+  auto parens = RunSemloc({"rules", "check", dir_ + "/parens.dl"});
+  EXPECT_EQ(parens.exit_code, 2);
+  EXPECT_NE(parens.err.find(dir_ + "/parens.dl:3:272: error: expression nested too deeply"),
+            std::string::npos)
+      << parens.err;
+  WriteFile(dir_ + "/minus.dl", head + " + " + Repeat("-", 100000) + "X.\n");
+  auto minus = RunSemloc({"rules", "check", dir_ + "/minus.dl"});
+  EXPECT_EQ(minus.exit_code, 2);
+  EXPECT_NE(minus.err.find(dir_ + "/minus.dl:3:272: error: expression nested too deeply"),
+            std::string::npos)
+      << minus.err;
+  auto query = RunSemloc({"query", "--program", dir_ + "/tc.dl", "-F", dir_ + "/facts",
+                          "path(1, Y), Y = 1" + Repeat(" + 1", 300)});
+  EXPECT_EQ(query.exit_code, 2);
+  EXPECT_NE(query.err.find("<query>:1:1039: error: expression nested too deeply"),
+            std::string::npos)
+      << query.err;
+}
+
+// A proof as deep as the data: --depth is capped (ProofPrinter::kMaxDepth)
+// with a note where the proof is cut, so output and time stay small.
+TEST_F(RulesCliTest, ExplainCapsTheDepthOfLongProofs) {
+  WriteFile(dir_ + "/reach.dl",
+            ".decl edge(a: number, b: number)\n.input edge\n.decl reach(a: number)\n"
+            ".output reach\nreach(0).\nreach(Y) :- reach(X), edge(X, Y).\n");
+  std::string chain;
+  for (int i = 0; i < 5000; ++i) chain += std::to_string(i) + "\t" + std::to_string(i + 1) + "\n";
+  WriteFile(dir_ + "/chain/edge.facts", chain);
+  auto text = RunSemloc({"rules", "explain", dir_ + "/reach.dl", "-F", dir_ + "/chain", "--depth",
+                         "100000", "reach(5000)"});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_LT(text.out.size(), 1u << 20);
+  // 256 levels: reach(5000) down to reach(4745), whose premises are cut.
+  EXPECT_EQ(text.out.find("reach(5000)  [rule "), 0u) << text.out.substr(0, 200);
+  std::string deepest = Repeat("  ", 255) + "reach(4745)  [rule ";
+  EXPECT_NE(text.out.find("\n" + deepest), std::string::npos);
+  EXPECT_EQ(text.out.find("reach(4744)"), std::string::npos);
+  EXPECT_NE(
+      text.out.find(Repeat("  ", 256) + "... (proof cut at 256 levels, the most a proof prints)\n"),
+      std::string::npos);
+  // An ordinary --depth cuts as before, without the note.
+  auto shallow = RunSemloc({"rules", "explain", dir_ + "/reach.dl", "-F", dir_ + "/chain",
+                            "--depth", "2", "reach(5000)"});
+  ASSERT_EQ(shallow.exit_code, 0) << shallow.err;
+  EXPECT_NE(shallow.out.find("\n    ...\n"), std::string::npos) << shallow.out;
+  EXPECT_EQ(shallow.out.find("proof cut"), std::string::npos) << shallow.out;
+
+  auto json = RunSemloc({"rules", "explain", dir_ + "/reach.dl", "-F", dir_ + "/chain", "--depth",
+                         "100000", "--format", "json", "reach(5000)"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_LT(json.out.size(), 4u << 20);
+  nlohmann::json node = nlohmann::json::parse(json.out).at(0);
+  int levels = 1;
+  while (!node["premises"].empty()) {
+    node = node["premises"][0];
+    ++levels;
+  }
+  EXPECT_EQ(levels, 256);
+  EXPECT_EQ(node["tuple"], "reach(4745)");
+  EXPECT_EQ(node["truncated"], true);
+  EXPECT_EQ(node["note"], "proof cut at 256 levels, the most a proof prints");
+}
+
+// plausibility.dl's disjunctive rules use every variable twice; `rules
+// check` counts singletons as `rules lint` does (per rule as written).
+TEST_F(RulesCliTest, CheckGivesNoFalseSingletonWarningsForDisjunctions) {
+  auto r = RunSemloc({"rules", "check", semloc::testing::SourcePath("rules/plausibility.dl")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("occurs only once"), std::string::npos) << r.err;
+  WriteFile(dir_ + "/or.dl",
+            ".decl q(a: number, b: number)\n.input q\n.decl p(a: number)\n.output p\n"
+            "p(A) :- q(A, B), (B = 1 ; q(B, C), C > A ; q(B, D)).\n");
+  auto check = RunSemloc({"rules", "check", dir_ + "/or.dl"});
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  const std::string warning = dir_ + "/or.dl:5:49: warning: variable 'D' occurs only once";
+  EXPECT_NE(check.err.find(warning), std::string::npos) << check.err;
+  EXPECT_EQ(check.err.find("occurs only once", check.err.find(warning) + warning.size()),
+            std::string::npos)
+      << check.err;
+  auto lint = RunSemloc({"rules", "lint", dir_ + "/or.dl"});
+  EXPECT_NE(lint.out.find(warning), std::string::npos) << lint.out;
+  EXPECT_NE(lint.out.find("1 warning in 1 file"), std::string::npos) << lint.out;
+}
+
+TEST_F(RulesCliTest, QueryArityErrorPointsAtTheDeclaration) {
+  auto r =
+      RunSemloc({"query", "--program", dir_ + "/tc.dl", "-F", dir_ + "/facts", "path(1, 2, Y)"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("arity mismatch: relation 'path' has 2 attributes but is used here with 3"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("help: match its declaration at " + dir_ + "/tc.dl:3:7\n"),
+            std::string::npos)
+      << r.err;
+}
+
 }  // namespace
 }  // namespace semloc::rules

@@ -85,28 +85,6 @@ void CollectReads(const std::vector<Literal>& body, std::set<std::string>& out) 
   }
 }
 
-// Variable occurrences of a rule. The clauses a disjunctive rule becomes
-// share their common sub-terms (rules/ast.h), so an occurrence is a distinct
-// node, and a variable used in one disjunct and in the shared part is no
-// singleton (the analysis, which looks at one clause at a time, says it is).
-void CollectVariables(const Expr& e, std::map<std::string, std::set<const Expr*>>& out);
-void CollectVariables(const std::vector<Literal>& body,
-                      std::map<std::string, std::set<const Expr*>>& out) {
-  for (const Literal& l : body) {
-    if (l.kind == Literal::Kind::kComparison) {
-      CollectVariables(*l.lhs, out);
-      CollectVariables(*l.rhs, out);
-    } else {
-      for (const ExprPtr& a : l.atom.args) CollectVariables(*a, out);
-    }
-  }
-}
-void CollectVariables(const Expr& e, std::map<std::string, std::set<const Expr*>>& out) {
-  if (e.kind == Expr::Kind::kVariable) out[e.name].insert(&e);
-  for (const ExprPtr& a : e.args) CollectVariables(*a, out);
-  if (e.kind == Expr::Kind::kAggregate) CollectVariables(e.aggregate_body, out);
-}
-
 }  // namespace
 
 LintResult LintPrograms(const std::vector<std::string>& files,
@@ -130,11 +108,9 @@ LintResult LintPrograms(const std::vector<std::string>& files,
     AnalyzedProgram analyzed;
     if (!diagnostics.HasErrors()) analyzed = Analyze(std::move(parsed), diagnostics);
     diagnostics.ThrowIfErrors(result.sources);
-    // The analysis' own warnings, but singletons are counted per rule below.
-    for (const Diagnostic& d : diagnostics.diagnostics()) {
-      if (d.message.find("occurs only once") == std::string::npos)
-        warn(d.location, d.message, d.help);
-    }
+    // The analysis' own warnings, singleton variables among them
+    // (rules::FindSingletonVariables, which `rules check` reports alike).
+    for (const Diagnostic& d : diagnostics.diagnostics()) warn(d.location, d.message, d.help);
     programs.push_back(std::move(analyzed));
   }
 
@@ -204,20 +180,6 @@ LintResult LintPrograms(const std::vector<std::string>& files,
       if (id >= 0 && !has_clause.count(d.relation) && !p.relations[id].input) {
         warn(d.location, "'.output " + d.relation + "' but no rule or fact derives it",
              "write the rules that derive '" + d.relation + "', or drop the .output");
-      }
-    }
-
-    std::map<std::string, std::map<std::string, std::set<const Expr*>>> rule_variables;
-    for (const Clause& c : p.program.clauses) {
-      auto& vars = rule_variables[c.location.ToString()];
-      for (const ExprPtr& a : c.head.args) CollectVariables(*a, vars);
-      CollectVariables(c.body, vars);
-    }
-    for (const auto& [rule, vars] : rule_variables) {
-      for (const auto& [name, nodes] : vars) {
-        if (nodes.size() != 1 || name.empty() || name[0] == '_') continue;
-        warn((*nodes.begin())->location, "variable '" + name + "' occurs only once in this rule",
-             "replace it with '_' if any value will do, or check its spelling");
       }
     }
 
