@@ -23,6 +23,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/json_document.h"
 #include "common/text.h"
 #include "context/context_facts.h"
 #include "filter/plausibility_filter.h"
@@ -219,12 +220,8 @@ struct ManifestRun {
 
 std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
   std::string text = ReadFile(a.manifest_path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInput(a.manifest_path + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ParseJsonDocument(
+      text, a.manifest_path, "a manifest is {\"runs\": [{\"map\": ..., \"log\": ...}, ...]}");
   const nlohmann::json& runs = j.is_object() && j.contains("runs") ? j["runs"] : j;
   if (!runs.is_array()) ThrowInput(a.manifest_path + ": expected {\"runs\": [...]} or an array");
   std::filesystem::path base = std::filesystem::path(a.manifest_path).parent_path();
@@ -344,12 +341,14 @@ void RunManifest(const LocalizeArgs& a) {
         return v ? Cell{*v} : Cell{std::string("")};
       };
       const bool truth = m.frames_with_truth > 0;  // no truth: no error to show (as the JSON)
-      row.insert(row.end(), {truth ? Cell{m.ate_rmse_m} : Cell{std::string("")}, m.converged,
-                             opt(m.time_to_converge_s), opt(m.ate_rmse_converged_m),
-                             truth ? Cell{m.node_accuracy} : Cell{std::string("")},
-                             int64_t{m.frames}, int64_t{m.detections_in},
-                             int64_t{m.detections_rejected}, int64_t{m.detections_unmatched},
-                             m.mean_update_ms, m.p99_update_ms, o.wall_s, std::string("")});
+      const std::optional<double> ate = truth ? std::optional<double>(m.ate_rmse_m) : std::nullopt;
+      const std::optional<double> nodes =
+          truth ? std::optional<double>(m.node_accuracy) : std::nullopt;
+      row.insert(row.end(),
+                 {opt(ate), m.converged, opt(m.time_to_converge_s), opt(m.ate_rmse_converged_m),
+                  opt(nodes), int64_t{m.frames}, int64_t{m.detections_in},
+                  int64_t{m.detections_rejected}, int64_t{m.detections_unmatched}, m.mean_update_ms,
+                  m.p99_update_ms, o.wall_s, std::string("")});
       j = ResultJson(r.map_path, *maps.at(r.map_path), r.log_path, r.options, m);
     } else {
       failed = true;

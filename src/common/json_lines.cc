@@ -1,6 +1,7 @@
 #include "common/json_lines.h"
 
 #include "common/error.h"
+#include "common/json_document.h"
 
 namespace semloc {
 
@@ -18,15 +19,8 @@ bool JsonLinesReader::Next(nlohmann::json& value) {
     ++line_;
     if (!text.empty() && text.back() == '\r') text.pop_back();
     if (text.find_first_not_of(" \t") == std::string::npos) continue;  // blank line
-    try {
-      value = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-      // e.byte is the 1-based byte offset in the line where parsing stopped.
-      ThrowInput(where() + ":" + std::to_string(e.byte) + ": not valid JSON: " + e.what());
-    } catch (const nlohmann::json::exception& e) {
-      // nlohmann rejects numbers beyond double range (1e999) this way.
-      ThrowInput(where() + ": not a valid " + line_noun_ + ": " + e.what());
-    }
+    value =
+        ParseJsonDocument(text, path_, "each line must be one " + line_noun_ + " (JSON)", line_);
     return true;
   }
   if (in_.bad()) ThrowRuntime(path_ + ": read error");

@@ -50,9 +50,14 @@ TEST(JsonLinesReader, SkipsBlankLinesAndCountsEveryLine) {
 
 TEST(JsonLinesReader, BadLinesNameFileLineAndColumn) {
   std::string path = WriteTemp("bad.jsonl", "{}\n{\"a\": }\n");
-  EXPECT_EQ(ErrorOf(path).rfind(path + ":2:7: not valid JSON: ", 0), 0u) << ErrorOf(path);
+  EXPECT_EQ(ErrorOf(path).rfind(path + ":2:7: error: invalid JSON: ", 0), 0u) << ErrorOf(path);
+  // A number beyond double range and a key given twice are input errors at
+  // their line too (ParseJsonDocument), never the JSON library's own exception.
   path = WriteTemp("huge.jsonl", "{\"a\": 1e999}\n");
-  EXPECT_EQ(ErrorOf(path).rfind(path + ":1: not a valid record: ", 0), 0u) << ErrorOf(path);
+  EXPECT_EQ(ErrorOf(path).rfind(path + ":1:11: error: invalid JSON: number overflow", 0), 0u)
+      << ErrorOf(path);
+  path = WriteTemp("twice.jsonl", "{}\n{\"a\": 1, \"a\": 2}\n");
+  EXPECT_EQ(ErrorOf(path), path + ":2: $.a: key given twice in one object");
   EXPECT_EQ(ErrorOf("/nonexistent/x.jsonl"), "/nonexistent/x.jsonl: cannot open test file");
 }
 

@@ -9,6 +9,7 @@
 
 #include "common/diagnostic.h"
 #include "common/error.h"
+#include "common/json_document.h"
 #include "common/text.h"
 
 namespace semloc::kb {
@@ -238,17 +239,9 @@ std::vector<RawFact> ParseJsonLines(const std::string& file, std::string_view te
   std::vector<RawFact> facts;
   ForEachLine(text, [&](int number, std::string_view line) {
     if (line.find_first_not_of(" \t") == std::string_view::npos) return;
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
-      // "[json.exception...] parse error at line 1, column 7: <detail>" -> detail.
-      std::string detail = e.what();
-      const size_t at = detail.find(": ", detail.find("column"));
-      if (at != std::string::npos) detail = detail.substr(at + 2);
-      Fail(file, number, static_cast<int>(std::min<size_t>(e.byte, line.size() + 1)),
-           "invalid JSON: " + detail);
-    }
+    const nlohmann::json j =
+        ParseJsonDocument(std::string(line), file,
+                          "each line is one fact {\"relation\": ..., \"args\": [...]}", number);
     if (!j.is_object()) {
       Fail(file, number, 1,
            "expected an object {\"relation\": ..., \"args\": [...]}, found " +

@@ -4,13 +4,15 @@
 #include <fstream>
 
 #include "common/error.h"
+#include "common/json_document.h"
 #include "common/json_text.h"
 #include "common/text.h"
 
 namespace semloc::localize {
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const std::string& where, const std::string& what) {
+[[noreturn]] void Fail(const std::string& source, const std::string& where,
+                       const std::string& what) {
   ThrowInput(source + ": " + where + ": " + what);
 }
 
@@ -25,7 +27,8 @@ nlohmann::json BeliefToJson(const BeliefFile& belief) {
 }
 
 BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source) {
-  if (!json.is_object()) Fail(source, "(top level)", "must be an object, not " + JsonTypeName(json));
+  if (!json.is_object())
+    Fail(source, "(top level)", "must be an object, not " + JsonTypeName(json));
   BeliefFile belief;
   for (const auto& [key, value] : json.items()) {
     if (key == "map") {
@@ -37,12 +40,14 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
       }
       belief.t = value.get<double>();
     } else if (key == "particles") {
-      if (!value.is_array()) Fail(source, "particles", "must be an array, not " + JsonTypeName(value));
+      if (!value.is_array())
+        Fail(source, "particles", "must be an array, not " + JsonTypeName(value));
       double total = 0;
       for (size_t i = 0; i < value.size(); ++i) {
         const auto& row = value[i];
         const std::string where = "particles[" + std::to_string(i) + "]";
-        if (!row.is_array() || row.size() != 4) Fail(source, where, "must be [x, y, theta, weight]");
+        if (!row.is_array() || row.size() != 4)
+          Fail(source, where, "must be [x, y, theta, weight]");
         double v[4];
         for (int k = 0; k < 4; ++k) {
           if (!row[k].is_number() || !std::isfinite(row[k].get<double>())) {
@@ -65,13 +70,11 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
 }
 
 BeliefFile ParseBeliefFile(const std::string& text, const std::string& source) {
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInput(source + ": invalid JSON: " + e.what());
-  }
-  return BeliefFromJson(json, source);
+  return BeliefFromJson(
+      ParseJsonDocument(
+          text, source,
+          "a belief file is {\"map\", \"t\", \"particles\": [[x, y, theta, w], ...]}"),
+      source);
 }
 
 BeliefFile ReadBeliefFile(const std::string& path) { return ParseBeliefFile(ReadFile(path), path); }

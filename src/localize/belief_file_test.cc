@@ -32,7 +32,8 @@ void ExpectRejected(const std::string& text, const std::string& fragment) {
 }
 
 TEST(BeliefFile, RejectsBadInputNamingTheField) {
-  ExpectRejected("{", "b.json: invalid JSON");
+  ExpectRejected("{", "b.json:1:2: error: invalid JSON");
+  ExpectRejected("{\"t\": 0,\n \"particles\": [[1, 1, 0, 1e400]]}", "b.json:2:30: error: invalid JSON: number overflow");
   ExpectRejected("[]", "must be an object");
   ExpectRejected(R"({"t": 1})", "particles: missing");
   ExpectRejected(R"({"particles": []})", "at least one particle");
