@@ -79,6 +79,18 @@ TEST(Demo, RunsTheStagesAndWritesBeliefPictures) {
   std::filesystem::remove_all(dir);
 }
 
+// An --out-dir that cannot be created fails at once with exit 2 (it used to
+// run the whole demo and end with an internal error).
+TEST(Demo, AnOutDirThatCannotBeCreatedIsAnInputErrorBeforeTheWork) {
+  std::string dir = semloc::testing::MakeTempDir("semloc-demo-bad");
+  semloc::testing::WriteFile(dir + "/file", "x");
+  auto r = RunSemloc({"demo", "--out-dir", dir + "/file/pictures"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("cannot create the --out-dir folder"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("Contextual map"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Query, AnswersFromTheContextualMapOfAMap) {
   auto r =
       RunSemloc({"query", "--map", semloc::testing::SourcePath("data/maps/paper_corridor.json"),

@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/output.h"
 #include "common/error.h"
+#include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
 #include "localize/runner.h"
@@ -73,7 +74,6 @@ void ShowLocalization(const DemoArgs& a) {
   const std::string log_path = DataPath(a, "logs/mrclam6_robot1_60s.jsonl");
   map::Map m = map::LoadMap(map_path);
   std::vector<log::Frame> frames = log::ReadDetectionLog(log_path);
-  std::filesystem::create_directories(a.out_dir);
   std::cout << "\n== 2. Localization: " << log_path << " (" << frames.size()
             << " frames, real MRCLAM camera detections) on " << m.name
             << ", global start, plausibility rules before every update\n";
@@ -164,6 +164,7 @@ void ShowActivePlanning(const DemoArgs& a) {
 }
 
 void RunDemo(const DemoArgs& a) {
+  CreateFolder(a.out_dir, "--out-dir folder");  // before the work, not after it
   ShowContextualMap(a);
   ShowLocalization(a);
   ShowActivePlanning(a);

@@ -182,10 +182,10 @@ void RegisterQueryCommands(CLI::App& app) {
   AddSourceOptions(explain, &explain_args->source);
   explain->add_option("--depth", explain_args->depth, "Levels of the proof tree to print")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   explain->add_option("--limit", explain_args->limit, "Explain at most this many matches")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   explain->add_option("--format", explain_args->format, "Output format: text or json")
       ->capture_default_str()
       ->check(CLI::IsMember({"text", "json"}));

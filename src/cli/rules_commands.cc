@@ -33,12 +33,12 @@ void AddLimitOptions(CLI::App* command, LimitOptions* limits) {
       ->add_option("--max-tuples", limits->max_tuples,
                    "Stop with exit code 3 after deriving this many tuples")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   command
       ->add_option("--max-iterations", limits->max_iterations,
                    "Stop with exit code 3 after this many fixpoint iterations")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   command
       ->add_option("--timeout", limits->timeout,
                    "Stop with exit code 3 after this many seconds of evaluation")
@@ -76,10 +76,10 @@ void AddExplainOptions(CLI::App* command, ExplainOptions* options) {
       ->required();
   command->add_option("--depth", options->depth, "Levels of the proof tree to print")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   command->add_option("--limit", options->limit, "Explain at most this many matching tuples")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   command->add_option("--format", options->format, "Output format: text or json")
       ->capture_default_str()
       ->check(CLI::IsMember({"text", "json"}));
@@ -116,7 +116,7 @@ void RegisterTestCommand(CLI::App* rules) {
       ->check(FiniteRange(0.0, 100.0));
   test->add_option("--depth", args->depth, "Levels of the proof trees in failure reports")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   AddLimitOptions(test, &args->limits);
   test->callback([args] {
     // Every file is parsed before any case runs: a malformed file stops the

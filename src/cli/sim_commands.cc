@@ -40,6 +40,12 @@ namespace semloc::cli {
 #ifdef SEMLOC_HAVE_CLOSED_LOOP
 namespace {
 
+// Upper bound of --false-positive-rate: a frame is a list of detections that
+// the plausibility rules and the filter take one by one, and a mean of 1e8
+// false positives a frame would run for hours (1e300: forever). 100 a frame
+// is already far beyond any camera worth localizing with.
+constexpr double kMaxFalsePositiveRate = 100;
+
 struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv, trace_path;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0, trial = 0;
@@ -323,14 +329,14 @@ void RegisterCalibrate(CLI::App* sim) {
       "sim/gain_calibration.h, docs/planner.md).");
   cmd->add_option("--map", args->sim.map_path, "map file (JSON)")->required();
   cmd->add_option("--beliefs", args->calibration.beliefs, "situations scored")
-      ->check(CLI::PositiveNumber)
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--draws", args->calibration.draws, "truths drawn per belief and action")
-      ->check(CLI::PositiveNumber)
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--max-warmup", args->calibration.max_warmup,
                   "random actions before a belief is scored: 1..N")
-      ->check(CLI::PositiveNumber)
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--seed", args->sim.seed, "random seed")->capture_default_str();
   cmd->add_option("--particles", args->sim.particles, "particles of the filter (KLD maximum)")
@@ -504,8 +510,9 @@ void RegisterSimCommands(CLI::App& app) {
                "simulated camera: probability that a detection carries another class's label",
                CellText(kSimDefaults.p_misclass), FiniteRange(0.0, 1.0));
   noise_option("--false-positive-rate", args->false_positive_rate,
-               "simulated camera: mean plausible false positives per frame",
-               CellText(kSimDefaults.false_positive_rate), FiniteNonNegative());
+               "simulated camera: mean plausible false positives per frame, at most "
+               "100 (every one goes through the rules and the filter)",
+               CellText(kSimDefaults.false_positive_rate), FiniteRange(0, kMaxFalsePositiveRate));
   noise_option("--p-implausible", args->p_implausible,
                "simulated camera: probability of one implausible false positive per frame",
                CellText(kSimDefaults.p_implausible), FiniteRange(0.0, 1.0));

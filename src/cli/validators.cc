@@ -49,6 +49,22 @@ CLI::Validator FinitePositive() {
       "FLOAT > 0");
 }
 
+CLI::Validator AtLeastOne() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        // Whole numbers only; CLI11 then converts to the option's integer type
+        // (and reports values beyond it).
+        long long v = 0;
+        std::istringstream in(text);
+        in >> v;
+        char rest = 0;
+        if (in.fail() || (in >> rest) || v < 1)
+          return "must be a whole number >= 1 (got '" + text + "')";
+        return {};
+      },
+      "INT >= 1");
+}
+
 CLI::Validator FinitePositiveAtMost(double max) {
   const std::string requirement = "a finite number in (0, " + CellText(max) + "]";
   return CLI::Validator(

@@ -20,6 +20,9 @@ CLI::Validator FiniteNonNegative();
 CLI::Validator FinitePositive();
 // A finite number in (0, max].
 CLI::Validator FinitePositiveAtMost(double max);
+// A whole number >= 1 (counts, depths, limits): CLI::PositiveNumber's message
+// spells out its range up to DBL_MAX in 300 digits.
+CLI::Validator AtLeastOne();
 
 // --z-rand, the measurement models' outlier floor, in (0, 1]; unset leaves
 // the floor to the map's camera (localize/measurement_model.h). One help

@@ -36,6 +36,15 @@ TEST(ValidatorsTest, PositiveAtMostExcludesZeroAndIncludesTheMaximum) {
   EXPECT_NE(Verdict(v, "0").find("(0, 1]"), std::string::npos) << Verdict(v, "0");
 }
 
+TEST(ValidatorsTest, AtLeastOneTakesWholeNumbersFromOne) {
+  CLI::Validator v = AtLeastOne();
+  for (const char* ok : {"1", "7", "1000000"}) EXPECT_EQ(Verdict(v, ok), "") << ok;
+  for (const char* bad : {"0", "-1", "1.5", "x", "", "3x", "nan"})
+    EXPECT_NE(Verdict(v, bad), "") << bad;
+  // The message says what is needed, not CLI11's range up to DBL_MAX.
+  EXPECT_EQ(Verdict(v, "0"), "must be a whole number >= 1 (got '0')");
+}
+
 // Through CLI11: a rejected value is a parse error naming the option.
 TEST(ValidatorsTest, ARejectedValueIsAParseErrorNamingTheOption) {
   CLI::App app;

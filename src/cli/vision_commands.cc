@@ -12,6 +12,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/text.h"
 #include "imageio/image_io.h"
 #include "log/detection_log.h"
 #include "vision/detector.h"
@@ -58,8 +59,7 @@ void RunTrain(const TrainArgs& args) {
     }
   }
   if (jobs.empty()) ThrowInput(args.images + ": no training images with sidecar JSON files");
-  fs::create_directories(args.out, ec);
-  if (ec) ThrowInput(args.out + ": cannot create the model directory: " + ec.message());
+  CreateFolder(args.out, "model directory");
 
   Table table{{"model", "label", "features", "reference_distance_m", "reference_height_px"}, {}};
   vision::TrainingOptions options;
@@ -103,11 +103,7 @@ void RunDetect(const DetectArgs& args) {
   options.seed = args.seed;
   vision::Detector detector(vision::LoadModelDirectory(args.models),
                             vision::Camera::Load(args.camera), options);
-  std::error_code ec;
-  if (!args.annotate.empty()) {
-    fs::create_directories(args.annotate, ec);
-    if (ec) ThrowInput(args.annotate + ": cannot create the directory: " + ec.message());
-  }
+  if (!args.annotate.empty()) CreateFolder(args.annotate, "directory");
   Table table{{"image", "id", "label", "score", "range_m", "bearing_rad", "height_px", "inliers"},
               {}};
   // The whole log is built before anything is written: a bad image fails the

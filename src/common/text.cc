@@ -1,6 +1,7 @@
 #include "common/text.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -15,6 +16,14 @@ std::string ReadFile(const std::string& path) {
   buffer << in.rdbuf();
   if (in.bad()) ThrowInput(path + ": read error");
   return buffer.str();
+}
+
+void CreateFolder(const std::string& dir, const std::string& what) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) ThrowInput(dir + ": cannot create the " + what + ": " + ec.message());
+  if (!std::filesystem::is_directory(dir, ec))
+    ThrowInput(dir + ": cannot create the " + what + ": a file of that name exists");
 }
 
 std::string JoinStrings(const std::vector<std::string>& parts, std::string_view separator) {

@@ -12,6 +12,11 @@ namespace semloc {
 // Reads a whole file; throws Error(kInput) naming the path when it cannot.
 std::string ReadFile(const std::string& path);
 
+// Creates folder `dir` (and its parents) unless it exists; throws
+// Error(kInput) "dir: cannot create the <what>: <reason>" when it cannot, so
+// that a command fails before its work, not with an internal error after it.
+void CreateFolder(const std::string& dir, const std::string& what);
+
 // The parts separated by `separator` ("a|b|c").
 std::string JoinStrings(const std::vector<std::string>& parts, std::string_view separator);
 

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "localize/measurement_model.h"
 #include "plan/observation_predictor.h"
@@ -212,7 +213,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   r.error_before = error();
   std::string dir = o.out_dir;
   if (!dir.empty()) {
-    std::filesystem::create_directories(dir);
+    CreateFolder(dir, "output folder");
     r.before_png = (std::filesystem::path(dir) / "fig5_belief.png").string();
     render::WriteBeliefPng(
         Scene(map, pf, sim.pose(),

@@ -157,7 +157,14 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
       2);
   testing::ProcessResult r = RunSemloc({"sim", "calibrate", "--map", map, "--beliefs", "0"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--beliefs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--beliefs: must be a whole number >= 1 (got '0')"), std::string::npos)
+      << r.err;
+  EXPECT_LT(r.err.size(), 200u) << r.err;  // not CLI11's range up to DBL_MAX
+  // A false-positive rate no frame could hold (it hung the simulator).
+  testing::ProcessResult fp =
+      RunSemloc({"sim", "--map", map, "--trials", "1", "--false-positive-rate", "1e300"});
+  EXPECT_EQ(fp.exit_code, 2);
+  EXPECT_NE(fp.err.find("[0, 100]"), std::string::npos) << fp.err;
   EXPECT_EQ(RunSemloc({"sim", "calibrate", "--map", "/nonexistent.json"}).exit_code, 2);
   for (const char* command : {"scene", "calibrate"}) {
     testing::ProcessResult z = RunSemloc({"sim", command, "--map", map, "--z-rand", "0"});
