@@ -1,5 +1,6 @@
 #include "common/diagnostic.h"
 
+#include <algorithm>
 #include <string>
 
 namespace semloc {
@@ -29,6 +30,11 @@ std::string_view LineOf(std::string_view text, int line) {
   return out;
 }
 
+namespace {
+// Characters of a source line a diagnostic shows at most (see Render).
+constexpr int kMaxExcerpt = 160;
+}  // namespace
+
 std::string Diagnostic::Render(std::string_view source) const {
   static constexpr const char* kNames[] = {"error", "warning", "note"};
   std::string out;
@@ -40,11 +46,25 @@ std::string Diagnostic::Render(std::string_view source) const {
   if (location.line > 0 && !source.empty()) {
     std::string number = std::to_string(location.line);
     std::string gutter(number.size(), ' ');
-    out += " " + number + " | " + std::string(text) + "\n";
-    if (location.column > 0) {
-      std::string pad;
+    // A very long line (a generated program, a one-line JSON document) is
+    // shown as a window around the column, cut with "...", so that the
+    // message stays readable; short lines are shown whole.
+    int column = location.column;
+    std::string prefix, suffix;
+    if (static_cast<int>(text.size()) > kMaxExcerpt) {
+      const int start =
+          std::clamp(column - kMaxExcerpt / 2, 0, static_cast<int>(text.size()) - kMaxExcerpt);
+      if (start > 0) prefix = "...";
+      if (start + kMaxExcerpt < static_cast<int>(text.size())) suffix = "...";
+      text = text.substr(start, kMaxExcerpt);
+      if (column > 0) column = column - start + static_cast<int>(prefix.size());
+    }
+    out += " " + number + " | " + prefix + std::string(text) + suffix + "\n";
+    if (column > 0) {
+      std::string pad(prefix.size(), ' ');
       // Keep tabs so that the caret lines up under the same character.
-      for (int i = 0; i + 1 < location.column && i < static_cast<int>(text.size()); ++i)
+      const int before = column - 1 - static_cast<int>(prefix.size());  // of text, left of it
+      for (int i = 0; i < before && i < static_cast<int>(text.size()); ++i)
         pad += text[i] == '\t' ? '\t' : ' ';
       out += " " + gutter + " | " + pad + "^\n";
     }

@@ -33,6 +33,29 @@ TEST(Diagnostic, NoSourceNoCaret) {
   EXPECT_EQ(d.Render(""), "p.dl:9:1: warning: unused\n");
 }
 
+// A line far longer than a terminal is shown as a window around the column,
+// with the caret still under the offending character.
+TEST(Diagnostic, LongLineIsShownAroundTheColumn) {
+  std::string line(5000, 'a');
+  line[3000] = 'X';
+  Diagnostic d;
+  d.location = {"f.dl", 1, 3001};
+  d.message = "here";
+  const std::string out = d.Render(line);
+  EXPECT_LT(out.size(), 500u) << out;
+  const size_t first = out.find('\n'), second = out.find('\n', first + 1);
+  const std::string shown = out.substr(first + 1, second - first - 1);
+  const std::string caret = out.substr(second + 1, out.find('\n', second + 1) - second - 1);
+  EXPECT_NE(shown.find("..."), std::string::npos) << shown;
+  ASSERT_EQ(caret.back(), '^');
+  EXPECT_EQ(shown[caret.size() - 1], 'X') << shown << "\n" << caret;
+  // Near the start: no leading "...", caret at the column.
+  d.location.column = 3;
+  const std::string start = d.Render(line);
+  EXPECT_NE(start.find(" 1 | aaa"), std::string::npos) << start;
+  EXPECT_NE(start.find("   |   ^"), std::string::npos) << start;
+}
+
 TEST(LineOf, HandlesEdges) {
   EXPECT_EQ(LineOf("a\nb\r\nc", 2), "b");
   EXPECT_EQ(LineOf("a\nb", 3), "");
