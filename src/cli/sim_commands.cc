@@ -40,12 +40,6 @@ namespace semloc::cli {
 #ifdef SEMLOC_HAVE_CLOSED_LOOP
 namespace {
 
-// Upper bound of --false-positive-rate: a frame is a list of detections that
-// the plausibility rules and the filter take one by one, and a mean of 1e8
-// false positives a frame would run for hours (1e300: forever). 100 a frame
-// is already far beyond any camera worth localizing with.
-constexpr double kMaxFalsePositiveRate = 100;
-
 struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv, trace_path;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0, trial = 0;
@@ -211,9 +205,9 @@ void RunTrials(const SimArgs& a) {
 
 // `semloc sim --trace`: one CSV row per frame of the recorded run (sim::BeliefTrace;
 // the columns of a cluster the belief does not have are empty).
-void WriteTrace(const std::string& path, const std::vector<sim::BeliefTrace>& trace) {
-  std::ofstream csv(path, std::ios::binary | std::ios::trunc);
-  if (!csv) ThrowInput(path + ": cannot create the file");
+void WriteTrace(std::ofstream& csv, const std::string& path,
+                const std::vector<sim::BeliefTrace>& trace) {
+  csv.precision(10);
   csv << "step,action,blocked,truth_x,truth_y,truth_theta,detections,rejected,particles,injected,"
          "entropy,weight_near_truth,localized";
   for (int c = 1; c <= 3; ++c)
@@ -251,13 +245,20 @@ void WriteLog(const SimArgs& a) {
   }
   SimArgs b = a;
   b.max_steps = a.steps;
+  // Both files are opened before the run, so that a path that cannot be
+  // written fails before the work.
+  std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
+  if (!out) ThrowInput(a.out_path + ": cannot create the output file");
+  std::ofstream trace_csv;
+  if (!a.trace_path.empty()) {
+    trace_csv.open(a.trace_path, std::ios::binary | std::ios::trunc);
+    if (!trace_csv) ThrowInput(a.trace_path + ": cannot create the file");
+  }
   sim::TrialResult r;
   std::vector<sim::BeliefTrace> trace;
   std::vector<log::Frame> frames = sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r,
                                                   a.trial, a.trace_path.empty() ? nullptr : &trace);
-  if (!a.trace_path.empty()) WriteTrace(a.trace_path, trace);
-  std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowInput(a.out_path + ": cannot create the output file");
+  if (!a.trace_path.empty()) WriteTrace(trace_csv, a.trace_path, trace);
   for (const log::Frame& f : frames) log::WriteFrame(out, f);
   out.close();
   if (!out) ThrowRuntime(a.out_path + ": write failed");
@@ -510,9 +511,10 @@ void RegisterSimCommands(CLI::App& app) {
                "simulated camera: probability that a detection carries another class's label",
                CellText(kSimDefaults.p_misclass), FiniteRange(0.0, 1.0));
   noise_option("--false-positive-rate", args->false_positive_rate,
-               "simulated camera: mean plausible false positives per frame, at most "
-               "100 (every one goes through the rules and the filter)",
-               CellText(kSimDefaults.false_positive_rate), FiniteRange(0, kMaxFalsePositiveRate));
+               "simulated camera: mean plausible false positives per frame, at most " +
+                   CellText(sim::kMaxFalsePositiveRate),
+               CellText(kSimDefaults.false_positive_rate),
+               FiniteRange(0, sim::kMaxFalsePositiveRate));
   noise_option("--p-implausible", args->p_implausible,
                "simulated camera: probability of one implausible false positive per frame",
                CellText(kSimDefaults.p_implausible), FiniteRange(0.0, 1.0));

@@ -1,5 +1,6 @@
 #include "cli/validators.h"
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -55,10 +56,10 @@ CLI::Validator AtLeastOne() {
         // Whole numbers only; CLI11 then converts to the option's integer type
         // (and reports values beyond it).
         long long v = 0;
-        std::istringstream in(text);
-        in >> v;
-        char rest = 0;
-        if (in.fail() || (in >> rest) || v < 1)
+        const char* end = text.data() + text.size();
+        const auto [stop, error] = std::from_chars(text.data(), end, v);
+        if (error == std::errc::result_out_of_range) return "is too large (got '" + text + "')";
+        if (error != std::errc() || stop != end || v < 1)
           return "must be a whole number >= 1 (got '" + text + "')";
         return {};
       },

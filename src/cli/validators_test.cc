@@ -43,6 +43,7 @@ TEST(ValidatorsTest, AtLeastOneTakesWholeNumbersFromOne) {
     EXPECT_NE(Verdict(v, bad), "") << bad;
   // The message says what is needed, not CLI11's range up to DBL_MAX.
   EXPECT_EQ(Verdict(v, "0"), "must be a whole number >= 1 (got '0')");
+  EXPECT_EQ(Verdict(v, "99999999999999999999"), "is too large (got '99999999999999999999')");
 }
 
 // Through CLI11: a rejected value is a parse error naming the option.

@@ -1,8 +1,8 @@
 // ParseJsonDocument: the one JSON parser of every loader (maps, beliefs,
 // manifests, camera and model files, JSON Lines logs and facts), so that any
-// bad JSON — a syntax error, a number beyond double range (1e400), a key
-// given twice in one object — is an input error at file:line:col, never an
-// "internal error" from the JSON library.
+// bad JSON — a syntax error or a number beyond double range (1e400), at
+// file:line:col; a key given twice in one object, at its JSON path — is an
+// input error, never an "internal error" from the JSON library.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,8 +1,9 @@
 // JSON Lines input (one JSON value per line), shared by the formats that use
 // it (detection logs, image lists): blank lines are skipped, a trailing CR is
-// dropped, and a line that is not JSON is an Error(kInput) that names the
-// file, the line and the byte where parsing stopped ("log.jsonl:3:17: not
-// valid JSON: ..."). What a value must contain is the caller's business.
+// dropped, and a line that is not JSON (or gives a key twice) is an
+// Error(kInput) from ParseJsonDocument that names the file, the line and the
+// byte where parsing stopped ("log.jsonl:3:17: error: invalid JSON: ...").
+// What a value must contain is the caller's business.
 #pragma once
 
 #include <fstream>
@@ -14,7 +15,7 @@ namespace semloc {
 class JsonLinesReader {
  public:
   // Opens `path`; throws Error(kInput) "<path>: cannot open <document>".
-  // `line_noun` names one line in errors ("frame": "not a valid frame").
+  // `line_noun` names one line in errors' help ("each line must be one frame").
   JsonLinesReader(const std::string& path, const std::string& document, std::string line_noun);
 
   // Parses the next non-blank line into `value`; false at the end of the

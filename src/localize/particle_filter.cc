@@ -77,9 +77,11 @@ void ParticleFilter::Predict(const Pose2& increment) {
   };
   if (!std::isfinite(increment.x) || !std::isfinite(increment.y) || !std::isfinite(increment.theta))
     ThrowInput(describe() + " is not finite");
+  // (A map built in code without bounds has no extent to compare with.)
+  const bool bounded = map_.max.x > map_.min.x && map_.max.y > map_.min.y;
   const double extent = (map_.max - map_.min).Norm();
   const double length = std::hypot(increment.x, increment.y);
-  if (length > extent) {
+  if (bounded && length > extent) {
     std::ostringstream s;
     s << describe() << ": a move of " << length << " m is longer than the map's bounds (" << extent
       << " m diagonal)";
@@ -92,7 +94,7 @@ void ParticleFilter::Predict(const Pose2& increment) {
   for (Particle& p : scratch_) {
     p.pose = SampleOdometry(p.pose, step, rng_, unit_normal_);
     if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta))
-      ThrowInput(describe() + ": its motion noise is not finite (the turn is too large)");
+      ThrowInput(describe() + ": a moved pose is not finite (a particle far off the map?)");
   }
   particles_.swap(scratch_);
 }

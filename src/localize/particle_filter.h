@@ -110,9 +110,10 @@ class ParticleFilter {
   void InitAround(const Pose2& pose, double sigma_xy, double sigma_theta);
 
   // Moves every particle by the odometry `increment` with sampled noise.
-  // Throws Error(kInput), leaving the particles as they were, when the
-  // increment is not finite, its translation is longer than the diagonal of
-  // the map's bounds, or its noise makes a pose non-finite.
+  // Throws Error(kInput), leaving the particles as they were (the generator
+  // has advanced), when the increment is not finite, its translation is
+  // longer than the diagonal of the map's bounds (when it has bounds), or a
+  // moved pose is not finite.
   void Predict(const Pose2& increment);
   // Weights the particles by `model` for its current frame (a frame the
   // model says is not informative changes nothing) and resamples when the

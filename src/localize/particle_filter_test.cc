@@ -185,6 +185,14 @@ TEST(ParticleFilterTest, ImpossibleOdometryIsRefusedAndChangesNothing) {
   pf.Predict({diagonal * 0.5, 0, 0.1});
   EXPECT_NE(pf.particles()[0].pose.x, before[0].pose.x);
   for (const Particle& p : pf.particles()) EXPECT_TRUE(std::isfinite(p.pose.x));
+  // A map built in code without bounds has no extent: only finiteness counts.
+  map::Map unbounded = m;
+  unbounded.min = unbounded.max = {0, 0};
+  ParticleFilter free(unbounded, Options(10));
+  free.SetParticles(std::vector<Particle>(10, Particle{{1, 1, 0}, 0.1}));
+  free.Predict({diagonal * 2, 0, 0});
+  EXPECT_GT(free.particles()[0].pose.x, diagonal);
+  EXPECT_THROW(free.Predict({std::nan(""), 0, 0}), Error);
 }
 
 TEST(ParticleFilterTest, EmptyFrameMovesWeightAwayFromPosesThatPredictALandmark) {

@@ -141,6 +141,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   if (o.particles < 1) ThrowInput("scene: --particles must be at least 1");
   if (o.observations < 1) ThrowInput("scene: --observations must be at least 1");
   if (map.nodes.empty()) ThrowInput("scene: the map has no topological nodes");
+  if (!o.out_dir.empty()) CreateFolder(o.out_dir, "output folder");  // before the work
   std::unique_ptr<contextmap::ContextualMap> cm = contextmap::ContextualMap::Build(
       map, o.rules_dir.empty() ? contextmap::DefaultRulesDir() : o.rules_dir);
   plan::ObservationPredictor predictor(*cm);
@@ -213,7 +214,6 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   r.error_before = error();
   std::string dir = o.out_dir;
   if (!dir.empty()) {
-    CreateFolder(dir, "output folder");
     r.before_png = (std::filesystem::path(dir) / "fig5_belief.png").string();
     render::WriteBeliefPng(
         Scene(map, pf, sim.pose(),

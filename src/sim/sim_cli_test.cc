@@ -65,6 +65,8 @@ TEST(SimCliTest, TraceWritesTheBeliefOfEveryFrame) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["trace"], dir + "/a.csv");
+  const std::string failure = j["failure"];
+  EXPECT_EQ(failure == "none", j["localized"].get<bool>()) << failure;
   std::ifstream in(dir + "/a.csv");
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
@@ -89,6 +91,15 @@ TEST(SimCliTest, TraceWritesTheBeliefOfEveryFrame) {
     const double near = std::stod(f[11]);
     EXPECT_GE(near, 0);
     EXPECT_LE(near, 1.0);
+  }
+  // A run that failed ends on a frame that is not localized; one that
+  // succeeded has three localized frames in a row from its step on.
+  const std::vector<std::string> last = fields(lines.back());
+  if (!j["localized"].get<bool>()) {
+    EXPECT_EQ(last[12], "0") << lines.back();
+  } else {
+    const int at = j["localized_at_step"];
+    for (int k = at; k < at + 3; ++k) EXPECT_EQ(fields(lines[k + 1])[12], "1") << lines[k + 1];
   }
   // The first frame is the log's first truth.
   std::vector<log::Frame> frames = log::ReadDetectionLog(dir + "/run.jsonl");

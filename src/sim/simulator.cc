@@ -71,6 +71,9 @@ Simulator::Simulator(const map::Map& map, SimulatorOptions options, uint64_t see
   if (options_.score_min > options_.score_max)
     ThrowInput("simulator: score_min must not exceed score_max");
   CheckNonNegative(options_.false_positive_rate, "false_positive_rate");
+  if (options_.false_positive_rate > kMaxFalsePositiveRate)
+    ThrowInput("simulator: false_positive_rate must be at most " +
+               std::to_string(static_cast<int>(kMaxFalsePositiveRate)) + " a frame");
   CheckNonNegative(options_.range_noise_scale, "range_noise_scale");
   CheckNonNegative(options_.bearing_noise_scale, "bearing_noise_scale");
   CheckNonNegative(options_.sigma_z, "sigma_z");

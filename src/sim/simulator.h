@@ -52,6 +52,12 @@
 
 namespace semloc::sim {
 
+// Upper bound of SimulatorOptions::false_positive_rate: every false positive
+// of a frame goes through the plausibility rules and the filter one by one,
+// and a Poisson mean of 1e8 would run for hours (1e300: forever, and beyond
+// int, undefined). 100 a frame is far beyond any camera worth localizing with.
+inline constexpr double kMaxFalsePositiveRate = 100;
+
 struct SimulatorOptions {
   localize::OdometryNoise odometry{0.05, 0.02, 0.05, 0.02};
   // Unset: the map camera's (when it knows it), else kDefaultPDetect*.
@@ -60,8 +66,9 @@ struct SimulatorOptions {
   double bearing_noise_scale = 1.0;  // x the map's sigma_omega
   double sigma_z = 0.05;             // metres
   double p_misclass = 0.03;
-  double false_positive_rate = 0.05;  // mean plausible false positives a frame
-  double p_implausible = 0.1;         // an implausible false positive a frame
+  double false_positive_rate =
+      0.05;                    // mean plausible false positives a frame, <= kMaxFalsePositiveRate
+  double p_implausible = 0.1;  // an implausible false positive a frame
   double score_min = 0.7, score_max = 0.95;
   double dt = 1.0;  // seconds between frames
 

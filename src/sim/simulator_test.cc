@@ -289,6 +289,10 @@ TEST(SimulatorTest, RejectsBadOptions) {
   o = {};
   o.false_positive_rate = -1;
   EXPECT_THROW(Simulator(m, o, 1), Error);
+  o.false_positive_rate = 1e300;  // hung the simulator (Poisson mean beyond int)
+  EXPECT_THROW(Simulator(m, o, 1), Error);
+  o.false_positive_rate = kMaxFalsePositiveRate;
+  EXPECT_NO_THROW(Simulator(m, o, 1));
   map::Map empty = m;
   empty.landmarks.clear();
   EXPECT_THROW(Simulator(empty, {}, 1), Error);

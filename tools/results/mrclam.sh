@@ -165,7 +165,7 @@ def targets(rows):
   res = []
   get_ = lambda m, model, init: get(m, model, init, rows)
   mt = get_("mrclam", "metric", "truth") + get_("mrclam_semantic", "metric", "truth")
-  worst = max(r.get("ate_rmse_m", 1e9) for r in mt)
+  worst = max(r.get("ate_rmse_m") if r.get("ate_rmse_m") is not None else 1e9 for r in mt)
   res.append(("metric model, truth init: ate_rmse_m <= 0.20 m on every robot (both maps)",
               worst <= 0.20, f"worst {worst:.2f} m; per robot: " +
               ", ".join(f"{r['name'].split('/')[0]} r{r['name'][-1]} {r['ate_rmse_m']:.2f}" for r in mt)))
