@@ -556,7 +556,16 @@ Reply Server::Impl::Frames(const httplib::Request& req) {
   json out;
   {
     std::lock_guard lock(session_mu);
-    localize::FrameOutcome step = session->Step(frame);
+    localize::FrameOutcome step;
+    try {
+      step = session->Step(frame);
+    } catch (const Error& e) {
+      // The filter refuses a move no robot on the map can make
+      // (ParticleFilter::Predict) and keeps its belief: the odom field is bad.
+      const std::string what = e.what();
+      if (e.kind() != Error::Kind::kInput || what.rfind("odometry increment", 0) != 0) throw;
+      ThrowBadField("odom", what);
+    }
     out = FrameStepJson(step);
     out["belief"] = session->Summary(step);
     NoteBelief();

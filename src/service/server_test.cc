@@ -181,6 +181,7 @@ TEST_F(ServerTest, FramesBeliefAndReset) {
   auto refused = Post("/frames", huge.dump());
   EXPECT_EQ(refused->status, 400) << refused->body;
   EXPECT_NE(refused->body.find("odometry increment"), std::string::npos) << refused->body;
+  EXPECT_EQ(Json(refused)["path"], "odom") << refused->body;
   EXPECT_EQ(Json(client_->Get("/belief")), before);
   EXPECT_EQ(Json(client_->Get("/belief?view=summary"))["frames"], 21);
 
