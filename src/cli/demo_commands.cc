@@ -120,8 +120,8 @@ void ShowLocalization(const DemoArgs& a) {
     auto opt = [](const std::optional<double>& v) -> Cell {
       return v ? Cell(*v) : Cell(std::string("-"));
     };
-    t.rows.push_back({model, r.converged, opt(r.time_to_converge_s), r.ate_rmse_m,
-                      opt(r.ate_rmse_converged_m), r.node_accuracy,
+    t.rows.push_back({model, r.converged, opt(r.time_to_converge_s), opt(r.ate_rmse_m),
+                      opt(r.ate_rmse_converged_m), opt(r.node_accuracy),
                       static_cast<int64_t>(r.detections_in),
                       static_cast<int64_t>(r.detections_rejected), r.mean_update_ms});
     std::cout << "belief pictures: " << first_png << ", " << last_png << "\n";

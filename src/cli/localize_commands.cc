@@ -340,15 +340,11 @@ void RunManifest(const LocalizeArgs& a) {
       auto opt = [](const std::optional<double>& v) -> Cell {
         return v ? Cell{*v} : Cell{std::string("")};
       };
-      const bool truth = m.frames_with_truth > 0;  // no truth: no error to show (as the JSON)
-      const std::optional<double> ate = truth ? std::optional<double>(m.ate_rmse_m) : std::nullopt;
-      const std::optional<double> nodes =
-          truth ? std::optional<double>(m.node_accuracy) : std::nullopt;
-      row.insert(row.end(),
-                 {opt(ate), m.converged, opt(m.time_to_converge_s), opt(m.ate_rmse_converged_m),
-                  opt(nodes), int64_t{m.frames}, int64_t{m.detections_in},
-                  int64_t{m.detections_rejected}, int64_t{m.detections_unmatched}, m.mean_update_ms,
-                  m.p99_update_ms, o.wall_s, std::string("")});
+      row.insert(row.end(), {opt(m.ate_rmse_m), m.converged, opt(m.time_to_converge_s),
+                             opt(m.ate_rmse_converged_m), opt(m.node_accuracy), int64_t{m.frames},
+                             int64_t{m.detections_in}, int64_t{m.detections_rejected},
+                             int64_t{m.detections_unmatched}, m.mean_update_ms, m.p99_update_ms,
+                             o.wall_s, std::string("")});
       j = ResultJson(r.map_path, *maps.at(r.map_path), r.log_path, r.options, m);
     } else {
       failed = true;

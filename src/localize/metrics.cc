@@ -13,13 +13,11 @@ nlohmann::json OrNull(const std::optional<double>& v) {
 }  // namespace
 
 nlohmann::json RunMetrics::ToJson() const {
-  // Without a frame with truth there is no error to report: null, not 0.
-  const bool truth = frames_with_truth > 0;
-  return {{"ate_rmse_m", truth ? nlohmann::json(ate_rmse_m) : nlohmann::json(nullptr)},
+  return {{"ate_rmse_m", OrNull(ate_rmse_m)},
           {"converged", converged},
           {"time_to_converge_s", OrNull(time_to_converge_s)},
           {"ate_rmse_converged_m", OrNull(ate_rmse_converged_m)},
-          {"node_accuracy", truth ? nlohmann::json(node_accuracy) : nlohmann::json(nullptr)},
+          {"node_accuracy", OrNull(node_accuracy)},
           {"frames", frames},
           {"frames_with_truth", frames_with_truth},
           {"detections_in", detections_in},
@@ -44,8 +42,13 @@ void ComputeMetrics(const std::vector<FrameRecord>& records, RunMetrics& m,
     se += r->error * r->error;
     correct += r->node_correct;
   }
-  m.ate_rmse_m = truth.empty() ? 0 : std::sqrt(se / truth.size());
-  m.node_accuracy = truth.empty() ? 0 : static_cast<double>(correct) / truth.size();
+  // Without a frame with truth there is no error to report: unset (null), not 0.
+  m.ate_rmse_m.reset();
+  m.node_accuracy.reset();
+  if (!truth.empty()) {
+    m.ate_rmse_m = std::sqrt(se / truth.size());
+    m.node_accuracy = static_cast<double>(correct) / truth.size();
+  }
 
   // next_bad[i]: first truth frame >= i whose error is not below the bound.
   size_t n = truth.size();

@@ -33,11 +33,11 @@ struct ConvergenceCriterion {
 };
 
 struct RunMetrics {
-  double ate_rmse_m = 0;
+  std::optional<double> ate_rmse_m;  // unset when no frame has truth
   bool converged = false;
   std::optional<double> time_to_converge_s;
   std::optional<double> ate_rmse_converged_m;
-  double node_accuracy = 0;
+  std::optional<double> node_accuracy;  // unset when no frame has truth
   int frames = 0, frames_with_truth = 0;
   int detections_in = 0, detections_rejected = 0, detections_unmatched = 0;
   double mean_update_ms = 0, p99_update_ms = 0;

@@ -27,8 +27,9 @@ TEST(MetricsTest, ConvergesAtFirstFrameThatHoldsForTenSeconds) {
   EXPECT_DOUBLE_EQ(*m.time_to_converge_s, 8.0);
   EXPECT_NEAR(*m.ate_rmse_converged_m, 0.2, 1e-12);
   // ATE over all 16: sqrt((9 + 4 + 0.25 + 2.25 + 12 * 0.04) / 16) = sqrt(15.98 / 16).
-  EXPECT_NEAR(m.ate_rmse_m, std::sqrt(15.98 / 16), 1e-12);
-  EXPECT_NEAR(m.node_accuracy, 12.0 / 16, 1e-12);  // errors < 0.5 marked correct
+  ASSERT_TRUE(m.ate_rmse_m.has_value() && m.node_accuracy.has_value());
+  EXPECT_NEAR(*m.ate_rmse_m, std::sqrt(15.98 / 16), 1e-12);
+  EXPECT_NEAR(*m.node_accuracy, 12.0 / 16, 1e-12);  // errors < 0.5 marked correct
   EXPECT_EQ(m.frames, 16);
   // update_ms = 1..16: mean 8.5, p99 = the 16th value.
   EXPECT_DOUBLE_EQ(m.mean_update_ms, 8.5);

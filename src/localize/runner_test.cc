@@ -46,7 +46,8 @@ TEST(RunnerTest, GlobalInitConvergesToTheRightNodeBothModels) {
     ASSERT_TRUE(m.time_to_converge_s.has_value()) << model;
     EXPECT_LT(*m.time_to_converge_s, 30.0) << model;
     EXPECT_LT(*m.ate_rmse_converged_m, 0.6) << model;
-    EXPECT_GT(m.node_accuracy, 0.7) << model;
+    ASSERT_TRUE(m.node_accuracy.has_value()) << model;
+    EXPECT_GT(*m.node_accuracy, 0.7) << model;
     EXPECT_EQ(m.frames, static_cast<int>(s.frames.size()));
     EXPECT_EQ(m.detections_unmatched, 0);
   }
@@ -58,7 +59,8 @@ TEST(RunnerTest, TruthInitTracks) {
       RunLocalization(s.map, s.frames, "synthetic", Options("metric", InitMode::kTruth), nullptr);
   EXPECT_TRUE(m.converged);
   EXPECT_DOUBLE_EQ(*m.time_to_converge_s, 0.0);
-  EXPECT_LT(m.ate_rmse_m, 0.3);
+  ASSERT_TRUE(m.ate_rmse_m.has_value());
+  EXPECT_LT(*m.ate_rmse_m, 0.3);
 }
 
 TEST(RunnerTest, SameSeedSameTrajectory) {
