@@ -114,18 +114,21 @@ class PolicyRunner {
 };
 
 // The belief against the truth (the success test and the failure analysis).
-// `estimate` (optional) gets the filter's estimate the check used.
-BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, double* error,
-                        localize::Estimate* estimate = nullptr) {
+// `estimate` (optional) gets the filter's estimate the check used, its
+// hypotheses' weights as shares of the total weight.
+BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, double radius,
+                        double* error, localize::Estimate* estimate = nullptr) {
   localize::Estimate e = pf.ComputeEstimate();
   BeliefCheck b;
-  double total = 0;
+  double total = 0, near = 0;
   b.nearest_particle = std::numeric_limits<double>::infinity();
   for (const localize::Particle& p : pf.particles()) {
     total += p.weight;
-    b.nearest_particle =
-        std::min(b.nearest_particle, (p.pose.position() - truth.position()).Norm());
+    const double d = (p.pose.position() - truth.position()).Norm();
+    b.nearest_particle = std::min(b.nearest_particle, d);
+    if (d <= radius) near += p.weight;
   }
+  if (total > 0) b.weight_near_truth = near / total;
   *error = (e.pose.position() - truth.position()).Norm();
   b.clusters = static_cast<int>(e.hypotheses.size());
   if (e.hypotheses.empty() || total <= 0) {
@@ -135,28 +138,25 @@ BeliefCheck CheckBelief(const localize::ParticleFilter& pf, const Pose2& truth, 
   const localize::Hypothesis& top = e.hypotheses.front();
   b.top_weight = top.weight / total;
   b.top_error = (top.pose.position() - truth.position()).Norm();
-  if (estimate) *estimate = std::move(e);
+  if (estimate) {
+    for (localize::Hypothesis& h : e.hypotheses) h.weight /= total;
+    *estimate = std::move(e);
+  }
   return b;
 }
 
-// The trace entry of the frame just taken (see BeliefTrace); `estimate` is the
-// one CheckBelief computed for it.
-BeliefTrace TraceBelief(const localize::ParticleFilter& pf, const localize::Estimate& estimate,
-                        const Pose2& truth, const SuccessCriterion& success) {
+// The trace entry of the frame just taken (see BeliefTrace) from the check and
+// the estimate (weights as shares) CheckBelief made of it.
+BeliefTrace TraceBelief(const localize::ParticleFilter& pf, const BeliefCheck& check,
+                        const localize::Estimate& estimate, const Pose2& truth) {
   BeliefTrace t;
   t.truth = truth;
   t.particles = static_cast<int>(pf.particles().size());
   t.entropy = pf.Entropy();
-  double total = 0, near = 0;
-  for (const localize::Particle& p : pf.particles()) {
-    total += p.weight;
-    if ((p.pose.position() - truth.position()).Norm() <= success.radius) near += p.weight;
-  }
-  if (!(total > 0)) return t;
-  t.weight_near_truth = near / total;
+  t.weight_near_truth = check.weight_near_truth;
   for (const localize::Hypothesis& h : estimate.hypotheses) {
     if (t.clusters.size() == 3) break;
-    t.clusters.push_back({h.weight / total, h.pose, (h.pose.position() - truth.position()).Norm()});
+    t.clusters.push_back({h.weight, h.pose, (h.pose.position() - truth.position()).Norm()});
   }
   return t;
 }
@@ -208,10 +208,11 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   std::string last_action;  // the action that led to the current frame
   for (int step = 0;; ++step) {
     localize::Estimate estimate;
-    r.final_belief = CheckBelief(pf, sim.pose(), &r.final_error, trace ? &estimate : nullptr);
+    r.final_belief =
+        CheckBelief(pf, sim.pose(), o.success.radius, &r.final_error, trace ? &estimate : nullptr);
     const bool localized = Localized(r.final_belief, o.success);
     if (trace) {
-      BeliefTrace t = TraceBelief(pf, estimate, sim.pose(), o.success);
+      BeliefTrace t = TraceBelief(pf, r.final_belief, estimate, sim.pose());
       t.step = step;
       t.action = last_action;
       t.blocked = blocked;

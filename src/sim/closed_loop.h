@@ -115,10 +115,11 @@ const char* FailureKindName(FailureKind kind);
 
 // The filter's belief against the truth after one frame.
 struct BeliefCheck {
-  double top_weight = 0;        // share of the weight in the heaviest cluster
-  double top_error = 0;         // metres, the heaviest cluster's mean vs the truth
-  double nearest_particle = 0;  // metres, the particle nearest the truth
-  int clusters = 0;             // clusters of ComputeEstimate (at most 5 listed)
+  double top_weight = 0;         // share of the weight in the heaviest cluster
+  double top_error = 0;          // metres, the heaviest cluster's mean vs the truth
+  double nearest_particle = 0;   // metres, the particle nearest the truth
+  int clusters = 0;              // clusters of ComputeEstimate (at most 5 listed)
+  double weight_near_truth = 0;  // share of the weight within SuccessCriterion::radius of the truth
 };
 
 // The active policy's expected information gain (eq 17, as the planner
