@@ -17,10 +17,10 @@ std::string Index(const std::string& path, size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
-// nlohmann reports the byte offset of the last character read; turn it into
-// the 1-based line and column a text editor shows.
 }  // namespace
 
+// nlohmann reports the byte offset of the last character read; turn it into
+// the 1-based line and column a text editor shows.
 SourceLocation LocationOfByte(const std::string& text, const std::string& file, size_t byte) {
   SourceLocation loc{file, 1, 1};
   size_t end = std::min(byte > 0 ? byte - 1 : 0, text.size());
