@@ -61,6 +61,30 @@ TEST(Cli, NanIsRejectedByOptionName) {
   }
 }
 
+// Seeds are whole numbers >= 0 in every command that takes one: CLI11 reads
+// an unsigned option with strtoull, which took "-1" as 2^64 - 1 and ran.
+TEST(Cli, NegativeSeedsAreRefusedByEveryCommand) {
+  const std::string map = semloc::testing::SourcePath("data/maps/paper_corridor.json");
+  const std::vector<std::vector<std::string>> commands = {
+      {"sim", "--map", map, "--trials", "1", "--seed"},
+      {"sim", "scene", "--map", map, "--seed"},
+      {"sim", "calibrate", "--map", map, "--seed"},
+      {"localize", "--map", map, "--log", "x.jsonl", "--out", "x.json", "--seed"},
+      {"demo", "--seed"},
+      {"serve", "--kb", "kb.sqlite", "--map", map, "--seed"},
+      {"detect", "--models", "models", "img.png", "--seed"}};
+  for (std::vector<std::string> args : commands)
+    for (const char* bad : {"-1", "-0", "1e3", "0x10"}) {
+      args.push_back(bad);
+      auto r = RunSemloc(args);
+      EXPECT_EQ(r.exit_code, 2) << args[0] << " --seed " << bad;
+      EXPECT_NE(r.err.find(std::string("--seed: must be a whole number >= 0 (got '") + bad + "')"),
+                std::string::npos)
+          << r.err;
+      args.pop_back();
+    }
+}
+
 }  // namespace
 }  // namespace semloc::cli
 

@@ -12,6 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
 #include "contextmap/contextual_map.h"
@@ -183,6 +184,7 @@ void RegisterDemoCommands(CLI::App& app) {
   cmd->add_option("--data", args->data_dir, "folder of the bundled data")->capture_default_str();
   cmd->add_option("--out-dir", args->out_dir, "where the pictures go")->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
+      ->check(AtLeastZero())
       ->capture_default_str();
   cmd->add_option("--particles", args->particles, "particles of the filter")
       ->check(CLI::Range(10, 1000000))

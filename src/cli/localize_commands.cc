@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -213,6 +214,22 @@ void RunOne(const LocalizeArgs& a) {
 // array itself). Only map and log are required; the rest default to the
 // command line's values. Relative paths are relative to the manifest's
 // folder.
+// A manifest's whole-number field `key` (particles, seed): absent, the
+// command line's value; else a whole number in [min, T's maximum], as the
+// options' AtLeastOne / AtLeastZero require (nlohmann's get<> would take -1
+// for the unsigned seed as 2^64 - 1, and 2.5 particles as 2).
+template <typename T>
+T WholeField(const nlohmann::json& run, const char* key, T min, T fallback) {
+  if (!run.contains(key)) return fallback;
+  const nlohmann::json& v = run.at(key);
+  // The parser stores every integer >= 0 as unsigned, every negative one as signed.
+  if (!v.is_number_unsigned() || v.get<uint64_t>() < static_cast<uint64_t>(min) ||
+      v.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<T>::max()))
+    ThrowInput(std::string(key) + ": must be a whole number >= " + std::to_string(min) + " (got " +
+               v.dump() + ")");
+  return v.get<T>();
+}
+
 struct ManifestRun {
   std::string name, map_path, log_path, trajectory_path;
   localize::RunOptions options;
@@ -249,9 +266,11 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
       if (r.contains("trajectory"))
         run.trajectory_path = resolve(r["trajectory"].get<std::string>());
       run.options = MakeRunOptions(
-          r.value("model", a.model), r.value("init", a.init), r.value("particles", a.particles),
-          r.value("min_particles", a.min_particles), r.value("max_particles", a.max_particles),
-          r.value("seed", a.seed),
+          r.value("model", a.model), r.value("init", a.init),
+          WholeField(r, "particles", 1, a.particles),
+          WholeField(r, "min_particles", 1, a.min_particles),
+          WholeField(r, "max_particles", 1, a.max_particles),
+          WholeField<uint64_t>(r, "seed", 0, a.seed),
           r.contains("z_rand") ? std::optional<double>(r.at("z_rand").get<double>()) : a.z_rand);
       out.push_back(std::move(run));
     } catch (const nlohmann::json::exception& e) {
@@ -402,6 +421,7 @@ void RegisterLocalize(CLI::App& app) {
                   "ground-truth pose")
       ->check(CLI::IsMember({"global", "truth"}));
   cmd->add_option("--seed", args->seed, "random seed (runs are deterministic)")
+      ->check(AtLeastZero())
       ->capture_default_str();
   AddZRandOption(cmd, &args->z_rand);
   cmd->add_option("--rules", args->rules_dir,

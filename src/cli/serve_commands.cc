@@ -185,7 +185,9 @@ void RegisterServeCommands(CLI::App& app) {
       ->capture_default_str();
   serve->add_option("--model", args->model, "Measurement model: contextual or metric")
       ->capture_default_str();
-  serve->add_option("--seed", args->seed, "Seed of the localizer")->capture_default_str();
+  serve->add_option("--seed", args->seed, "Seed of the localizer")
+      ->check(AtLeastZero())
+      ->capture_default_str();
   serve->add_flag("--no-filter", args->no_filter, "Frames skip the plausibility filter");
   serve->callback([args] { Serve(*args); });
 }

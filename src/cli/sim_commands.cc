@@ -339,7 +339,9 @@ void RegisterCalibrate(CLI::App* sim) {
                   "random actions before a belief is scored: 1..N")
       ->check(AtLeastOne())
       ->capture_default_str();
-  cmd->add_option("--seed", args->sim.seed, "random seed")->capture_default_str();
+  cmd->add_option("--seed", args->sim.seed, "random seed")
+      ->check(AtLeastZero())
+      ->capture_default_str();
   cmd->add_option("--particles", args->sim.particles, "particles of the filter (KLD maximum)")
       ->capture_default_str();
   cmd->add_flag("--plan-noise-free-moves", args->sim.plan_noise_free_moves,
@@ -382,7 +384,7 @@ void RegisterScene(CLI::App* sim) {
   cmd->add_option("--particles", args->particles, "particles")->capture_default_str();
   cmd->add_option("--observations", args->observations, "frames taken standing still at a view")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed")->check(AtLeastZero())->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--lookahead", args->lookahead, "planner: 1 = greedy, 2 = two-step sequences")
       ->check(CLI::Range(1, 2))
@@ -440,6 +442,7 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--max-steps", args->max_steps, "actions per trial at most")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed (trials are deterministic)")
+      ->check(AtLeastZero())
       ->capture_default_str();
   cmd->add_option("--particles", args->particles, "particles of the filter (KLD maximum)")
       ->capture_default_str();

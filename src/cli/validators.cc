@@ -26,6 +26,21 @@ std::string CheckFinite(const std::string& text, double min, bool strict, double
   return {};
 }
 
+// The check shared by AtLeastOne and AtLeastZero: `text` is a whole number
+// (decimal digits only: no sign, no point) >= min. CLI11 then converts it to
+// the option's integer type and reports values beyond that type; its own
+// conversion (strtoull) would take "-1" for an unsigned option as
+// 18446744073709551615.
+std::string CheckWhole(const std::string& text, unsigned long long min) {
+  unsigned long long v = 0;
+  const char* end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, v);
+  if (error == std::errc::result_out_of_range) return "is too large (got '" + text + "')";
+  if (error != std::errc() || stop != end || v < min)
+    return "must be a whole number >= " + std::to_string(min) + " (got '" + text + "')";
+  return {};
+}
+
 }  // namespace
 
 CLI::Validator FiniteRange(double min, double max) {
@@ -51,19 +66,11 @@ CLI::Validator FinitePositive() {
 }
 
 CLI::Validator AtLeastOne() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        // Whole numbers only; CLI11 then converts to the option's integer type
-        // (and reports values beyond it).
-        long long v = 0;
-        const char* end = text.data() + text.size();
-        const auto [stop, error] = std::from_chars(text.data(), end, v);
-        if (error == std::errc::result_out_of_range) return "is too large (got '" + text + "')";
-        if (error != std::errc() || stop != end || v < 1)
-          return "must be a whole number >= 1 (got '" + text + "')";
-        return {};
-      },
-      "INT >= 1");
+  return CLI::Validator([](std::string& text) { return CheckWhole(text, 1); }, "INT >= 1");
+}
+
+CLI::Validator AtLeastZero() {
+  return CLI::Validator([](std::string& text) { return CheckWhole(text, 0); }, "INT >= 0");
 }
 
 CLI::Validator FinitePositiveAtMost(double max) {

@@ -23,6 +23,8 @@ CLI::Validator FinitePositiveAtMost(double max);
 // A whole number >= 1 (counts, depths, limits): CLI::PositiveNumber's message
 // spells out its range up to DBL_MAX in 300 digits.
 CLI::Validator AtLeastOne();
+// A whole number >= 0 (seeds): "-1" is refused, not taken as 2^64 - 1.
+CLI::Validator AtLeastZero();
 
 // --z-rand, the measurement models' outlier floor, in (0, 1]; unset leaves
 // the floor to the map's camera (localize/measurement_model.h). One help

@@ -192,7 +192,8 @@ void RegisterVisionCommands(CLI::App& app) {
       ->add_option("--min-inliers", detect_args->min_inliers,
                    "RANSAC inliers an object needs (default 10)")
       ->check(CLI::Range(4, 100000));
-  detect->add_option("--seed", detect_args->seed, "Seed of the matcher's kd-trees (default 0)");
+  detect->add_option("--seed", detect_args->seed, "Seed of the matcher's kd-trees (default 0)")
+      ->check(AtLeastZero());
   AddFormatOption(detect, &detect_args->format);
   detect->callback([detect_args] { RunDetect(*detect_args); });
 }
