@@ -85,6 +85,31 @@ TEST(Cli, NegativeSeedsAreRefusedByEveryCommand) {
     }
 }
 
+// Thread counts and sizes are whole numbers >= 1 (cli/validators.h
+// AtLeastOne): -1 threads used to mean "every core" or a pool of 2^64 - 1.
+TEST(Cli, CountsBelowOneAreRefusedByName) {
+  const std::string map = semloc::testing::SourcePath("data/maps/paper_corridor.json");
+  const std::vector<std::vector<std::string>> commands = {
+      {"sim", "--map", map, "--trials", "1", "--threads"},
+      {"localize", "--manifest", "m.json", "--threads"},
+      {"localize", "--map", map, "--log", "x.jsonl", "--out", "x.json", "--min-particles"},
+      {"localize", "--map", map, "--log", "x.jsonl", "--out", "x.json", "--max-particles"},
+      {"serve", "--kb", "kb.sqlite", "--map", map, "--threads"},
+      {"serve", "--kb", "kb.sqlite", "--map", map, "--max-body"},
+      {"serve", "--kb", "kb.sqlite", "--map", map, "--max-tuples"}};
+  for (std::vector<std::string> args : commands)
+    for (const char* bad : {"-1", "0"}) {
+      const std::string option = args.back();
+      args.push_back(bad);
+      auto r = RunSemloc(args);
+      EXPECT_EQ(r.exit_code, 2) << args[0] << " " << option << " " << bad;
+      EXPECT_NE(r.err.find(option + ": must be a whole number >= 1 (got '" + bad + "')"),
+                std::string::npos)
+          << r.err;
+      args.pop_back();
+    }
+}
+
 }  // namespace
 }  // namespace semloc::cli
 

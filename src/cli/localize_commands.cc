@@ -414,8 +414,10 @@ void RegisterLocalize(CLI::App& app) {
   cmd->add_option("--particles", args->particles, "initial (and by default maximum) particles")
       ->capture_default_str();
   cmd->add_option("--min-particles", args->min_particles,
-                  "KLD lower bound (default max(100, particles/10))");
-  cmd->add_option("--max-particles", args->max_particles, "KLD upper bound (default --particles)");
+                  "KLD lower bound (default max(100, particles/10))")
+      ->check(AtLeastOne());
+  cmd->add_option("--max-particles", args->max_particles, "KLD upper bound (default --particles)")
+      ->check(AtLeastOne());
   cmd->add_option("--init", args->init,
                   "global: uniform over the map's free space; truth: around the first "
                   "ground-truth pose")
@@ -438,7 +440,8 @@ void RegisterLocalize(CLI::App& app) {
                   "theta, weight], ...]}, for `semloc plan --belief`)");
   cmd->add_option("--manifest", args->manifest_path,
                   "JSON manifest {\"runs\": [{\"map\", \"log\", ...}]}: run them all in parallel");
-  cmd->add_option("--threads", args->threads, "worker threads for --manifest (default: cores)");
+  cmd->add_option("--threads", args->threads, "worker threads for --manifest (default: cores)")
+      ->check(AtLeastOne());
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] {
     if (!args->manifest_path.empty()) {

@@ -164,8 +164,11 @@ void RegisterServeCommands(CLI::App& app) {
   serve->add_flag("--allow-unauthenticated", args->allow_unauthenticated,
                   "Accept state-changing requests without a token (trusted networks only)");
   serve->add_option("--max-body", args->max_body, "Largest request body in bytes (else 413)")
+      ->check(AtLeastOne())
       ->capture_default_str();
-  serve->add_option("--threads", args->threads, "HTTP worker threads")->capture_default_str();
+  serve->add_option("--threads", args->threads, "HTTP worker threads")
+      ->check(AtLeastOne())
+      ->capture_default_str();
   serve
       ->add_option("--keep-alive-timeout", args->keep_alive_timeout,
                    "Seconds an idle keep-alive connection stays open (longer than the gaps\n"
@@ -180,6 +183,7 @@ void RegisterServeCommands(CLI::App& app) {
       ->check(FinitePositive())
       ->capture_default_str();
   serve->add_option("--max-tuples", args->max_tuples, "Tuples a query may derive (else 422)")
+      ->check(AtLeastOne())
       ->capture_default_str();
   serve->add_option("--particles", args->particles, "Particles of the localizer")
       ->capture_default_str();

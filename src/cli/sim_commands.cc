@@ -485,7 +485,8 @@ void RegisterSimCommands(CLI::App& app) {
                 "active policy: the planner's posterior after each predicted view is the "
                 "filter's contextual update (eq 18), not the sensor model's");
   cmd->add_option("--threads", args->threads,
-                  "worker threads (default: cores); results do not depend on it");
+                  "worker threads (default: cores); results do not depend on it")
+      ->check(AtLeastOne());
   cmd->add_flag("--no-filter", args->no_filter,
                 "skip the plausibility filter: every detection reaches the localizer");
   cmd->add_flag("--noise-free", args->noise_free, "exact motion and detections, nothing else");

@@ -260,6 +260,43 @@ TEST(LocalizeCliTest, UsageErrors) {
 // Every frame goes through the plausibility rules: the robots MRCLAM's
 // cameras saw (31 in the bundled minute of robot 1) are rejected before the
 // update; with --no-filter they reach the model, which can only skip them.
+// Counts are whole numbers >= 1 and the seed one >= 0, on the command line
+// (exit 2 naming the option) and in a manifest (naming the run and field):
+// -1 used to wrap round to 2^64 - 1 for the seed, 0 and -1 particles to mean
+// "the default", -1 threads to mean "every core".
+TEST(LocalizeCliTest, NegativeSeedsAndCountsAreRefused) {
+  std::string dir = MakeTempDir("loc_cli_counts");
+  std::string log = WriteSyntheticLog(dir);
+  std::string map = SourcePath("data/maps/mrclam.json");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"--seed", "-1"},         {"--seed", "1.5"},        {"--threads", "-1"},
+      {"--threads", "0"},       {"--min-particles", "0"}, {"--min-particles", "-5"},
+      {"--max-particles", "0"}, {"--max-particles", "-1"}};
+  for (const auto& [option, value] : bad) {
+    auto r = RunSemloc(
+        {"localize", "--map", map, "--log", log, "--out", dir + "/o.json", option, value});
+    EXPECT_EQ(r.exit_code, 2) << option << " " << value;
+    const std::string floor = option == "--seed" ? "0" : "1";
+    EXPECT_NE(
+        r.err.find(option + ": must be a whole number >= " + floor + " (got '" + value + "')"),
+        std::string::npos)
+        << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/o.json"));
+  }
+  for (const auto& [field, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"seed", -1}, {"min_particles", 0}, {"max_particles", -3}, {"particles", 2.5}}) {
+    nlohmann::json run = {{"map", map}, {"log", "synthetic.jsonl"}};
+    run[field] = value;
+    WriteFile(dir + "/m.json", nlohmann::json({{"runs", {run}}}).dump());
+    auto r = RunSemloc({"localize", "--manifest", dir + "/m.json"});
+    EXPECT_EQ(r.exit_code, 2) << field;
+    EXPECT_NE(r.err.find("m.json: runs[0]: " + field + ": must be a whole number >= " +
+                         (field == "seed" ? "0" : "1") + " (got " + value.dump() + ")"),
+              std::string::npos)
+        << r.err;
+  }
+}
+
 TEST(LocalizeCliTest, PlausibilityFilterRejectsBeforeTheUpdate) {
   std::string dir = MakeTempDir("loc_cli_filter");
   std::string map = SourcePath("data/maps/mrclam.json");
