@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "common/text.h"
 #include "support/process.h"
 
 namespace semloc::cli {
@@ -108,6 +110,69 @@ TEST(Cli, CountsBelowOneAreRefusedByName) {
           << r.err;
       args.pop_back();
     }
+}
+
+// Every command takes its map through LoadCheckedMap (cli/map_input.h): a
+// class the ontology lacks, which `semloc map check` always refused, is
+// refused by all of them before the work, naming the file and JSON path.
+TEST(Cli, AMapClassOutsideTheOntologyIsRefusedByEveryCommand) {
+  const std::string dir = semloc::testing::MakeTempDir("semloc-unicorn");
+  nlohmann::json doc =
+      nlohmann::json::parse(ReadFile(semloc::testing::SourcePath("data/maps/paper_corridor.json")));
+  doc["landmarks"][2]["class"] = "unicorn";
+  const std::string map = dir + "/unicorn.json";
+  semloc::testing::WriteFile(map, doc.dump(2));
+  const std::vector<std::vector<std::string>> commands = {
+      {"map", "check", map},
+      {"filter", "--map", map, "--log", "x.jsonl", "--out", dir + "/f.jsonl"},
+      {"localize", "--map", map, "--log", "x.jsonl", "--out", dir + "/o.json"},
+      {"localize", "--map", map, "--log", "x.jsonl", "--out", dir + "/o.json", "--no-filter"},
+      {"context", "--map", map, "--log", "x.jsonl"},
+      {"calibrate", "--map", map, "--log", "x.jsonl"},
+      {"plan", "--map", map, "--belief", "b.json"},
+      {"query", "--map", map, "sees(n3, H, L, D, B)"},
+      {"sim", "--map", map, "--trials", "1", "--max-steps", "1"},
+      {"sim", "--map", map, "--steps", "1", "--out", dir + "/s.jsonl"},
+      {"sim", "scene", "--map", map},
+      {"sim", "calibrate", "--map", map},
+      {"import", "mrclam", "--dataset", dir, "--robot", "1", "--map", map, "--out",
+       dir + "/i.jsonl"},
+      {"serve", "--kb", dir + "/kb.sqlite", "--map", map, "--allow-unauthenticated", "--listen",
+       "127.0.0.1:0"}};
+  for (const std::vector<std::string>& args : commands) {
+    auto r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << args[1];
+    EXPECT_NE(r.err.find(map + ": $.landmarks[2].class: class 'unicorn' is not in the ontology"),
+              std::string::npos)
+        << args[0] << " " << args[1] << ": " << r.err;
+  }
+  for (const char* name : {"f.jsonl", "o.json", "s.jsonl", "i.jsonl", "kb.sqlite"})
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
+  // A class of the ontology that is no landmark, as map check says.
+  doc["landmarks"][2]["class"] = "wall";
+  semloc::testing::WriteFile(map, doc.dump(2));
+  auto r = RunSemloc({"query", "--map", map, "sees(n3, H, L, D, B)"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(map + ": $.landmarks[2].class: class 'wall' is no kind of landmark in the "
+                             "ontology"),
+            std::string::npos)
+      << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+// The bundled maps pass the same check in every command (their
+// capitalised ids, L6..L20, are symbols like any: quoted in rules).
+TEST(Cli, TheBundledMapsPassTheOntologyCheck) {
+  for (const char* name :
+       {"data/maps/paper_corridor.json", "data/maps/mrclam.json", "data/maps/mrclam_semantic.json",
+        "data/vision/sequence/corridor.json"}) {
+    auto r = RunSemloc({"map", "check", semloc::testing::SourcePath(name)});
+    EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
+  }
+  auto r = RunSemloc({"query", "--map", semloc::testing::SourcePath("data/maps/mrclam.json"),
+                      "landmark(\"L6\", C, _, _, _)", "--format", "csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("tube_6"), std::string::npos) << r.out;
 }
 
 }  // namespace

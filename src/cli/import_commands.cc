@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "log/detection_log.h"
@@ -60,7 +61,7 @@ void WriteLog(const std::vector<log::Frame>& frames, const std::string& path) {
 
 void RunImportMrclam(const MrclamArgs& args) {
   std::cerr << "semloc import mrclam: reading map " << args.map_path << "\n";
-  map::Map map = map::LoadMap(args.map_path);
+  map::Map map = LoadCheckedMap(args.map_path);
   std::cerr << "semloc import mrclam: reading robot " << args.options.robot << " from "
             << args.options.dataset_dir << "\n";
   log::MrclamSummary s;

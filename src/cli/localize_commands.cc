@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
@@ -168,7 +169,7 @@ void RunOne(const LocalizeArgs& a) {
   if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
   localize::RunOptions o = MakeRunOptions(a.model, a.init, a.particles, a.min_particles,
                                           a.max_particles, a.seed, a.z_rand);
-  map::Map map = map::LoadMap(a.map_path);
+  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
   const std::string source = a.image_list.empty() ? a.log_path : a.image_list;
   std::vector<log::Frame> frames = ReadRunFrames(a);
   if (!a.belief_out.empty() && frames.empty())
@@ -288,7 +289,7 @@ void RunManifest(const LocalizeArgs& a) {
   std::map<std::string, std::shared_ptr<const map::Map>> maps;
   for (const ManifestRun& r : runs)
     if (!maps.count(r.map_path))
-      maps[r.map_path] = std::make_shared<const map::Map>(map::LoadMap(r.map_path));
+      maps[r.map_path] = std::make_shared<const map::Map>(LoadCheckedMap(r.map_path, a.rules_dir));
 
   struct Outcome {
     std::optional<localize::RunMetrics> metrics;
@@ -475,7 +476,7 @@ void RegisterContext(CLI::App& app) {
   cmd->add_option("--frame", args->frame, "frame index in the log, 0-based")->capture_default_str();
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] {
-    map::Map map = map::LoadMap(args->map_path);
+    map::Map map = LoadCheckedMap(args->map_path);
     context::SymbolModel model(map.symbols);
     std::vector<log::Frame> frames = log::ReadDetectionLog(args->log_path);
     if (args->frame < 0 || args->frame >= static_cast<int>(frames.size()))

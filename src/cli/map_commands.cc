@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/output.h"
 #include "common/error.h"
 #include "common/text.h"
@@ -30,38 +31,18 @@ struct MapCheckOptions {
   OutputFormat format = OutputFormat::kTable;
 };
 
-std::set<std::string> FirstColumn(const contextmap::ContextualMap& cm, const std::string& rel) {
-  std::set<std::string> out;
-  for (const auto& row : cm.Rows(rel))
-    if (!row.empty()) out.insert(row[0]);
-  return out;
-}
-
 void RunMapCheck(const MapCheckOptions& o) {
   map::Map m = map::LoadMap(o.map_path);
   std::string rules_dir = o.rules_dir.empty() ? contextmap::DefaultRulesDir() : o.rules_dir;
   auto cm = contextmap::ContextualMap::Build(m, rules_dir);
   std::cerr << cm->warnings();
 
-  // Against the ontology: every landmark's class must be a landmark class,
-  // and the map must not contradict the ontology (disjoint classes).
-  std::set<std::string> known = FirstColumn(*cm, "known_class");
-  std::set<std::string> landmark_classes = FirstColumn(*cm, "is_landmark_class");
-  std::vector<std::string> known_list(known.begin(), known.end());
-  std::vector<std::string> errors, warnings;
+  // Against the ontology: the rule every command applies to its map
+  // (LoadCheckedMap); here on the contextual map built anyway.
+  const std::vector<std::string> errors = OntologyProblems(m, *cm);
+  std::vector<std::string> warnings;
   std::set<std::string> classes;
-  for (const map::Landmark& l : m.landmarks) {
-    classes.insert(l.cls);
-    if (!known.count(l.cls))
-      errors.push_back("landmark " + l.id + ": class '" + l.cls + "' is not in the ontology" +
-                       DidYouMean(l.cls, known_list));
-    else if (!landmark_classes.count(l.cls))
-      errors.push_back("landmark " + l.id + ": class '" + l.cls +
-                       "' is no kind of landmark in the ontology");
-  }
-  for (const auto& row : cm->Rows("inconsistent"))
-    errors.push_back(row[0] + " is both " + row[1] + " and " + row[2] +
-                     ", which the ontology declares disjoint");
+  for (const map::Landmark& l : m.landmarks) classes.insert(l.cls);
 
   // The contextual map: landmarks no node sees cannot help localization.
   auto sees = cm->Rows("sees");
@@ -77,11 +58,7 @@ void RunMapCheck(const MapCheckOptions& o) {
     warnings.push_back(std::to_string(blind) + " of " + std::to_string(m.nodes.size()) +
                        " nodes see no landmark at any heading");
   for (const std::string& w : warnings) std::cerr << o.map_path << ": warning: " << w << "\n";
-  if (!errors.empty()) {
-    std::string message;
-    for (const std::string& e : errors) message += o.map_path + ": " + e + "\n";
-    ThrowInput(message + std::to_string(errors.size()) + " error(s)");
-  }
+  ThrowIfProblems(m, errors);
 
   Table t;
   t.columns = {"item", "value"};
@@ -161,7 +138,7 @@ void RunExplain(const FilterOptions& o, const map::Map& m, const std::vector<log
 }
 
 void RunFilter(const FilterOptions& o) {
-  map::Map m = map::LoadMap(o.map_path);
+  map::Map m = LoadCheckedMap(o.map_path, o.rules_dir);
   std::vector<log::Frame> frames = log::ReadDetectionLog(o.log_path);
   if (!o.explain.empty()) return RunExplain(o, m, frames);
 

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
@@ -42,7 +43,7 @@ void RunPlan(PlanArgs a) {
     const double n = a.odometry_noise;
     a.options.motion_noise = localize::OdometryNoise{n, n, n, n};
   }
-  map::Map map = map::LoadMap(a.map_path);
+  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
   localize::BeliefFile belief = localize::ReadBeliefFile(a.belief_path);
   if (!belief.map.empty() && belief.map != map.name)
     std::cerr << a.belief_path << ": warning: the belief is for map '" << belief.map

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
@@ -133,7 +134,7 @@ void RegisterQueryCommands(CLI::App& app) {
     if (!args->source.map.empty()) {
       if (!args->source.program.empty())
         ThrowInput("--map answers from the bundled context rules; --program goes with --kb");
-      map = std::make_unique<map::Map>(map::LoadMap(args->source.map));
+      map = std::make_unique<map::Map>(LoadCheckedMap(args->source.map));
       contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir());
       db = &contextual->database();
     } else if (!args->source.kb.empty() && args->source.program.empty()) {

@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "cli/commands.h"
+#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
@@ -117,7 +118,7 @@ class TrialProgress {
 };
 
 void RunTrials(const SimArgs& a) {
-  map::Map map = map::LoadMap(a.map_path);
+  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
   std::vector<sim::Policy> policies;
   if (a.policy == "all")
     policies = {sim::Policy::kActive, sim::Policy::kForward, sim::Policy::kRandom};
@@ -234,7 +235,7 @@ void WriteTrace(std::ofstream& csv, const std::string& path,
 }
 
 void WriteLog(const SimArgs& a) {
-  map::Map map = map::LoadMap(a.map_path);
+  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
   sim::Policy policy = sim::ParsePolicy(a.policy == "all" ? "active" : a.policy);
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<plan::ObservationPredictor> predictor;
@@ -281,7 +282,7 @@ struct CalibrateArgs {
 };
 
 void RunCalibration(const CalibrateArgs& a) {
-  map::Map map = map::LoadMap(a.sim.map_path);
+  map::Map map = LoadCheckedMap(a.sim.map_path, a.sim.rules_dir);
   auto cm = contextmap::ContextualMap::Build(
       map, a.sim.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.sim.rules_dir);
   plan::ObservationPredictor predictor(*cm);
@@ -398,7 +399,7 @@ void RegisterScene(CLI::App* sim) {
   AddZRandOption(cmd, &args->z_rand);
   AddForwardModeOption(cmd, &args->along_corridor);
   cmd->callback([args] {
-    map::Map map = map::LoadMap(args->map_path);
+    map::Map map = LoadCheckedMap(args->map_path, args->rules_dir);
     sim::PaperSceneOptions o;
     o.first_class = args->first_class;
     if (!args->node.empty()) o.node = args->node;

@@ -25,6 +25,10 @@
 
 namespace semloc::map {
 
+// The robot's own symbol in the rules' facts (context::kRobotConstant, as in
+// near(d3, robot)): no node or landmark may take it as its id.
+inline constexpr const char* kRobotId = "robot";
+
 struct Landmark {
   std::string id;                // unique, e.g. "L07"
   std::string cls;               // ontology class label, e.g. "doorplate_a"

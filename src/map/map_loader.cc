@@ -131,6 +131,19 @@ const std::regex& IdPattern() {
   return re;
 }
 
+// A node or landmark id: a symbol of the rules' facts, so of the allowed
+// characters, and not kRobotId, the robot's own symbol in them.
+std::string Id(const Reader& r, const Obj& o) {
+  std::string id = o.Str("id");
+  if (!std::regex_match(id, IdPattern()))
+    r.Fail(o.Path("id"), "id " + Quote(id) + " may hold only letters, digits and _ . : -");
+  if (id == kRobotId)
+    r.Fail(o.Path("id"), "id " + Quote(id) +
+                             " is reserved: the frame facts name the robot itself so, as in "
+                             "near(d3, robot)");
+  return id;
+}
+
 std::vector<std::string> Names(const Reader& r, const json& j, const std::string& path,
                                size_t expected) {
   r.Array(j, path);
@@ -324,9 +337,7 @@ Map ParseMap(const std::string& text, const std::string& path) {
     const json& arr = top.Arr("nodes");
     for (size_t i = 0; i < arr.size(); ++i) {
       Obj o(r, arr[i], Index(top.Path("nodes"), i), {"id", "x", "y"});
-      Node n{o.Str("id"), o.Num("x"), o.Num("y")};
-      if (!std::regex_match(n.id, IdPattern()))
-        r.Fail(o.Path("id"), "id " + Quote(n.id) + " may hold only letters, digits and _ . : -");
+      Node n{Id(r, o), o.Num("x"), o.Num("y")};
       if (!node_index.emplace(n.id, static_cast<int>(i)).second)
         r.Fail(o.Path("id"), "duplicate node id " + Quote(n.id));
       CheckInside(r, m, {n.x, n.y}, o.path());
@@ -342,9 +353,7 @@ Map ParseMap(const std::string& text, const std::string& path) {
       Obj o(r, arr[i], Index(top.Path("landmarks"), i),
             {"id", "class", "x", "y", "z", "facing", "width", "height"});
       Landmark l;
-      l.id = o.Str("id");
-      if (!std::regex_match(l.id, IdPattern()))
-        r.Fail(o.Path("id"), "id " + Quote(l.id) + " may hold only letters, digits and _ . : -");
+      l.id = Id(r, o);
       if (!ids.insert(l.id).second) r.Fail(o.Path("id"), "duplicate landmark id " + Quote(l.id));
       if (node_index.count(l.id))
         r.Fail(o.Path("id"), "landmark id " + Quote(l.id) + " is also a node id");

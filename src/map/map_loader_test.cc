@@ -161,6 +161,26 @@ TEST(MapLoaderTest, DuplicateIds) {
   EXPECT_EQ(ErrorOf(doc), "bad.json: $.landmarks[1].id: landmark id \"n2\" is also a node id");
 }
 
+// "robot" is the robot's own symbol in the frame facts (near(d3, robot)): a
+// landmark or node of that id would be the robot in every rule. Other ids,
+// capitalised ones too (the MRCLAM maps' L6..L20), are symbols like any.
+TEST(MapLoaderTest, TheRobotsSymbolIsNoId) {
+  json doc = SmallMapJson();
+  doc["landmarks"][1]["id"] = "robot";
+  EXPECT_EQ(ErrorOf(doc),
+            "bad.json: $.landmarks[1].id: id \"robot\" is reserved: the frame facts name the robot "
+            "itself so, as in near(d3, robot)");
+  doc = SmallMapJson();
+  doc["nodes"][0]["id"] = "robot";
+  doc["edges"][0]["from"] = "robot";
+  EXPECT_NE(ErrorOf(doc).find("bad.json: $.nodes[0].id: id \"robot\" is reserved"),
+            std::string::npos)
+      << ErrorOf(doc);
+  doc = SmallMapJson();
+  doc["landmarks"][1]["id"] = "Robot";
+  EXPECT_EQ(ErrorOf(doc), "");
+}
+
 TEST(MapLoaderTest, EdgesMustReferToNodes) {
   json doc = SmallMapJson();
   doc["edges"][0]["to"] = "n3";
