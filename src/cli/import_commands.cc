@@ -1,9 +1,6 @@
 // `semloc import mrclam`: one MRCLAM robot as a detection log (conventions in
 // log/mrclam_importer.h and docs/formats.md). The log goes to --out, the
 // progress and the summary to standard error.
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 
@@ -11,6 +8,7 @@
 #include "cli/map_input.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/output_file.h"
 #include "log/detection_log.h"
 #include "log/mrclam_importer.h"
 #include "map/map.h"
@@ -25,8 +23,8 @@ struct MrclamArgs {
   std::string out_path;
 };
 
-// Writes all frames to `path` through a temporary file, so that a failure
-// never leaves a half-written log behind.
+// Writes all frames to `path` (through OutputFile: a failure never leaves a
+// half-written log behind), or to standard output for "-".
 void WriteLog(const std::vector<log::Frame>& frames, const std::string& path) {
   if (path == "-") {
     for (const log::Frame& f : frames) log::WriteFrame(std::cout, f);
@@ -34,29 +32,9 @@ void WriteLog(const std::vector<log::Frame>& frames, const std::string& path) {
     if (!std::cout) ThrowRuntime("cannot write the log to standard output");
     return;
   }
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) ThrowInput(path + ": cannot create the output file");
-    try {
-      for (const log::Frame& f : frames) log::WriteFrame(out, f);
-    } catch (...) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw;
-    }
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      ThrowRuntime(path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    ThrowRuntime(path + ": cannot write: " + ec.message());
-  }
+  OutputFile out(path);
+  for (const log::Frame& f : frames) log::WriteFrame(out.stream(), f);
+  out.Commit();
 }
 
 void RunImportMrclam(const MrclamArgs& args) {
@@ -68,8 +46,8 @@ void RunImportMrclam(const MrclamArgs& args) {
   std::vector<log::Frame> frames = log::ImportMrclam(args.options, map, &s);
   WriteLog(frames, args.out_path);
   std::cerr << "semloc import mrclam: wrote " << s.frames << " frames (" << s.frames_with_truth
-            << " with ground truth, " << s.odometry_frames << " odometry-only) to "
-            << args.out_path << "\n"
+            << " with ground truth, " << s.odometry_frames << " odometry-only) to " << args.out_path
+            << "\n"
             << "  detections: " << s.detections << " = " << s.landmark_detections << " landmark + "
             << s.robot_detections << " robot + " << s.unknown_barcode_detections
             << " unknown barcode\n";
@@ -107,8 +85,9 @@ void RegisterImportCommands(CLI::App& app) {
                      "Excerpt start, seconds after the robot's first measurement (default 0)");
   mrclam->add_option("--duration", args->options.duration,
                      "Excerpt length in seconds (default: to the end)");
-  mrclam->add_option("--max-truth-gap", args->options.max_truth_gap,
-                     "Omit truth where ground-truth samples are further apart (s, default 1)")
+  mrclam
+      ->add_option("--max-truth-gap", args->options.max_truth_gap,
+                   "Omit truth where ground-truth samples are further apart (s, default 1)")
       ->check(FiniteNonNegative());
   mrclam
       ->add_option("--max-odometry-step", args->options.max_odometry_step,

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -26,6 +25,7 @@
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/json_document.h"
+#include "common/output_file.h"
 #include "common/text.h"
 #include "context/context_facts.h"
 #include "filter/plausibility_filter.h"
@@ -131,13 +131,6 @@ nlohmann::json ResultJson(const std::string& map_path, const map::Map& map,
   return j;
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowInput(path + ": cannot create the output file");
-  out << text;
-  if (!out) ThrowRuntime(path + ": write failed");
-}
-
 // The frames of one run: the detection log, or the detections of the image
 // list (the same frames `semloc detect --images` writes, so both ways give
 // the same result), written to --log-out when asked.
@@ -152,7 +145,7 @@ std::vector<log::Frame> ReadRunFrames(const LocalizeArgs& a) {
   if (!a.log_out.empty()) {
     std::ostringstream text;
     for (const log::Frame& f : frames) log::WriteFrame(text, f);
-    WriteText(a.log_out, text.str());
+    WriteOutputFile(a.log_out, text.str());
   }
   return frames;
 }
@@ -174,18 +167,18 @@ void RunOne(const LocalizeArgs& a) {
   std::vector<log::Frame> frames = ReadRunFrames(a);
   if (!a.belief_out.empty() && frames.empty())
     ThrowInput(source + ": no frames, so no belief to write to --belief-out");
-  std::unique_ptr<std::ofstream> csv;
-  if (!a.trajectory_path.empty()) {
-    csv = std::make_unique<std::ofstream>(a.trajectory_path, std::ios::binary | std::ios::trunc);
-    if (!*csv) ThrowInput(a.trajectory_path + ": cannot create the trajectory file");
-  }
+  // Complete or absent: a run that fails half way (a refused record) leaves
+  // no partial trajectory.
+  std::optional<OutputFile> csv;
+  if (!a.trajectory_path.empty()) csv.emplace(a.trajectory_path);
   localize::RunMetrics m;
   localize::BeliefFile belief;
   belief.map = map.name;
   {
     ProgressBar bar;
     std::unique_ptr<filter::DetectionFilter> detection_filter = MakeDetectionFilter(map, a);
-    m = localize::RunLocalization(map, frames, source, o, detection_filter.get(), csv.get(),
+    m = localize::RunLocalization(map, frames, source, o, detection_filter.get(),
+                                  csv ? &csv->stream() : nullptr,
                                   [&](const localize::FrameProgress& p) {
                                     bar(p.done, p.total);
                                     // The belief after the last frame.
@@ -195,10 +188,7 @@ void RunOne(const LocalizeArgs& a) {
                                     }
                                   });
   }
-  if (csv) {
-    csv->close();
-    if (!*csv) ThrowRuntime(a.trajectory_path + ": write failed");
-  }
+  if (csv) csv->Commit();
   if (!a.belief_out.empty()) localize::WriteBeliefFile(a.belief_out, belief);
   nlohmann::json result = ResultJson(a.map_path, map, a.log_path, o, m);
   if (!a.image_list.empty()) {
@@ -206,7 +196,7 @@ void RunOne(const LocalizeArgs& a) {
     result["log"] = a.log_out;  // "" when the detections were not saved
   }
   std::string text = result.dump(2) + "\n";
-  WriteText(a.out_path, text);
+  WriteOutputFile(a.out_path, text);
   std::cout << text;
 }
 
@@ -303,15 +293,14 @@ void RunManifest(const LocalizeArgs& a) {
       const ManifestRun& r = runs[i];
       auto start = std::chrono::steady_clock::now();
       try {
-        std::unique_ptr<std::ofstream> csv;
-        if (!r.trajectory_path.empty()) {
-          csv = std::make_unique<std::ofstream>(r.trajectory_path, std::ios::trunc);
-          if (!*csv) ThrowInput(r.trajectory_path + ": cannot create the trajectory file");
-        }
+        std::optional<OutputFile> csv;
+        if (!r.trajectory_path.empty()) csv.emplace(r.trajectory_path);
         std::unique_ptr<filter::DetectionFilter> detection_filter =
             MakeDetectionFilter(*maps[r.map_path], a);
-        outcomes[i].metrics = localize::RunLocalizationFile(
-            *maps[r.map_path], r.log_path, r.options, detection_filter.get(), csv.get());
+        outcomes[i].metrics =
+            localize::RunLocalizationFile(*maps[r.map_path], r.log_path, r.options,
+                                          detection_filter.get(), csv ? &csv->stream() : nullptr);
+        if (csv) csv->Commit();
       } catch (const Error& e) {
         outcomes[i].error = e.what();
       } catch (const std::exception& e) {
@@ -382,7 +371,7 @@ void RunManifest(const LocalizeArgs& a) {
     all.push_back(j);
     table.rows.push_back(std::move(row));
   }
-  if (!a.out_path.empty()) WriteText(a.out_path, all.dump(2) + "\n");
+  if (!a.out_path.empty()) WriteOutputFile(a.out_path, all.dump(2) + "\n");
   PrintTable(table, a.format, std::cout);
   if (failed) ThrowRuntime("localize: some runs failed (see the error column)");
 }

@@ -1,7 +1,6 @@
 // semloc map check | filter: a map validated against the ontology and its
 // contextual map summarised, and the plausibility filter run over a
 // detection log (docs/filter.md).
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -14,6 +13,7 @@
 #include "cli/map_input.h"
 #include "cli/output.h"
 #include "common/error.h"
+#include "common/output_file.h"
 #include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
@@ -147,13 +147,11 @@ void RunFilter(const FilterOptions& o) {
   fo.pose_from_truth = o.pose == "truth";
   filter::PlausibilityFilter pf(m, fo);
 
-  std::ofstream out(o.out_path, std::ios::binary);
-  if (!out) ThrowInput(o.out_path + ": cannot write the output log");
-  std::ofstream rejected_out;
-  if (!o.rejected_path.empty()) {
-    rejected_out.open(o.rejected_path, std::ios::binary);
-    if (!rejected_out) ThrowInput(o.rejected_path + ": cannot write");
-  }
+  // Complete or absent (OutputFile): a frame the filter fails on leaves no
+  // partial log.
+  OutputFile out(o.out_path);
+  std::optional<OutputFile> rejected_out;
+  if (!o.rejected_path.empty()) rejected_out.emplace(o.rejected_path);
 
   struct KindStats {
     int64_t detections = 0;
@@ -168,7 +166,7 @@ void RunFilter(const FilterOptions& o) {
     rejected += static_cast<int64_t>(result.rejected.size());
     log::Frame kept = frame;
     kept.detections = result.accepted;
-    log::WriteFrame(out, kept);
+    log::WriteFrame(out.stream(), kept);
     for (const filter::Rejection& r : result.rejected) {
       std::vector<std::string> reasons = SplitReasons(r.reason);
       std::set<std::string> counted;
@@ -179,18 +177,18 @@ void RunFilter(const FilterOptions& o) {
         ++k.detections;
         if (k.example.empty()) k.example = r.detection_id + ": " + reason;
       }
-      if (rejected_out.is_open()) {
+      if (rejected_out) {
         std::string label;
         for (const log::Detection& d : frame.detections)
           if (d.id == r.detection_id) label = d.label;
         nlohmann::json j = {
             {"id", r.detection_id}, {"label", label}, {"t", frame.t}, {"reasons", reasons}};
-        rejected_out << j.dump() << "\n";
+        rejected_out->stream() << j.dump() << "\n";
       }
     }
   }
-  out.close();
-  if (!out) ThrowRuntime(o.out_path + ": write failed");
+  out.Commit();
+  if (rejected_out) rejected_out->Commit();
   std::cerr << "semloc filter: " << frames.size() << " frames, " << total << " detections, "
             << rejected << " rejected, " << (total - rejected) << " accepted (pose: " << o.pose;
   if (o.pose == "truth") std::cerr << ", " << frames_with_pose << " frames with truth";

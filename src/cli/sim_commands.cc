@@ -10,7 +10,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -24,6 +23,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/output_file.h"
 #include "map/map.h"
 
 #ifdef SEMLOC_HAVE_CLOSED_LOOP
@@ -142,8 +142,8 @@ void RunTrials(const SimArgs& a) {
                                            [&progress](int d, int t) { progress(d, t); }));
   }
   if (!a.trials_csv.empty()) {
-    std::ofstream csv(a.trials_csv, std::ios::binary | std::ios::trunc);
-    if (!csv) ThrowInput(a.trials_csv + ": cannot create the file");
+    OutputFile file(a.trials_csv);
+    std::ostream& csv = file.stream();
     csv << "policy,trial,success,steps,steps_run,final_error_m,plan_ms,start_x,start_y,"
            "start_theta,detections,rejected,forward_moves,blocked_moves,failure,top_weight,"
            "top_error_m,nearest_particle_m,clusters,injected,turns,turn_gain_expected,"
@@ -159,7 +159,7 @@ void RunTrials(const SimArgs& a) {
             << r.injected << "," << r.turn_gains.actions << "," << r.turn_gains.expected << ","
             << r.turn_gains.realized << "," << r.forward_gains.actions << ","
             << r.forward_gains.expected << "," << r.forward_gains.realized << "\n";
-    if (!csv) ThrowRuntime(a.trials_csv + ": write failed");
+    file.Commit();
   }
   Table table;
   table.columns = {"policy",
@@ -206,8 +206,7 @@ void RunTrials(const SimArgs& a) {
 
 // `semloc sim --trace`: one CSV row per frame of the recorded run (sim::BeliefTrace;
 // the columns of a cluster the belief does not have are empty).
-void WriteTrace(std::ofstream& csv, const std::string& path,
-                const std::vector<sim::BeliefTrace>& trace) {
+void WriteTrace(std::ostream& csv, const std::vector<sim::BeliefTrace>& trace) {
   csv.precision(10);
   csv << "step,action,blocked,truth_x,truth_y,truth_theta,detections,rejected,particles,injected,"
          "entropy,weight_near_truth,localized";
@@ -231,7 +230,6 @@ void WriteTrace(std::ofstream& csv, const std::string& path,
     }
     csv << "\n";
   }
-  if (!csv) ThrowRuntime(path + ": write failed");
 }
 
 void WriteLog(const SimArgs& a) {
@@ -247,22 +245,19 @@ void WriteLog(const SimArgs& a) {
   SimArgs b = a;
   b.max_steps = a.steps;
   // Both files are opened before the run, so that a path that cannot be
-  // written fails before the work.
-  std::ofstream out(a.out_path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowInput(a.out_path + ": cannot create the output file");
-  std::ofstream trace_csv;
-  if (!a.trace_path.empty()) {
-    trace_csv.open(a.trace_path, std::ios::binary | std::ios::trunc);
-    if (!trace_csv) ThrowInput(a.trace_path + ": cannot create the file");
-  }
+  // written fails before the work, and are complete or absent (OutputFile):
+  // a run that fails leaves neither behind.
+  OutputFile out(a.out_path);
+  std::optional<OutputFile> trace_csv;
+  if (!a.trace_path.empty()) trace_csv.emplace(a.trace_path);
   sim::TrialResult r;
   std::vector<sim::BeliefTrace> trace;
   std::vector<log::Frame> frames = sim::RecordRun(map, predictor.get(), MakeOptions(b, policy), &r,
                                                   a.trial, a.trace_path.empty() ? nullptr : &trace);
-  if (!a.trace_path.empty()) WriteTrace(trace_csv, a.trace_path, trace);
-  for (const log::Frame& f : frames) log::WriteFrame(out, f);
-  out.close();
-  if (!out) ThrowRuntime(a.out_path + ": write failed");
+  if (trace_csv) WriteTrace(trace_csv->stream(), trace);
+  for (const log::Frame& f : frames) log::WriteFrame(out.stream(), f);
+  if (trace_csv) trace_csv->Commit();
+  out.Commit();
   nlohmann::json j = {{"out", a.out_path},
                       {"frames", frames.size()},
                       {"policy", sim::PolicyName(policy)},

@@ -3,7 +3,6 @@
 // writes one versioned model file per image; detection writes a detection log
 // (DESIGN.md "Formats") that `semloc filter` and `semloc localize` read.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -12,6 +11,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/output_file.h"
 #include "common/text.h"
 #include "imageio/image_io.h"
 #include "log/detection_log.h"
@@ -128,11 +128,7 @@ void RunDetect(const DetectArgs& args) {
     std::cout << log_text.str();
     return;
   }
-  std::ofstream file(args.out, std::ios::binary);
-  if (!file) ThrowInput(args.out + ": cannot write the detection log");
-  file << log_text.str();
-  file.close();
-  if (!file) ThrowRuntime(args.out + ": error writing the detection log");
+  WriteOutputFile(args.out, log_text.str());
   PrintTable(table, args.format, std::cout);
 }
 

@@ -1,11 +1,11 @@
 #include "localize/belief_file.h"
 
 #include <cmath>
-#include <fstream>
 
 #include "common/error.h"
 #include "common/json_document.h"
 #include "common/json_text.h"
+#include "common/output_file.h"
 #include "common/text.h"
 
 namespace semloc::localize {
@@ -80,10 +80,7 @@ BeliefFile ParseBeliefFile(const std::string& text, const std::string& source) {
 BeliefFile ReadBeliefFile(const std::string& path) { return ParseBeliefFile(ReadFile(path), path); }
 
 void WriteBeliefFile(const std::string& path, const BeliefFile& belief) {
-  std::ofstream out(path);
-  if (!out) ThrowRuntime(path + ": cannot write belief file");
-  out << BeliefToJson(belief).dump() << "\n";
-  if (!out) ThrowRuntime(path + ": write failed");
+  WriteOutputFile(path, BeliefToJson(belief).dump() + "\n");
 }
 
 }  // namespace semloc::localize

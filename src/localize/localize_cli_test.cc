@@ -213,6 +213,55 @@ TEST(LocalizeCliTest, ImpossibleOdometryAndMissingTruth) {
   EXPECT_FALSE(j["converged"].get<bool>());
 }
 
+// A record refused half way through the log fails the run, and the run
+// leaves no output behind: not the trajectory rows of the frames before it
+// (which looked like a complete, shorter run), nor the result or belief;
+// a file already at such a path is left as it was.
+TEST(LocalizeCliTest, ARefusedRecordLeavesNoPartialOutput) {
+  std::string dir = MakeTempDir("loc_cli_partial");
+  std::string lines = R"({"t": 0, "odom": null, "detections": []})"
+                      "\n";
+  for (int t = 1; t <= 5; ++t)
+    lines += R"({"t": )" + std::to_string(t) +
+             R"(, "odom": {"dx": 0.2, "dy": 0, "dtheta": 0}, "detections": []})"
+             "\n";
+  lines += R"({"t": 6, "odom": {"dx": 1e160, "dy": 0, "dtheta": 0}, "detections": []})"
+           "\n";
+  WriteFile(dir + "/late.jsonl", lines);
+  WriteFile(dir + "/old.csv", "an earlier run\n");
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto r = RunSemloc({"localize", "--map", map, "--log", dir + "/late.jsonl", "--particles", "200",
+                      "--out", dir + "/late.json", "--trajectory", dir + "/late.csv",
+                      "--belief-out", dir + "/late_belief.json"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("late.jsonl:7: odometry increment"), std::string::npos) << r.err;
+  for (const char* name : {"late.csv", "late.csv.tmp", "late.json", "late_belief.json"})
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
+  r = RunSemloc({"localize", "--map", map, "--log", dir + "/late.jsonl", "--particles", "200",
+                 "--out", dir + "/late.json", "--trajectory", dir + "/old.csv"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(ReadFile(dir + "/old.csv"), "an earlier run\n");
+  // A manifest run that fails has no trajectory either.
+  WriteFile(dir + "/m.json", nlohmann::json({{"runs",
+                                              {{{"map", map},
+                                                {"log", "late.jsonl"},
+                                                {"particles", 200},
+                                                {"trajectory", "run.csv"}}}}})
+                                 .dump());
+  r = RunSemloc({"localize", "--manifest", dir + "/m.json", "--format", "json"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("odometry increment"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run.csv"));
+  // The same log cut before the bad record: a complete trajectory.
+  WriteFile(dir + "/good.jsonl", lines.substr(0, lines.rfind("{\"t\": 6")));
+  r = RunSemloc({"localize", "--map", map, "--log", dir + "/good.jsonl", "--particles", "200",
+                 "--out", dir + "/good.json", "--trajectory", dir + "/good.csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = ReadFile(dir + "/good.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7) << csv;  // header + 6 frames
+  EXPECT_FALSE(std::filesystem::exists(dir + "/good.csv.tmp"));
+}
+
 TEST(LocalizeCliTest, UnknownLabelsAreCountedNotFatal) {
   std::string dir = MakeTempDir("loc_cli_unknown");
   std::string file = dir + "/unknown.jsonl";

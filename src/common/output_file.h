@@ -1,0 +1,41 @@
+// OutputFile: an output file that is written in full or not at all. The
+// writes go to a temporary file beside the target ("<path>.tmp"); Commit()
+// checks the stream and renames the temporary onto the target. An
+// OutputFile destroyed without Commit() — the run threw half way — removes
+// its temporary, so a failed run leaves no partial file that looks
+// complete (and a file already at the target is left as it was).
+//
+// The constructor creates the temporary at once, so a path that cannot be
+// written fails before the work: Error(kInput) "<path>: cannot create the
+// output file". A failed write or rename is Error(kRuntime)
+// "<path>: write failed" / "<path>: cannot write: <reason>".
+#pragma once
+
+#include <fstream>
+#include <ostream>
+#include <string>
+
+namespace semloc {
+
+class OutputFile {
+ public:
+  explicit OutputFile(std::string path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  std::ostream& stream() { return out_; }
+  // Closes the temporary and moves it onto path() (see the header comment).
+  void Commit();
+
+ private:
+  std::string path_, temporary_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+// Writes `text` to `path` through an OutputFile.
+void WriteOutputFile(const std::string& path, const std::string& text);
+
+}  // namespace semloc
