@@ -51,6 +51,8 @@ struct SimArgs {
   uint64_t seed = 1;
   bool json = false, no_filter = false, noise_free = false, no_negative = false;
   bool revisit_views = false, plan_noise_free_moves = false, plan_filter_posterior = false;
+  bool no_routes = false;
+  plan::RouteOptions routes;
   double p_detect_near = -1, p_detect_far = -1;  // < 0: not given
   std::optional<double> z_rand;  // the filter's outlier floor; unset: the map's, else 0.05
   // The simulated robot's noise (sim/simulator.h); unset: SimulatorOptions'.
@@ -91,6 +93,10 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.planner.alpha = a.plan_alpha;
   o.planner.lookahead = a.lookahead;
   o.revisit_views = a.revisit_views;
+  if (a.no_routes)
+    o.routes.reset();
+  else
+    o.routes = a.routes;
   o.planner_knows_motion_noise = !a.plan_noise_free_moves;
   o.planner_filter_posterior = a.plan_filter_posterior;
   o.planner.bin_theta = a.plan_bin_theta_deg * std::numbers::pi / 180;
@@ -147,7 +153,7 @@ void RunTrials(const SimArgs& a) {
     csv << "policy,trial,success,steps,steps_run,final_error_m,plan_ms,start_x,start_y,"
            "start_theta,detections,rejected,forward_moves,blocked_moves,failure,top_weight,"
            "top_error_m,nearest_particle_m,clusters,injected,turns,turn_gain_expected,"
-           "turn_gain_realized,forwards,forward_gain_expected,forward_gain_realized\n";
+           "turn_gain_realized,forwards,forward_gain_expected,forward_gain_realized,routed\n";
     for (const sim::ClosedLoopSummary& s : summaries)
       for (const sim::TrialResult& r : s.results)
         csv << s.policy << "," << r.trial << "," << (r.success ? 1 : 0) << "," << r.steps << ","
@@ -158,7 +164,8 @@ void RunTrials(const SimArgs& a) {
             << r.final_belief.nearest_particle << "," << r.final_belief.clusters << ","
             << r.injected << "," << r.turn_gains.actions << "," << r.turn_gains.expected << ","
             << r.turn_gains.realized << "," << r.forward_gains.actions << ","
-            << r.forward_gains.expected << "," << r.forward_gains.realized << "\n";
+            << r.forward_gains.expected << "," << r.forward_gains.realized << "," << r.routed
+            << "\n";
     file.Commit();
   }
   Table table;
@@ -474,6 +481,19 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--revisit-views", args->revisit_views,
                 "active policy: allow turns back to a heading already viewed from the current "
                 "spot (default: such turns are left out until the robot has moved)");
+  cmd->add_flag("--no-routes", args->no_routes,
+                "active policy: eq 20's greedy choice even when the belief is split between two "
+                "distant hypotheses (default: the first action of the best route of up to "
+                "--route-depth actions, plan/route_planner.h)");
+  cmd->add_option("--route-depth", args->routes.depth,
+                  "active policy: actions per route for a split belief")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--route-max-ratio", args->routes.max_ratio,
+                  "active policy: the most one predicted frame may change a route's odds "
+                  "between the two hypotheses (a likelihood ratio)")
+      ->check(FiniteRange(1.01, 1e6))
+      ->capture_default_str();
   cmd->add_flag("--plan-noise-free-moves", args->plan_noise_free_moves,
                 "active policy: the planner moves its particles without the filter's odometry "
                 "noise (the planner before session 6; for comparisons)");

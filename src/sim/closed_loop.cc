@@ -64,7 +64,16 @@ class PolicyRunner {
         if (const plan::Action* a = Chosen(s)) return *a;
     return actions_[turns_.empty() ? 0 : turns_.front()];
   }
-  // Active policy: the planner's information gain (eq 17) of the last choice.
+  // Active policy: the first action of a route (plan/route_planner.h); it
+  // has no eq 17 gain of its own.
+  const plan::Action& Routed(const plan::Action& action) {
+    last_gain_ = std::numeric_limits<double>::quiet_NaN();
+    for (const plan::Action& a : actions_)
+      if (a.name == action.name) return a;
+    return action;
+  }
+  // Active policy: the planner's information gain (eq 17) of the last choice
+  // (NaN after a routed one).
   double last_gain() const { return last_gain_; }
 
   // What the robot did: a turn takes the view of its new heading sector (relative to
@@ -183,6 +192,8 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   localize::ParticleFilter pf(map, ClosedLoopFilterOptions(o, TrialSeed(o.seed, trial, 1)));
   pf.InitGlobal();
   localize::ContextualModel model(map, o.measurement);
+  std::optional<plan::RoutePlanner> routes;
+  if (o.policy == Policy::kActive && o.routes) routes.emplace(*planner, o.measurement, *o.routes);
   PolicyRunner policy(o.policy, actions, planner, o.revisit_views, TrialSeed(o.seed, trial, 2));
 
   double realized_gain = 0;
@@ -233,7 +244,11 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     }
     if (step >= o.max_steps) break;
     auto t0 = std::chrono::steady_clock::now();
-    const plan::Action& action = policy.Choose(pf.particles(), blocked);
+    std::optional<plan::RouteChoice> route;
+    if (routes) route = routes->Choose(pf.particles(), pf.ComputeEstimate(), blocked);
+    const plan::Action& action =
+        route ? policy.Routed(*route->route.front()) : policy.Choose(pf.particles(), blocked);
+    r.routed += route ? 1 : 0;
     auto t1 = std::chrono::steady_clock::now();
     r.plan_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
     ++r.decisions;
@@ -242,7 +257,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     last_action = action.name;
     policy.Executed(action, s.blocked, s.frame.odom.dtheta);
     process(s.frame);
-    if (o.policy == Policy::kActive) {
+    if (o.policy == Policy::kActive && !route) {
       GainRecord& g = action.kind == plan::Action::Kind::kTurn ? r.turn_gains : r.forward_gains;
       ++g.actions;
       g.expected += policy.last_gain();

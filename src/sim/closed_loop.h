@@ -19,7 +19,9 @@
 //  - active: plan::Planner::Rank's best action (eq 20). After a forward move
 //    that was blocked, forward actions are left out of the next choice (the
 //    belief may still say the way is free; repeating the move would change
-//    nothing and the robot would stand forever);
+//    nothing and the robot would stand forever). With `routes` set, a belief
+//    split between two distant hypotheses takes the first action of
+//    plan::RoutePlanner's best route instead (plan/route_planner.h);
 //  - forward: forward 1 step; after a blocked move a turn drawn uniformly;
 //  - random: an action drawn uniformly from all actions.
 //
@@ -41,6 +43,7 @@
 #include "map/map.h"
 #include "plan/observation_predictor.h"
 #include "plan/planner.h"
+#include "plan/route_planner.h"
 #include "sim/simulator.h"
 
 namespace semloc::sim {
@@ -84,6 +87,9 @@ struct ClosedLoopOptions {
   // from the current spot (since the last forward move that went anywhere);
   // see the header comment. true: every turn the planner ranks.
   bool revisit_views = false;
+  // Active policy: routes of several actions for a split belief
+  // (plan/route_planner.h, scored with `measurement`); unset: eq 20 alone.
+  std::optional<plan::RouteOptions> routes = plan::RouteOptions{};
   SuccessCriterion success;
 };
 
@@ -140,6 +146,7 @@ struct TrialResult {
   double final_error = 0;  // metres, estimate vs truth after the last frame
   double plan_ms = 0;      // total time the policy took to decide
   int decisions = 0;
+  int routed = 0;  // active policy: decisions taken from RoutePlanner
   int detections = 0, rejected = 0;
   int forward_moves = 0, blocked_moves = 0;  // executed forward actions, of which blocked
   GainRecord turn_gains, forward_gains;      // active policy only

@@ -246,6 +246,7 @@ int RepeatedViews(const std::vector<log::Frame>& frames, double step_length) {
 TEST_F(ClosedLoopTest, ActivePolicyTakesEachViewOfASpotOnce) {
   ClosedLoopOptions o = Small(Policy::kActive);
   o.max_steps = 30;
+  o.routes.reset();  // a route's actions are the route planner's, not the view rule's
   int repeats_allowed = 0;
   for (uint64_t seed : {1, 2, 3}) {
     o.seed = seed;
@@ -280,8 +281,18 @@ TEST(ClassifyFailureTest, KindsFollowTheBeliefAgainstTheTruth) {
 // expected gain and the gain the filter realised; other policies record none.
 TEST_F(ClosedLoopTest, ActiveTrialsRecordExpectedAndRealisedGains) {
   ClosedLoopOptions o = Small(Policy::kActive);
+  // With routes on, a routed decision has no eq 17 gain and is not recorded.
+  ClosedLoopSummary routed = RunClosedLoop(map_, predictor_.get(), o);
+  int routed_decisions = 0;
+  for (const TrialResult& r : routed.results) {
+    EXPECT_EQ(r.turn_gains.actions + r.forward_gains.actions + r.routed, r.steps_run) << r.trial;
+    routed_decisions += r.routed;
+  }
+  EXPECT_GT(routed_decisions, 0);
+  o.routes.reset();
   ClosedLoopSummary s = RunClosedLoop(map_, predictor_.get(), o);
   for (const TrialResult& r : s.results) {
+    EXPECT_EQ(r.routed, 0) << r.trial;
     EXPECT_EQ(r.turn_gains.actions + r.forward_gains.actions, r.steps_run) << r.trial;
     EXPECT_EQ(r.forward_gains.actions, r.forward_moves) << r.trial;
     EXPECT_GE(r.turn_gains.expected + r.forward_gains.expected, 0) << r.trial;

@@ -337,7 +337,8 @@ TEST(SimCliTest, PlannerCostOptionsSteerTheActivePolicy) {
     std::string csv_path = dir + "/" + std::string(option + 2) + ".csv";
     testing::ProcessResult r =
         RunSemloc({"sim", "--map", map, "--policy", "active", "--trials", "3", "--max-steps", "6",
-                   "--particles", "300", "--no-filter", option, value, "--trials-csv", csv_path});
+                   "--particles", "300", "--no-filter", "--no-routes", option, value,
+                   "--trials-csv", csv_path});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::ifstream csv(csv_path);
     std::string line;
@@ -357,6 +358,35 @@ TEST(SimCliTest, PlannerCostOptionsSteerTheActivePolicy) {
   EXPECT_EQ(turns_a, 18);
   auto [forward_b, turns_b] = moves("--plan-turn-cost", "100");
   EXPECT_GT(forward_b, turns_b);
+}
+
+// The route planner (plan/route_planner.h) is on by default; its decisions
+// are counted in the trials CSV, --no-routes leaves them out, and a depth out
+// of range is refused.
+TEST(SimCliTest, SplitBeliefsAreRoutedUnlessRoutesAreOff) {
+  std::string map = SourcePath("data/maps/paper_corridor.json");
+  std::string dir = MakeTempDir("sim_routes");
+  auto routed = [&](bool off) {
+    std::string csv_path = dir + (off ? "/off.csv" : "/on.csv");
+    std::vector<std::string> args = {
+        "sim",         "--map", map,           "--policy", "active",       "--trials", "6",
+        "--max-steps", "12",    "--particles", "500",      "--trials-csv", csv_path};
+    if (off) args.push_back("--no-routes");
+    testing::ProcessResult r = RunSemloc(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream csv(csv_path);
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line.substr(line.rfind(',') + 1), "routed");
+    int total = 0;
+    while (std::getline(csv, line)) total += std::stoi(line.substr(line.rfind(',') + 1));
+    return total;
+  };
+  EXPECT_GT(routed(false), 0);
+  EXPECT_EQ(routed(true), 0);
+  testing::ProcessResult bad = RunSemloc({"sim", "--map", map, "--route-depth", "0"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--route-depth"), std::string::npos) << bad.err;
 }
 
 // `sim calibrate`: one row per belief and action, the means by kind in JSON.

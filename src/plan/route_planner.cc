@@ -1,0 +1,158 @@
+#include "plan/route_planner.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "common/error.h"
+
+namespace semloc::plan {
+
+namespace {
+
+// Systematic draw of n poses from the particles near the hypothesis' mean
+// (deterministic: the offset is half a step). The mean itself when none is.
+std::vector<Pose2> SampleHypothesis(std::span<const localize::Particle> particles,
+                                    const localize::Hypothesis& h, int n) {
+  constexpr double kRadius = 1.0, kHeading = 0.8;  // metres, radians
+  std::vector<const localize::Particle*> near;
+  double total = 0;
+  for (const localize::Particle& p : particles) {
+    if ((p.pose.position() - h.pose.position()).Norm() <= kRadius &&
+        std::abs(NormalizeAngle(p.pose.theta - h.pose.theta)) < kHeading && p.weight > 0) {
+      near.push_back(&p);
+      total += p.weight;
+    }
+  }
+  if (near.empty()) return {h.pose};
+  std::vector<Pose2> out;
+  out.reserve(n);
+  const double step = total / n;
+  double target = step / 2, below = 0;  // below: weight of near[0 .. k)
+  size_t k = 0;
+  for (int i = 0; i < n; ++i, target += step) {
+    while (k + 1 < near.size() && below + near[k]->weight < target) below += near[k++]->weight;
+    out.push_back(near[k]->pose);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct RoutePlanner::Search {
+  std::vector<const Action*> path, best_path;
+  double best = 0;
+  double weight_a = 0, weight_b = 0;  // shares of the two hypotheses, summing to 1
+};
+
+RoutePlanner::RoutePlanner(const Planner& planner, const localize::MeasurementOptions& measurement,
+                           RouteOptions options)
+    : planner_(planner),
+      options_(options),
+      model_(planner.predictor().map(), measurement),
+      log_cap_(std::log(options.max_ratio)) {
+  if (options_.depth < 1 || options_.depth > 8) ThrowInput("route planner: depth must be 1..8");
+  if (options_.samples < 1 || options_.samples > 1000)
+    ThrowInput("route planner: samples must be 1..1000");
+  if (!(options_.min_weight > 0 && options_.min_weight <= 0.5))
+    ThrowInput("route planner: min_weight must be in (0, 0.5]");
+  if (!(options_.min_separation >= 0) || !std::isfinite(options_.min_separation))
+    ThrowInput("route planner: min_separation must be finite and >= 0");
+  if (!(options_.max_ratio > 1) || !std::isfinite(options_.max_ratio))
+    ThrowInput("route planner: max_ratio must be finite and > 1");
+  for (const Action& a : planner_.actions()) {
+    if (a.kind == Action::Kind::kForward) {
+      if (!longest_forward_ || a.steps > longest_forward_->steps) longest_forward_ = &a;
+    } else {
+      turns_.push_back(&a);
+      // The legs of a route turn onto another corridor (left, right) or back.
+      if (a.sector == 2 || a.sector == 4 || a.sector == 6) leg_turns_.push_back(&a);
+    }
+  }
+}
+
+double RoutePlanner::Separation(const Poses& from, const Poses& other) {
+  const ObservationPredictor& predictor = planner_.predictor();
+  auto mean_likelihood = [this](const Poses& poses) {
+    double sum = 0;
+    for (const Pose2& q : poses) sum += model_.Likelihood(q);
+    return sum / static_cast<double>(poses.size());
+  };
+  std::unordered_map<int, double> by_view;  // the samples of `from` share few views
+  double sum = 0;
+  for (const Pose2& x : from) {
+    const int view = predictor.Predict(x);
+    auto it = by_view.find(view);
+    if (it == by_view.end()) {
+      model_.BeginFrame(planner_.ObservationFrame(view));
+      constexpr double kTiny = 1e-300;
+      const double ratio = std::log(std::max(mean_likelihood(from), kTiny) /
+                                    std::max(mean_likelihood(other), kTiny));
+      it = by_view.emplace(view, std::clamp(ratio, -log_cap_, log_cap_)).first;
+    }
+    sum += it->second;
+  }
+  return sum / static_cast<double>(from.size());
+}
+
+void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
+                          const Action* first, bool after_turn) {
+  const bool last = depth + 1 == options_.depth;
+  std::vector<const Action*> next;
+  if (longest_forward_ && first != nullptr) next.push_back(longest_forward_);
+  if (first == nullptr) {
+    // The first action: any turn, or the longest forward move unless blocked
+    // (the caller passes that as first == nullptr with `after_turn` set).
+    if (longest_forward_ && !after_turn) next.push_back(longest_forward_);
+    next.insert(next.end(), turns_.begin(), turns_.end());
+  } else if (!after_turn) {
+    const std::vector<const Action*>& turns = last ? turns_ : leg_turns_;
+    next.insert(next.end(), turns.begin(), turns.end());
+  }
+  const map::Map& map = planner_.predictor().map();
+  Poses a2(a.size()), b2(b.size());
+  for (const Action* action : next) {
+    for (size_t i = 0; i < a.size(); ++i) a2[i] = ApplyAction(map, a[i], *action).pose;
+    for (size_t i = 0; i < b.size(); ++i) b2[i] = ApplyAction(map, b[i], *action).pose;
+    // Expected log-odds the new frame adds toward whichever hypothesis is true.
+    const double s =
+        score + search.weight_a * Separation(a2, b2) + search.weight_b * Separation(b2, a2);
+    search.path.push_back(action);
+    const double per_action = s / (depth + 1);
+    if (per_action > search.best) {
+      search.best = per_action;
+      search.best_path = search.path;
+    }
+    if (!last)
+      Extend(search, a2, b2, depth + 1, s, first ? first : action,
+             action->kind == Action::Kind::kTurn);
+    search.path.pop_back();
+  }
+}
+
+std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Particle> particles,
+                                                const localize::Estimate& estimate, bool blocked) {
+  if (estimate.hypotheses.size() < 2) return std::nullopt;
+  double total = 0;
+  for (const localize::Particle& p : particles) total += p.weight;
+  if (!(total > 0)) return std::nullopt;
+  const localize::Hypothesis& h0 = estimate.hypotheses[0];
+  const localize::Hypothesis& h1 = estimate.hypotheses[1];
+  if (h1.weight / total < options_.min_weight) return std::nullopt;
+  if ((h0.pose.position() - h1.pose.position()).Norm() <= options_.min_separation)
+    return std::nullopt;
+  Search search;
+  search.weight_a = h0.weight / (h0.weight + h1.weight);
+  search.weight_b = 1 - search.weight_a;
+  const Poses a = SampleHypothesis(particles, h0, options_.samples);
+  const Poses b = SampleHypothesis(particles, h1, options_.samples);
+  Extend(search, a, b, 0, 0.0, nullptr, blocked);
+  if (search.best_path.empty()) return std::nullopt;
+  RouteChoice choice;
+  choice.route = std::move(search.best_path);
+  choice.score = search.best;
+  choice.hypothesis_weight[0] = h0.weight / total;
+  choice.hypothesis_weight[1] = h1.weight / total;
+  return choice;
+}
+
+}  // namespace semloc::plan

@@ -1,0 +1,93 @@
+// RoutePlanner: the active policy's answer to a belief split between two
+// distant hypotheses, which the greedy choice of eq 20 does not resolve.
+//
+// Why: on a map that is nearly symmetric (paper_corridor is close to
+// point-symmetric about its centre) the filter often holds the truth and its
+// twin, 10+ m apart, whose local views differ only in a symbol or two. Eq 20
+// scores one action, and its entropy gain is mostly the sharpening of each
+// mode, so the robot re-takes the local views (docs/simulator.md "Session
+// 11"). The views that tell the twins apart may be a few actions away.
+//
+// What: when the second heaviest hypothesis holds at least `min_weight` of
+// the weight and lies more than `min_separation` metres from the heaviest,
+// `samples` particles of each (systematic draw over the particles within 1 m
+// and 0.8 rad of the hypothesis' mean) are moved through every route of up
+// to `depth` actions (noise-free ApplyAction): the first action any
+// configured one (forward only the longest, and not when the last forward
+// move was blocked), then the longest forward move, or after a forward move
+// a turn left, rear or right (any turn as a route's last action). After each
+// action, each sample predicts its view through the store
+// (ObservationPredictor) and Planner::ObservationFrame makes the frame the
+// camera would report; the filter's own likelihood (eq 13,
+// localize::ContextualModel) of that frame at both hypotheses' samples gives
+// the log-likelihood ratio the frame would add to the odds of the true
+// hypothesis, each clamped to +-log(max_ratio) (the frame is noise-free; the
+// camera misses, mislabels and adds clutter, so one frame is not allowed to
+// promise more than that factor). A route's score is the expected ratio
+// (over which hypothesis is true, by their weights) summed over its frames,
+// per action; Choose returns the first action of the best route with a
+// positive score, and the caller plans again after it (receding horizon).
+// Costs of eq 20 are left out: every action counts one.
+//
+// Owns a ContextualModel (per-frame state): one RoutePlanner per thread.
+// Keeps a reference to the planner, which must outlive it.
+#pragma once
+
+#include <cmath>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "localize/measurement_model.h"
+#include "localize/particle_filter.h"
+#include "plan/actions.h"
+#include "plan/planner.h"
+
+namespace semloc::plan {
+
+struct RouteOptions {
+  int depth = 4;                // actions per route, >= 1
+  int samples = 10;             // particles drawn per hypothesis, >= 1
+  double min_weight = 0.1;      // share of the second hypothesis that triggers routing
+  double min_separation = 2.0;  // metres between the two hypotheses' means
+  double max_ratio = 3.0;       // per-frame likelihood ratio cap, > 1
+};
+
+struct RouteChoice {
+  std::vector<const Action*> route;      // into Planner::actions(); route[0] is the one to take
+  double score = 0;                      // expected log-odds toward the truth, per action
+  double hypothesis_weight[2] = {0, 0};  // shares of the two hypotheses
+};
+
+class RoutePlanner {
+ public:
+  // Throws Error(kInput) for options out of range.
+  RoutePlanner(const Planner& planner, const localize::MeasurementOptions& measurement,
+               RouteOptions options = {});
+
+  // The best route for `particles` with `estimate` (ParticleFilter's, of the
+  // same particles); nullopt when the belief is not split (see above) or no
+  // route tells the hypotheses apart. `blocked`: the last forward move was.
+  std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles,
+                                    const localize::Estimate& estimate, bool blocked);
+
+  const RouteOptions& options() const { return options_; }
+
+ private:
+  using Poses = std::vector<Pose2>;
+  struct Search;
+  // The expected log-likelihood ratio (clamped per frame) that views taken at
+  // `from` poses give for them against `other` poses, averaged over `from`.
+  double Separation(const Poses& from, const Poses& other);
+  void Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
+              const Action* first, bool after_turn);
+
+  const Planner& planner_;
+  RouteOptions options_;
+  localize::ContextualModel model_;
+  double log_cap_;
+  const Action* longest_forward_ = nullptr;
+  std::vector<const Action*> turns_, leg_turns_;
+};
+
+}  // namespace semloc::plan
