@@ -324,6 +324,7 @@ bool Engine::MatchRow(const PlanOp& op, const Word* t, uint32_t row) {
     if (!Value(expr, v) || v != t[column]) return false;
   }
   if (op.row_slot >= 0) rows_[op.row_slot] = row;
+  for (int slot : op.copy_slots) rows_[slot] = row;  // repeated atoms (plan.h)
   return true;
 }
 

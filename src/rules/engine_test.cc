@@ -361,6 +361,82 @@ TEST(EngineTest, SemiNaiveEqualsNaiveOnRandomPrograms) {
   }
 }
 
+// Non-linear closure derives each path many times over (both atoms read
+// the recursive relation, one of them its delta): the paths must be exactly
+// the linear closure's, on a chain (one long path) and on a seeded random
+// graph with cycles.
+TEST(EngineTest, NonLinearClosureEqualsLinearOnChainAndRandomGraph) {
+  std::string chain, random;
+  for (int i = 0; i < 80; ++i) chain += std::to_string(i) + "\t" + std::to_string(i + 1) + "\n";
+  std::mt19937 rng(11);
+  for (int i = 0; i < 240; ++i) {
+    random += std::to_string(rng() % 90) + "\t" + std::to_string(rng() % 90) + "\n";
+  }
+  for (const std::string& edges : {chain, random}) {
+    Rows paths[2];
+    for (int linear = 0; linear < 2; ++linear) {
+      Harness h(std::string(".decl edge(x: number, y: number)\n.decl path(x: number, y: number)\n"
+                            "path(x, y) :- edge(x, y).\n") +
+                (linear ? "path(x, z) :- path(x, y), edge(y, z).\n"
+                        : "path(x, z) :- path(x, y), path(y, z).\n"));
+      h.Facts("edge", edges);
+      h.Run();
+      paths[linear] = h.Rows("path");
+    }
+    EXPECT_EQ(paths[0], paths[1]);
+    EXPECT_GT(paths[0].size(), 3000u);
+  }
+}
+
+// A body atom repeated as written (same relation, variables and constants)
+// is one premise (plan.h): the same rows in the same order as the body
+// without the copies, in recursion, next to negation and inside aggregates;
+// with provenance every copy names the row its first copy matched.
+TEST(EngineTest, RepeatedBodyAtomsActAsOne) {
+  const std::string decls =
+      ".decl edge(x: number, y: number)\n.decl path(x: number, y: number)\n"
+      ".decl n(x: number, c: number)\n.decl q(y: number)\n.decl s(x: number)\n"
+      ".decl w(x: number)\n";
+  const std::string once =
+      "path(x, y) :- edge(x, y).\npath(x, z) :- path(x, y), path(y, z).\n"
+      "n(x, c) :- edge(x, _), c = count : { path(x, y) }.\nq(y) :- edge(1, y).\n"
+      "s(x) :- path(x, y), !edge(x, x), x < y.\nw(x) :- edge(x, _), edge(_, x).\n";
+  const std::string copies =
+      "path(x, y) :- edge(x, y), edge(x, y).\n"
+      "path(x, z) :- path(x, y), path(y, z), path(x, y), path(y, z).\n"
+      "n(x, c) :- edge(x, _), c = count : { path(x, y), path(x, y) }.\n"
+      "q(y) :- edge(1, y), edge(1, y).\n"
+      "s(x) :- path(x, y), !edge(x, x), path(x, y), x < y, path(x, y).\n"
+      "w(x) :- edge(x, _), edge(_, x), edge(x, _).\n";
+  const std::string edges = "1\t2\n2\t3\n3\t1\n3\t4\n4\t5\n5\t5\n6\t1\n";
+  EngineOptions options;
+  options.provenance = true;
+  std::string out[2];
+  for (int with_copies = 0; with_copies < 2; ++with_copies) {
+    Harness h(decls + (with_copies ? copies : once), options);
+    h.Facts("edge", edges);
+    h.Run();
+    for (const char* relation : {"path", "n", "q", "s", "w"}) {
+      out[with_copies] += std::string(relation) + ":\n";
+      FormatFacts(*h.db().Find(relation), h.db().symbols(), out[with_copies]);
+    }
+    if (!with_copies) continue;
+    // path(x, z) :- path(x, y), path(y, z), path(x, y), path(y, z).
+    ProofPrinter printer(h.program(), h.db(), h.engine().relations(), h.engine().provenance());
+    const int path = h.program().RelationId("path");
+    size_t checked = 0;
+    for (uint32_t row = 0; row < h.db().Find("path")->size(); ++row) {
+      nlohmann::json json = printer.Json(path, row, 2);
+      if (json["premises"].size() != 4) continue;
+      EXPECT_EQ(json["premises"][0], json["premises"][2]);
+      EXPECT_EQ(json["premises"][1], json["premises"][3]);
+      ++checked;
+    }
+    EXPECT_GT(checked, 0u);
+  }
+  EXPECT_EQ(out[0], out[1]);
+}
+
 TEST(EngineTest, OutputOrderIsDeterministic) {
   auto run = [] {
     Harness h(

@@ -438,15 +438,22 @@ class Parser : private TokenCursor {
     Disjunction out = {Conjunction{}};
     while (true) {
       Disjunction lit = LiteralAlternatives();
-      Disjunction product;
-      for (const Conjunction& a : out) {
-        for (const Conjunction& b : lit) {
-          Conjunction c = a;
-          c.insert(c.end(), b.begin(), b.end());
-          product.push_back(std::move(c));
+      if (lit.size() == 1) {
+        // The common case, a plain literal: append it in place. (Copying
+        // every alternative per literal made a body of n literals cost n^2
+        // literal copies: 0.2 s for 2000 atoms.)
+        for (Conjunction& a : out) a.insert(a.end(), lit[0].begin(), lit[0].end());
+      } else {
+        Disjunction product;
+        for (const Conjunction& a : out) {
+          for (const Conjunction& b : lit) {
+            Conjunction c = a;
+            c.insert(c.end(), b.begin(), b.end());
+            product.push_back(std::move(c));
+          }
         }
+        out = std::move(product);
       }
-      out = std::move(product);
       if (out.size() > 4096) {
         Fail(Peek(), "the rule body has too many alternatives (more than 4096)",
              "split the rule into several rules");

@@ -35,6 +35,52 @@ void CollectAggregates(const Expr& e, std::vector<const Expr*>& out) {
   if (e.kind == Expr::Kind::kAggregate) out.push_back(&e);
 }
 
+// Two positive atoms are the same premise when they name the same relation
+// and every argument is the same variable or the same number or string
+// constant: both must then match the very same row (relations are sets), so
+// the second one filters nothing and binds nothing. A wildcard, a float, an
+// arithmetic expression or a functor call makes the atom distinct (kept as
+// written).
+bool SameTerm(const Expr& a, const Expr& b) {
+  if (a.kind != b.kind) return false;
+  switch (a.kind) {
+    case Expr::Kind::kVariable:
+    case Expr::Kind::kString:
+      return a.name == b.name;
+    case Expr::Kind::kNumber:
+      return a.number == b.number;
+    default:  // floats too: 0.0 == -0.0, but they are different values
+      return false;
+  }
+}
+bool SameAtom(const Atom& a, const Atom& b) {
+  if (a.relation != b.relation || a.args.size() != b.args.size()) return false;
+  for (size_t i = 0; i < a.args.size(); ++i) {
+    if (!SameTerm(*a.args[i], *b.args[i])) return false;
+  }
+  return true;
+}
+
+// For each positive atom of `body` (source order), the position of the first
+// atom that is the same premise (SameAtom), its own position if none.
+std::vector<int> FirstCopies(const std::vector<Literal>& body) {
+  std::vector<const Atom*> atoms;
+  for (const Literal& l : body) {
+    if (l.kind == Literal::Kind::kAtom) atoms.push_back(&l.atom);
+  }
+  std::vector<int> first(atoms.size());
+  for (size_t i = 0; i < atoms.size(); ++i) {
+    first[i] = static_cast<int>(i);
+    for (size_t j = 0; j < i; ++j) {
+      if (first[j] == static_cast<int>(j) && SameAtom(*atoms[i], *atoms[j])) {
+        first[i] = static_cast<int>(j);
+        break;
+      }
+    }
+  }
+  return first;
+}
+
 CompareOp ParseCompare(const std::string& op) {
   if (op == "=") return CompareOp::kEq;
   if (op == "!=") return CompareOp::kNe;
@@ -67,7 +113,13 @@ class Compiler {
       }
     }
     int positives = static_cast<int>(plan_.atom_relations.size());
+    const std::vector<int> first_copy = FirstCopies(clause_.body);
     for (int k = positives == 0 ? -1 : 0; k < positives; ++k) {
+      // A version with the delta on a repeated atom derives nothing: its
+      // first copy reads only rows older than the delta, and both copies
+      // must match the same row. (With 2000 copies of one atom, planning
+      // the 1999 empty versions was cubic: 34 s.)
+      if (k >= 0 && first_copy[k] != k) continue;
       regs_.clear();
       placed_aggregates_.clear();
       PlanVersion version;
@@ -343,12 +395,26 @@ class Compiler {
 
   void PlanBody(const std::vector<Literal>& body, std::set<std::string>& bound, int delta_position,
                 bool top_level, std::vector<PlanOp>& ops) {
+    // Repeated atoms (SameAtom) are scanned once, by their first copy, which
+    // also fills the copies' premise slots (provenance lists every atom as
+    // written). The first copy has the smallest position, so it reads the
+    // rows every copy would have read (see Engine::Exec's row ranges).
     std::vector<std::pair<int, const Atom*>> atoms;  // (position, atom)
+    std::vector<std::vector<int>> copies;            // per entry of `atoms`
     std::vector<const Literal*> others;
+    const std::vector<int> first_copy = FirstCopies(body);
+    std::vector<int> entry_of(first_copy.size(), -1);
     int position = 0;
     for (const Literal& l : body) {
       if (l.kind == Literal::Kind::kAtom) {
-        atoms.push_back({top_level ? position : -1, &l.atom});
+        const int first = first_copy[position];
+        if (first == position) {
+          entry_of[position] = static_cast<int>(atoms.size());
+          atoms.push_back({top_level ? position : -1, &l.atom});
+          copies.emplace_back();
+        } else if (top_level) {
+          copies[entry_of[first]].push_back(position);
+        }
         ++position;
       } else {
         others.push_back(&l);
@@ -367,10 +433,13 @@ class Compiler {
         }
       }
     };
-    if (delta_position >= 0) {
-      PlaceAtom(*atoms[delta_position].second, atoms[delta_position].first, true, bound, ops);
-      atoms.erase(atoms.begin() + delta_position);
-    }
+    auto place = [&](size_t entry, bool is_delta) {
+      PlaceAtom(*atoms[entry].second, atoms[entry].first, is_delta, bound, ops);
+      ops.back().copy_slots = std::move(copies[entry]);
+      atoms.erase(atoms.begin() + static_cast<std::ptrdiff_t>(entry));
+      copies.erase(copies.begin() + static_cast<std::ptrdiff_t>(entry));
+    };
+    if (delta_position >= 0) place(static_cast<size_t>(entry_of[delta_position]), true);
     while (true) {
       place_others();
       if (atoms.empty()) break;
@@ -383,8 +452,7 @@ class Compiler {
           best_score = score;
         }
       }
-      PlaceAtom(*atoms[best].second, atoms[best].first, false, bound, ops);
-      atoms.erase(atoms.begin() + best);
+      place(best, false);
     }
     if (!others.empty()) {
       ThrowRuntime(others.front()->location.ToString() +

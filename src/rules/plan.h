@@ -6,10 +6,13 @@
 // reads the delta rows of its relation and is placed first; atoms before k
 // read only rows older than their delta, atoms after k read every row up to
 // the iteration's snapshot), or a single version with no delta atom when the
-// body has no positive atom. The join order is greedy: after the delta atom,
-// the atom with the most bound columns next; comparisons, negations,
-// assignments and aggregates are placed as soon as their variables are
-// bound. Each lookup with bound columns names its ColumnMask so the engine
+// body has no positive atom. Repeated atoms (same relation, same variables
+// and number or string constants) are one premise: scanned once by the
+// first copy, which fills the copies' premise slots, and no version puts
+// the delta on a later copy (it would derive nothing). The join order is
+// greedy: after the delta atom, the atom with the most bound columns next;
+// comparisons, negations, assignments and aggregates are placed as soon as
+// their variables are bound. Each lookup with bound columns names its ColumnMask so the engine
 // can build exactly the indexes the rules need (Relation::EnsureIndex).
 #pragma once
 
@@ -72,6 +75,7 @@ struct PlanOp {
   std::vector<std::pair<int, int>> binds;   // (column, register)
   std::vector<std::pair<int, int>> checks;  // (column, expr) compared after binding
   int row_slot = -1;                        // kScan: premise slot of the matched row
+  std::vector<int> copy_slots;              // kScan: slots of repeated copies of this atom
   std::vector<int> args;                    // kInsert: expr per head column
 
   // kFilter / kAssign

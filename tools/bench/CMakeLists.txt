@@ -26,6 +26,12 @@ target_link_libraries(localize_bench PRIVATE semloc_localize benchmark::benchmar
 add_executable(rules_frame_bench rules/frame_bench.cc)
 target_link_libraries(rules_frame_bench PRIVATE semloc_rules benchmark::benchmark)
 
+# rules_closure_bench: non-linear transitive closure and repeated body atoms
+# on a chain, each against a baseline program deriving the same tuples
+# (src/rules; ratios checked by tools/bench/rules/closure.sh).
+add_executable(rules_closure_bench rules/closure_bench.cc)
+target_link_libraries(rules_closure_bench PRIVATE semloc_rules benchmark::benchmark)
+
 # plan_bench: the active planner, 12 actions x 5,000 particles on
 # paper_corridor.json against the brute-force eq 19 (src/plan; prints the
 # ratio to the 10 ms target and the speedup).
