@@ -845,6 +845,14 @@ class ProgramReader {
       ReadText(it->second, file);
       return;
     }
+    // A directory opens as a stream on Linux and reads as empty: name it
+    // instead of silently reading no rules.
+    std::error_code ec;
+    if (std::filesystem::is_directory(file, ec)) {
+      diagnostics_.AddError(from, "'" + file + "' is a directory, not a rule file",
+                            "name a .dl file; .include paths are relative to the including file");
+      return;
+    }
     std::ifstream in(file, std::ios::binary);
     if (!in) {
       diagnostics_.AddError(from, "cannot read rule file '" + file + "'",

@@ -2,6 +2,7 @@
 // `semloc explain` through the built binary.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -76,6 +77,23 @@ TEST_F(RulesCliTest, CheckReportsDiagnosticsAndExitCode) {
   auto missing = RunSemloc({"rules", "check", dir_ + "/none.dl"});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("cannot read rule file"), std::string::npos) << missing.err;
+}
+
+// A directory where a rule file belongs is an error at the .include (it used
+// to read as an empty file), and as the program itself.
+TEST_F(RulesCliTest, ADirectoryIsNoRuleFile) {
+  std::filesystem::create_directories(dir_ + "/sub");
+  WriteFile(dir_ + "/inc.dl", ".decl a(x: number)\n.include \"sub\"\na(1).\n");
+  for (bool run : {false, true}) {
+    auto r = run ? RunSemloc({"rules", "run", dir_ + "/inc.dl", "-D", dir_})
+                 : RunSemloc({"rules", "check", dir_ + "/inc.dl"});
+    EXPECT_EQ(r.exit_code, 2) << run << r.err;
+    EXPECT_NE(r.err.find("inc.dl:2:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is a directory, not a rule file"), std::string::npos) << r.err;
+  }
+  auto top = RunSemloc({"rules", "check", dir_ + "/sub"});
+  EXPECT_EQ(top.exit_code, 2) << top.err;
+  EXPECT_NE(top.err.find("is a directory"), std::string::npos) << top.err;
 }
 
 TEST_F(RulesCliTest, ExplainPrintsProofTreeAsTextAndJson) {
