@@ -42,6 +42,7 @@ struct RoutePlanner::Search {
   std::vector<const Action*> path, best_path;
   double best = 0;
   double weight_a = 0, weight_b = 0;  // shares of the two hypotheses, summing to 1
+  bool blocked = false;               // the last executed forward move was
 };
 
 RoutePlanner::RoutePlanner(const Planner& planner, const localize::MeasurementOptions& measurement,
@@ -94,23 +95,27 @@ double RoutePlanner::Separation(const Poses& from, const Poses& other) {
   return sum / static_cast<double>(from.size());
 }
 
-void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
-                          const Action* first, bool after_turn) {
-  const bool last = depth + 1 == options_.depth;
+std::vector<const Action*> RoutePlanner::NextActions(int depth, bool after_turn,
+                                                     bool blocked) const {
   std::vector<const Action*> next;
-  if (longest_forward_ && first != nullptr) next.push_back(longest_forward_);
-  if (first == nullptr) {
-    // The first action: any turn, or the longest forward move unless blocked
-    // (the caller passes that as first == nullptr with `after_turn` set).
-    if (longest_forward_ && !after_turn) next.push_back(longest_forward_);
+  if (depth == 0) {  // any turn, or the longest forward move unless it was just blocked
+    if (longest_forward_ && !blocked) next.push_back(longest_forward_);
     next.insert(next.end(), turns_.begin(), turns_.end());
-  } else if (!after_turn) {
-    const std::vector<const Action*>& turns = last ? turns_ : leg_turns_;
+    return next;
+  }
+  if (longest_forward_) next.push_back(longest_forward_);
+  if (!after_turn) {
+    const std::vector<const Action*>& turns = depth + 1 == options_.depth ? turns_ : leg_turns_;
     next.insert(next.end(), turns.begin(), turns.end());
   }
+  return next;
+}
+
+void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
+                          bool after_turn) {
   const map::Map& map = planner_.predictor().map();
   Poses a2(a.size()), b2(b.size());
-  for (const Action* action : next) {
+  for (const Action* action : NextActions(depth, after_turn, search.blocked)) {
     for (size_t i = 0; i < a.size(); ++i) a2[i] = ApplyAction(map, a[i], *action).pose;
     for (size_t i = 0; i < b.size(); ++i) b2[i] = ApplyAction(map, b[i], *action).pose;
     // Expected log-odds the new frame adds toward whichever hypothesis is true.
@@ -122,9 +127,8 @@ void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int de
       search.best = per_action;
       search.best_path = search.path;
     }
-    if (!last)
-      Extend(search, a2, b2, depth + 1, s, first ? first : action,
-             action->kind == Action::Kind::kTurn);
+    if (depth + 1 < options_.depth)
+      Extend(search, a2, b2, depth + 1, s, action->kind == Action::Kind::kTurn);
     search.path.pop_back();
   }
 }
@@ -132,26 +136,24 @@ void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int de
 std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Particle> particles,
                                                 const localize::Estimate& estimate, bool blocked) {
   if (estimate.hypotheses.size() < 2) return std::nullopt;
-  double total = 0;
-  for (const localize::Particle& p : particles) total += p.weight;
-  if (!(total > 0)) return std::nullopt;
   const localize::Hypothesis& h0 = estimate.hypotheses[0];
   const localize::Hypothesis& h1 = estimate.hypotheses[1];
-  if (h1.weight / total < options_.min_weight) return std::nullopt;
+  if (!(h1.weight >= options_.min_weight)) return std::nullopt;
   if ((h0.pose.position() - h1.pose.position()).Norm() <= options_.min_separation)
     return std::nullopt;
   Search search;
   search.weight_a = h0.weight / (h0.weight + h1.weight);
   search.weight_b = 1 - search.weight_a;
+  search.blocked = blocked;
   const Poses a = SampleHypothesis(particles, h0, options_.samples);
   const Poses b = SampleHypothesis(particles, h1, options_.samples);
-  Extend(search, a, b, 0, 0.0, nullptr, blocked);
+  Extend(search, a, b, 0, 0.0, false);
   if (search.best_path.empty()) return std::nullopt;
   RouteChoice choice;
   choice.route = std::move(search.best_path);
   choice.score = search.best;
-  choice.hypothesis_weight[0] = h0.weight / total;
-  choice.hypothesis_weight[1] = h1.weight / total;
+  choice.hypothesis_weight[0] = h0.weight;
+  choice.hypothesis_weight[1] = h1.weight;
   return choice;
 }
 

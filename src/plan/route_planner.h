@@ -66,8 +66,9 @@ class RoutePlanner {
                RouteOptions options = {});
 
   // The best route for `particles` with `estimate` (ParticleFilter's, of the
-  // same particles); nullopt when the belief is not split (see above) or no
-  // route tells the hypotheses apart. `blocked`: the last forward move was.
+  // same particles, each hypothesis' weight its share of the total weight);
+  // nullopt when the belief is not split (see above) or no route tells the
+  // hypotheses apart. `blocked`: the last forward move was.
   std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles,
                                     const localize::Estimate& estimate, bool blocked);
 
@@ -79,8 +80,12 @@ class RoutePlanner {
   // The expected log-likelihood ratio (clamped per frame) that views taken at
   // `from` poses give for them against `other` poses, averaged over `from`.
   double Separation(const Poses& from, const Poses& other);
+  // The actions a route may take as its action number `depth` (from 0; see
+  // the header comment): `after_turn`, the previous one was a turn;
+  // `blocked`, the last executed forward move was.
+  std::vector<const Action*> NextActions(int depth, bool after_turn, bool blocked) const;
   void Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
-              const Action* first, bool after_turn);
+              bool after_turn);
 
   const Planner& planner_;
   RouteOptions options_;

@@ -68,9 +68,8 @@ class PolicyRunner {
   // has no eq 17 gain of its own.
   const plan::Action& Routed(const plan::Action& action) {
     last_gain_ = std::numeric_limits<double>::quiet_NaN();
-    for (const plan::Action& a : actions_)
-      if (a.name == action.name) return a;
-    return action;
+    const plan::Action* a = Configured(action);
+    return a ? *a : action;
   }
   // Active policy: the planner's information gain (eq 17) of the last choice
   // (NaN after a routed one).
@@ -96,16 +95,18 @@ class PolicyRunner {
  private:
   static constexpr int kSectors = context::kBearingSectors;
 
+  // The configured action of the same name as `action` (null if none is).
+  const plan::Action* Configured(const plan::Action& action) const {
+    for (const plan::Action& a : actions_)
+      if (a.name == action.name) return &a;
+    return nullptr;
+  }
   // The configured action the planner scored as `s` (null if none is), and
   // its expected gain remembered for last_gain().
   const plan::Action* Chosen(const plan::ActionScore& s) {
-    for (const plan::Action& a : actions_) {
-      if (a.name == s.action.name) {
-        last_gain_ = s.information_gain;
-        return &a;
-      }
-    }
-    return nullptr;
+    const plan::Action* a = Configured(s.action);
+    if (a) last_gain_ = s.information_gain;
+    return a;
   }
   size_t Uniform(size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(rng_); }
 
@@ -218,9 +219,9 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   bool blocked = false;
   std::string last_action;  // the action that led to the current frame
   for (int step = 0;; ++step) {
-    localize::Estimate estimate;
-    r.final_belief =
-        CheckBelief(pf, sim.pose(), o.success.radius, &r.final_error, trace ? &estimate : nullptr);
+    localize::Estimate estimate;  // shares of the weight; for the trace and the routes
+    r.final_belief = CheckBelief(pf, sim.pose(), o.success.radius, &r.final_error,
+                                 trace || routes ? &estimate : nullptr);
     const bool localized = Localized(r.final_belief, o.success);
     if (trace) {
       BeliefTrace t = TraceBelief(pf, r.final_belief, estimate, sim.pose());
@@ -245,7 +246,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     if (step >= o.max_steps) break;
     auto t0 = std::chrono::steady_clock::now();
     std::optional<plan::RouteChoice> route;
-    if (routes) route = routes->Choose(pf.particles(), pf.ComputeEstimate(), blocked);
+    if (routes) route = routes->Choose(pf.particles(), estimate, blocked);
     const plan::Action& action =
         route ? policy.Routed(*route->route.front()) : policy.Choose(pf.particles(), blocked);
     r.routed += route ? 1 : 0;
