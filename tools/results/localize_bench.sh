@@ -23,55 +23,27 @@ BENCH=${BENCH:-$ROOT/build/default/tools/bench/localize_bench}
 BASELINE=${BASELINE:-}
 RUNS=${RUNS:-3}
 CORE=${CORE:-0}
-[[ -x $BENCH ]] || { echo "localize_bench.sh: no benchmark binary at $BENCH (set BENCH)" >&2; exit 2; }
-[[ -z $BASELINE || -x $BASELINE ]] ||
-  { echo "localize_bench.sh: no baseline binary at $BASELINE" >&2; exit 2; }
+. "$ROOT/tools/bench/lib/interleaved.sh"
+bench_require localize_bench.sh "$BENCH" "$BASELINE"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-run() {  # run BINARY OUT.json: one run of every benchmark, pinned when possible
-  taskset -c "$CORE" "$1" --benchmark_format=json > "$2" 2>/dev/null ||
-    "$1" --benchmark_format=json > "$2"
-}
-for ((i = 0; i < RUNS; ++i)); do
-  run "$BENCH" "$dir/new_$i.json"
-  [[ -z $BASELINE ]] || run "$BASELINE" "$dir/base_$i.json"
-done
-python3 - "$dir" "$RUNS" "${BASELINE:+1}" <<'PY'
-import json, statistics, sys
+bench_interleave "$dir" "$BENCH" "$BASELINE" "$RUNS" "$CORE"
+PYTHONPATH="$ROOT/tools/bench/lib" python3 - "$dir" "$RUNS" "${BASELINE:+1}" <<'PY'
+import sys
+from bench_table import Checks, medians, print_table
 d, runs, has_base = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
-def medians(prefix):
-    cpu, wall = {}, {}
-    for i in range(runs):
-        for b in json.load(open(f"{d}/{prefix}_{i}.json"))["benchmarks"]:
-            if "error_occurred" in b and b["error_occurred"]:
-                sys.exit(f"{prefix} binary: {b['name']}: {b.get('error_message')}")
-            scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-            cpu.setdefault(b["name"], []).append(b["cpu_time"] * scale)
-            wall.setdefault(b["name"], []).append(b["real_time"] * scale)
-    return ({k: statistics.median(v) for k, v in cpu.items()},
-            {k: statistics.median(v) for k, v in wall.items()})
-ms, wall = medians("new")
-base = medians("base")[0] if has_base else {}
-head = f"{'benchmark (medians of %d runs)' % runs:45s} {'cpu ms':>9s} {'wall ms':>9s}"
-if has_base: head += f" {'base cpu':>9s} {'speedup':>8s}"
-print(head)
-for k, v in sorted(ms.items()):
-    line = f"{k:45s} {v:9.3f} {wall[k]:9.3f}"
-    if has_base and k in base: line += f" {base[k]:9.3f} {base[k] / v:7.2f}x"
-    print(line)
-ok = True
-def check(text, value, limit):
-    global ok
-    good = value <= limit
-    ok &= good
-    print(f"{'PASS' if good else 'FAIL'}  {text}: {value:.3f} (target <= {limit})")
-check("contextual update, 10,000 particles, cpu ms", ms["BM_Update/contextual/10000"], 2.0)
+ms, wall = medians(d, "new", runs)
+base = medians(d, "base", runs)[0] if has_base else {}
+print_table(ms, wall, base, runs, name_width=45, col_width=9, decimals=3, speedup_decimals=2,
+            sort=True)
+checks = Checks("target <= {limit}", ".3f")
+checks.check("contextual update, 10,000 particles, cpu ms", ms["BM_Update/contextual/10000"], 2.0)
 for n in (1000, 10000):
     r = ms[f"BM_Update/contextual/{n}"] / ms[f"BM_Update/metric/{n}"]
     print(f"INFO  contextual / metric cost at {n} particles: {r:.2f}")
 for model in ("contextual", "metric"):
     r = ms[f"BM_MapSize/{model}/1500"] / ms[f"BM_MapSize/{model}/15"]
-    check(f"{model}: cost at 1,500 / 15 landmarks", r, 2.0)
+    checks.check(f"{model}: cost at 1,500 / 15 landmarks", r, 2.0)
 print("INFO  resampling 10,000 particles (systematic + KLD bins): %.3f ms" % ms["BM_Resample"])
-sys.exit(0 if ok else 1)
+sys.exit(0 if checks.ok else 1)
 PY

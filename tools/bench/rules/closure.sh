@@ -28,56 +28,28 @@ RUNS=${RUNS:-3}
 CORE=${CORE:-0}
 MAX_CLOSURE_RATIO=${MAX_CLOSURE_RATIO:-250}
 MAX_REPEAT_RATIO=${MAX_REPEAT_RATIO:-100}
-[[ -x $BENCH ]] || { echo "closure.sh: no benchmark binary at $BENCH (set BENCH)" >&2; exit 2; }
-[[ -z $BASELINE || -x $BASELINE ]] || { echo "closure.sh: no baseline binary at $BASELINE" >&2; exit 2; }
+. "$ROOT/tools/bench/lib/interleaved.sh"
+bench_require closure.sh "$BENCH" "$BASELINE"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-run() {  # run BINARY OUT.json: one run of every benchmark, pinned when possible
-  taskset -c "$CORE" "$1" --benchmark_format=json > "$2" 2>/dev/null ||
-    "$1" --benchmark_format=json > "$2"
-}
-for ((i = 0; i < RUNS; ++i)); do
-  run "$BENCH" "$dir/new_$i.json"
-  [[ -z $BASELINE ]] || run "$BASELINE" "$dir/base_$i.json"
-done
-python3 - "$dir" "$RUNS" "${BASELINE:+1}" "$MAX_CLOSURE_RATIO" "$MAX_REPEAT_RATIO" <<'PY'
-import json, statistics, sys
+bench_interleave "$dir" "$BENCH" "$BASELINE" "$RUNS" "$CORE"
+PYTHONPATH="$ROOT/tools/bench/lib" python3 - "$dir" "$RUNS" "${BASELINE:+1}" \
+  "$MAX_CLOSURE_RATIO" "$MAX_REPEAT_RATIO" <<'PY'
+import sys
+from bench_table import Checks, medians, print_table
 d, runs, has_base = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
 max_closure, max_repeat = float(sys.argv[4]), float(sys.argv[5])
-def medians(prefix):
-    cpu, wall = {}, {}
-    for i in range(runs):
-        for b in json.load(open(f"{d}/{prefix}_{i}.json"))["benchmarks"]:
-            if b.get("error_occurred"):
-                sys.exit(f"{prefix} binary: {b['name']}: {b.get('error_message')}")
-            name = b["name"].removesuffix("/iterations:1/process_time")
-            scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-            cpu.setdefault(name, []).append(b["cpu_time"] * scale)
-            wall.setdefault(name, []).append(b["real_time"] * scale)
-    return ({k: statistics.median(v) for k, v in cpu.items()},
-            {k: statistics.median(v) for k, v in wall.items()})
-ms, wall = medians("new")
-base = medians("base")[0] if has_base else {}
-head = f"{'benchmark (medians of %d runs)' % runs:40s} {'cpu ms':>10s} {'wall ms':>10s}"
-if has_base: head += f" {'base cpu':>10s} {'speedup':>8s}"
-print(head)
-for k, v in ms.items():
-    line = f"{k:40s} {v:10.2f} {wall[k]:10.2f}"
-    if has_base and k in base: line += f" {base[k]:10.2f} {base[k] / v:7.1f}x"
-    print(line)
-ok = True
-def check(text, value, limit):
-    global ok
-    good = value <= limit
-    ok &= good
-    print(f"{'PASS' if good else 'FAIL'}  {text}: {value:.1f} (limit {limit:g})")
+ms, wall = medians(d, "new", runs)
+base = medians(d, "base", runs)[0] if has_base else {}
+print_table(ms, wall, base, runs, name_width=40, col_width=10, decimals=2, speedup_decimals=1)
+checks = Checks("limit {limit:g}", ".1f")
 for n in (500, 2000):
     r = ms[f"BM_Closure/nodes:{n}/linear:0"] / ms[f"BM_Closure/nodes:{n}/linear:1"]
     if n == 2000:
-        check("non-linear / linear closure, 2000-node chain, cpu", r, max_closure)
+        checks.check("non-linear / linear closure, 2000-node chain, cpu", r, max_closure)
     else:
         print(f"INFO  non-linear / linear closure, {n}-node chain, cpu: {r:.1f}")
-check("2000 identical body atoms / one atom, cpu",
-      ms["BM_RepeatedAtom/copies:2000"] / ms["BM_RepeatedAtom/copies:1"], max_repeat)
-sys.exit(0 if ok else 1)
+checks.check("2000 identical body atoms / one atom, cpu",
+             ms["BM_RepeatedAtom/copies:2000"] / ms["BM_RepeatedAtom/copies:1"], max_repeat)
+sys.exit(0 if checks.ok else 1)
 PY
