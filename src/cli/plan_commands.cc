@@ -2,7 +2,10 @@
 // belief. Builds the map's contextual map (rules/context.dl), scores every
 // action of plan/actions.h by the expected entropy after it (eq 19), the
 // information gain (eq 17) and the utility alpha * gain - cost (eq 20), and
-// prints them best first. See plan/planner.h and docs/planner.md.
+// prints them best first, with the action the active policy recommends: eq
+// 20's best, or for a belief split between two distant hypotheses the first
+// action of the best route (plan/route_planner.h). See plan/planner.h and
+// docs/planner.md.
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -20,6 +23,7 @@
 #include "localize/motion_model.h"
 #include "map/map.h"
 #include "plan/planner.h"
+#include "plan/route_planner.h"
 
 namespace semloc::cli {
 namespace {
@@ -33,6 +37,9 @@ struct PlanArgs {
   double odometry_noise = localize::OdometryNoise{}.alpha1;
   bool noise_free_moves = false;
   bool filter_posterior = false;  // --filter-posterior (plan/planner.h "Filter posterior")
+  bool no_routes = false;         // --no-routes: recommend eq 20's best always
+  plan::RouteOptions routes;
+  bool blocked = false;  // --blocked: the robot's last forward move was
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -55,18 +62,26 @@ void RunPlan(PlanArgs a) {
   plan::Planner planner(predictor, a.options);
   const auto start = std::chrono::steady_clock::now();
   std::vector<plan::ActionScore> ranked = planner.Rank(belief.particles);
+  std::optional<plan::RoutePlanner> routes;
+  if (!a.no_routes) routes.emplace(planner, localize::MeasurementOptions{}, a.routes);
+  const plan::Recommendation recommended =
+      plan::Recommend(ranked, routes ? &*routes : nullptr, belief.particles, a.blocked);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
   Table t;
-  t.columns = {"rank",    "action",   "expected_entropy", "information_gain", "cost",
-               "utility", "outcomes", "moved_entropy",    "blocked",          "likely_observation"};
+  t.columns = {
+      "rank",        "action",   "expected_entropy", "information_gain", "cost",
+      "utility",     "outcomes", "moved_entropy",    "blocked",          "likely_observation",
+      "recommended", "route"};
   for (size_t i = 0; i < ranked.size(); ++i) {
     const plan::ActionScore& s = ranked[i];
+    const bool take = s.action.name == recommended.action;
     t.rows.push_back({static_cast<int64_t>(i + 1), s.action.name, s.expected_entropy,
                       s.information_gain, s.action.cost, s.utility,
                       static_cast<int64_t>(s.outcomes), s.moved_entropy, s.blocked_weight,
-                      predictor.Describe(s.likely_observation)});
+                      predictor.Describe(s.likely_observation), static_cast<int64_t>(take),
+                      take && recommended.route ? plan::RouteText(*recommended.route) : ""});
   }
   if (a.format == OutputFormat::kTable) {
     std::cout << "belief: " << belief.particles.size() << " particles, entropy "
@@ -86,6 +101,13 @@ void RunPlan(PlanArgs a) {
               << map.step_length << " m "
               << (a.options.actions.along_corridor ? "along the corridor" : "straight")
               << " (--forward-mode), 7 turns\n";
+    std::cout << "recommended: " << recommended.action << " ("
+              << (recommended.route ? "the first action of the route for a split belief: " +
+                                          plan::DescribeRoute(*recommended.route)
+                  : a.no_routes ? std::string("eq 20's best; --no-routes")
+                                : std::string("eq 20's best; the belief is not split between two "
+                                              "distant hypotheses"))
+              << ")\n";
   }
   PrintTable(t, a.format, std::cout);
 }
@@ -98,7 +120,9 @@ void RegisterPlanCommands(CLI::App& app) {
       "plan",
       "Score the planner's actions on a belief (eqs 15-20): for each action the expected\n"
       "entropy after it (eq 19, nats), the information gain (eq 17), its cost and the\n"
-      "utility alpha * gain - cost (eq 20), best first. Exit 2 on a bad map or belief.");
+      "utility alpha * gain - cost (eq 20), best first, and the action the active policy\n"
+      "recommends (eq 20's best, or the first action of the best route when the belief is\n"
+      "split between two distant hypotheses). Exit 2 on a bad map or belief.");
   cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)")->required();
   cmd->add_option("--belief", args->belief_path,
                   "belief file (JSON, schema/belief.schema.json; `semloc localize --belief-out`)")
@@ -107,6 +131,7 @@ void RegisterPlanCommands(CLI::App& app) {
                   "rules folder (default: $SEMLOC_RULES_DIR or the source tree's rules/)");
   cmd->add_option("--max-forward", args->options.actions.max_forward_steps,
                   "K: forward actions of 1..K steps (step length from the map)")
+      ->check(CLI::Range(1, plan::kMaxForwardSteps))
       ->capture_default_str();
   cmd->add_option("--forward-cost", args->options.actions.forward_cost, "cost per forward step")
       ->check(FiniteNonNegative())
@@ -150,6 +175,9 @@ void RegisterPlanCommands(CLI::App& app) {
   cmd->add_flag("--filter-posterior", args->filter_posterior,
                 "each predicted view's posterior is the localizer's contextual update (eq 18\n"
                 "with the measurement model's terms), not the sensor model's Bayes update");
+  AddRouteOptions(cmd, &args->no_routes, &args->routes, "");
+  cmd->add_flag("--blocked", args->blocked,
+                "the robot's last forward move was blocked (a route then starts with a turn)");
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] { RunPlan(*args); });
 }

@@ -346,6 +346,7 @@ void RegisterCalibrate(CLI::App* sim) {
       ->check(AtLeastZero())
       ->capture_default_str();
   cmd->add_option("--particles", args->sim.particles, "particles of the filter (KLD maximum)")
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_flag("--plan-noise-free-moves", args->sim.plan_noise_free_moves,
                 "the planner moves its particles without the filter's odometry noise");
@@ -384,8 +385,11 @@ void RegisterScene(CLI::App* sim) {
       ->capture_default_str();
   cmd->add_option("--node", args->node, "start node id (default: the first fitting view)");
   cmd->add_option("--heading", args->heading, "start heading sector 0..7 (0 = +x, 2 = +y)");
-  cmd->add_option("--particles", args->particles, "particles")->capture_default_str();
+  cmd->add_option("--particles", args->particles, "particles")
+      ->check(AtLeastOne())
+      ->capture_default_str();
   cmd->add_option("--observations", args->observations, "frames taken standing still at a view")
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed")->check(AtLeastZero())->capture_default_str();
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
@@ -441,15 +445,20 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--policy", args->policy, "active, forward, random, or all (trials only)")
       ->check(CLI::IsMember({"active", "forward", "random", "all"}))
       ->capture_default_str();
-  cmd->add_option("--trials", args->trials, "number of trials")->capture_default_str();
+  cmd->add_option("--trials", args->trials, "number of trials")
+      ->check(AtLeastOne())
+      ->capture_default_str();
   cmd->add_option("--max-steps", args->max_steps, "actions per trial at most")
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed (trials are deterministic)")
       ->check(AtLeastZero())
       ->capture_default_str();
   cmd->add_option("--particles", args->particles, "particles of the filter (KLD maximum)")
+      ->check(AtLeastOne())
       ->capture_default_str();
   cmd->add_option("--forward-steps", args->forward_steps, "K of the actions forward_1..forward_K")
+      ->check(CLI::Range(1, plan::kMaxForwardSteps))
       ->capture_default_str();
   AddForwardModeOption(cmd, &args->plan_actions.along_corridor);
   cmd->add_option("--lookahead", args->lookahead,
@@ -481,19 +490,7 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--revisit-views", args->revisit_views,
                 "active policy: allow turns back to a heading already viewed from the current "
                 "spot (default: such turns are left out until the robot has moved)");
-  cmd->add_flag("--no-routes", args->no_routes,
-                "active policy: eq 20's greedy choice even when the belief is split between two "
-                "distant hypotheses (default: the first action of the best route of up to "
-                "--route-depth actions, plan/route_planner.h)");
-  cmd->add_option("--route-depth", args->routes.depth,
-                  "active policy: actions per route for a split belief")
-      ->check(CLI::Range(1, 8))
-      ->capture_default_str();
-  cmd->add_option("--route-max-ratio", args->routes.max_ratio,
-                  "active policy: the most one predicted frame may change a route's odds "
-                  "between the two hypotheses (a likelihood ratio)")
-      ->check(FiniteRange(1.01, 1e6))
-      ->capture_default_str();
+  AddRouteOptions(cmd, &args->no_routes, &args->routes, "active policy: ");
   cmd->add_flag("--plan-noise-free-moves", args->plan_noise_free_moves,
                 "active policy: the planner moves its particles without the filter's odometry "
                 "noise (the planner before session 6; for comparisons)");
@@ -549,11 +546,13 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_option("--rules", args->rules_dir, "rules folder (default: the bundled rules/)");
   cmd->add_option("--trials-csv", args->trials_csv, "per-trial results as CSV");
   cmd->add_flag("--json", args->json, "print JSON (same as --format json)");
-  cmd->add_option("--steps", args->steps, "with --out: actions of the recorded run");
+  cmd->add_option("--steps", args->steps, "with --out: actions of the recorded run")
+      ->check(AtLeastOne());
   cmd->add_option("--out", args->out_path, "write one run as a detection log (JSON Lines)");
   cmd->add_option("--trial", args->trial,
                   "with --out: record trial I of --seed (its start, noise and choices, as "
                   "numbered in --trials-csv)")
+      ->check(AtLeastZero())
       ->capture_default_str();
   cmd->add_option("--trace", args->trace_path,
                   "with --out: the filter's belief after every frame of the recorded run as CSV "

@@ -103,4 +103,22 @@ CLI::Option* AddForwardModeOption(CLI::App* cmd, bool* along_corridor) {
       ->default_str(plan::ForwardModeName(*along_corridor));
 }
 
+void AddRouteOptions(CLI::App* cmd, bool* no_routes, plan::RouteOptions* routes,
+                     const std::string& prefix) {
+  cmd->add_flag("--no-routes", *no_routes,
+                prefix +
+                    "eq 20's greedy choice even when the belief is split between two distant "
+                    "hypotheses (default: the first action of the best route of up to "
+                    "--route-depth actions, plan/route_planner.h)");
+  cmd->add_option("--route-depth", routes->depth, prefix + "actions per route for a split belief")
+      ->check(CLI::Range(plan::kMinRouteDepth, plan::kMaxRouteDepth))
+      ->capture_default_str();
+  cmd->add_option("--route-max-ratio", routes->max_ratio,
+                  prefix +
+                      "the most one predicted frame may change a route's odds between the two "
+                      "hypotheses (a likelihood ratio)")
+      ->check(FiniteRange(1.01, 1e6))
+      ->capture_default_str();
+}
+
 }  // namespace semloc::cli

@@ -9,6 +9,9 @@
 
 #include <CLI/CLI.hpp>
 #include <optional>
+#include <string>
+
+#include "plan/route_planner.h"
 
 namespace semloc::cli {
 
@@ -35,5 +38,12 @@ CLI::Option* AddZRandOption(CLI::App* cmd, std::optional<double>* z_rand);
 // (plan::ActionOptions::along_corridor, plan/actions.h). One help text for
 // every command that moves or predicts with the planner's actions.
 CLI::Option* AddForwardModeOption(CLI::App* cmd, bool* along_corridor);
+
+// --no-routes, --route-depth and --route-max-ratio: whether and how the
+// active policy plans routes for a split belief (plan/route_planner.h). One
+// help text and one check for `semloc sim` and `semloc plan`; `prefix` starts
+// each help text ("active policy: " for sim).
+void AddRouteOptions(CLI::App* cmd, bool* no_routes, plan::RouteOptions* routes,
+                     const std::string& prefix);
 
 }  // namespace semloc::cli

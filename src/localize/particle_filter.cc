@@ -273,19 +273,23 @@ double ParticleFilter::Entropy() const {
 }
 
 Estimate ParticleFilter::ComputeEstimate() const {
+  return EstimateOfParticles(particles_, options_.bin_xy);
+}
+
+Estimate EstimateOfParticles(std::span<const Particle> particles, double bin_xy) {
   Estimate est;
-  if (particles_.empty()) return est;
+  if (particles.empty()) return est;
   // Cells of bin_xy holding particles, then 8-connected components.
   auto cell_of = [&](const Pose2& p) {
-    return std::pair<int64_t, int64_t>{static_cast<int64_t>(std::floor(p.x / options_.bin_xy)),
-                                       static_cast<int64_t>(std::floor(p.y / options_.bin_xy))};
+    return std::pair<int64_t, int64_t>{static_cast<int64_t>(std::floor(p.x / bin_xy)),
+                                       static_cast<int64_t>(std::floor(p.y / bin_xy))};
   };
   auto key = [](int64_t cx, int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
   std::unordered_map<int64_t, int> cell_index;
   std::vector<std::pair<int64_t, int64_t>> cells;
-  std::vector<int> particle_cell(particles_.size());
-  for (size_t i = 0; i < particles_.size(); ++i) {
-    auto c = cell_of(particles_[i].pose);
+  std::vector<int> particle_cell(particles.size());
+  for (size_t i = 0; i < particles.size(); ++i) {
+    auto c = cell_of(particles[i].pose);
     auto [it, added] =
         cell_index.try_emplace(key(c.first, c.second), static_cast<int>(cells.size()));
     if (added) cells.push_back(c);
@@ -316,8 +320,8 @@ Estimate ParticleFilter::ComputeEstimate() const {
     int n = 0;
   };
   std::vector<Acc> acc(n_comp);
-  for (size_t i = 0; i < particles_.size(); ++i) {
-    const Particle& p = particles_[i];
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const Particle& p = particles[i];
     Acc& a = acc[component[particle_cell[i]]];
     a.w += p.weight;
     a.x += p.weight * p.pose.x;

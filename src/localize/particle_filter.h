@@ -40,6 +40,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "common/geometry.h"
@@ -93,6 +94,12 @@ struct Estimate {
   Pose2 pose;
   std::vector<Hypothesis> hypotheses;  // heaviest first (at most 5)
 };
+
+// The estimate of a particle set (the header comment): xy cells of `bin_xy`
+// holding particles, grouped into 8-connected components, the heaviest five
+// as hypotheses (weighted means, circular for the heading; weights as the
+// particles carry them), the heaviest one's mean as the pose.
+Estimate EstimateOfParticles(std::span<const Particle> particles, double bin_xy);
 
 struct UpdateResult {
   double mean_likelihood = 0;  // sum_i w_i p(z | x_i) before normalising (all factors)

@@ -413,6 +413,16 @@ TEST(ParticleFilterTest, EstimateIsTheHeaviestCluster) {
   EXPECT_NEAR(e.pose.x, 8.085714, 1e-6);
   EXPECT_NEAR(e.pose.theta, 0.5, 1e-12);
   EXPECT_NEAR(e.hypotheses[1].pose.x, 1.033333, 1e-6);
+  // The free function is the filter's estimate of any particle set: at the
+  // filter's cell the same clusters; at a 10 m cell the two are one.
+  Estimate free = EstimateOfParticles(pf.particles(), pf.options().bin_xy);
+  ASSERT_EQ(free.hypotheses.size(), 2u);
+  EXPECT_EQ(free.pose.x, e.pose.x);
+  EXPECT_EQ(free.hypotheses[1].weight, e.hypotheses[1].weight);
+  Estimate coarse = EstimateOfParticles(pf.particles(), 10.0);
+  ASSERT_EQ(coarse.hypotheses.size(), 1u);
+  EXPECT_EQ(coarse.hypotheses[0].particles, 6);
+  EXPECT_TRUE(EstimateOfParticles({}, 0.5).hypotheses.empty());
 }
 
 TEST(ParticleFilterTest, SameSeedSameParticles) {

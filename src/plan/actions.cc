@@ -10,8 +10,9 @@
 namespace semloc::plan {
 
 std::vector<Action> MakeActions(const map::Map& map, const ActionOptions& options) {
-  if (options.max_forward_steps < 1 || options.max_forward_steps > 100)
-    ThrowInput("planner: the number of forward actions (K) must be within 1..100, not " +
+  if (options.max_forward_steps < 1 || options.max_forward_steps > kMaxForwardSteps)
+    ThrowInput("planner: the number of forward actions (K) must be within 1.." +
+               std::to_string(kMaxForwardSteps) + ", not " +
                std::to_string(options.max_forward_steps));
   if (!std::isfinite(options.forward_cost) || options.forward_cost < 0)
     ThrowInput("planner: the forward cost must be a finite number >= 0");

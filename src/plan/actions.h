@@ -35,8 +35,11 @@ struct Action {
   std::string name;  // "forward_2", "turn_left_front", ...
 };
 
+// The most forward actions (K) MakeActions accepts.
+inline constexpr int kMaxForwardSteps = 100;
+
 struct ActionOptions {
-  int max_forward_steps = 3;  // K
+  int max_forward_steps = 3;  // K, 1..kMaxForwardSteps
   double forward_cost = 0.1;  // per step
   double turn_cost = 0.05;    // per turn action
   // Forward moves drive along the corridor the robot stands in (see

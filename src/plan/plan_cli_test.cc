@@ -153,6 +153,67 @@ TEST(PlanCliTest, PrintsEveryActionBestFirst) {
         << bad;
 }
 
+// The recommendation: for a belief split between two distant places (a
+// corridor and its point-symmetric twin) the first action of the best route,
+// marked in its row with the route; with --no-routes eq 20's best (rank 1).
+TEST(PlanCliTest, RecommendsARoutesFirstActionForASplitBelief) {
+  const std::string dir = MakeTempDir("plan_cli_routes");
+  nlohmann::json particles = nlohmann::json::array();
+  for (int i = 0; i < 20; ++i) {
+    particles.push_back({1.0, 7.0, 1.5708, 1.0});
+    particles.push_back({13.0, 19.5, -1.5708, 1.0});
+  }
+  WriteFile(dir + "/split.json",
+            nlohmann::json{{"map", "paper_corridor"}, {"t", 0.0}, {"particles", particles}}.dump());
+  const std::string map = SourcePath("data/maps/paper_corridor.json");
+  auto recommended_rows = [](const nlohmann::json& rows) {
+    std::vector<nlohmann::json> out;
+    for (const nlohmann::json& row : rows)
+      if (row["recommended"].get<int>() == 1) out.push_back(row);
+    return out;
+  };
+
+  auto r = RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<nlohmann::json> take = recommended_rows(nlohmann::json::parse(r.out));
+  ASSERT_EQ(take.size(), 1u) << r.out;
+  const std::string action = take[0]["action"].get<std::string>();
+  const std::string route = take[0]["route"].get<std::string>();
+  EXPECT_EQ(route.substr(0, action.size()), action) << route;
+
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("recommended: " + action + " (the first action of the route"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(" m apart)"), std::string::npos) << r.out;
+
+  r = RunSemloc(
+      {"plan", "--map", map, "--belief", dir + "/split.json", "--format", "json", "--no-routes"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  take = recommended_rows(nlohmann::json::parse(r.out));
+  ASSERT_EQ(take.size(), 1u);
+  EXPECT_EQ(take[0]["rank"].get<int>(), 1);
+  EXPECT_EQ(take[0]["route"].get<std::string>(), "");
+  r = RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", "--no-routes"});
+  EXPECT_NE(r.out.find("(eq 20's best; --no-routes)"), std::string::npos) << r.out;
+
+  // A blocked robot's route starts with a turn.
+  r = RunSemloc(
+      {"plan", "--map", map, "--belief", dir + "/split.json", "--format", "json", "--blocked"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  take = recommended_rows(nlohmann::json::parse(r.out));
+  ASSERT_EQ(take.size(), 1u);
+  EXPECT_EQ(take[0]["action"].get<std::string>().rfind("turn_", 0), 0u) << take[0].dump();
+
+  for (const char* bad : {"0", "9"})
+    EXPECT_EQ(
+        RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", "--route-depth", bad})
+            .exit_code,
+        2)
+        << bad;
+}
+
 // The table's sensor line says where p_detect came from and whether an
 // empty frame is evidence; a map that knows p_detect changes the gains.
 TEST(PlanCliTest, PDetectComesFromTheMapUnlessGiven) {

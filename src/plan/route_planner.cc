@@ -1,6 +1,8 @@
 #include "plan/route_planner.h"
 
 #include <algorithm>
+#include <sstream>
+#include <string>
 #include <unordered_map>
 
 #include "common/error.h"
@@ -51,7 +53,9 @@ RoutePlanner::RoutePlanner(const Planner& planner, const localize::MeasurementOp
       options_(options),
       model_(planner.predictor().map(), measurement),
       log_cap_(std::log(options.max_ratio)) {
-  if (options_.depth < 1 || options_.depth > 8) ThrowInput("route planner: depth must be 1..8");
+  if (options_.depth < kMinRouteDepth || options_.depth > kMaxRouteDepth)
+    ThrowInput("route planner: depth must be " + std::to_string(kMinRouteDepth) + ".." +
+               std::to_string(kMaxRouteDepth));
   if (options_.samples < 1 || options_.samples > 1000)
     ThrowInput("route planner: samples must be 1..1000");
   if (!(options_.min_weight > 0 && options_.min_weight <= 0.5))
@@ -154,7 +158,49 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
   choice.score = search.best;
   choice.hypothesis_weight[0] = h0.weight;
   choice.hypothesis_weight[1] = h1.weight;
+  choice.hypothesis_pose[0] = h0.pose;
+  choice.hypothesis_pose[1] = h1.pose;
   return choice;
+}
+
+std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Particle> particles,
+                                                bool blocked) {
+  localize::Estimate estimate =
+      localize::EstimateOfParticles(particles, localize::ParticleFilterOptions{}.bin_xy);
+  double total = 0;
+  for (const localize::Particle& p : particles) total += p.weight;
+  if (!(total > 0)) return std::nullopt;
+  for (localize::Hypothesis& h : estimate.hypotheses) h.weight /= total;
+  return Choose(particles, estimate, blocked);
+}
+
+std::string RouteText(const RouteChoice& choice) {
+  std::string text;
+  for (const Action* a : choice.route) text += (text.empty() ? "" : " > ") + a->name;
+  return text;
+}
+
+std::string DescribeRoute(const RouteChoice& choice) {
+  std::ostringstream out;
+  out.precision(3);
+  out << RouteText(choice) << ", " << choice.score << " nats a step of evidence between "
+      << choice.hypothesis_weight[0] << " at (" << choice.hypothesis_pose[0].x << ", "
+      << choice.hypothesis_pose[0].y << ") and " << choice.hypothesis_weight[1] << " at ("
+      << choice.hypothesis_pose[1].x << ", " << choice.hypothesis_pose[1].y << "), "
+      << (choice.hypothesis_pose[0].position() - choice.hypothesis_pose[1].position()).Norm()
+      << " m apart";
+  return out.str();
+}
+
+Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* routes,
+                         std::span<const localize::Particle> particles, bool blocked) {
+  Recommendation r;
+  if (routes) r.route = routes->Choose(particles, blocked);
+  if (r.route)
+    r.action = r.route->route.front()->name;
+  else if (!ranked.empty())
+    r.action = ranked.front().action.name;
+  return r;
 }
 
 }  // namespace semloc::plan

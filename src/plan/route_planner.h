@@ -36,6 +36,7 @@
 #include <cmath>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "localize/measurement_model.h"
@@ -44,6 +45,9 @@
 #include "plan/planner.h"
 
 namespace semloc::plan {
+
+// Bounds of RouteOptions::depth (the search visits up to ~8^depth routes).
+inline constexpr int kMinRouteDepth = 1, kMaxRouteDepth = 8;
 
 struct RouteOptions {
   int depth = 4;                // actions per route, >= 1
@@ -57,6 +61,7 @@ struct RouteChoice {
   std::vector<const Action*> route;      // into Planner::actions(); route[0] is the one to take
   double score = 0;                      // expected log-odds toward the truth, per action
   double hypothesis_weight[2] = {0, 0};  // shares of the two hypotheses
+  Pose2 hypothesis_pose[2];              // their means
 };
 
 class RoutePlanner {
@@ -71,6 +76,9 @@ class RoutePlanner {
   // hypotheses apart. `blocked`: the last forward move was.
   std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles,
                                     const localize::Estimate& estimate, bool blocked);
+  // The same with the estimate the localizer would make of `particles`
+  // (localize::EstimateOfParticles with the filter's default cell).
+  std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles, bool blocked);
 
   const RouteOptions& options() const { return options_; }
 
@@ -94,5 +102,23 @@ class RoutePlanner {
   const Action* longest_forward_ = nullptr;
   std::vector<const Action*> turns_, leg_turns_;
 };
+
+// The route's action names joined by " > ".
+std::string RouteText(const RouteChoice& choice);
+// RouteText plus its score and the two hypotheses (shares, means, distance),
+// for people.
+std::string DescribeRoute(const RouteChoice& choice);
+
+// The action the active policy recommends on a belief, as `semloc plan` and
+// the service's POST /plan report it: the first action of the best route when
+// `routes` is given and the belief is split, else the best of eq 20's
+// `ranked` (Planner::Rank). `semloc sim`'s active policy chooses the same
+// way, and also leaves out turns to views already taken (sim/closed_loop.h).
+struct Recommendation {
+  std::string action;                // empty only when `ranked` is
+  std::optional<RouteChoice> route;  // set when the route planner chose
+};
+Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* routes,
+                         std::span<const localize::Particle> particles, bool blocked);
 
 }  // namespace semloc::plan

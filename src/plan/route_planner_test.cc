@@ -138,6 +138,47 @@ TEST(RoutePlannerTest, ABlockedRobotsRouteStartsWithATurn) {
                  choice->route[i]->kind == Action::Kind::kTurn);
 }
 
+TEST(RoutePlannerTest, ClustersTheParticlesItselfAsTheFilterWould) {
+  Paper p;
+  RoutePlanner routes(p.planner, {});
+  // Weights that do not sum to 1: the overload takes shares of the total.
+  const TwoModes belief(kWest, 1.0, kTwin, 1.0);
+  TwoModes shares(kWest, 0.5, kTwin, 0.5);
+  const std::optional<RouteChoice> own = routes.Choose(belief.particles, false);
+  const std::optional<RouteChoice> given = routes.Choose(shares.particles, shares.estimate, false);
+  ASSERT_TRUE(own);
+  ASSERT_TRUE(given);
+  EXPECT_EQ(RouteText(*own), RouteText(*given));
+  EXPECT_NEAR(own->score, given->score, 1e-12);
+  EXPECT_NEAR(own->hypothesis_weight[0] + own->hypothesis_weight[1], 1.0, 1e-12);
+  EXPECT_NEAR((own->hypothesis_pose[0].position() - own->hypothesis_pose[1].position()).Norm(),
+              (kWest.position() - kTwin.position()).Norm(), 1e-9);
+}
+
+TEST(RoutePlannerTest, RecommendsTheRoutesFirstActionOnlyForASplitBelief) {
+  Paper p;
+  RoutePlanner routes(p.planner, {});
+  const TwoModes split(kWest, 0.5, kTwin, 0.5);
+  const std::vector<ActionScore> ranked = p.planner.Rank(split.particles);
+  ASSERT_FALSE(ranked.empty());
+  const Recommendation by_route = Recommend(ranked, &routes, split.particles, false);
+  ASSERT_TRUE(by_route.route);
+  EXPECT_EQ(by_route.action, by_route.route->route.front()->name);
+  EXPECT_EQ(RouteText(*by_route.route).substr(0, by_route.action.size()), by_route.action);
+  EXPECT_NE(DescribeRoute(*by_route.route).find(" m apart"), std::string::npos);
+
+  // Without a route planner, or for a belief that is not split: eq 20's best.
+  const Recommendation greedy = Recommend(ranked, nullptr, split.particles, false);
+  EXPECT_FALSE(greedy.route);
+  EXPECT_EQ(greedy.action, ranked.front().action.name);
+  const TwoModes one_place(kWest, 0.5, {1.0, 7.5, kPi / 2}, 0.5);
+  const std::vector<ActionScore> ranked_one = p.planner.Rank(one_place.particles);
+  const Recommendation local = Recommend(ranked_one, &routes, one_place.particles, false);
+  EXPECT_FALSE(local.route);
+  EXPECT_EQ(local.action, ranked_one.front().action.name);
+  EXPECT_TRUE(Recommend({}, nullptr, split.particles, false).action.empty());
+}
+
 TEST(RoutePlannerTest, RefusesOptionsOutOfRange) {
   Paper p;
   auto make = [&p](RouteOptions o) { RoutePlanner r(p.planner, {}, o); };

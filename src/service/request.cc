@@ -260,6 +260,14 @@ int64_t FieldReader::Integer(std::string_view name, int64_t fallback, int64_t lo
   return i;
 }
 
+bool FieldReader::Boolean(std::string_view name, bool fallback) {
+  const json* v = Optional(name);
+  if (!v) return fallback;
+  if (!v->is_boolean())
+    ThrowBadField(PathOf(name), "must be true or false, got " + DescribeType(*v));
+  return v->get<bool>();
+}
+
 const json* FieldReader::OptionalArray(std::string_view name) {
   const json* v = Optional(name);
   if (v && !v->is_array()) ThrowBadField(PathOf(name), "must be an array, got " + DescribeType(*v));

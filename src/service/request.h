@@ -73,6 +73,8 @@ class FieldReader {
   double Number(std::string_view name, double fallback, double lo, double hi);
   // An integer in [lo, hi], or `fallback` when absent.
   int64_t Integer(std::string_view name, int64_t fallback, int64_t lo, int64_t hi);
+  // true or false, or `fallback` when absent.
+  bool Boolean(std::string_view name, bool fallback);
   // An array (any content), or null when absent.
   const nlohmann::json* OptionalArray(std::string_view name);
 

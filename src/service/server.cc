@@ -24,6 +24,7 @@
 #include "log/detection_log.h"
 #include "map/map.h"
 #include "plan/planner.h"
+#include "plan/route_planner.h"
 #include "service/localizer_session.h"
 #include "service/metrics.h"
 #include "service/request.h"
@@ -379,6 +380,23 @@ void Server::Impl::Dispatch(const httplib::Request& req, httplib::Response& res)
 
 namespace {
 
+// POST /plan's "recommended": the action to take and why (docs/service.md).
+json RecommendationJson(const plan::Recommendation& r) {
+  json out = {{"action", r.action}, {"by", r.route ? "route" : "eq20"}};
+  if (!r.route) return out;
+  json route = json::array(), hypotheses = json::array();
+  for (const plan::Action* a : r.route->route) route.push_back(a->name);
+  for (int k = 0; k < 2; ++k) {
+    const Pose2& p = r.route->hypothesis_pose[k];
+    hypotheses.push_back(
+        {{"weight", r.route->hypothesis_weight[k]}, {"x", p.x}, {"y", p.y}, {"theta", p.theta}});
+  }
+  out["route"] = std::move(route);
+  out["route_score"] = r.route->score;
+  out["hypotheses"] = std::move(hypotheses);
+  return out;
+}
+
 // Query-string parameters: only `names` are known (400 with did-you-mean).
 void CheckParams(const httplib::Request& req, const std::vector<std::string>& names) {
   for (const auto& [key, value] : req.params) {
@@ -632,8 +650,8 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
     field = r.Number(name, field, lo, hi);
   };
   if (r.Optional("max_forward")) custom = true;
-  po.actions.max_forward_steps =
-      static_cast<int>(r.Integer("max_forward", po.actions.max_forward_steps, 1, 100));
+  po.actions.max_forward_steps = static_cast<int>(
+      r.Integer("max_forward", po.actions.max_forward_steps, 1, plan::kMaxForwardSteps));
   number("forward_cost", po.actions.forward_cost, 0, 1e6);
   number("turn_cost", po.actions.turn_cost, 0, 1e6);
   if (std::optional<std::string> mode = r.OptionalString("forward_mode")) {
@@ -665,6 +683,14 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   po.bin_theta = bin_theta_degrees * std::numbers::pi / 180;
   const json* only = r.OptionalArray("actions");
   int64_t limit = r.Integer("limit", 1000, 1, 1000);
+  // The recommendation's route planner (plan/route_planner.h), as `semloc
+  // plan --no-routes / --route-depth / --route-max-ratio / --blocked`.
+  const bool routes = r.Boolean("routes", true);
+  plan::RouteOptions ro;
+  ro.depth = static_cast<int>(
+      r.Integer("route_depth", ro.depth, plan::kMinRouteDepth, plan::kMaxRouteDepth));
+  ro.max_ratio = r.Number("route_max_ratio", ro.max_ratio, 1.01, 1e6);
+  const bool blocked = r.Boolean("blocked", false);
   r.Finish();
   RequireLocalizer();
 
@@ -701,6 +727,12 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   }
   const auto start = std::chrono::steady_clock::now();
   std::vector<plan::ActionScore> ranked = planner.Rank(belief.particles);
+  // One route planner per plan: it holds per-frame state, and plans run in
+  // parallel.
+  std::optional<plan::RoutePlanner> route_planner;
+  if (routes) route_planner.emplace(planner, localize::MeasurementOptions{}, ro);
+  const plan::Recommendation recommended =
+      plan::Recommend(ranked, route_planner ? &*route_planner : nullptr, belief.particles, blocked);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
@@ -726,6 +758,7 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
                 {"particles", belief.particles.size()},
                 {"entropy", planner.Entropy(belief.particles)}}},
               {"planned_ms", ms},
+              {"recommended", RecommendationJson(recommended)},
               {"actions", std::move(actions)}};
   return {200, std::move(out), "", "application/json"};
 }

@@ -418,6 +418,34 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
     EXPECT_EQ(actions[i]["outcomes"], rows[i]["outcomes"]) << i;
     EXPECT_EQ(actions[i]["likely_observation"], rows[i]["likely_observation"]) << i;
   }
+  // The recommendation is the CLI's too (its recommended row), and without
+  // routes it is eq 20's best.
+  const json& recommended = p["recommended"];
+  int marked = 0;
+  for (const json& row : rows) {
+    if (row["recommended"].get<int>() != 1) continue;
+    ++marked;
+    EXPECT_EQ(row["action"], recommended["action"]);
+    EXPECT_EQ(row["route"].get<std::string>().empty(), recommended["by"] == "eq20");
+  }
+  EXPECT_EQ(marked, 1);
+  if (recommended["by"] == "route") {
+    ASSERT_TRUE(recommended["route"].is_array());
+    EXPECT_EQ(recommended["route"][0], recommended["action"]);
+    EXPECT_EQ(recommended["hypotheses"].size(), 2u);
+  } else {
+    EXPECT_EQ(recommended["by"], "eq20");
+    EXPECT_EQ(recommended["action"], actions[0]["action"]);
+  }
+  json greedy = Json(Post("/plan", R"j({"routes": false})j", {}));
+  EXPECT_EQ(greedy["recommended"]["by"], "eq20");
+  EXPECT_EQ(greedy["recommended"]["action"], actions[0]["action"]);
+  for (const char* bad : {R"j({"routes": 1})j", R"j({"route_depth": 9})j",
+                          R"j({"route_max_ratio": 1})j", R"j({"blocked": "yes"})j"}) {
+    auto reply = Post("/plan", bad, {});
+    EXPECT_EQ(reply->status, 400) << bad;
+    EXPECT_EQ(Json(reply)["error"], "bad_field") << bad;
+  }
 
   // false_positives absent: the map camera's rate, and mrclam.json states
   // none, so the default 0.05; given, it replaces it.

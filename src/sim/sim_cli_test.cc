@@ -166,6 +166,16 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
       RunSemloc({"sim", "--map", map, "--steps", "2", "--out", "/tmp/x.jsonl", "--trial", "-1"})
           .exit_code,
       2);
+  // Counts are checked when parsed, with the option named (not deep in the
+  // planner or the trial loop).
+  for (const char* option : {"--trials", "--max-steps", "--particles", "--forward-steps"}) {
+    testing::ProcessResult c = RunSemloc({"sim", "--map", map, option, "0"});
+    EXPECT_EQ(c.exit_code, 2) << option;
+    EXPECT_EQ(c.err.rfind(std::string(option) + ":", 0), 0u) << c.err;
+  }
+  EXPECT_EQ(RunSemloc({"sim", "--map", map, "--forward-steps", "101"}).exit_code, 2);
+  for (const char* option : {"--particles", "--observations"})
+    EXPECT_EQ(RunSemloc({"sim", "scene", "--map", map, option, "0"}).exit_code, 2) << option;
   testing::ProcessResult r = RunSemloc({"sim", "calibrate", "--map", map, "--beliefs", "0"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--beliefs: must be a whole number >= 1 (got '0')"), std::string::npos)
