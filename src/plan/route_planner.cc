@@ -47,11 +47,25 @@ struct RoutePlanner::Search {
   bool blocked = false;               // the last executed forward move was
 };
 
+namespace {
+
+// A frame of the route search is weighed at 2 x samples poses only: the
+// model's per-cell sight cache (built per frame) would cost more than the
+// Map::Visible tests it saves, and its answers are the same.
+localize::MeasurementOptions FewPoses(localize::MeasurementOptions o) {
+  o.cache_sight = false;
+  return o;
+}
+
+}  // namespace
+
 RoutePlanner::RoutePlanner(const Planner& planner, const localize::MeasurementOptions& measurement,
                            RouteOptions options)
     : planner_(planner),
       options_(options),
-      model_(planner.predictor().map(), measurement),
+      model_(planner.predictor().map(), FewPoses(measurement)),
+      motion_(planner.predictor().map(), planner.options().actions.max_forward_steps,
+              planner.options().actions.along_corridor),
       log_cap_(std::log(options.max_ratio)) {
   if (options_.depth < kMinRouteDepth || options_.depth > kMaxRouteDepth)
     ThrowInput("route planner: depth must be " + std::to_string(kMinRouteDepth) + ".." +
@@ -117,11 +131,10 @@ std::vector<const Action*> RoutePlanner::NextActions(int depth, bool after_turn,
 
 void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int depth, double score,
                           bool after_turn) {
-  const map::Map& map = planner_.predictor().map();
   Poses a2(a.size()), b2(b.size());
   for (const Action* action : NextActions(depth, after_turn, search.blocked)) {
-    for (size_t i = 0; i < a.size(); ++i) a2[i] = ApplyAction(map, a[i], *action).pose;
-    for (size_t i = 0; i < b.size(); ++i) b2[i] = ApplyAction(map, b[i], *action).pose;
+    for (size_t i = 0; i < a.size(); ++i) a2[i] = motion_.Apply(a[i], *action).pose;
+    for (size_t i = 0; i < b.size(); ++i) b2[i] = motion_.Apply(b[i], *action).pose;
     // Expected log-odds the new frame adds toward whichever hypothesis is true.
     const double s =
         score + search.weight_a * Separation(a2, b2) + search.weight_b * Separation(b2, a2);

@@ -12,7 +12,7 @@
 // the weight and lies more than `min_separation` metres from the heaviest,
 // `samples` particles of each (systematic draw over the particles within 1 m
 // and 0.8 rad of the hypothesis' mean) are moved through every route of up
-// to `depth` actions (noise-free ApplyAction): the first action any
+// to `depth` actions (noise-free moves, ActionModel's equal to ApplyAction's): the first action any
 // configured one (forward only the longest, and not when the last forward
 // move was blocked), then the longest forward move, or after a forward move
 // a turn left, rear or right (any turn as a route's last action). After each
@@ -98,6 +98,7 @@ class RoutePlanner {
   const Planner& planner_;
   RouteOptions options_;
   localize::ContextualModel model_;
+  ActionModel motion_;  // ApplyAction's moves, the planner's fast path
   double log_cap_;
   const Action* longest_forward_ = nullptr;
   std::vector<const Action*> turns_, leg_turns_;

@@ -21,6 +21,13 @@
 //  - BM_RankLookahead: Rank with PlannerOptions::lookahead 2 (each action
 //    scored by the best sequence "action, then forward 1..K"): an option,
 //    timed separately from the one-step target;
+//  - BM_RankSplit / BM_RecommendSplit: a belief split between a corridor of
+//    paper_corridor.json and its point-symmetric twin (half the particles
+//    each): Rank alone, and the recommendation semloc plan, POST /plan and
+//    the sim's active policy make (Rank, then RoutePlanner's route search of
+//    depth 4, plan/route_planner.h); the summary gives the route search's
+//    cost as a ratio to Rank's. BM_RecommendSplit fails unless the split
+//    belief is routed;
 //  - BM_BruteForce: eq 19 the slow way on the same particles and the same
 //    predictions: for every action and every outcome, the posterior's
 //    histogram entropy over all particles (O(actions x outcomes x N log N)).
@@ -45,6 +52,7 @@
 #include "localize/pose_histogram.h"
 #include "map/map.h"
 #include "plan/planner.h"
+#include "plan/route_planner.h"
 
 namespace semloc::plan {
 namespace {
@@ -93,7 +101,7 @@ struct MapSetup {
 struct Setup {
   MapSetup paper{"data/maps/paper_corridor.json"};
   MapSetup mrclam{"data/maps/mrclam_semantic.json"};
-  std::vector<localize::Particle> global, modes, mrclam_global;
+  std::vector<localize::Particle> global, modes, mrclam_global, split;
 };
 
 Setup& Shared() {
@@ -115,6 +123,13 @@ Setup& Shared() {
       s->modes.push_back({{c.x + xy(rng), c.y + xy(rng), NormalizeAngle(c.theta + th(rng))}, 1.0});
     }
     s->mrclam_global = s->mrclam.Uniform(rng);
+    // West corridor by fire plug 1 facing north, and its point-symmetric
+    // twin (14 - x, 26.5 - y) facing south (docs/simulator.md "Session 11").
+    for (int i = 0; i < kParticles; ++i) {
+      const Pose2 c = i % 2 ? Pose2{13.0, 19.5, -std::numbers::pi / 2}
+                            : Pose2{1.0, 7.0, std::numbers::pi / 2};
+      s->split.push_back({{c.x + xy(rng), c.y + xy(rng), NormalizeAngle(c.theta + th(rng))}, 1.0});
+    }
     return s;
   }();
   return *setup;
@@ -230,6 +245,27 @@ void BM_RankNoisy(benchmark::State& state) { RunRank(state, Variant::kNoisy); }
 void BM_RankCold(benchmark::State& state) { RunRank(state, Variant::kCold); }
 void BM_RankCorridor(benchmark::State& state) { RunRank(state, Variant::kCorridor); }
 
+void RunSplit(benchmark::State& state, bool recommend) {
+  Setup& s = Shared();
+  const Planner& planner = *s.paper.planner;
+  RoutePlanner routes(planner, {});
+  for (auto _ : state) {
+    std::vector<ActionScore> ranked = planner.Rank(s.split);
+    if (recommend) {
+      Recommendation r = Recommend(ranked, &routes, s.split, false);
+      if (!r.route) {
+        state.SkipWithError("the split belief was not routed");
+        return;
+      }
+      benchmark::DoNotOptimize(r.action.data());
+    }
+    benchmark::DoNotOptimize(ranked.data());
+  }
+  state.SetLabel("split");
+}
+void BM_RankSplit(benchmark::State& state) { RunSplit(state, false); }
+void BM_RecommendSplit(benchmark::State& state) { RunSplit(state, true); }
+
 void BM_BruteForce(benchmark::State& state) {
   Setup& s = Shared();
   const int which = static_cast<int>(state.range(0));
@@ -248,6 +284,8 @@ BENCHMARK(BM_RankLookahead)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankNoisy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankCold)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RankCorridor)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RankSplit)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendSplit)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BruteForce)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Keeps the CPU time per iteration of every run for the summary.
@@ -308,6 +346,14 @@ int main(int argc, char** argv) {
                   brute->second / rank->second);
     std::printf("\n");
   }
+  auto split = reporter.ms_.find("BM_RankSplit");
+  auto recommend = reporter.ms_.find("BM_RecommendSplit");
+  if (split != reporter.ms_.end() && recommend != reporter.ms_.end())
+    std::printf(
+        "  split  Rank %.3f ms; Rank + route search (the recommendation) %.3f ms = %.2f x Rank "
+        "= %.3f x target\n",
+        split->second, recommend->second, recommend->second / split->second,
+        recommend->second / semloc::plan::kTargetMs);
   benchmark::Shutdown();
   return 0;
 }
