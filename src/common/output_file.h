@@ -1,14 +1,24 @@
 // OutputFile: an output file that is written in full or not at all. The
-// writes go to a temporary file beside the target ("<path>.tmp"); Commit()
-// checks the stream and renames the temporary onto the target. An
-// OutputFile destroyed without Commit() — the run threw half way — removes
-// its temporary, so a failed run leaves no partial file that looks
-// complete (and a file already at the target is left as it was).
+// writes go to a temporary file beside the target, "<path>.tmp.<suffix>"
+// with a suffix no other writer holds (created with O_EXCL, so two runs
+// writing the same path at once do not share a temporary); Commit() checks
+// the stream and renames the temporary onto the target, so of two such runs
+// the later Commit() wins and neither sees the other's bytes. An OutputFile
+// destroyed without Commit() — the run threw half way — removes its
+// temporary, so a failed run leaves no partial file that looks complete
+// (and a file already at the target is left as it was). Nothing is at the
+// target before Commit().
+//
+// The temporary is created with mode 0666 less the umask (and the
+// directory's default ACL), as an ordinary new file, not mkstemp's 0600;
+// the committed file has those permissions (a file replaced at the target
+// does not keep its own).
 //
 // The constructor creates the temporary at once, so a path that cannot be
 // written fails before the work: Error(kInput) "<path>: cannot create the
-// output file". A failed write or rename is Error(kRuntime)
-// "<path>: write failed" / "<path>: cannot write: <reason>".
+// output file: <reason>" (a missing directory, one not writable). A failed
+// write or rename is Error(kRuntime) "<path>: write failed" /
+// "<path>: cannot write: <reason>".
 #pragma once
 
 #include <fstream>

@@ -1,11 +1,15 @@
 #include "common/output_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
@@ -29,6 +33,15 @@ class OutputFileTest : public ::testing::Test {
     s << in.rdbuf();
     return s.str();
   }
+  // The names in the directory, sorted: what a run left behind (a
+  // temporary would show as "<name>.tmp.<suffix>").
+  std::vector<std::string> Entries() const {
+    std::vector<std::string> names;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
   fs::path dir_;
 };
 
@@ -41,7 +54,7 @@ TEST_F(OutputFileTest, CommitMovesTheTextOntoThePath) {
     file.Commit();
   }
   EXPECT_EQ(Read(path), "a,b\n1,2\n");
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.csv"});
   WriteOutputFile(path, "replaced\n");
   EXPECT_EQ(Read(path), "replaced\n");
 }
@@ -58,8 +71,7 @@ TEST_F(OutputFileTest, AFailedRunLeavesNoPartialFileAndTheOldOneAsItWas) {
   } catch (const Error&) {
   }
   EXPECT_FALSE(fs::exists(fresh));
-  EXPECT_FALSE(fs::exists(fresh + ".tmp"));
-  EXPECT_FALSE(fs::exists(old + ".tmp"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"old.csv"});  // no temporary left
   EXPECT_EQ(Read(old), "previous run\n");
 }
 
@@ -70,7 +82,66 @@ TEST_F(OutputFileTest, AnUnwritablePathIsAnInputErrorBeforeAnyWork) {
     FAIL() << "opened " << path;
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kInput);
-    EXPECT_EQ(std::string(e.what()), path + ": cannot create the output file");
+    EXPECT_EQ(std::string(e.what()),
+              path + ": cannot create the output file: No such file or directory");
+  }
+}
+
+TEST_F(OutputFileTest, ADirectoryNotWritableIsAnInputErrorNamingThePath) {
+  if (geteuid() == 0) GTEST_SKIP() << "root writes into any directory";
+  const fs::path locked = dir_ / "locked";
+  fs::create_directories(locked);
+  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+  const std::string path = (locked / "out.csv").string();
+  try {
+    OutputFile file(path);
+    FAIL() << "opened " << path;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_EQ(std::string(e.what()), path + ": cannot create the output file: Permission denied");
+  }
+  fs::permissions(locked, fs::perms::owner_all);
+}
+
+// Two writers of one path at once (two runs given the same --out) each have
+// their own temporary: neither truncates nor renames away the other's, and
+// the later Commit() wins. With one fixed "<path>.tmp" the second writer
+// truncated the first's file and its own Commit() found nothing to rename.
+TEST_F(OutputFileTest, TwoWritersOfOnePathDoNotShareATemporary) {
+  const std::string path = (dir_ / "out.csv").string();
+  {
+    OutputFile a(path), b(path);
+    a.stream() << "written by a\n";
+    b.stream() << "written by b\n";
+    EXPECT_EQ(Entries().size(), 2u);  // two temporaries, nothing at the path
+    EXPECT_FALSE(fs::exists(path));
+    a.Commit();
+    EXPECT_EQ(Read(path), "written by a\n");
+    b.Commit();
+  }
+  EXPECT_EQ(Read(path), "written by b\n");
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.csv"});
+  {
+    OutputFile c(path), d(path);
+    c.stream() << "c";
+    d.stream() << "d, which fails";
+    c.Commit();
+  }  // d is dropped: its temporary goes, c's file stays
+  EXPECT_EQ(Read(path), "c");
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.csv"});
+}
+
+// The committed file has the permissions of an ordinary new file (0666 less
+// the umask), not the 0600 of a mkstemp temporary.
+TEST_F(OutputFileTest, TheFileHasTheUmasksPermissions) {
+  const std::string path = (dir_ / "out.csv").string();
+  for (mode_t mask : {mode_t{022}, mode_t{077}, mode_t{002}}) {
+    mode_t previous = umask(mask);
+    WriteOutputFile(path, "x\n");
+    umask(previous);
+    struct stat st {};
+    ASSERT_EQ(stat(path.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask) << "umask " << std::oct << mask;
   }
 }
 
