@@ -3,10 +3,10 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdlib>
-#include <cstring>
 #include <vector>
 
 #include "common/error.h"
+#include "common/output_file.h"
 #include "common/text.h"
 
 namespace semloc::rules {
@@ -144,14 +144,7 @@ void WriteFactsFile(const std::string& path, const kb::Relation& relation,
   std::string out;
   out.reserve(relation.size() * (relation.arity() * 8 + 1));
   FormatFacts(relation, symbols, out, delimiter);
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
-    ThrowRuntime("cannot write '" + path + "': " + std::strerror(errno));
-  }
-  size_t written = std::fwrite(out.data(), 1, out.size(), f);
-  bool ok = written == out.size();
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) ThrowRuntime("cannot write '" + path + "': " + std::strerror(errno));
+  WriteOutputFile(path, out);
 }
 
 }  // namespace semloc::rules

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "support/process.h"
 
@@ -59,6 +61,42 @@ TEST_F(RulesCliTest, RunawayProgramExitsWithCodeThree) {
   EXPECT_NE(r.err.find("--max-iterations"), std::string::npos) << r.err;
   auto t = RunSemloc({"rules", "run", dir_ + "/n.dl", "-D", dir_, "--max-tuples", "500"});
   EXPECT_EQ(t.exit_code, 3) << t.err;
+}
+
+// -D files go through OutputFile: a write that fails half way (here the
+// file size limit, as a full disk would) leaves the previous run's file as
+// it was and no temporary; it used to leave the file truncated at the limit.
+TEST_F(RulesCliTest, AFailedWriteLeavesThePreviousOutputFile) {
+  WriteFile(dir_ + "/n.dl", ".decl n(x: number)\n.output n\nn(0).\nn(x + 1) :- n(x), x < 20000.\n");
+  WriteFile(dir_ + "/out/n.csv", "previous run\n");
+  // 8 blocks (4 or 8 KiB, by the shell) of the 110 KiB; SIGXFSZ ignored, so
+  // the write fails with EFBIG instead of killing the process.
+  auto r = semloc::testing::RunProcess(
+      "/bin/sh", {"-c", "ulimit -f 8 && trap '' XFSZ && exec \"$0\" \"$@\"", SEMLOC_BINARY, "rules",
+                  "run", dir_ + "/n.dl", "-D", dir_ + "/out"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(dir_ + "/out/n.csv: write failed"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadAll(dir_ + "/out/n.csv"), "previous run\n");
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/out"))
+    left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"n.csv"});
+  // Without the limit the same run replaces it in full.
+  auto ok = RunSemloc({"rules", "run", dir_ + "/n.dl", "-D", dir_ + "/out"});
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ReadAll(dir_ + "/out/n.csv").substr(0, 6), "0\n1\n2\n");
+}
+
+// A filename= in a directory that does not exist is bad input naming the file.
+TEST_F(RulesCliTest, AnOutputFileThatCannotBeCreatedNamesIt) {
+  const std::string target = dir_ + "/no/such/dir/p.csv";
+  WriteFile(dir_ + "/p.dl", ".decl p(x: number)\n.output p(filename=\"" + target + "\")\np(1).\n");
+  auto r = RunSemloc({"rules", "run", dir_ + "/p.dl", "-D", dir_ + "/out"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(target + ": cannot create the output file: No such file or directory"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(target));
 }
 
 TEST_F(RulesCliTest, CheckReportsDiagnosticsAndExitCode) {
