@@ -89,7 +89,6 @@ void Serve(const ServeArgs& a) {
   o.query_readers = a.query_readers;
   o.query_timeout = a.query_timeout;
   o.max_tuples = a.max_tuples;
-  if (a.particles < 1) ThrowInput("--particles must be at least 1");
   if (a.model != "contextual" && a.model != "metric")
     ThrowInput("unknown --model '" + a.model + "': use contextual or metric");
   o.localizer.model = a.model;
@@ -177,6 +176,7 @@ void RegisterServeCommands(CLI::App& app) {
       ->add_option("--keep-alive-timeout", args->keep_alive_timeout,
                    "Seconds an idle keep-alive connection stays open (longer than the gaps\n"
                    "between a client's requests, or its next request may meet a closed socket)")
+      ->check(CLI::Range(1, 3600))
       ->capture_default_str();
   serve
       ->add_option("--query-readers", args->query_readers,
@@ -190,6 +190,7 @@ void RegisterServeCommands(CLI::App& app) {
       ->check(AtLeastOne())
       ->capture_default_str();
   serve->add_option("--particles", args->particles, "Particles of the localizer")
+      ->check(AtLeastOne())
       ->capture_default_str();
   serve->add_option("--model", args->model, "Measurement model: contextual or metric")
       ->capture_default_str();

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "rules/knowledge_base.h"
@@ -75,6 +76,34 @@ TEST_F(ServeCliTest, HelpAndBadOptions) {
                             SourcePath("data/maps/mrclam.json"), "--listen", "127.0.0.1:0"});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("none.sqlite"), std::string::npos) << missing.err;
+}
+
+// Every numeric option is checked as the command line is read (exit 2
+// naming the option), before the map or the KB is opened: --keep-alive-timeout
+// and --particles used to be checked only after the map was loaded, so a
+// missing map hid them.
+TEST_F(ServeCliTest, BadNumbersAreRefusedBeforeAnyFileIsRead) {
+  const std::vector<std::pair<std::string, std::string>> bad = {{"--keep-alive-timeout", "0"},
+                                                                {"--keep-alive-timeout", "-5"},
+                                                                {"--keep-alive-timeout", "3601"},
+                                                                {"--keep-alive-timeout", "1.5"},
+                                                                {"--particles", "0"},
+                                                                {"--particles", "-1"},
+                                                                {"--threads", "0"},
+                                                                {"--max-body", "0"},
+                                                                {"--query-readers", "0"},
+                                                                {"--query-timeout", "0"},
+                                                                {"--query-timeout", "nan"},
+                                                                {"--max-tuples", "0"},
+                                                                {"--seed", "-1"}};
+  for (const auto& [option, value] : bad) {
+    auto r = RunSemloc({"serve", "--kb", dir_ + "/none.sqlite", "--map", dir_ + "/none.json",
+                        "--listen", "127.0.0.1:0", option, value});
+    EXPECT_EQ(r.exit_code, 2) << option << " " << value << ": " << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << option << " " << value << ": " << r.err;
+    EXPECT_EQ(r.err.find("none.json"), std::string::npos)
+        << option << " " << value << ": " << r.err;
+  }
 }
 
 TEST_F(ServeCliTest, SigtermFinishesInFlightAndKeepsCommittedWrites) {
