@@ -24,8 +24,18 @@ std::string Tiny() { return SourcePath("data/logs/mrclam_tiny"); }
 std::vector<std::string> TinyArgs(const std::string& out) {
   // Frames at measurements only: these cases check the format (the
   // odometry-only frames have their own unit test in src/log).
-  return {"import", "mrclam", "--dataset", Tiny(), "--robot", "1", "--map", Tiny() + "/map.json",
-          "--out", out, "--max-odometry-step", "0"};
+  return {"import",
+          "mrclam",
+          "--dataset",
+          Tiny(),
+          "--robot",
+          "1",
+          "--map",
+          Tiny() + "/map.json",
+          "--out",
+          out,
+          "--max-odometry-step",
+          "0"};
 }
 
 TEST(ImportMrclam, WritesAValidLogAndASummary) {
@@ -45,7 +55,7 @@ TEST(ImportMrclam, WritesAValidLogAndASummary) {
   EXPECT_EQ(frames[1].detections[0].label, "unknown_barcode_99");
   EXPECT_EQ(frames[2].detections[0].extra["landmark"], "L7");
   EXPECT_NEAR(frames[1].odom.dx, 0.06, 1e-12);
-  EXPECT_FALSE(fs::exists(out + ".tmp"));
+  EXPECT_TRUE(semloc::testing::LeftoverTemporaries(fs::path(out).parent_path().string()).empty());
 }
 
 TEST(ImportMrclam, StdoutAndExcerpt) {

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/output_file.h"
 #include "common/text.h"
 #include "kb/database.h"
 #include "rules/analysis.h"
@@ -146,9 +147,7 @@ void RegisterTestCommand(CLI::App* rules) {
     }
     std::cout.flush();
     if (!args->junit.empty()) {
-      std::ofstream out(args->junit, std::ios::binary);
-      out << rules::authoring::FormatReportJunit(report);
-      if (!out) ThrowRuntime("cannot write the JUnit report '" + args->junit + "'");
+      WriteOutputFile(args->junit, rules::authoring::FormatReportJunit(report));
     }
     if (report.cases.empty()) ThrowInput("no case matches --run '" + args->run + "'");
     if (report.failed > 0) {

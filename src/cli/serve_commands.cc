@@ -167,10 +167,10 @@ void RegisterServeCommands(CLI::App& app) {
   serve->add_flag("--allow-unauthenticated", args->allow_unauthenticated,
                   "Accept state-changing requests without a token (trusted networks only)");
   serve->add_option("--max-body", args->max_body, "Largest request body in bytes (else 413)")
-      ->check(AtLeastOne())
+      ->check(AtLeast(service::kMinMaxBodyBytes))
       ->capture_default_str();
   serve->add_option("--threads", args->threads, "HTTP worker threads")
-      ->check(AtLeastOne())
+      ->check(AtLeast(service::kMinThreads))
       ->capture_default_str();
   serve
       ->add_option("--keep-alive-timeout", args->keep_alive_timeout,

@@ -26,7 +26,7 @@ std::string CheckFinite(const std::string& text, double min, bool strict, double
   return {};
 }
 
-// The check shared by AtLeastOne and AtLeastZero: `text` is a whole number
+// The check of AtLeast: `text` is a whole number
 // (decimal digits only: no sign, no point) >= min. CLI11 then converts it to
 // the option's integer type and reports values beyond that type; its own
 // conversion (strtoull) would take "-1" for an unsigned option as
@@ -65,13 +65,14 @@ CLI::Validator FinitePositive() {
       "FLOAT > 0");
 }
 
-CLI::Validator AtLeastOne() {
-  return CLI::Validator([](std::string& text) { return CheckWhole(text, 1); }, "INT >= 1");
+CLI::Validator AtLeast(unsigned long long min) {
+  return CLI::Validator([min](std::string& text) { return CheckWhole(text, min); },
+                        "INT >= " + std::to_string(min));
 }
 
-CLI::Validator AtLeastZero() {
-  return CLI::Validator([](std::string& text) { return CheckWhole(text, 0); }, "INT >= 0");
-}
+CLI::Validator AtLeastOne() { return AtLeast(1); }
+
+CLI::Validator AtLeastZero() { return AtLeast(0); }
 
 CLI::Validator FinitePositiveAtMost(double max) {
   const std::string requirement = "a finite number in (0, " + CellText(max) + "]";

@@ -26,6 +26,8 @@ CLI::Validator FinitePositiveAtMost(double max);
 // A whole number >= 1 (counts, depths, limits): CLI::PositiveNumber's message
 // spells out its range up to DBL_MAX in 300 digits.
 CLI::Validator AtLeastOne();
+// A whole number >= min.
+CLI::Validator AtLeast(unsigned long long min);
 // A whole number >= 0 (seeds): "-1" is refused, not taken as 2^64 - 1.
 CLI::Validator AtLeastZero();
 

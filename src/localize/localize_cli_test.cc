@@ -15,6 +15,7 @@
 namespace semloc::localize {
 namespace {
 
+using semloc::testing::LeftoverTemporaries;
 using semloc::testing::MakeTempDir;
 using semloc::testing::RunSemloc;
 using semloc::testing::SourcePath;
@@ -235,8 +236,9 @@ TEST(LocalizeCliTest, ARefusedRecordLeavesNoPartialOutput) {
                       "--belief-out", dir + "/late_belief.json"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("late.jsonl:7: odometry increment"), std::string::npos) << r.err;
-  for (const char* name : {"late.csv", "late.csv.tmp", "late.json", "late_belief.json"})
+  for (const char* name : {"late.csv", "late.json", "late_belief.json"})
     EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
+  EXPECT_TRUE(LeftoverTemporaries(dir).empty());
   r = RunSemloc({"localize", "--map", map, "--log", dir + "/late.jsonl", "--particles", "200",
                  "--out", dir + "/late.json", "--trajectory", dir + "/old.csv"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -259,7 +261,7 @@ TEST(LocalizeCliTest, ARefusedRecordLeavesNoPartialOutput) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string csv = ReadFile(dir + "/good.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7) << csv;  // header + 6 frames
-  EXPECT_FALSE(std::filesystem::exists(dir + "/good.csv.tmp"));
+  EXPECT_TRUE(LeftoverTemporaries(dir).empty());
 }
 
 TEST(LocalizeCliTest, UnknownLabelsAreCountedNotFatal) {

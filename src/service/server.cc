@@ -165,8 +165,10 @@ struct Server::Impl {
 };
 
 Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
-  if (options.max_body_bytes < 16) ThrowInput("--max-body must be at least 16 bytes");
-  if (options.threads < 2) ThrowInput("--threads must be at least 2");
+  if (options.max_body_bytes < kMinMaxBodyBytes)
+    ThrowInput("--max-body must be at least " + std::to_string(kMinMaxBodyBytes) + " bytes");
+  if (options.threads < kMinThreads)
+    ThrowInput("--threads must be at least " + std::to_string(kMinThreads));
   if (options.keep_alive_timeout < 1 || options.keep_alive_timeout > 3600)
     ThrowInput("--keep-alive-timeout must be 1..3600 seconds");
   if (options.json_depth < 2) ThrowInput("the JSON depth limit must be at least 2");

@@ -31,6 +31,12 @@
 
 namespace semloc::service {
 
+// The smallest body limit and worker count the server accepts (a body limit
+// below 16 bytes refuses every JSON body; one worker would be held by the
+// first keep-alive connection).
+inline constexpr size_t kMinMaxBodyBytes = 16;
+inline constexpr int kMinThreads = 2;
+
 struct ServerOptions {
   std::string kb_path;     // "" : no KB (its endpoints answer 503)
   std::string map_path;    // "" : no localizer (its endpoints answer 503)
@@ -40,8 +46,8 @@ struct ServerOptions {
   int port = 8080;  // 0: any free port (see Bind())
   std::optional<std::string> token;
   bool allow_unauthenticated = false;
-  size_t max_body_bytes = 1 << 20;
-  int threads = 32;  // HTTP worker threads (keep-alive connections hold one each)
+  size_t max_body_bytes = 1 << 20;  // >= kMinMaxBodyBytes
+  int threads = 32;  // HTTP worker threads (keep-alive connections hold one each), >= kMinThreads
   // Seconds an idle keep-alive connection stays open. A client that reuses
   // a connection after about this long races the server's close (its
   // request meets a closed socket), so it should be longer than the gaps

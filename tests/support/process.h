@@ -31,4 +31,8 @@ std::string SourcePath(const std::string& relative);
 // Writes `text` to `path`, creating parent directories.
 void WriteFile(const std::string& path, const std::string& text);
 
+// Names of the files in `dir` that an interrupted or failed OutputFile would
+// leave ("<name>.tmp.<suffix>", common/output_file.h); empty when none.
+std::vector<std::string> LeftoverTemporaries(const std::string& dir);
+
 }  // namespace semloc::testing

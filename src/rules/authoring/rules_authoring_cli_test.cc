@@ -2,6 +2,8 @@
 // the exit codes (0 ok, 1 failures / findings, 2 malformed input).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "support/process.h"
 
 namespace semloc {
@@ -32,6 +34,14 @@ TEST(RulesTestCliTest, ReportsFailuresWithProofTreesAndExitsOne) {
             std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.substr(r.out.size() - 19), "1 passed, 1 failed\n") << r.out;
+  // The report is written through OutputFile (common/output_file.h): whole,
+  // and a report that cannot be written is an error naming it.
+  EXPECT_TRUE(std::filesystem::exists(dir + "/junit.xml"));
+  EXPECT_TRUE(testing::LeftoverTemporaries(dir).empty());
+  testing::ProcessResult nowhere =
+      RunSemloc({"rules", "test", dir, "--junit", dir + "/missing/junit.xml"});
+  EXPECT_EQ(nowhere.exit_code, 2) << nowhere.err;
+  EXPECT_NE(nowhere.err.find(dir + "/missing/junit.xml"), std::string::npos) << nowhere.err;
 
   testing::ProcessResult ok = RunSemloc({"rules", "test", dir, "--run", "^ok$", "--format", "json",
                                          "--coverage", "--threshold", "100"});
