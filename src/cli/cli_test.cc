@@ -88,7 +88,8 @@ TEST(Cli, NegativeSeedsAreRefusedByEveryCommand) {
 }
 
 // Thread counts and sizes are whole numbers >= 1 (cli/validators.h
-// AtLeastOne): -1 threads used to mean "every core" or a pool of 2^64 - 1.
+// AtLeastOne; serve's --threads >= 2, --max-body >= 16): -1 threads used to mean "every core" or a
+// pool of 2^64 - 1.
 TEST(Cli, CountsBelowOneAreRefusedByName) {
   const std::string map = semloc::testing::SourcePath("data/maps/paper_corridor.json");
   const std::vector<std::vector<std::string>> commands = {
@@ -105,8 +106,13 @@ TEST(Cli, CountsBelowOneAreRefusedByName) {
       args.push_back(bad);
       auto r = RunSemloc(args);
       EXPECT_EQ(r.exit_code, 2) << args[0] << " " << option << " " << bad;
-      EXPECT_NE(r.err.find(option + ": must be a whole number >= 1 (got '" + bad + "')"),
-                std::string::npos)
+      // serve's worker pool and body limit have the server's own minimums.
+      const std::string least = args[0] == "serve" && option == "--threads"    ? "2"
+                                : args[0] == "serve" && option == "--max-body" ? "16"
+                                                                               : "1";
+      EXPECT_NE(
+          r.err.find(option + ": must be a whole number >= " + least + " (got '" + bad + "')"),
+          std::string::npos)
           << r.err;
       args.pop_back();
     }
