@@ -23,11 +23,11 @@ namespace {
 std::string CreateTemporary(const std::string& path) {
   static constexpr char kLetters[] =
       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
-  thread_local std::mt19937_64 random = [] {
-    std::random_device device;
-    std::seed_seq seed{device(), device(), static_cast<unsigned>(getpid())};
-    return std::mt19937_64(seed);
-  }();
+  // A generator of this call's own (no state shared between calls or
+  // threads); the names need not be reproducible, only unlikely to meet.
+  std::random_device device;
+  std::seed_seq seed{device(), device(), static_cast<unsigned>(getpid())};
+  std::mt19937_64 random(seed);
   std::uniform_int_distribution<size_t> letter(0, sizeof kLetters - 2);
   int error = EEXIST;
   for (int attempt = 0; attempt < 100 && error == EEXIST; ++attempt) {
