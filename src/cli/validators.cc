@@ -118,7 +118,7 @@ void AddRouteOptions(CLI::App* cmd, bool* no_routes, plan::RouteOptions* routes,
                   prefix +
                       "the most one predicted frame may change a route's odds between the two "
                       "hypotheses (a likelihood ratio)")
-      ->check(FiniteRange(1.01, 1e6))
+      ->check(FiniteRange(plan::kMinRouteMaxRatio, plan::kMaxRouteMaxRatio))
       ->capture_default_str();
 }
 

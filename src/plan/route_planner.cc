@@ -38,17 +38,6 @@ std::vector<Pose2> SampleHypothesis(std::span<const localize::Particle> particle
   return out;
 }
 
-}  // namespace
-
-struct RoutePlanner::Search {
-  std::vector<const Action*> path, best_path;
-  double best = 0;
-  double weight_a = 0, weight_b = 0;  // shares of the two hypotheses, summing to 1
-  bool blocked = false;               // the last executed forward move was
-};
-
-namespace {
-
 // A frame of the route search is weighed at 2 x samples poses only: the
 // model's per-cell sight cache (built per frame) would cost more than the
 // Map::Visible tests it saves, and its answers are the same.
@@ -58,6 +47,13 @@ localize::MeasurementOptions FewPoses(localize::MeasurementOptions o) {
 }
 
 }  // namespace
+
+struct RoutePlanner::Search {
+  std::vector<const Action*> path, best_path;
+  double best = 0;
+  double weight_a = 0, weight_b = 0;  // shares of the two hypotheses, summing to 1
+  bool blocked = false;               // the last executed forward move was
+};
 
 RoutePlanner::RoutePlanner(const Planner& planner, const localize::MeasurementOptions& measurement,
                            RouteOptions options)

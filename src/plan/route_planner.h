@@ -11,23 +11,23 @@
 // What: when the second heaviest hypothesis holds at least `min_weight` of
 // the weight and lies more than `min_separation` metres from the heaviest,
 // `samples` particles of each (systematic draw over the particles within 1 m
-// and 0.8 rad of the hypothesis' mean) are moved through every route of up
-// to `depth` actions (noise-free moves, ActionModel's equal to ApplyAction's): the first action any
-// configured one (forward only the longest, and not when the last forward
-// move was blocked), then the longest forward move, or after a forward move
-// a turn left, rear or right (any turn as a route's last action). After each
-// action, each sample predicts its view through the store
+// and 0.8 rad of the hypothesis' mean) are moved through every route of up to
+// `depth` actions (noise-free moves; ActionModel's, equal to ApplyAction's):
+// the first action any configured one (forward only the longest, and not when
+// the last forward move was blocked), then the longest forward move, or after
+// a forward move a turn left, rear or right (any turn as a route's last
+// action). After each action, each sample predicts its view through the store
 // (ObservationPredictor) and Planner::ObservationFrame makes the frame the
 // camera would report; the filter's own likelihood (eq 13,
 // localize::ContextualModel) of that frame at both hypotheses' samples gives
 // the log-likelihood ratio the frame would add to the odds of the true
 // hypothesis, each clamped to +-log(max_ratio) (the frame is noise-free; the
 // camera misses, mislabels and adds clutter, so one frame is not allowed to
-// promise more than that factor). A route's score is the expected ratio
-// (over which hypothesis is true, by their weights) summed over its frames,
-// per action; Choose returns the first action of the best route with a
-// positive score, and the caller plans again after it (receding horizon).
-// Costs of eq 20 are left out: every action counts one.
+// promise more than that factor). A route's score is the expected ratio (over
+// which hypothesis is true, by their weights) summed over its frames, per
+// action; Choose returns the first action of the best route with a positive
+// score, and the caller plans again after it (receding horizon). Costs of eq
+// 20 are left out: every action counts one.
 //
 // Owns a ContextualModel (per-frame state): one RoutePlanner per thread.
 // Keeps a reference to the planner, which must outlive it.
@@ -48,6 +48,9 @@ namespace semloc::plan {
 
 // Bounds of RouteOptions::depth (the search visits up to ~8^depth routes).
 inline constexpr int kMinRouteDepth = 1, kMaxRouteDepth = 8;
+// Bounds of RouteOptions::max_ratio that the command line and the service
+// accept (the planner itself needs only > 1 and finite).
+inline constexpr double kMinRouteMaxRatio = 1.01, kMaxRouteMaxRatio = 1e6;
 
 struct RouteOptions {
   int depth = 4;                // actions per route, >= 1

@@ -691,7 +691,8 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   plan::RouteOptions ro;
   ro.depth = static_cast<int>(
       r.Integer("route_depth", ro.depth, plan::kMinRouteDepth, plan::kMaxRouteDepth));
-  ro.max_ratio = r.Number("route_max_ratio", ro.max_ratio, 1.01, 1e6);
+  ro.max_ratio =
+      r.Number("route_max_ratio", ro.max_ratio, plan::kMinRouteMaxRatio, plan::kMaxRouteMaxRatio);
   const bool blocked = r.Boolean("blocked", false);
   r.Finish();
   RequireLocalizer();
