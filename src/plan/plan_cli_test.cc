@@ -206,12 +206,16 @@ TEST(PlanCliTest, RecommendsARoutesFirstActionForASplitBelief) {
   ASSERT_EQ(take.size(), 1u);
   EXPECT_EQ(take[0]["action"].get<std::string>().rfind("turn_", 0), 0u) << take[0].dump();
 
-  for (const char* bad : {"0", "9"})
-    EXPECT_EQ(
-        RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", "--route-depth", bad})
-            .exit_code,
-        2)
-        << bad;
+  const std::vector<std::pair<std::string, std::string>> bad = {{"--route-depth", "0"},
+                                                                {"--route-depth", "9"},
+                                                                {"--route-max-ratio", "1"},
+                                                                {"--route-max-ratio", "nan"},
+                                                                {"--route-max-ratio", "2e6"}};
+  for (const auto& [option, value] : bad) {
+    auto b = RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", option, value});
+    EXPECT_EQ(b.exit_code, 2) << option << " " << value;
+    EXPECT_EQ(b.err.rfind(option + ":", 0), 0u) << b.err;
+  }
 }
 
 // The table's sensor line says where p_detect came from and whether an
