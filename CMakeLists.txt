@@ -24,6 +24,15 @@ pkg_check_modules(SERD REQUIRED IMPORTED_TARGET serd-0)
 
 enable_testing()
 include(GoogleTest)
+# Every test makes its scratch files under build/<preset>/test-tmp (TMPDIR),
+# which the fixture below empties at the start of each ctest run: a failed
+# test's files stay there for inspection until the next run, and runs do not
+# pile up in /tmp. semloc_test() and semloc_add_test() give tests both.
+set(SEMLOC_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test-tmp)
+add_test(NAME semloc_test_tmpdir
+         COMMAND ${CMAKE_COMMAND} -DDIR=${SEMLOC_TEST_TMPDIR}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/fresh_directory.cmake)
+set_tests_properties(semloc_test_tmpdir PROPERTIES FIXTURES_SETUP semloc_test_tmpdir)
 include(cmake/semloc.cmake)
 
 # Path of the repository, so that tests and the demo find bundled data.

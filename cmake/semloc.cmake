@@ -21,5 +21,17 @@ function(semloc_test name)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "SEMLOC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    PROPERTIES ENVIRONMENT "TMPDIR=${SEMLOC_TEST_TMPDIR}"
+               FIXTURES_REQUIRED semloc_test_tmpdir)
+endfunction()
+
+# semloc_add_test(NAME <name> COMMAND ... [WORKING_DIRECTORY ...]): add_test()
+# with the scratch directory that semloc_test() gives GoogleTest cases (TMPDIR
+# under the build tree, emptied by the semloc_test_tmpdir fixture).
+function(semloc_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "" ${ARGN})
+  add_test(NAME ${ARG_NAME} ${ARG_UNPARSED_ARGUMENTS})
+  set_tests_properties(${ARG_NAME} PROPERTIES
+    ENVIRONMENT "TMPDIR=${SEMLOC_TEST_TMPDIR}"
+    FIXTURES_REQUIRED semloc_test_tmpdir)
 endfunction()

@@ -31,7 +31,7 @@ target_compile_definitions(semloc_imageio_test PRIVATE
 # The point of the module: `semloc` and the libraries it loads at start do not
 # include libopencv_imgcodecs (the script also checks that the module does, so
 # the check can tell the two apart).
-add_test(NAME ImageIoSemlocStartsWithoutCodecs
+semloc_add_test(NAME ImageIoSemlocStartsWithoutCodecs
   COMMAND ${CMAKE_COMMAND} -DSEMLOC=$<TARGET_FILE:semloc>
           -DMODULE=$<TARGET_FILE:semloc_imageio_module>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_imgcodecs.cmake)

@@ -12,6 +12,6 @@ semloc_test(semloc_map_ontology_test
   DEPS semloc_map semloc_ontology semloc_rules)
 # The committed maps are what tools/maps/make_maps.py writes, and valid
 # against schema/map.schema.json.
-add_test(NAME maps_reproducible_and_valid
+semloc_add_test(NAME maps_reproducible_and_valid
   COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/maps/check_maps.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

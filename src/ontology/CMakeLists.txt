@@ -8,7 +8,7 @@ semloc_test(semloc_ontology_test
   DEPS semloc_ontology)
 # The ontology rule program must pass the rule checker (unknown relations,
 # types, stratification) as a user would run it.
-add_test(NAME ontology_rules_check
+semloc_add_test(NAME ontology_rules_check
   COMMAND $<TARGET_FILE:semloc> rules check ${PROJECT_SOURCE_DIR}/rules/ontology.dl
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(ontology_rules_check PROPERTIES

@@ -10,13 +10,13 @@ set(_runner ${CMAKE_CURRENT_SOURCE_DIR}/run_conformance.sh)
 foreach(_case IN LISTS _rules_cases)
   if(IS_DIRECTORY ${_case} AND EXISTS ${_case}/prog.dl)
     get_filename_component(_name ${_case} NAME)
-    add_test(NAME rules_conformance.${_name}
+    semloc_add_test(NAME rules_conformance.${_name}
              COMMAND bash ${_runner} $<TARGET_FILE:semloc> ${_case})
     set_tests_properties(rules_conformance.${_name} PROPERTIES
                          TIMEOUT 90 LABELS "rules;conformance")
     if(NOT EXISTS ${_case}/expected_error.txt
        OR (NOT EXISTS ${_case}/facts AND NOT EXISTS ${_case}/args))
-      add_test(NAME rules_check.${_name}
+      semloc_add_test(NAME rules_check.${_name}
                COMMAND bash ${_runner} --check $<TARGET_FILE:semloc> ${_case})
       set_tests_properties(rules_check.${_name} PROPERTIES
                            TIMEOUT 90 LABELS "rules;conformance")

@@ -13,7 +13,7 @@ semloc_test(semloc_rules_authoring_test
   DEPS semloc_rules_authoring semloc_test_support)
 # The shipped rule sets' regression tests, with full rule coverage
 # (rules/tests/*.test, rules/README.md).
-add_test(NAME rules_authoring.shipped_rule_tests
+semloc_add_test(NAME rules_authoring.shipped_rule_tests
          COMMAND $<TARGET_FILE:semloc> rules test rules/ --coverage --threshold 100
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(rules_authoring.shipped_rule_tests PROPERTIES TIMEOUT 120 LABELS "rules")
@@ -22,7 +22,7 @@ set_tests_properties(rules_authoring.shipped_rule_tests PROPERTIES TIMEOUT 120 L
 # here, not in the next author's change).
 file(GLOB _shipped_rule_programs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/rules/*.dl)
 list(SORT _shipped_rule_programs)
-add_test(NAME rules_authoring.shipped_rules_formatted
+semloc_add_test(NAME rules_authoring.shipped_rules_formatted
          COMMAND $<TARGET_FILE:semloc> rules fmt --check ${_shipped_rule_programs}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(rules_authoring.shipped_rules_formatted PROPERTIES TIMEOUT 60 LABELS "rules")

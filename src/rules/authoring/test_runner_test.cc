@@ -95,7 +95,13 @@ TEST_F(TestRunnerTest, CoverageCountsTheCasesThatMadeEachRuleFire) {
   EXPECT_EQ(r.rules[3].cases, 0);  // unused_rule
   EXPECT_DOUBLE_EQ(r.CoveragePercent(), 75.0);
   std::string text = FormatReportText(r, true);
-  EXPECT_NE(text.find("rules never fired:\n  " + dir_ + "/path.dl:9:1"), std::string::npos) << text;
+  // The rule's file is shown relative to the working folder when inside it.
+  const std::string heading = "rules never fired:\n  ";
+  const size_t at = text.find(heading);
+  ASSERT_NE(at, std::string::npos) << text;
+  const size_t from = at + heading.size();
+  const std::string line = text.substr(from, text.find('\n', from) - from);
+  EXPECT_NE(line.find("/path.dl:9:1  unused_rule(A)"), std::string::npos) << text;
   EXPECT_NE(text.find("coverage: 3 of 4 rules fired (75.0%)"), std::string::npos) << text;
   nlohmann::json j = FormatReportJson(r, true);
   EXPECT_DOUBLE_EQ(j["coverage"]["percent"].get<double>(), 75.0);
