@@ -1,7 +1,6 @@
 // semloc rules run | check | explain: the rule engine on the command line,
 // Soufflé-compatible for `run` (rules/runner.h); semloc rules test | fmt |
 // lint: the authoring tools for rule writers (rules/authoring/, rules/README.md).
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -187,9 +186,8 @@ void RegisterFmtCommand(CLI::App* rules) {
         std::cout << rules::authoring::UnifiedDiff(text, formatted, file);
         continue;
       }
-      std::ofstream out(file, std::ios::binary | std::ios::trunc);
-      out << formatted;
-      if (!out) ThrowRuntime("cannot write '" + file + "'");
+      // Whole or not at all, keeping the file's permissions (common/output_file.h).
+      WriteOutputFile(file, formatted);
       std::cerr << "formatted " << file << "\n";
     }
     if (args->check && unformatted > 0) {

@@ -9,10 +9,11 @@
 // (and a file already at the target is left as it was). Nothing is at the
 // target before Commit().
 //
-// The temporary is created with mode 0666 less the umask (and the
-// directory's default ACL), as an ordinary new file, not mkstemp's 0600;
-// the committed file has those permissions (a file replaced at the target
-// does not keep its own).
+// A new file gets mode 0666 less the umask (and the directory's default
+// ACL), as an ordinary new file, not mkstemp's 0600. A regular file replaced
+// at the target keeps its permission bits, and a symbolic link at the target
+// is written through (the file it names is replaced, the link stays), as an
+// editor saving in place would: `semloc rules fmt` rewrites rule files so.
 //
 // The constructor creates the temporary at once, so a path that cannot be
 // written fails before the work: Error(kInput) "<path>: cannot create the
@@ -40,7 +41,9 @@ class OutputFile {
   void Commit();
 
  private:
-  std::string path_, temporary_;
+  std::string path_;       // as given, for messages
+  std::string target_;     // what Commit() replaces: path_ with a symlink resolved
+  std::string temporary_;  // "<target_>.tmp.<suffix>", beside target_
   std::ofstream out_;
   bool committed_ = false;
 };

@@ -71,10 +71,17 @@ TEST(RulesFmtCliTest, CheckShowsTheDiffAndRewritingFixesIt) {
   EXPECT_EQ(check.exit_code, 1);
   EXPECT_NE(check.out.find("\n-p( \"a\" ).\n"), std::string::npos) << check.out;
   EXPECT_NE(check.out.find("\n+p(\"a\").\n"), std::string::npos) << check.out;
+  namespace fs = std::filesystem;
+  fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
   EXPECT_EQ(RunSemloc({"rules", "fmt", file}).exit_code, 0);
   testing::ProcessResult again = RunSemloc({"rules", "fmt", "--check", file});
   EXPECT_EQ(again.exit_code, 0) << again.out;
   EXPECT_EQ(again.out, "");
+  // Rewritten in place as an editor would: the file keeps its permissions,
+  // and no temporary is left beside it.
+  EXPECT_EQ(fs::status(file).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  EXPECT_TRUE(testing::LeftoverTemporaries(dir).empty());
 }
 
 TEST(RulesLintCliTest, WarningsExitOne) {
