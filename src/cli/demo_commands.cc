@@ -21,6 +21,7 @@
 #include "localize/runner.h"
 #include "log/detection_log.h"
 #include "map/map.h"
+#include "plan/route_planner.h"
 #include "render/belief_picture.h"
 #include "rules/query.h"
 #include "sim/paper_scene.h"
@@ -159,7 +160,9 @@ void ShowActivePlanning(const DemoArgs& a) {
     t.rows.push_back({s.action.name, s.expected_entropy, s.information_gain, s.action.cost,
                       s.utility, static_cast<int64_t>(s.outcomes)});
   PrintTable(t, OutputFormat::kTable, std::cout);
-  std::cout << "Chosen: " << r.chosen_action << "; the robot then sees " << join(r.second_view)
+  std::cout << "Chosen: " << r.chosen_action << " (" << plan::WhyRecommended(r.recommended, true)
+            << ")"
+            << "; the robot then sees " << join(r.second_view)
             << ".\nBelief (fig 6): " << r.modes_after << " mode(s), entropy " << r.entropy_after
             << " nats, estimate " << r.error_after << " m from the truth.\n"
             << "belief pictures: " << r.before_png << ", " << r.after_png << "\n";

@@ -102,11 +102,8 @@ void RunPlan(PlanArgs a) {
               << (a.options.actions.along_corridor ? "along the corridor" : "straight")
               << " (--forward-mode), 7 turns\n";
     std::cout << "recommended: " << recommended.action << " ("
-              << (recommended.route ? "the first action of the route for a split belief: " +
-                                          plan::DescribeRoute(*recommended.route)
-                  : a.no_routes ? std::string("eq 20's best; --no-routes")
-                                : std::string("eq 20's best; the belief is not split between two "
-                                              "distant hypotheses"))
+              << (a.no_routes ? std::string("eq 20's best; --no-routes")
+                              : plan::WhyRecommended(recommended, true))
               << ")\n";
   }
   PrintTable(t, a.format, std::cout);

@@ -212,4 +212,11 @@ Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* rout
   return r;
 }
 
+std::string WhyRecommended(const Recommendation& recommended, bool routes_considered) {
+  if (recommended.route)
+    return "the first action of the route for a split belief: " + DescribeRoute(*recommended.route);
+  return routes_considered ? "eq 20's best; the belief is not split between two distant hypotheses"
+                           : "eq 20's best";
+}
+
 }  // namespace semloc::plan

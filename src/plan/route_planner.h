@@ -124,5 +124,9 @@ struct Recommendation {
 };
 Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* routes,
                          std::span<const localize::Particle> particles, bool blocked);
+// Why `recommended` was chosen, for people: the route (DescribeRoute), or
+// eq 20's best and why no route was needed (`routes_considered`: Recommend
+// was given a RoutePlanner).
+std::string WhyRecommended(const Recommendation& recommended, bool routes_considered);
 
 }  // namespace semloc::plan

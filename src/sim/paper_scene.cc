@@ -123,6 +123,10 @@ nlohmann::json PaperSceneResult::ToJson() const {
           {"modes_before", modes_before},
           {"modes_before_detail", ModesJson(before)},
           {"chosen_action", chosen_action},
+          {"recommended_action", recommended.action},
+          {"recommended_by", recommended.route ? "route" : "eq20"},
+          {"recommended_route",
+           recommended.route ? nlohmann::json(plan::RouteText(*recommended.route)) : nullptr},
           {"ranking", ranked},
           {"second_view", second_view},
           {"modes_after", modes_after},
@@ -225,7 +229,13 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   plan::Planner planner(predictor, PlannerFor(o.planner, o.measurement, fo.odometry));
   r.ranking = planner.Rank(pf.particles());
   if (r.ranking.empty()) ThrowRuntime("scene: the planner ranked no action");
-  const plan::ActionScore& best = r.ranking.front();
+  // The robot does what the active policy of the closed-loop trials would:
+  // eq 20's best unless the belief is split between two distant hypotheses.
+  plan::RoutePlanner routes(planner, o.measurement);
+  r.recommended = plan::Recommend(r.ranking, &routes, pf.particles(), false);
+  const plan::ActionScore& best = *std::find_if(
+      r.ranking.begin(), r.ranking.end(),
+      [&](const plan::ActionScore& s) { return s.action.name == r.recommended.action; });
   r.chosen_action = best.action.name;
   r.expected_entropy = best.expected_entropy;
   r.information_gain = best.information_gain;

@@ -9,7 +9,9 @@
 //     frames standing still: the belief has one mode per landmark of that
 //     class that looks the same (fig 5).
 //  2. The planner ranks the actions on that belief (eqs 15-20); the robot
-//     executes the best one and observes again `observations` times: when
+//     executes the active policy's recommendation (eq 20's best unless the
+//     belief is split between two distant hypotheses, plan::Recommend) and
+//     observes again `observations` times: when
 //     the action brings a distinctive landmark (the fire plug) into view, the
 //     belief collapses to one mode (fig 6).
 //
@@ -33,6 +35,7 @@
 #include "localize/particle_filter.h"
 #include "map/map.h"
 #include "plan/planner.h"
+#include "plan/route_planner.h"
 
 namespace semloc::sim {
 
@@ -77,7 +80,12 @@ struct PaperSceneResult {
   int modes_before = 0;
   std::vector<SceneMode> before;
   std::vector<plan::ActionScore> ranking;  // the planner's scores, best first
-  std::string chosen_action;
+  // What the active policy of `semloc sim` (and `semloc plan`) recommends on
+  // the fig 5 belief, and the robot executes: eq 20's best, or the first
+  // action of a route when the belief is split between two distant
+  // hypotheses (plan/route_planner.h).
+  plan::Recommendation recommended;
+  std::string chosen_action;             // recommended.action
   std::vector<std::string> second_view;  // landmark ids seen after the action
   int modes_after = 0;
   std::vector<SceneMode> after;

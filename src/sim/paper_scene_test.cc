@@ -43,7 +43,14 @@ TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) 
     EXPECT_LT(nearest, m.camera.max_range) << mode.mean.x << ", " << mode.mean.y;
   }
   // The planner's choice reveals another landmark and the belief collapses.
+  // The robot acts as the closed-loop active policy would: the
+  // recommendation, here eq 20's best (ten look-alike modes are no split
+  // between two hypotheses).
   EXPECT_FALSE(r.chosen_action.empty());
+  EXPECT_EQ(r.chosen_action, r.recommended.action);
+  EXPECT_FALSE(r.recommended.route.has_value());
+  EXPECT_EQ(r.chosen_action, r.ranking.front().action.name);
+  EXPECT_EQ(r.ToJson()["recommended_by"], "eq20");
   EXPECT_GT(r.information_gain, 0);
   EXPECT_EQ(r.modes_after, 1);
   EXPECT_LT(r.entropy_after, r.entropy_before);
