@@ -136,6 +136,7 @@ TEST_F(OutputFileTest, TwoWritersOfOnePathDoNotShareATemporary) {
 TEST_F(OutputFileTest, TheFileHasTheUmasksPermissions) {
   const std::string path = (dir_ / "out.csv").string();
   for (mode_t mask : {mode_t{022}, mode_t{077}, mode_t{002}}) {
+    fs::remove(path);  // a new file each time (a replaced one keeps its mode)
     mode_t previous = umask(mask);
     WriteOutputFile(path, "x\n");
     umask(previous);
@@ -143,6 +144,35 @@ TEST_F(OutputFileTest, TheFileHasTheUmasksPermissions) {
     ASSERT_EQ(stat(path.c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask) << "umask " << std::oct << mask;
   }
+}
+
+TEST_F(OutputFileTest, AReplacedFileKeepsItsPermissions) {
+  const std::string path = (dir_ / "tool.sh").string();
+  WriteOutputFile(path, "echo old\n");
+  ASSERT_EQ(chmod(path.c_str(), 0750), 0);
+  WriteOutputFile(path, "echo new\n");
+  struct stat st {};
+  ASSERT_EQ(stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0750u);
+  EXPECT_EQ(Read(path), "echo new\n");
+}
+
+TEST_F(OutputFileTest, ASymbolicLinkIsWrittenThrough) {
+  fs::create_directories(dir_ / "real");
+  const fs::path real = dir_ / "real" / "rules.dl";
+  WriteOutputFile(real.string(), "old\n");
+  const fs::path link = dir_ / "rules.dl";
+  fs::create_symlink(fs::path("real") / "rules.dl", link);
+  WriteOutputFile(link.string(), "new\n");
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(Read(real), "new\n");
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"real", "rules.dl"}));
+  // A dangling link is replaced by the file.
+  const fs::path dangling = dir_ / "gone.dl";
+  fs::create_symlink(dir_ / "missing" / "gone.dl", dangling);
+  WriteOutputFile(dangling.string(), "x\n");
+  EXPECT_FALSE(fs::is_symlink(dangling));
+  EXPECT_EQ(Read(dangling), "x\n");
 }
 
 }  // namespace
