@@ -56,6 +56,8 @@ void RunImportMrclam(const MrclamArgs& args) {
               << " (" << (s.last_t - s.first_t) << " s)\n"
               << std::defaultfloat;
   }
+  for (const std::string& w : s.warnings)
+    std::cerr << "semloc import mrclam: warning: " << w << "\n";
 }
 
 }  // namespace

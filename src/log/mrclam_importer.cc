@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -66,6 +68,37 @@ struct BarcodeMeaning {
   std::string label;
   std::string landmark_id;
 };
+
+// The warnings of MrclamSummary::warnings for map landmarks away from the
+// dataset's: the first three in full, then a count.
+std::vector<std::string> LandmarkMismatches(const map::Map& map, const std::map<int, Vec2>& dataset,
+                                            const std::string& landmarks_path) {
+  std::vector<std::string> lines;
+  int count = 0;
+  for (const auto& [subject, where] : dataset) {
+    const std::string id = "L" + std::to_string(subject);
+    const std::optional<int> i = map.FindLandmark(id);
+    if (!i) continue;  // MrclamLandmarkClasses has refused the map
+    const map::Landmark& l = map.landmarks[*i];
+    const double d = std::hypot(l.x - where.x, l.y - where.y);
+    if (!(d <= kLandmarkMismatchM) && ++count <= 3) {
+      std::ostringstream line;
+      line << std::setprecision(3) << "map landmark " << id << " is at (" << l.x << ", " << l.y
+           << "), " << d << " m from where " << landmarks_path << " puts subject " << subject
+           << " (" << where.x << ", " << where.y << ")";
+      lines.push_back(line.str());
+    }
+  }
+  if (count > 0) {
+    std::ostringstream off;
+    off << kLandmarkMismatchM;
+    lines.push_back(std::to_string(count) + " of " + std::to_string(dataset.size()) +
+                    " landmarks are more than " + off.str() +
+                    " m off: the map may be of another MRCLAM run (`python3 "
+                    "tools/maps/make_maps.py --mrclam DATASET --out DIR` makes maps of this one)");
+  }
+  return lines;
+}
 
 }  // namespace
 
@@ -210,6 +243,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
 
   // Landmark subjects come from the data, not from dataset 6's numbering.
   std::set<int> landmark_subjects;
+  std::map<int, Vec2> landmark_positions;
   for (const MrclamRow& row :
        ReadMrclamTable(landmarks_path, {"subject", "x [m]", "y [m]", "sd x", "sd y"}, false)) {
     int s = IntegerColumn(row, 0, landmarks_path, "subject");
@@ -217,6 +251,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       ThrowInput(landmarks_path + ":" + std::to_string(row.line) + ": subject " +
                  std::to_string(s) + " listed twice");
     }
+    landmark_positions[s] = {row.values[1], row.values[2]};
   }
   std::map<int, std::string> classes = MrclamLandmarkClasses(
       map, std::vector<int>(landmark_subjects.begin(), landmark_subjects.end()));
@@ -259,6 +294,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       measurement_path, {"time [s]", "barcode", "range [m]", "bearing [rad]"}, true);
 
   MrclamSummary s;
+  s.warnings = LandmarkMismatches(map, landmark_positions, landmarks_path);
   std::vector<Frame> frames;
   // A frame at time t: odometry since the previous frame, truth at t.
   auto make_frame = [&](double t) {

@@ -112,7 +112,17 @@ struct MrclamSummary {
   int unknown_barcode_detections = 0;
   int frames_with_truth = 0;
   double first_t = 0, last_t = 0;  // of the frames written (0 when none)
+  // Problems that do not stop the import, one line each: map landmarks that
+  // lie more than kLandmarkMismatchM from where the dataset's
+  // Landmark_Groundtruth.dat puts them (a map of another MRCLAM run).
+  std::vector<std::string> warnings;
 };
+
+// How far (metres) a map landmark "L<S>" may lie from the dataset's subject S
+// before the import warns. The dataset's own landmark standard deviations
+// are below a millimetre, and a map made from the dataset by
+// tools/maps/make_maps.py copies them exactly.
+inline constexpr double kLandmarkMismatchM = 0.1;
 
 // Label of each landmark subject: the class of map landmark "L<subject>".
 // Throws Error(kInput) naming the map when one is missing.

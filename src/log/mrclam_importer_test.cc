@@ -255,6 +255,27 @@ TEST(MrclamImporter, MissingLandmarkInMapIsAnError) {
   }
 }
 
+TEST(MrclamImporter, WarnsWhenTheMapsLandmarksAreNotTheDatasets) {
+  MrclamSummary same;
+  ImportMrclam(TinyOptions(), TinyMap(), &same);
+  EXPECT_TRUE(same.warnings.empty());
+  // A map of another run: L7 0.5 m away from where the dataset puts it.
+  map::Map other = TinyMap();
+  other.landmarks[1].x += 0.5;
+  MrclamSummary s;
+  auto frames = ImportMrclam(TinyOptions(), other, &s);
+  EXPECT_FALSE(frames.empty());  // a warning, not an error
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find("map landmark L7 is at (-1, 0.5), 0.5 m from where"),
+            std::string::npos)
+      << s.warnings[0];
+  EXPECT_NE(s.warnings[0].find("Landmark_Groundtruth.dat puts subject 7 (-1.5, 0.5)"),
+            std::string::npos)
+      << s.warnings[0];
+  EXPECT_NE(s.warnings[1].find("1 of 2 landmarks are more than 0.1 m off"), std::string::npos)
+      << s.warnings[1];
+}
+
 TEST(MrclamImporter, MissingFilesAndRobotsAreErrors) {
   EXPECT_NE(
       ImportError("robot3", "", "", 3).find("robot 3 is not in this dataset (robots present: 1)"),
