@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -34,6 +35,29 @@ TEST(SimCliTest, TrialsPrintTheIssuesFields) {
   EXPECT_EQ(j["policy"], "forward");
   EXPECT_GE(j["success_rate"].get<double>(), 0.0);
   EXPECT_LE(j["p90_steps"].get<double>(), 5.0);
+}
+
+// A building that nothing was tuned on (data/maps/office_t.json, a T-shaped
+// office floor): over the same 40 trials the active policy succeeds more
+// often than the passive ones and needs fewer steps.
+TEST(SimCliTest, TheActivePolicyBeatsThePassiveOnesOnAnotherBuilding) {
+  testing::ProcessResult r =
+      RunSemloc({"sim", "--map", SourcePath("data/maps/office_t.json"), "--policy", "all",
+                 "--trials", "40", "--max-steps", "30", "--seed", "1", "--threads", "2", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  std::map<std::string, nlohmann::json> by_policy;
+  for (const nlohmann::json& p : j) by_policy[p["policy"]] = p;
+  ASSERT_EQ(by_policy.size(), 3u) << r.out;
+  const nlohmann::json& active = by_policy["active"];
+  for (const char* passive : {"forward", "random"}) {
+    EXPECT_GT(active["success_rate"].get<double>(),
+              by_policy[passive]["success_rate"].get<double>())
+        << passive;
+    EXPECT_LT(active["median_steps"].get<double>(),
+              by_policy[passive]["median_steps"].get<double>())
+        << passive;
+  }
 }
 
 TEST(SimCliTest, RecordedLogReplaysWithLocalize) {

@@ -18,7 +18,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-MAPS = ["paper_corridor.json", "mrclam.json", "mrclam_semantic.json"]
+MAPS = ["paper_corridor.json", "office_t.json", "mrclam.json", "mrclam_semantic.json"]
 
 
 def main():

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Generates the three shipped maps in data/maps/ (see data/maps/README.md).
+"""Generates the shipped maps in data/maps/ (see data/maps/README.md).
 
     python3 tools/maps/make_maps.py [--mrclam DIR] [--out data/maps]
 
-paper_corridor.json is built from the layout below; mrclam.json and
-mrclam_semantic.json read Landmark_Groundtruth.dat and the robots' ground
-truth from the MRCLAM dataset directory (default ../shared/data/mrclam/
+paper_corridor.json and office_t.json are built from the layouts below;
+mrclam.json and mrclam_semantic.json read Landmark_Groundtruth.dat and the
+robots' ground truth from the MRCLAM dataset directory (default ../shared/data/mrclam/
 MRCLAM_Dataset6 relative to the repository root). The output is
 deterministic: running the script again gives byte-identical files.
 """
@@ -41,6 +41,29 @@ def pinhole(fov, width, height):
 W, H = 14.0, 26.5
 CW = 2.0  # corridor width
 CROSS_LO, CROSS_HI = 12.25, 14.25  # the middle cross corridor, y range
+
+
+def add_landmark(landmarks, cls, x, y, z, facing, w, h):
+    """Appends a landmark with the next id of its class (da1, da2, ..., fp1, ...)."""
+    n = sum(1 for l in landmarks if l["class"] == cls) + 1
+    prefix = {"doorplate_a": "da", "doorplate_b": "db", "fire_plug": "fp",
+              "bulletin_board": "bb", "panel_board": "pb"}[cls]
+    landmarks.append({"id": "%s%d" % (prefix, n), "class": cls, "x": r(x), "y": r(y),
+                      "z": z, "facing": r(facing), "width": w, "height": h})
+
+
+def webcam():
+    """A consumer webcam on a ~1.1 m mast of a Pioneer 3-AT. The simulator is
+    the only camera that sees the building maps: p_detect is its default, and
+    false_positive_rate is what `semloc calibrate` measures on its filtered
+    logs (docs/calibration.md; 0.0477 over 9,003 frames of paper_corridor,
+    random policy, seeds 11-13)."""
+    fov = math.radians(60)
+    intrinsics, vfov = pinhole(fov, 640, 480)
+    return {"fov": r(fov), "max_range": 8.0, "min_range": 0.3, "mount_height": 1.1,
+            "vertical_fov": vfov, "intrinsics": intrinsics,
+            "image_size": {"width": 640, "height": 480}, "p_detect_near": 0.95, "p_detect_far": 0.6,
+            "false_positive_rate": 0.048}
 
 
 def paper_corridor():
@@ -89,11 +112,7 @@ def paper_corridor():
     landmarks = []
 
     def add(cls, x, y, z, facing, w, h):
-        n = sum(1 for l in landmarks if l["class"] == cls) + 1
-        prefix = {"doorplate_a": "da", "doorplate_b": "db", "fire_plug": "fp",
-                  "bulletin_board": "bb", "panel_board": "pb"}[cls]
-        landmarks.append({"id": "%s%d" % (prefix, n), "class": cls, "x": r(x), "y": r(y),
-                          "z": z, "facing": r(facing), "width": w, "height": h})
+        add_landmark(landmarks, cls, x, y, z, facing, w, h)
 
     # Type A doorplates: each one 0.5 m along the corridor from a node, on the
     # room wall 1 m away, so that from that node facing it every one of them
@@ -128,8 +147,6 @@ def paper_corridor():
     add("panel_board", 10.5, CROSS_LO, 1.4, pi / 2, 0.5, 0.7)
     add("panel_board", W, 3.5, 1.4, pi, 0.5, 0.7)
 
-    fov = math.radians(60)
-    intrinsics, vfov = pinhole(fov, 640, 480)
     return {
         "$schema": SCHEMA,
         "name": "paper_corridor",
@@ -139,15 +156,66 @@ def paper_corridor():
                        "(fig 5) and a fire plug tells the first apart after a left turn (fig 6).",
         "bounds": {"min": [0, 0], "max": [W, H]},
         "step_length": 1.0,
-        # A consumer webcam on a ~1.1 m mast of a Pioneer 3-AT. The simulator is
-        # the only camera that sees this map: p_detect is its default, and
-        # false_positive_rate is what `semloc calibrate` measures on its
-        # filtered logs (docs/calibration.md; 0.0477 over 9,003 frames, random
-        # policy, seeds 11-13).
-        "camera": {"fov": r(fov), "max_range": 8.0, "min_range": 0.3, "mount_height": 1.1,
-                   "vertical_fov": vfov, "intrinsics": intrinsics,
-                   "image_size": {"width": 640, "height": 480}, "p_detect_near": 0.95, "p_detect_far": 0.6,
-                   "false_positive_rate": 0.048},
+        "camera": webcam(),
+        "symbols": default_symbols(),
+        "landmarks": landmarks,
+        "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
+        "nodes": nodes,
+        "edges": edges,
+    }
+
+
+# --------------------------------------------------------------------------
+# A second building, not the paper's and never tuned on: a T-shaped office
+# floor, a 30 m main corridor with an 18 m branch from its middle.
+# --------------------------------------------------------------------------
+OFFICE_L, OFFICE_BRANCH = 30.0, 18.0  # main corridor length, branch length
+OFFICE_BX = 14.5  # the branch's west wall (its centre line meets a main-corridor node)
+
+
+def office_t():
+    bx0, bx1, top = OFFICE_BX, OFFICE_BX + CW, CW + OFFICE_BRANCH
+    walls = [
+        [[0, 0], [OFFICE_L, 0]], [[OFFICE_L, 0], [OFFICE_L, CW]], [[OFFICE_L, CW], [bx1, CW]],
+        [[bx1, CW], [bx1, top]], [[bx1, top], [bx0, top]], [[bx0, top], [bx0, CW]],
+        [[bx0, CW], [0, CW]], [[0, CW], [0, 0]],
+    ]
+    nodes, edges = [], []
+    main = []
+    for i in range(int(OFFICE_L)):
+        nodes.append({"id": "m%d" % (i + 1), "x": r(i + 0.5), "y": r(CW / 2)})
+        main.append(nodes[-1]["id"])
+    branch_x = (bx0 + bx1) / 2
+    junction = main[int(branch_x)]  # the main corridor's node at x = branch_x
+    assert nodes[int(branch_x)]["x"] == branch_x
+    branch = [junction]
+    for j in range(1, int(OFFICE_BRANCH) + 1):
+        nodes.append({"id": "b%d" % j, "x": r(branch_x), "y": r(CW / 2 + j)})
+        branch.append(nodes[-1]["id"])
+    for ids in (main, branch):
+        for a, b in zip(ids, ids[1:]):
+            edges.append({"from": a, "to": b, "width": CW})
+    pi = math.pi
+    landmarks = []
+    # Type A doorplates on both corridors' walls, alike from their nodes.
+    for x in (3.0, 8.0, 21.0, 26.0):
+        add_landmark(landmarks, "doorplate_a", x, CW, 1.5, -pi / 2, 0.3, 0.15)
+    for y in (6.0, 13.0):
+        add_landmark(landmarks, "doorplate_a", bx0, y, 1.5, 0.0, 0.3, 0.15)
+    add_landmark(landmarks, "doorplate_b", 5.5, 0.0, 1.5, pi / 2, 0.3, 0.15)
+    add_landmark(landmarks, "doorplate_b", 24.0, 0.0, 1.5, pi / 2, 0.3, 0.15)
+    add_landmark(landmarks, "fire_plug", 11.0, 0.0, 0.8, pi / 2, 0.6, 0.8)
+    add_landmark(landmarks, "bulletin_board", bx1, 10.0, 1.6, pi, 1.2, 0.9)
+    add_landmark(landmarks, "panel_board", bx0, 16.0, 1.4, 0.0, 0.5, 0.7)
+    return {
+        "$schema": SCHEMA,
+        "name": "office_t",
+        "description": "A T-shaped office floor (not the paper's; for checking that nothing is "
+                       "tuned to paper_corridor): a 30 m x 2 m main corridor and an 18 m branch "
+                       "from its middle; 11 landmarks, six Type A doorplates that look alike.",
+        "bounds": {"min": [0, 0], "max": [OFFICE_L, top]},
+        "step_length": 1.0,
+        "camera": webcam(),
         "symbols": default_symbols(),
         "landmarks": landmarks,
         "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
@@ -321,6 +389,7 @@ def main():
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     dump(paper_corridor(), os.path.join(args.out, "paper_corridor.json"))
+    dump(office_t(), os.path.join(args.out, "office_t.json"))
 
     if not os.path.isdir(args.mrclam):
         print("make_maps: %s not found; MRCLAM maps not written" % args.mrclam, file=sys.stderr)
