@@ -66,6 +66,24 @@ def webcam():
             "false_positive_rate": 0.048}
 
 
+def building(name, description, size, landmarks, walls, nodes, edges):
+    """A building map seen by the webcam, with the paper's symbols, bounds from
+    (0, 0) to `size` and 1 m steps."""
+    return {
+        "$schema": SCHEMA,
+        "name": name,
+        "description": description,
+        "bounds": {"min": [0, 0], "max": size},
+        "step_length": 1.0,
+        "camera": webcam(),
+        "symbols": default_symbols(),
+        "landmarks": landmarks,
+        "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
+        "nodes": nodes,
+        "edges": edges,
+    }
+
+
 def paper_corridor():
     walls = [
         # building shell
@@ -147,22 +165,13 @@ def paper_corridor():
     add("panel_board", 10.5, CROSS_LO, 1.4, pi / 2, 0.5, 0.7)
     add("panel_board", W, 3.5, 1.4, pi, 0.5, 0.7)
 
-    return {
-        "$schema": SCHEMA,
-        "name": "paper_corridor",
-        "description": "The experiment floor of the paper (14 m x 26.5 m, fig 4): a ring of 2 m "
-                       "corridors around two blocks of rooms and a middle cross corridor; 16 "
-                       "landmarks; the six Type A doorplates look alike from their nodes "
-                       "(fig 5) and a fire plug tells the first apart after a left turn (fig 6).",
-        "bounds": {"min": [0, 0], "max": [W, H]},
-        "step_length": 1.0,
-        "camera": webcam(),
-        "symbols": default_symbols(),
-        "landmarks": landmarks,
-        "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
-        "nodes": nodes,
-        "edges": edges,
-    }
+    return building(
+        "paper_corridor",
+        "The experiment floor of the paper (14 m x 26.5 m, fig 4): a ring of 2 m "
+        "corridors around two blocks of rooms and a middle cross corridor; 16 "
+        "landmarks; the six Type A doorplates look alike from their nodes "
+        "(fig 5) and a fire plug tells the first apart after a left turn (fig 6).",
+        [W, H], landmarks, walls, nodes, edges)
 
 
 # --------------------------------------------------------------------------
@@ -207,21 +216,12 @@ def office_t():
     add_landmark(landmarks, "fire_plug", 11.0, 0.0, 0.8, pi / 2, 0.6, 0.8)
     add_landmark(landmarks, "bulletin_board", bx1, 10.0, 1.6, pi, 1.2, 0.9)
     add_landmark(landmarks, "panel_board", bx0, 16.0, 1.4, 0.0, 0.5, 0.7)
-    return {
-        "$schema": SCHEMA,
-        "name": "office_t",
-        "description": "A T-shaped office floor (not the paper's; for checking that nothing is "
-                       "tuned to paper_corridor): a 30 m x 2 m main corridor and an 18 m branch "
-                       "from its middle; 11 landmarks, six Type A doorplates that look alike.",
-        "bounds": {"min": [0, 0], "max": [OFFICE_L, top]},
-        "step_length": 1.0,
-        "camera": webcam(),
-        "symbols": default_symbols(),
-        "landmarks": landmarks,
-        "walls": [[[r(a) for a in p] for p in seg] for seg in walls],
-        "nodes": nodes,
-        "edges": edges,
-    }
+    return building(
+        "office_t",
+        "A T-shaped office floor (not the paper's; for checking that nothing is "
+        "tuned to paper_corridor): a 30 m x 2 m main corridor and an 18 m branch "
+        "from its middle; 11 landmarks, six Type A doorplates that look alike.",
+        [OFFICE_L, top], landmarks, walls, nodes, edges)
 
 
 def default_symbols():
