@@ -17,6 +17,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
 #include "localize/measurement_model.h"
@@ -39,7 +40,8 @@ struct PlanArgs {
   bool filter_posterior = false;  // --filter-posterior (plan/planner.h "Filter posterior")
   bool no_routes = false;         // --no-routes: recommend eq 20's best always
   plan::RouteOptions routes;
-  bool blocked = false;  // --blocked: the robot's last forward move was
+  bool blocked = false;             // --blocked: the robot's last forward move was
+  std::vector<std::string> viewed;  // --viewed: turns whose view this spot has had
   OutputFormat format = OutputFormat::kTable;
 };
 
@@ -60,12 +62,22 @@ void RunPlan(PlanArgs a) {
   std::cerr << cm->warnings();
   plan::ObservationPredictor predictor(*cm);
   plan::Planner planner(predictor, a.options);
+  plan::ViewedSectors viewed = 0;
+  for (const std::string& turn : a.viewed) {
+    const std::optional<int> sector = plan::TurnSector(planner.actions(), turn);
+    if (!sector) {
+      const std::vector<std::string> turns = plan::TurnNames(planner.actions());
+      ThrowInput("--viewed: no turn '" + turn + "'" + DidYouMean(turn, turns) + " (the turns are " +
+                 JoinStrings(turns, ", ") + ")");
+    }
+    viewed |= 1u << *sector;
+  }
   const auto start = std::chrono::steady_clock::now();
   std::vector<plan::ActionScore> ranked = planner.Rank(belief.particles);
   std::optional<plan::RoutePlanner> routes;
   if (!a.no_routes) routes.emplace(planner, localize::MeasurementOptions{}, a.routes);
   const plan::Recommendation recommended =
-      plan::Recommend(ranked, routes ? &*routes : nullptr, belief.particles, a.blocked);
+      plan::Recommend(ranked, routes ? &*routes : nullptr, belief.particles, a.blocked, viewed);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
@@ -174,7 +186,13 @@ void RegisterPlanCommands(CLI::App& app) {
                 "with the measurement model's terms), not the sensor model's Bayes update");
   AddRouteOptions(cmd, &args->no_routes, &args->routes, "");
   cmd->add_flag("--blocked", args->blocked,
-                "the robot's last forward move was blocked (a route then starts with a turn)");
+                "the robot's last forward move was blocked: the recommendation is no forward\n"
+                "move (a route starts with a turn)");
+  cmd->add_option("--viewed", args->viewed,
+                  "turns whose view the robot has already taken from where it stands (since it\n"
+                  "last moved), e.g. --viewed turn_left,turn_rear: the recommendation, as the\n"
+                  "sim's active policy, turns to none of them unless every action is left out")
+      ->delimiter(',');
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] { RunPlan(*args); });
 }

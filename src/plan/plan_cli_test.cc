@@ -206,6 +206,57 @@ TEST(PlanCliTest, RecommendsARoutesFirstActionForASplitBelief) {
   ASSERT_EQ(take.size(), 1u);
   EXPECT_EQ(take[0]["action"].get<std::string>().rfind("turn_", 0), 0u) << take[0].dump();
 
+  // Eq 20's choice under the sim's rules: no forward move when blocked, no
+  // turn to a view already taken (--viewed), whatever the ranking says.
+  auto eq20 = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {
+        "plan", "--map", map, "--belief", dir + "/split.json", "--format", "json", "--no-routes"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto p = RunSemloc(args);
+    EXPECT_EQ(p.exit_code, 0) << p.err;
+    nlohmann::json rows = nlohmann::json::parse(p.out);
+    std::vector<nlohmann::json> chosen = recommended_rows(rows);
+    EXPECT_EQ(chosen.size(), 1u) << p.out;
+    return std::make_pair(rows,
+                          chosen.empty() ? std::string() : chosen[0]["action"].get<std::string>());
+  };
+  const auto [rows, best] = eq20({});
+  ASSERT_EQ(rows.size(), 10u);
+  EXPECT_EQ(best, rows[0]["action"].get<std::string>());
+  // The first row of the ranking that is neither a forward move (when
+  // blocked) nor one of `viewed`.
+  auto first_allowed = [&](const std::vector<std::string>& viewed, bool blocked) {
+    for (const nlohmann::json& row : rows) {
+      const std::string name = row["action"].get<std::string>();
+      if (blocked && name.rfind("forward_", 0) == 0) continue;
+      if (std::find(viewed.begin(), viewed.end(), name) != viewed.end()) continue;
+      return name;
+    }
+    return std::string();
+  };
+  // Leave out the three best turns: a forward move is left first, and a
+  // blocked robot takes the next turn instead.
+  std::vector<std::string> top_turns;
+  for (const nlohmann::json& row : rows) {
+    const std::string name = row["action"].get<std::string>();
+    if (name.rfind("turn_", 0) == 0 && top_turns.size() < 3) top_turns.push_back(name);
+  }
+  ASSERT_EQ(top_turns.size(), 3u);
+  const std::string viewed = top_turns[0] + "," + top_turns[1] + "," + top_turns[2];
+  const std::string unblocked = eq20({"--viewed", viewed}).second;
+  EXPECT_EQ(unblocked, first_allowed(top_turns, false));
+  EXPECT_EQ(unblocked.rfind("forward_", 0), 0u) << unblocked;
+  const std::string blocked = eq20({"--viewed", viewed, "--blocked"}).second;
+  EXPECT_EQ(blocked, first_allowed(top_turns, true));
+  EXPECT_EQ(blocked.rfind("turn_", 0), 0u) << blocked;
+  EXPECT_EQ(eq20({"--viewed", top_turns[0]}).second, first_allowed({top_turns[0]}, false));
+  auto wrong =
+      RunSemloc({"plan", "--map", map, "--belief", dir + "/split.json", "--viewed", "turn_lft"});
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find("--viewed: no turn 'turn_lft' (did you mean 'turn_left'?)"),
+            std::string::npos)
+      << wrong.err;
+
   const std::vector<std::pair<std::string, std::string>> bad = {{"--route-depth", "0"},
                                                                 {"--route-depth", "9"},
                                                                 {"--route-max-ratio", "1"},

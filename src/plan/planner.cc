@@ -736,4 +736,30 @@ void Planner::LookAhead(std::span<const localize::Particle> particles, std::span
   }
 }
 
+const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked,
+                               ViewedSectors viewed) {
+  for (const ActionScore& s : ranked) {
+    if (blocked && s.action.kind == Action::Kind::kForward) continue;
+    if (s.action.kind == Action::Kind::kTurn && (viewed >> s.action.sector & 1u)) continue;
+    return &s;
+  }
+  // Every view of this spot taken and forward blocked: the best turn.
+  for (const ActionScore& s : ranked)
+    if (s.action.kind == Action::Kind::kTurn) return &s;
+  return nullptr;
+}
+
+std::optional<int> TurnSector(std::span<const Action> actions, const std::string& name) {
+  for (const Action& a : actions)
+    if (a.kind == Action::Kind::kTurn && a.name == name) return a.sector;
+  return std::nullopt;
+}
+
+std::vector<std::string> TurnNames(std::span<const Action> actions) {
+  std::vector<std::string> names;
+  for (const Action& a : actions)
+    if (a.kind == Action::Kind::kTurn) names.push_back(a.name);
+  return names;
+}
+
 }  // namespace semloc::plan

@@ -206,4 +206,25 @@ class Planner {
   std::shared_ptr<LikelihoodMemo> memo_;
 };
 
+// The views the robot has taken from the spot it stands on (it has turned
+// there since it last moved): bit k set when the heading k sectors
+// counter-clockwise of the current one (k = 1..7, a turn's Action::sector)
+// has been viewed. Bit 0, the current heading, is always viewed.
+using ViewedSectors = unsigned;
+
+// Eq 20's choice under the active policy's two rules (`semloc sim`,
+// docs/simulator.md): no forward move right after a blocked one, and no turn
+// to a heading already viewed from this spot. The best of `ranked` (best
+// first, Planner::Rank) that breaks neither; when every action breaks one,
+// the best turn; null only when `ranked` has neither.
+const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked,
+                               ViewedSectors viewed);
+
+// The Action::sector of the turn named `name` among `actions` (nullopt when
+// no turn has that name): how `semloc plan --viewed` and POST /plan's
+// "viewed" name the views taken, by the turns that would face them.
+std::optional<int> TurnSector(std::span<const Action> actions, const std::string& name);
+// The names of the turns among `actions`, in order (for messages).
+std::vector<std::string> TurnNames(std::span<const Action> actions);
+
 }  // namespace semloc::plan

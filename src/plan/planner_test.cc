@@ -511,6 +511,38 @@ TEST(PlannerTest, RankIsBestFirstByUtility) {
   }
 }
 
+// The active policy's rules over a ranking (BestAllowed): no forward move
+// after a blocked one, no turn to a heading already viewed; when every
+// action breaks one, the best turn.
+TEST(PlannerTest, BestAllowedLeavesOutBlockedMovesAndViewedHeadings) {
+  auto score = [](const std::string& name, Action::Kind kind, int sector_or_steps) {
+    ActionScore s;
+    s.action.name = name;
+    s.action.kind = kind;
+    (kind == Action::Kind::kTurn ? s.action.sector : s.action.steps) = sector_or_steps;
+    return s;
+  };
+  const std::vector<ActionScore> ranked = {
+      score("forward_2", Action::Kind::kForward, 2), score("turn_left", Action::Kind::kTurn, 2),
+      score("turn_rear", Action::Kind::kTurn, 4), score("forward_1", Action::Kind::kForward, 1)};
+  EXPECT_EQ(BestAllowed(ranked, false, 0)->action.name, "forward_2");
+  EXPECT_EQ(BestAllowed(ranked, true, 0)->action.name, "turn_left");
+  EXPECT_EQ(BestAllowed(ranked, true, 1u << 2)->action.name, "turn_rear");
+  EXPECT_EQ(BestAllowed(ranked, false, 1u << 2 | 1u << 4)->action.name, "forward_2");
+  // Blocked and both views taken: the best turn all the same.
+  EXPECT_EQ(BestAllowed(ranked, true, 1u << 2 | 1u << 4)->action.name, "turn_left");
+  EXPECT_EQ(BestAllowed(std::span<const ActionScore>(ranked.data(), 1), true, 0), nullptr);
+  EXPECT_EQ(BestAllowed({}, false, 0), nullptr);
+
+  Paper p;
+  Planner planner(p.predictor, PlannerOptions{});
+  EXPECT_EQ(TurnSector(planner.actions(), "turn_left"), 2);
+  EXPECT_EQ(TurnSector(planner.actions(), "turn_right_front"), 7);
+  EXPECT_FALSE(TurnSector(planner.actions(), "forward_1").has_value());
+  EXPECT_FALSE(TurnSector(planner.actions(), "turn_up").has_value());
+  EXPECT_EQ(TurnNames(planner.actions()).size(), 7u);
+}
+
 TEST(PlannerTest, AConcentratedBeliefHasNoGain) {
   Paper p;
   Planner planner(p.predictor);

@@ -202,13 +202,14 @@ std::string DescribeRoute(const RouteChoice& choice) {
 }
 
 Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* routes,
-                         std::span<const localize::Particle> particles, bool blocked) {
+                         std::span<const localize::Particle> particles, bool blocked,
+                         ViewedSectors viewed) {
   Recommendation r;
   if (routes) r.route = routes->Choose(particles, blocked);
   if (r.route)
     r.action = r.route->route.front()->name;
-  else if (!ranked.empty())
-    r.action = ranked.front().action.name;
+  else if (const ActionScore* best = BestAllowed(ranked, blocked, viewed))
+    r.action = best->action.name;
   return r;
 }
 

@@ -114,16 +114,18 @@ std::string RouteText(const RouteChoice& choice);
 std::string DescribeRoute(const RouteChoice& choice);
 
 // The action the active policy recommends on a belief, as `semloc plan` and
-// the service's POST /plan report it: the first action of the best route when
-// `routes` is given and the belief is split, else the best of eq 20's
-// `ranked` (Planner::Rank). `semloc sim`'s active policy chooses the same
-// way, and also leaves out turns to views already taken (sim/closed_loop.h).
+// the service's POST /plan report it, and as `semloc sim`'s active policy
+// chooses: the first action of the best route when `routes` is given and the
+// belief is split, else BestAllowed of eq 20's `ranked` (Planner::Rank):
+// after a `blocked` forward move no forward move, and no turn to a heading
+// in `viewed`.
 struct Recommendation {
   std::string action;                // empty only when `ranked` is
   std::optional<RouteChoice> route;  // set when the route planner chose
 };
 Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* routes,
-                         std::span<const localize::Particle> particles, bool blocked);
+                         std::span<const localize::Particle> particles, bool blocked,
+                         ViewedSectors viewed);
 // Why `recommended` was chosen, for people: the route (DescribeRoute), or
 // eq 20's best and why no route was needed (`routes_considered`: Recommend
 // was given a RoutePlanner).

@@ -161,22 +161,22 @@ TEST(RoutePlannerTest, RecommendsTheRoutesFirstActionOnlyForASplitBelief) {
   const TwoModes split(kWest, 0.5, kTwin, 0.5);
   const std::vector<ActionScore> ranked = p.planner.Rank(split.particles);
   ASSERT_FALSE(ranked.empty());
-  const Recommendation by_route = Recommend(ranked, &routes, split.particles, false);
+  const Recommendation by_route = Recommend(ranked, &routes, split.particles, false, 0);
   ASSERT_TRUE(by_route.route);
   EXPECT_EQ(by_route.action, by_route.route->route.front()->name);
   EXPECT_EQ(RouteText(*by_route.route).substr(0, by_route.action.size()), by_route.action);
   EXPECT_NE(DescribeRoute(*by_route.route).find(" m apart"), std::string::npos);
 
   // Without a route planner, or for a belief that is not split: eq 20's best.
-  const Recommendation greedy = Recommend(ranked, nullptr, split.particles, false);
+  const Recommendation greedy = Recommend(ranked, nullptr, split.particles, false, 0);
   EXPECT_FALSE(greedy.route);
   EXPECT_EQ(greedy.action, ranked.front().action.name);
   const TwoModes one_place(kWest, 0.5, {1.0, 7.5, kPi / 2}, 0.5);
   const std::vector<ActionScore> ranked_one = p.planner.Rank(one_place.particles);
-  const Recommendation local = Recommend(ranked_one, &routes, one_place.particles, false);
+  const Recommendation local = Recommend(ranked_one, &routes, one_place.particles, false, 0);
   EXPECT_FALSE(local.route);
   EXPECT_EQ(local.action, ranked_one.front().action.name);
-  EXPECT_TRUE(Recommend({}, nullptr, split.particles, false).action.empty());
+  EXPECT_TRUE(Recommend({}, nullptr, split.particles, false, 0).action.empty());
 }
 
 TEST(RoutePlannerTest, RefusesOptionsOutOfRange) {

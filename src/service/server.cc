@@ -694,6 +694,7 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   ro.max_ratio =
       r.Number("route_max_ratio", ro.max_ratio, plan::kMinRouteMaxRatio, plan::kMaxRouteMaxRatio);
   const bool blocked = r.Boolean("blocked", false);
+  const json* viewed_turns = r.OptionalArray("viewed");
   r.Finish();
   RequireLocalizer();
 
@@ -718,6 +719,23 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
     }
   }
 
+  // "viewed": the turns whose view the robot has taken from this spot (`semloc
+  // plan --viewed`).
+  plan::ViewedSectors viewed = 0;
+  for (size_t i = 0; viewed_turns && i < viewed_turns->size(); ++i) {
+    const json& name = (*viewed_turns)[i];
+    const std::string path = JoinPath("viewed", i);
+    if (!name.is_string()) ThrowBadField(path, "must be a turn's name, got " + DescribeType(name));
+    const std::string n = name.get<std::string>();
+    const std::optional<int> sector = plan::TurnSector(planner.actions(), n);
+    if (!sector) {
+      const std::vector<std::string> turns = plan::TurnNames(planner.actions());
+      ThrowBadField(path, "no turn '" + n + "'" + DidYouMean(n, turns) + " (the turns are " +
+                              JoinStrings(turns, ", ") + ")");
+    }
+    viewed |= 1u << *sector;
+  }
+
   // A snapshot of the belief under the localizer's lock (never a belief in
   // the middle of a frame's update), then the plan without the lock, so that
   // planning delays no frame and plans run in parallel.
@@ -734,8 +752,8 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
   // parallel.
   std::optional<plan::RoutePlanner> route_planner;
   if (routes) route_planner.emplace(planner, localize::MeasurementOptions{}, ro);
-  const plan::Recommendation recommended =
-      plan::Recommend(ranked, route_planner ? &*route_planner : nullptr, belief.particles, blocked);
+  const plan::Recommendation recommended = plan::Recommend(
+      ranked, route_planner ? &*route_planner : nullptr, belief.particles, blocked, viewed);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 

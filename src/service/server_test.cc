@@ -440,12 +440,29 @@ TEST_F(ServerTest, PlanRanksTheBeliefLikeTheCli) {
   json greedy = Json(Post("/plan", R"j({"routes": false})j", {}));
   EXPECT_EQ(greedy["recommended"]["by"], "eq20");
   EXPECT_EQ(greedy["recommended"]["action"], actions[0]["action"]);
-  for (const char* bad : {R"j({"routes": 1})j", R"j({"route_depth": 9})j",
-                          R"j({"route_max_ratio": 1})j", R"j({"blocked": "yes"})j"}) {
+  // "viewed" (`semloc plan --viewed`): no turn to a view already taken.
+  std::string best_turn;
+  for (const json& a : actions)
+    if (best_turn.empty() && a["action"].get<std::string>().rfind("turn_", 0) == 0)
+      best_turn = a["action"];
+  ASSERT_FALSE(best_turn.empty());
+  json seen = Json(
+      Post("/plan", R"j({"routes": false, "blocked": true, "viewed": [")j" + best_turn + R"j("]})j",
+           {}));
+  const std::string after = seen["recommended"]["action"];
+  EXPECT_NE(after, best_turn);
+  EXPECT_EQ(after.rfind("turn_", 0), 0u) << after;  // blocked: no forward move
+  for (const char* bad :
+       {R"j({"routes": 1})j", R"j({"route_depth": 9})j", R"j({"route_max_ratio": 1})j",
+        R"j({"blocked": "yes"})j", R"j({"viewed": "turn_left"})j", R"j({"viewed": [3]})j",
+        R"j({"viewed": ["forward_1"]})j"}) {
     auto reply = Post("/plan", bad, {});
     EXPECT_EQ(reply->status, 400) << bad;
     EXPECT_EQ(Json(reply)["error"], "bad_field") << bad;
   }
+  auto typo = Json(Post("/plan", R"j({"viewed": ["turn_lft"]})j", {}));
+  EXPECT_NE(typo["detail"].get<std::string>().find("did you mean 'turn_left'"), std::string::npos)
+      << typo.dump();
 
   // false_positives absent: the map camera's rate, and mrclam.json states
   // none, so the default 0.05; given, it replaces it.

@@ -51,17 +51,8 @@ class PolicyRunner {
         break;
     }
     std::vector<plan::ActionScore> ranked = planner_->Rank(particles);
-    for (const plan::ActionScore& s : ranked) {
-      if (blocked && s.action.kind == plan::Action::Kind::kForward) continue;
-      if (!revisit_views_ && s.action.kind == plan::Action::Kind::kTurn &&
-          viewed_[(heading_ + s.action.sector) % kSectors])
-        continue;
-      if (const plan::Action* a = Chosen(s)) return *a;
-    }
-    // Every view of this spot taken and forward blocked: the planner's best turn.
-    for (const plan::ActionScore& s : ranked)
-      if (s.action.kind == plan::Action::Kind::kTurn)
-        if (const plan::Action* a = Chosen(s)) return *a;
+    if (const plan::ActionScore* s = plan::BestAllowed(ranked, blocked, Viewed()))
+      if (const plan::Action* a = Chosen(*s)) return *a;
     return actions_[turns_.empty() ? 0 : turns_.front()];
   }
   // Active policy: the first action of a route (plan/route_planner.h); it
@@ -95,6 +86,15 @@ class PolicyRunner {
  private:
   static constexpr int kSectors = context::kBearingSectors;
 
+  // The views taken from this spot, relative to the current heading
+  // (plan::ViewedSectors); none with revisit_views.
+  plan::ViewedSectors Viewed() const {
+    plan::ViewedSectors viewed = 0;
+    if (revisit_views_) return viewed;
+    for (int k = 1; k < kSectors; ++k)
+      if (viewed_[(heading_ + k) % kSectors]) viewed |= 1u << k;
+    return viewed;
+  }
   // The configured action of the same name as `action` (null if none is).
   const plan::Action* Configured(const plan::Action& action) const {
     for (const plan::Action& a : actions_)

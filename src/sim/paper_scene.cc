@@ -232,7 +232,7 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   // The robot does what the active policy of the closed-loop trials would:
   // eq 20's best unless the belief is split between two distant hypotheses.
   plan::RoutePlanner routes(planner, o.measurement);
-  r.recommended = plan::Recommend(r.ranking, &routes, pf.particles(), false);
+  r.recommended = plan::Recommend(r.ranking, &routes, pf.particles(), false, 0);
   const plan::ActionScore& best = *std::find_if(
       r.ranking.begin(), r.ranking.end(),
       [&](const plan::ActionScore& s) { return s.action.name == r.recommended.action; });

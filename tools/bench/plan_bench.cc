@@ -252,7 +252,7 @@ void RunSplit(benchmark::State& state, bool recommend) {
   for (auto _ : state) {
     std::vector<ActionScore> ranked = planner.Rank(s.split);
     if (recommend) {
-      Recommendation r = Recommend(ranked, &routes, s.split, false);
+      Recommendation r = Recommend(ranked, &routes, s.split, false, 0);
       if (!r.route) {
         state.SkipWithError("the split belief was not routed");
         return;
