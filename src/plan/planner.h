@@ -216,7 +216,7 @@ using ViewedSectors = unsigned;
 // docs/simulator.md): no forward move right after a blocked one, and no turn
 // to a heading already viewed from this spot. The best of `ranked` (best
 // first, Planner::Rank) that breaks neither; when every action breaks one,
-// the best turn; null only when `ranked` has neither.
+// the best turn; null when there is neither.
 const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked,
                                ViewedSectors viewed);
 

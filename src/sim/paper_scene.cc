@@ -233,9 +233,12 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   // eq 20's best unless the belief is split between two distant hypotheses.
   plan::RoutePlanner routes(planner, o.measurement);
   r.recommended = plan::Recommend(r.ranking, &routes, pf.particles(), false, 0);
-  const plan::ActionScore& best = *std::find_if(
-      r.ranking.begin(), r.ranking.end(),
-      [&](const plan::ActionScore& s) { return s.action.name == r.recommended.action; });
+  auto taken = std::find_if(r.ranking.begin(), r.ranking.end(), [&](const plan::ActionScore& s) {
+    return s.action.name == r.recommended.action;
+  });
+  if (taken == r.ranking.end())
+    ThrowRuntime("scene: the recommended action '" + r.recommended.action + "' is not ranked");
+  const plan::ActionScore& best = *taken;
   r.chosen_action = best.action.name;
   r.expected_entropy = best.expected_entropy;
   r.information_gain = best.information_gain;
