@@ -1,4 +1,4 @@
-add_library(semloc_cli_output STATIC output.cc validators.cc)
+add_library(semloc_cli_output STATIC output.cc validators.cc progress.cc)
 target_include_directories(semloc_cli_output PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(semloc_cli_output PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The forward modes' names (AddForwardModeOption).
@@ -31,7 +31,7 @@ foreach(_stage kb rules rules_authoring ontology map log contextmap imageio visi
 endforeach()
 set_target_properties(semloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-semloc_test(semloc_cli_test SOURCES output_test.cc validators_test.cc cli_test.cc import_commands_test.cc kb_commands_test.cc DEPS semloc_cli_output semloc_test_support semloc_log semloc_kb)
+semloc_test(semloc_cli_test SOURCES output_test.cc validators_test.cc progress_test.cc cli_test.cc import_commands_test.cc kb_commands_test.cc DEPS semloc_cli_output semloc_test_support semloc_log semloc_kb)
 # CLI11 and nlohmann-json are large header-only libraries included by every
 # command file: precompile them once.
 target_precompile_headers(semloc PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)

@@ -2,7 +2,6 @@
 // or a manifest of many run in parallel), and `semloc context`: the
 // qualitative facts of one frame. See localize/runner.h and
 // context/context_facts.h for what is computed; docs/localizer.md for usage.
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -22,6 +21,7 @@
 #include "cli/commands.h"
 #include "cli/map_input.h"
 #include "cli/output.h"
+#include "cli/progress.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/json_document.h"
@@ -91,30 +91,6 @@ std::unique_ptr<filter::DetectionFilter> MakeDetectionFilter(const map::Map& map
   return std::make_unique<filter::PlausibilityFilter>(map, options);
 }
 
-// A one-line progress bar on standard error, drawn only on a terminal.
-class ProgressBar {
- public:
-  ProgressBar() : enabled_(isatty(fileno(stderr)) != 0) {}
-  ~ProgressBar() {
-    if (enabled_ && drawn_) std::cerr << "\r\033[K" << std::flush;
-  }
-  void operator()(size_t done, size_t total) {
-    if (!enabled_ || total == 0) return;
-    int percent = static_cast<int>(100 * done / total);
-    if (percent == last_ && done != total) return;
-    last_ = percent;
-    drawn_ = true;
-    int filled = percent * 40 / 100;
-    std::cerr << "\rlocalize [" << std::string(filled, '#') << std::string(40 - filled, ' ') << "] "
-              << percent << "% (" << done << "/" << total << " frames)" << std::flush;
-  }
-
- private:
-  bool enabled_;
-  bool drawn_ = false;
-  int last_ = -1;
-};
-
 nlohmann::json ResultJson(const std::string& map_path, const map::Map& map,
                           const std::string& log_path, const localize::RunOptions& o,
                           const localize::RunMetrics& m) {
@@ -175,7 +151,7 @@ void RunOne(const LocalizeArgs& a) {
   localize::BeliefFile belief;
   belief.map = map.name;
   {
-    ProgressBar bar;
+    ProgressLine bar("localize", "frames");
     std::unique_ptr<filter::DetectionFilter> detection_filter = MakeDetectionFilter(map, a);
     m = localize::RunLocalization(map, frames, source, o, detection_filter.get(),
                                   csv ? &csv->stream() : nullptr,

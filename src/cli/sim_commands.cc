@@ -6,7 +6,6 @@
 //              --max-steps K [--json]          closed-loop trials, summary
 //   semloc sim --map MAP --steps K --out LOG.jsonl   one run as a detection log
 //   semloc sim scene --map MAP --out-dir DIR         figs 5 and 6 as PNGs
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -21,6 +20,7 @@
 #include "cli/commands.h"
 #include "cli/map_input.h"
 #include "cli/output.h"
+#include "cli/progress.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/output_file.h"
@@ -104,25 +104,6 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   return o;
 }
 
-// Progress on standard error, on a terminal only (scripts keep clean logs).
-class TrialProgress {
- public:
-  explicit TrialProgress(std::string what) : what_(std::move(what)), tty_(isatty(fileno(stderr))) {}
-  ~TrialProgress() {
-    if (tty_ && drawn_) std::cerr << "\r\033[K" << std::flush;
-  }
-  void operator()(int done, int total) {
-    if (!tty_) return;
-    drawn_ = true;
-    std::cerr << "\rsim " << what_ << ": " << done << "/" << total << " trials" << std::flush;
-  }
-
- private:
-  std::string what_;
-  bool tty_;
-  bool drawn_ = false;
-};
-
 void RunTrials(const SimArgs& a) {
   map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
   std::vector<sim::Policy> policies;
@@ -141,11 +122,12 @@ void RunTrials(const SimArgs& a) {
   std::vector<sim::ClosedLoopSummary> summaries;
   sim::SimulatorOptions simulator;  // the same for every policy
   for (sim::Policy p : policies) {
-    TrialProgress progress(sim::PolicyName(p));
+    ProgressLine progress(std::string("sim ") + sim::PolicyName(p), "trials");
     const sim::ClosedLoopOptions options = MakeOptions(a, p);
     simulator = options.simulator;
-    summaries.push_back(sim::RunClosedLoop(map, predictor.get(), options,
-                                           [&progress](int d, int t) { progress(d, t); }));
+    summaries.push_back(sim::RunClosedLoop(
+        map, predictor.get(), options,
+        [&progress](int d, int t) { progress(static_cast<size_t>(d), static_cast<size_t>(t)); }));
   }
   if (!a.trials_csv.empty()) {
     OutputFile file(a.trials_csv);
