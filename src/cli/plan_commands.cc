@@ -17,7 +17,6 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
-#include "common/text.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
 #include "localize/measurement_model.h"
@@ -65,11 +64,7 @@ void RunPlan(PlanArgs a) {
   plan::ViewedSectors viewed = 0;
   for (const std::string& turn : a.viewed) {
     const std::optional<int> sector = plan::TurnSector(planner.actions(), turn);
-    if (!sector) {
-      const std::vector<std::string> turns = plan::TurnNames(planner.actions());
-      ThrowInput("--viewed: no turn '" + turn + "'" + DidYouMean(turn, turns) + " (the turns are " +
-                 JoinStrings(turns, ", ") + ")");
-    }
+    if (!sector) ThrowInput("--viewed: " + plan::NoSuchTurn(planner.actions(), turn));
     viewed |= 1u << *sector;
   }
   const auto start = std::chrono::steady_clock::now();

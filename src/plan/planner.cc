@@ -16,6 +16,7 @@
 
 #include "common/counter_random.h"
 #include "common/error.h"
+#include "common/text.h"
 
 namespace semloc::plan {
 
@@ -755,11 +756,12 @@ std::optional<int> TurnSector(std::span<const Action> actions, const std::string
   return std::nullopt;
 }
 
-std::vector<std::string> TurnNames(std::span<const Action> actions) {
-  std::vector<std::string> names;
+std::string NoSuchTurn(std::span<const Action> actions, const std::string& name) {
+  std::vector<std::string> turns;
   for (const Action& a : actions)
-    if (a.kind == Action::Kind::kTurn) names.push_back(a.name);
-  return names;
+    if (a.kind == Action::Kind::kTurn) turns.push_back(a.name);
+  return "no turn '" + name + "'" + DidYouMean(name, turns) + " (the turns are " +
+         JoinStrings(turns, ", ") + ")";
 }
 
 }  // namespace semloc::plan

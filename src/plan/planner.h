@@ -224,7 +224,8 @@ const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked
 // no turn has that name): how `semloc plan --viewed` and POST /plan's
 // "viewed" name the views taken, by the turns that would face them.
 std::optional<int> TurnSector(std::span<const Action> actions, const std::string& name);
-// The names of the turns among `actions`, in order (for messages).
-std::vector<std::string> TurnNames(std::span<const Action> actions);
+// "no turn 'turn_lft' (did you mean 'turn_left'?) (the turns are ...)": the
+// message for a name TurnSector does not know.
+std::string NoSuchTurn(std::span<const Action> actions, const std::string& name);
 
 }  // namespace semloc::plan

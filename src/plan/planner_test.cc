@@ -540,7 +540,9 @@ TEST(PlannerTest, BestAllowedLeavesOutBlockedMovesAndViewedHeadings) {
   EXPECT_EQ(TurnSector(planner.actions(), "turn_right_front"), 7);
   EXPECT_FALSE(TurnSector(planner.actions(), "forward_1").has_value());
   EXPECT_FALSE(TurnSector(planner.actions(), "turn_up").has_value());
-  EXPECT_EQ(TurnNames(planner.actions()).size(), 7u);
+  EXPECT_EQ(NoSuchTurn(planner.actions(), "turn_lft"),
+            "no turn 'turn_lft' (did you mean 'turn_left'?) (the turns are turn_left_front, "
+            "turn_left, turn_left_rear, turn_rear, turn_right_rear, turn_right, turn_right_front)");
 }
 
 TEST(PlannerTest, AConcentratedBeliefHasNoGain) {

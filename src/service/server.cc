@@ -728,11 +728,7 @@ Reply Server::Impl::Plan(const httplib::Request& req) {
     if (!name.is_string()) ThrowBadField(path, "must be a turn's name, got " + DescribeType(name));
     const std::string n = name.get<std::string>();
     const std::optional<int> sector = plan::TurnSector(planner.actions(), n);
-    if (!sector) {
-      const std::vector<std::string> turns = plan::TurnNames(planner.actions());
-      ThrowBadField(path, "no turn '" + n + "'" + DidYouMean(n, turns) + " (the turns are " +
-                              JoinStrings(turns, ", ") + ")");
-    }
+    if (!sector) ThrowBadField(path, plan::NoSuchTurn(planner.actions(), n));
     viewed |= 1u << *sector;
   }
 
