@@ -21,7 +21,6 @@
 #include "localize/runner.h"
 #include "log/detection_log.h"
 #include "map/map.h"
-#include "plan/route_planner.h"
 #include "render/belief_picture.h"
 #include "rules/query.h"
 #include "sim/paper_scene.h"
@@ -160,8 +159,7 @@ void ShowActivePlanning(const DemoArgs& a) {
     t.rows.push_back({s.action.name, s.expected_entropy, s.information_gain, s.action.cost,
                       s.utility, static_cast<int64_t>(s.outcomes)});
   PrintTable(t, OutputFormat::kTable, std::cout);
-  std::cout << "Chosen: " << r.chosen_action << " (" << plan::WhyRecommended(r.recommended, true)
-            << ")"
+  std::cout << "Chosen: " << r.chosen_action << " (" << r.chosen_why << ")"
             << "; the robot then sees " << join(r.second_view)
             << ".\nBelief (fig 6): " << r.modes_after << " mode(s), entropy " << r.entropy_after
             << " nats, estimate " << r.error_after << " m from the truth.\n"

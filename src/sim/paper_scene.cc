@@ -13,6 +13,7 @@
 #include "contextmap/contextual_map.h"
 #include "localize/measurement_model.h"
 #include "plan/observation_predictor.h"
+#include "plan/route_planner.h"
 #include "render/belief_picture.h"
 #include "sim/closed_loop.h"
 #include "sim/simulator.h"
@@ -123,10 +124,10 @@ nlohmann::json PaperSceneResult::ToJson() const {
           {"modes_before", modes_before},
           {"modes_before_detail", ModesJson(before)},
           {"chosen_action", chosen_action},
-          {"recommended_action", recommended.action},
-          {"recommended_by", recommended.route ? "route" : "eq20"},
+          {"recommended_action", chosen_action},
+          {"recommended_by", chosen_route.empty() ? "eq20" : "route"},
           {"recommended_route",
-           recommended.route ? nlohmann::json(plan::RouteText(*recommended.route)) : nullptr},
+           chosen_route.empty() ? nlohmann::json(nullptr) : nlohmann::json(chosen_route)},
           {"ranking", ranked},
           {"second_view", second_view},
           {"modes_after", modes_after},
@@ -232,12 +233,15 @@ PaperSceneResult RunPaperScene(const map::Map& map, const PaperSceneOptions& o) 
   // The robot does what the active policy of the closed-loop trials would:
   // eq 20's best unless the belief is split between two distant hypotheses.
   plan::RoutePlanner routes(planner, o.measurement);
-  r.recommended = plan::Recommend(r.ranking, &routes, pf.particles(), false, 0);
+  const plan::Recommendation recommended =
+      plan::Recommend(r.ranking, &routes, pf.particles(), false, 0);
+  if (recommended.route) r.chosen_route = plan::RouteText(*recommended.route);
+  r.chosen_why = plan::WhyRecommended(recommended, true);
   auto taken = std::find_if(r.ranking.begin(), r.ranking.end(), [&](const plan::ActionScore& s) {
-    return s.action.name == r.recommended.action;
+    return s.action.name == recommended.action;
   });
   if (taken == r.ranking.end())
-    ThrowRuntime("scene: the recommended action '" + r.recommended.action + "' is not ranked");
+    ThrowRuntime("scene: the recommended action '" + recommended.action + "' is not ranked");
   const plan::ActionScore& best = *taken;
   r.chosen_action = best.action.name;
   r.expected_entropy = best.expected_entropy;

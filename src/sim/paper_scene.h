@@ -35,7 +35,6 @@
 #include "localize/particle_filter.h"
 #include "map/map.h"
 #include "plan/planner.h"
-#include "plan/route_planner.h"
 
 namespace semloc::sim {
 
@@ -83,9 +82,11 @@ struct PaperSceneResult {
   // What the active policy of `semloc sim` (and `semloc plan`) recommends on
   // the fig 5 belief, and the robot executes: eq 20's best, or the first
   // action of a route when the belief is split between two distant
-  // hypotheses (plan/route_planner.h).
-  plan::Recommendation recommended;
-  std::string chosen_action;             // recommended.action
+  // hypotheses (plan::Recommend). Kept as text: a plan::RouteChoice points
+  // into the scene's planner, which does not outlive RunPaperScene.
+  std::string chosen_action;
+  std::string chosen_route;              // plan::RouteText of the route; empty when eq 20 chose
+  std::string chosen_why;                // plan::WhyRecommended
   std::vector<std::string> second_view;  // landmark ids seen after the action
   int modes_after = 0;
   std::vector<SceneMode> after;

@@ -47,8 +47,8 @@ TEST(PaperSceneTest, TypeADoorplateLeavesSeveralModesAndTheActionCollapsesThem) 
   // recommendation, here eq 20's best (ten look-alike modes are no split
   // between two hypotheses).
   EXPECT_FALSE(r.chosen_action.empty());
-  EXPECT_EQ(r.chosen_action, r.recommended.action);
-  EXPECT_FALSE(r.recommended.route.has_value());
+  EXPECT_EQ(r.chosen_route, "");
+  EXPECT_EQ(r.chosen_why, "eq 20's best; the belief is not split between two distant hypotheses");
   EXPECT_EQ(r.chosen_action, r.ranking.front().action.name);
   EXPECT_EQ(r.ToJson()["recommended_by"], "eq20");
   EXPECT_GT(r.information_gain, 0);

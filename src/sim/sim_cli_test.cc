@@ -151,6 +151,16 @@ TEST(SimCliTest, SceneWritesBothPictures) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.contains("modes_before"));
+  // The robot takes the recommendation; a route's first action when a route
+  // chose (at 1000 particles the fig 5 belief is split in two).
+  EXPECT_EQ(j["recommended_action"], j["chosen_action"]);
+  if (j["recommended_by"] == "route") {
+    const std::string route = j["recommended_route"];
+    EXPECT_EQ(route.rfind(j["chosen_action"].get<std::string>(), 0), 0u) << route;
+  } else {
+    EXPECT_EQ(j["recommended_by"], "eq20");
+    EXPECT_TRUE(j["recommended_route"].is_null());
+  }
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig5_belief.png"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig6_belief.png"));
   // --z-rand replaces the floor the map's camera implies: another belief.
