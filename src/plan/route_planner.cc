@@ -163,7 +163,7 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
   Extend(search, a, b, 0, 0.0, false);
   if (search.best_path.empty()) return std::nullopt;
   RouteChoice choice;
-  choice.route = std::move(search.best_path);
+  for (const Action* action : search.best_path) choice.route.push_back(*action);
   choice.score = search.best;
   choice.hypothesis_weight[0] = h0.weight;
   choice.hypothesis_weight[1] = h1.weight;
@@ -185,7 +185,7 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
 
 std::string RouteText(const RouteChoice& choice) {
   std::string text;
-  for (const Action* a : choice.route) text += (text.empty() ? "" : " > ") + a->name;
+  for (const Action& a : choice.route) text += (text.empty() ? "" : " > ") + a.name;
   return text;
 }
 
@@ -207,7 +207,7 @@ Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* rout
   Recommendation r;
   if (routes) r.route = routes->Choose(particles, blocked);
   if (r.route)
-    r.action = r.route->route.front()->name;
+    r.action = r.route->route.front().name;
   else if (const ActionScore* best = BestAllowed(ranked, blocked, viewed))
     r.action = best->action.name;
   return r;

@@ -61,7 +61,9 @@ struct RouteOptions {
 };
 
 struct RouteChoice {
-  std::vector<const Action*> route;      // into Planner::actions(); route[0] is the one to take
+  // Copies of the planner's actions, so that a choice outlives the planner
+  // (a scene's or a request's); route[0] is the one to take.
+  std::vector<Action> route;
   double score = 0;                      // expected log-odds toward the truth, per action
   double hypothesis_weight[2] = {0, 0};  // shares of the two hypotheses
   Pose2 hypothesis_pose[2];              // their means

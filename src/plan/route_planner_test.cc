@@ -89,7 +89,7 @@ TEST(RoutePlannerTest, OneActionRoutesScoreTheExpectedLogOddsOfTheFiltersLikelih
     }
   }
   ASSERT_GT(best, 0);
-  EXPECT_EQ(choice->route.front()->name, best_name);
+  EXPECT_EQ(choice->route.front().name, best_name);
   EXPECT_NEAR(choice->score, best, 1e-9);
 }
 
@@ -131,11 +131,11 @@ TEST(RoutePlannerTest, ABlockedRobotsRouteStartsWithATurn) {
   const TwoModes belief(kWest, 0.5, kTwin, 0.5);
   const std::optional<RouteChoice> choice = routes.Choose(belief.particles, belief.estimate, true);
   ASSERT_TRUE(choice);
-  EXPECT_EQ(choice->route.front()->kind, Action::Kind::kTurn);
+  EXPECT_EQ(choice->route.front().kind, Action::Kind::kTurn);
   // Two turns never follow each other (a route turns, then drives).
   for (size_t i = 1; i < choice->route.size(); ++i)
-    EXPECT_FALSE(choice->route[i - 1]->kind == Action::Kind::kTurn &&
-                 choice->route[i]->kind == Action::Kind::kTurn);
+    EXPECT_FALSE(choice->route[i - 1].kind == Action::Kind::kTurn &&
+                 choice->route[i].kind == Action::Kind::kTurn);
 }
 
 TEST(RoutePlannerTest, ClustersTheParticlesItselfAsTheFilterWould) {
@@ -163,7 +163,7 @@ TEST(RoutePlannerTest, RecommendsTheRoutesFirstActionOnlyForASplitBelief) {
   ASSERT_FALSE(ranked.empty());
   const Recommendation by_route = Recommend(ranked, &routes, split.particles, false, 0);
   ASSERT_TRUE(by_route.route);
-  EXPECT_EQ(by_route.action, by_route.route->route.front()->name);
+  EXPECT_EQ(by_route.action, by_route.route->route.front().name);
   EXPECT_EQ(RouteText(*by_route.route).substr(0, by_route.action.size()), by_route.action);
   EXPECT_NE(DescribeRoute(*by_route.route).find(" m apart"), std::string::npos);
 

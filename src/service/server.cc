@@ -387,7 +387,7 @@ json RecommendationJson(const plan::Recommendation& r) {
   json out = {{"action", r.action}, {"by", r.route ? "route" : "eq20"}};
   if (!r.route) return out;
   json route = json::array(), hypotheses = json::array();
-  for (const plan::Action* a : r.route->route) route.push_back(a->name);
+  for (const plan::Action& a : r.route->route) route.push_back(a.name);
   for (int k = 0; k < 2; ++k) {
     const Pose2& p = r.route->hypothesis_pose[k];
     hypotheses.push_back(

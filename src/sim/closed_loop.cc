@@ -248,7 +248,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     std::optional<plan::RouteChoice> route;
     if (routes) route = routes->Choose(pf.particles(), estimate, blocked);
     const plan::Action& action =
-        route ? policy.Routed(*route->route.front()) : policy.Choose(pf.particles(), blocked);
+        route ? policy.Routed(route->route.front()) : policy.Choose(pf.particles(), blocked);
     r.routed += route ? 1 : 0;
     auto t1 = std::chrono::steady_clock::now();
     r.plan_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();

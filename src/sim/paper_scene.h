@@ -82,8 +82,7 @@ struct PaperSceneResult {
   // What the active policy of `semloc sim` (and `semloc plan`) recommends on
   // the fig 5 belief, and the robot executes: eq 20's best, or the first
   // action of a route when the belief is split between two distant
-  // hypotheses (plan::Recommend). Kept as text: a plan::RouteChoice points
-  // into the scene's planner, which does not outlive RunPaperScene.
+  // hypotheses (plan::Recommend), as text.
   std::string chosen_action;
   std::string chosen_route;              // plan::RouteText of the route; empty when eq 20 chose
   std::string chosen_why;                // plan::WhyRecommended
