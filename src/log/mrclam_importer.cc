@@ -201,9 +201,8 @@ std::map<int, std::string> MrclamLandmarkClasses(const map::Map& map,
   std::map<int, std::string> classes;
   for (int subject : landmark_subjects) {
     std::string id = "L" + std::to_string(subject);
-    auto it = std::find_if(map.landmarks.begin(), map.landmarks.end(),
-                           [&](const map::Landmark& l) { return l.id == id; });
-    if (it == map.landmarks.end()) {
+    const std::optional<int> index = map.FindLandmark(id);
+    if (!index) {
       std::vector<std::string> ids;
       for (const auto& l : map.landmarks) ids.push_back(l.id);
       std::string known;
@@ -214,7 +213,7 @@ std::map<int, std::string> MrclamLandmarkClasses(const map::Map& map,
                  std::to_string(subject) + " (MRCLAM subject S is map landmark \"L<S>\"; " +
                  "the map has " + (known.empty() ? "no landmarks" : known) + ")");
     }
-    classes[subject] = it->cls;
+    classes[subject] = map.landmarks[*index].cls;
   }
   return classes;
 }
@@ -242,25 +241,25 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   const std::string truth_path = (fs::path(dir) / (robot + "_Groundtruth.dat")).string();
 
   // Landmark subjects come from the data, not from dataset 6's numbering.
-  std::set<int> landmark_subjects;
+  // Each landmark subject and where the dataset puts it.
   std::map<int, Vec2> landmark_positions;
   for (const MrclamRow& row :
        ReadMrclamTable(landmarks_path, {"subject", "x [m]", "y [m]", "sd x", "sd y"}, false)) {
     int s = IntegerColumn(row, 0, landmarks_path, "subject");
-    if (!landmark_subjects.insert(s).second) {
+    if (!landmark_positions.emplace(s, Vec2{row.values[1], row.values[2]}).second) {
       ThrowInput(landmarks_path + ":" + std::to_string(row.line) + ": subject " +
                  std::to_string(s) + " listed twice");
     }
-    landmark_positions[s] = {row.values[1], row.values[2]};
   }
-  std::map<int, std::string> classes = MrclamLandmarkClasses(
-      map, std::vector<int>(landmark_subjects.begin(), landmark_subjects.end()));
+  std::vector<int> landmark_subjects;
+  for (const auto& [subject, where] : landmark_positions) landmark_subjects.push_back(subject);
+  std::map<int, std::string> classes = MrclamLandmarkClasses(map, landmark_subjects);
   std::map<int, BarcodeMeaning> barcodes;
   for (const MrclamRow& row : ReadMrclamTable(barcodes_path, {"subject", "barcode"}, false)) {
     BarcodeMeaning m;
     m.subject = IntegerColumn(row, 0, barcodes_path, "subject");
     int code = IntegerColumn(row, 1, barcodes_path, "barcode");
-    if (landmark_subjects.count(m.subject)) {
+    if (landmark_positions.count(m.subject)) {
       m.kind = SubjectKind::kLandmark;
       m.label = classes.at(m.subject);
       m.landmark_id = "L" + std::to_string(m.subject);
