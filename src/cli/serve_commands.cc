@@ -176,7 +176,7 @@ void RegisterServeCommands(CLI::App& app) {
       ->add_option("--keep-alive-timeout", args->keep_alive_timeout,
                    "Seconds an idle keep-alive connection stays open (longer than the gaps\n"
                    "between a client's requests, or its next request may meet a closed socket)")
-      ->check(CLI::Range(1, 3600))
+      ->check(CLI::Range(service::kMinKeepAliveSeconds, service::kMaxKeepAliveSeconds))
       ->capture_default_str();
   serve
       ->add_option("--query-readers", args->query_readers,

@@ -169,8 +169,10 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
     ThrowInput("--max-body must be at least " + std::to_string(kMinMaxBodyBytes) + " bytes");
   if (options.threads < kMinThreads)
     ThrowInput("--threads must be at least " + std::to_string(kMinThreads));
-  if (options.keep_alive_timeout < 1 || options.keep_alive_timeout > 3600)
-    ThrowInput("--keep-alive-timeout must be 1..3600 seconds");
+  if (options.keep_alive_timeout < kMinKeepAliveSeconds ||
+      options.keep_alive_timeout > kMaxKeepAliveSeconds)
+    ThrowInput("--keep-alive-timeout must be " + std::to_string(kMinKeepAliveSeconds) + ".." +
+               std::to_string(kMaxKeepAliveSeconds) + " seconds");
   if (options.json_depth < 2) ThrowInput("the JSON depth limit must be at least 2");
   if (!(options.query_timeout > 0)) ThrowInput("--query-timeout must be > 0 seconds");
   if (!options.kb_path.empty())

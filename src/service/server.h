@@ -36,6 +36,9 @@ namespace semloc::service {
 // first keep-alive connection).
 inline constexpr size_t kMinMaxBodyBytes = 16;
 inline constexpr int kMinThreads = 2;
+// The keep-alive timeouts (seconds) the server accepts.
+inline constexpr int kMinKeepAliveSeconds = 1;
+inline constexpr int kMaxKeepAliveSeconds = 3600;
 
 struct ServerOptions {
   std::string kb_path;     // "" : no KB (its endpoints answer 503)
