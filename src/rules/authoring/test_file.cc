@@ -33,6 +33,12 @@ class TestParser : private TokenCursor {
     std::set<std::string> names;
     while (!AtEnd()) {
       try {
+        if (IsPunct("}")) {
+          // SkipStatement() leaves a '}' for the case it closes; at the top
+          // level it closes none and must be taken here, or nothing moves on.
+          Fail(Take(), "a '}' that closes no case",
+               "remove it, or open the case with case \"name\" {");
+        }
         if (IsIdent("case") && Peek(1).kind == TokenKind::kString) {
           TestCase c = ParseCase(common);
           if (!names.insert(c.name).second) {

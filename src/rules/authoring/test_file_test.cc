@@ -101,6 +101,18 @@ TEST_F(TestFileTest, ReportsEveryBrokenStatementOfTheFile) {
   EXPECT_NE(e.find("t.test:5:5: error: a given fact must be ground"), std::string::npos) << e;
 }
 
+// Found by tools/fuzz (fuzz_rules_test_file): a '}' outside every case, as in
+// a JSON file passed by mistake, made the parser loop forever.
+TEST_F(TestFileTest, ABraceThatClosesNoCaseIsAnErrorNotAHang) {
+  std::string e = ErrorOf(
+      "rules \"prog.dl\".\n"
+      "}\n"
+      "case \"a\" { p(a). expect p(a). }\n"
+      "{\"min\": [0.0, 0.0]}\n");
+  EXPECT_NE(e.find("t.test:2:1: error: a '}' that closes no case"), std::string::npos) << e;
+  EXPECT_NE(e.find("t.test:4:"), std::string::npos) << e;
+}
+
 TEST_F(TestFileTest, AMissingRuleSetIsAClearError) {
   std::string e = ErrorOf("case \"a\" { rules \"prg.dl\". expect p(x). }\n");
   EXPECT_NE(e.find("t.test:1:18: error: the rule set 'prg.dl' does not exist"), std::string::npos)
