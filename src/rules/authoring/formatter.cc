@@ -264,7 +264,10 @@ class StatementPrinter {
 
 // Splits the token stream into statements. A clause ends at '.' at depth 0;
 // a directive ends before a token that starts a new line at depth 0 unless
-// the line break sits next to a token that continues it (: <: = , |).
+// the line break sits next to a token that continues it (: <: = , |), and
+// before a clause that follows it on its line (`.decl a(x: number) a(1).`):
+// at depth 0, a name followed by '(' or ':-' that neither the directive's
+// keyword nor a continuing token leads to can only be a clause's head.
 std::vector<Statement> SplitStatements(const std::string& text, const std::vector<Token>& tokens,
                                        std::vector<Comment>& final_comments) {
   std::vector<Statement> statements;
@@ -286,11 +289,21 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
     open = false;
     depth = 0;
   };
-  for (const Token& t : tokens) {
+  auto starts_clause = [&](size_t i) {
+    const Token& t = tokens[i];
+    if (t.kind != TokenKind::kIdentifier || previous == nullptr || i + 1 >= tokens.size()) {
+      return false;
+    }
+    const Token& next = tokens[i + 1];
+    return previous->kind != TokenKind::kDirective && !continues(*previous) &&
+           next.kind == TokenKind::kPunct && (next.text == "(" || next.text == ":-");
+  };
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    const Token& t = tokens[i];
     std::string_view gap(text.data() + previous_end, t.offset - previous_end);
     bool new_line = previous != nullptr && CountNewlines(gap) > 0;
     if (open && current.directive && depth == 0 && t.kind != TokenKind::kEnd &&
-        (t.kind == TokenKind::kDirective ||
+        (t.kind == TokenKind::kDirective || starts_clause(i) ||
          (new_line && !continues(t) && !closes(t) && !continues(*previous)))) {
       close();
     }

@@ -62,6 +62,32 @@ TEST(FormatterTest, KeepsCommentsAndAtMostOneBlankLine) {
   EXPECT_EQ(Format(out), out);
 }
 
+// Found by tools/fuzz (fuzz_rules_program): a clause on the line of the
+// directive before it was printed as part of the directive, and formatting
+// that output again moved the clause's second line.
+TEST(FormatterTest, AClauseOnADirectivesLineGetsALineOfItsOwn) {
+  const std::string formatted = Format(
+      ".decl a(x:number) a(1).\n"
+      ".decl c(x:number) brie c(X) :- a(X).\n"
+      ".output c a(2).\n"
+      ".output a, c(IO=stdout) d(1).\n"
+      ".functor f(x: number): number d(2).\n"
+      ".decl d(x: number)\n");
+  EXPECT_EQ(formatted,
+            ".decl a(x: number)\n"
+            "a(1).\n"
+            ".decl c(x: number) brie\n"
+            "c(X) :- a(X).\n"
+            ".output c\n"
+            "a(2).\n"
+            ".output a, c(IO=stdout)\n"
+            "d(1).\n"
+            ".functor f(x: number): number\n"
+            "d(2).\n"
+            ".decl d(x: number)\n");
+  EXPECT_EQ(Format(formatted), formatted);
+}
+
 TEST(FormatterTest, TokensKeepTheirSpelling) {
   EXPECT_EQ(Format(".decl p(x: symbol, n: number)\np(\"a\\\"b\\n\", 0x1F).\n"),
             ".decl p(x: symbol, n: number)\np(\"a\\\"b\\n\", 0x1F).\n");
