@@ -214,6 +214,17 @@ TEST(MapLoaderTest, NumbersMustBeFinite) {
   EXPECT_NE(e.find("number overflow parsing '1e999'"), std::string::npos) << e;
 }
 
+// Found by tools/fuzz (fuzz_map): a corridor far wider than the map made the
+// spatial index's cell reach overflow an int (undefined behaviour). Such a
+// corridor covers the whole map, and the index says so.
+TEST(MapLoaderTest, ACorridorWiderThanTheMapCoversAllOfIt) {
+  json doc = SmallMapJson();
+  doc["edges"][0]["width"] = 1.1e9;
+  Map m = ParseMap(doc.dump(), "wide.json");
+  for (Vec2 p : {Vec2{0.1, 0.1}, Vec2{5, 5.9}, Vec2{9.9, 3}}) EXPECT_TRUE(m.InFreeSpace(p));
+  ASSERT_TRUE(m.FreeReach({5, 3}).has_value());
+}
+
 TEST(MapLoaderTest, SyntaxErrorsCarryLineAndColumn) {
   std::string text = "{\n  \"name\": \"x\",\n  oops: 1\n}\n";
   std::string e = ErrorOf(text);

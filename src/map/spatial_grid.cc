@@ -85,8 +85,11 @@ void SpatialGrid::AddSegment(int id, Vec2 a, Vec2 b, double inflation) {
   // A point within `inflation` of the segment is within inflation + cell/4
   // of a sample; the block of k cells around the sample's cell covers at
   // least k cells of distance from it in every direction.
-  int k = static_cast<int>(std::ceil((inflation + 0.25 * cell_) / cell_));
-  k = std::max(k, 1);
+  // An inflation wider than the grid reaches every cell (a corridor 1e23 m
+  // wide must not overflow the int, nor NaN reach the cast).
+  const double reach = std::ceil((inflation + 0.25 * cell_) / cell_);
+  const int span = std::max(cols_, rows_);
+  const int k = reach < span ? std::max(static_cast<int>(reach), 1) : span;
   std::vector<size_t> touched;
   for (Vec2 s : SamplesAlong(a, b)) {
     int sc = Col(s.x), sr = Row(s.y);
