@@ -88,15 +88,21 @@ void ParticleFilter::Predict(const Pose2& increment) {
     ThrowInput(s.str());
   }
   OdometryStep step = MakeOdometryStep(increment, options_.odometry);
-  // Moved into scratch_ and swapped in only when every pose is finite, so
-  // that a bad increment leaves the belief as it was.
+  // Moved into scratch_ with copies of the generator and swapped in only
+  // when every pose is finite, so that a refused increment leaves the belief
+  // and the random stream as they were (a run that goes on after the error
+  // draws what it would have drawn without the bad frame).
   scratch_ = particles_;
+  std::mt19937_64 rng = rng_;
+  StandardNormal unit_normal = unit_normal_;
   for (Particle& p : scratch_) {
-    p.pose = SampleOdometry(p.pose, step, rng_, unit_normal_);
+    p.pose = SampleOdometry(p.pose, step, rng, unit_normal);
     if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta))
       ThrowInput(describe() + ": a moved pose is not finite (a particle far off the map?)");
   }
   particles_.swap(scratch_);
+  rng_ = rng;
+  unit_normal_ = unit_normal;
 }
 
 void ParticleFilter::Normalize() {

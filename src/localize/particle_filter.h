@@ -117,8 +117,8 @@ class ParticleFilter {
   void InitAround(const Pose2& pose, double sigma_xy, double sigma_theta);
 
   // Moves every particle by the odometry `increment` with sampled noise.
-  // Throws Error(kInput), leaving the particles as they were (the generator
-  // has advanced), when the increment is not finite, its translation is
+  // Throws Error(kInput), leaving the particles and the generator as they
+  // were, when the increment is not finite, its translation is
   // longer than the diagonal of the map's bounds (when it has bounds), or a
   // moved pose is not finite.
   void Predict(const Pose2& increment);

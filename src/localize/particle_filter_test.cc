@@ -193,6 +193,20 @@ TEST(ParticleFilterTest, ImpossibleOdometryIsRefusedAndChangesNothing) {
   free.Predict({diagonal * 2, 0, 0});
   EXPECT_GT(free.particles()[0].pose.x, diagonal);
   EXPECT_THROW(free.Predict({std::nan(""), 0, 0}), Error);
+  // A move whose sampled noise overflows is refused after drawing; the
+  // random stream is restored too, so the filter goes on as a twin that
+  // never saw the bad increment.
+  ParticleFilter twin(unbounded, Options(10));
+  twin.SetParticles(free.particles());
+  ParticleFilter refused(unbounded, Options(10));
+  refused.SetParticles(free.particles());
+  EXPECT_THROW(refused.Predict({1e300, 0, 0}), Error);
+  refused.Predict({1, 0, 0.1});
+  twin.Predict({1, 0, 0.1});
+  for (size_t i = 0; i < twin.particles().size(); ++i) {
+    EXPECT_EQ(refused.particles()[i].pose.x, twin.particles()[i].pose.x) << i;
+    EXPECT_EQ(refused.particles()[i].pose.theta, twin.particles()[i].pose.theta) << i;
+  }
 }
 
 TEST(ParticleFilterTest, EmptyFrameMovesWeightAwayFromPosesThatPredictALandmark) {
