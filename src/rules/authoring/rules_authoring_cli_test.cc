@@ -30,8 +30,10 @@ TEST(RulesTestCliTest, ReportsFailuresWithProofTreesAndExitsOne) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("FAIL bad  (" + dir + "/path.test:3:1)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unexpected: path(\"a\", \"c\")"), std::string::npos) << r.out;
-  // The rule's file is shown relative to the working folder when inside it.
-  EXPECT_NE(r.out.find("/path.dl:4:1: path(A, C) :- path(A, B), edge(B, C).]"), std::string::npos)
+  // The rule's file is named in the style of the test file's path (here
+  // absolute), as one report should.
+  EXPECT_NE(r.out.find(dir + "/path.dl:4:1: path(A, C) :- path(A, B), edge(B, C).]"),
+            std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.substr(r.out.size() - 19), "1 passed, 1 failed\n") << r.out;
   // The report is written through OutputFile (common/output_file.h): whole,

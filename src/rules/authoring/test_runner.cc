@@ -37,13 +37,12 @@ struct TestRunner::LoadedMap {
 
 namespace {
 
-// Paths as the user sees them: relative to the working folder when inside it.
+// A rule set's path in the style the user named the test file: a test file
+// named relative to the working folder gives relative rule paths, an absolute
+// one absolute paths (the parser joins the two), without the "dir/../" the
+// join leaves.
 std::string DisplayPath(const std::string& path) {
-  std::error_code ec;
-  fs::path rel = fs::proximate(path, ec);
-  if (ec || rel.empty()) return path;
-  std::string s = rel.string();
-  return s.rfind("..", 0) == 0 ? path : s;
+  return fs::path(path).lexically_normal().string();
 }
 
 // A rule's text shortened to one line of a report.
