@@ -99,6 +99,26 @@ TEST_F(RulesCliTest, AnOutputFileThatCannotBeCreatedNamesIt) {
   EXPECT_FALSE(std::filesystem::exists(target));
 }
 
+// The -D files are one set: when a later one cannot be written, an earlier
+// one already written is not replaced either (it used to be), so the folder
+// never mixes this run's results with the last run's.
+TEST_F(RulesCliTest, OutputFilesAreReplacedAsASetOrNotAtAll) {
+  const std::string bad = dir_ + "/no/such/dir/b.csv";
+  WriteFile(dir_ + "/ab.dl",
+            ".decl a(x: number)\n.output a\n.decl b(x: number)\n"
+            ".output b(filename=\"" +
+                bad + "\")\na(1).\nb(2).\n");
+  WriteFile(dir_ + "/out/a.csv", "previous run\n");
+  auto r = RunSemloc({"rules", "run", dir_ + "/ab.dl", "-D", dir_ + "/out"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(bad + ": cannot create the output file"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadAll(dir_ + "/out/a.csv"), "previous run\n");
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/out"))
+    left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"a.csv"});
+}
+
 TEST_F(RulesCliTest, CheckReportsDiagnosticsAndExitCode) {
   auto ok = RunSemloc({"rules", "check", dir_ + "/tc.dl"});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;

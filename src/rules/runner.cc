@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
 
 #include "common/error.h"
+#include "common/output_file.h"
 #include "rules/diagnostics.h"
 #include "rules/facts_io.h"
 #include "rules/parser.h"
@@ -51,6 +53,7 @@ void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnin
 void WriteOutputs(Engine& engine, const std::string& output_dir, std::ostream& out) {
   const AnalyzedProgram& program = engine.program();
   bool dir_ready = false;
+  std::vector<std::unique_ptr<OutputFile>> pending;  // written, not yet committed
   for (size_t r = 0; r < program.relations.size(); ++r) {
     const RelationInfo& info = program.relations[r];
     const kb::Relation& rel = engine.relation(static_cast<int>(r));
@@ -70,12 +73,18 @@ void WriteOutputs(Engine& engine, const std::string& output_dir, std::ostream& o
             ThrowRuntime("cannot create output directory '" + output_dir + "': " + ec.message());
           dir_ready = true;
         }
-        WriteFactsFile(FileFor(output_dir, info.output_parameters, info.name + ".csv"), rel,
-                       engine.database().symbols(), delimiter);
+        auto file = std::make_unique<OutputFile>(
+            FileFor(output_dir, info.output_parameters, info.name + ".csv"));
+        std::string text;
+        FormatFacts(rel, engine.database().symbols(), text, delimiter);
+        file->stream() << text;
+        pending.push_back(std::move(file));
       }
     }
     if (info.printsize) out << info.name << "\t" << rel.size() << "\n";
   }
+  // Only now, with every file written in full, is any previous one replaced.
+  for (const auto& file : pending) file->Commit();
 }
 
 std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::string& goal_text) {

@@ -24,7 +24,11 @@ namespace semloc::rules {
 // Loads every .input relation; warnings (missing files) are appended.
 void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnings);
 
-// Writes every .output relation and prints .printsize ones to `out`.
+// Writes every .output relation and prints .printsize ones to `out`. The
+// files are written as a set: each goes to a temporary beside its target
+// (common/output_file.h) and none replaces its previous version until all
+// are written, so a failure half way (a full disk, a path that cannot be
+// created) leaves every earlier result file as it was.
 void WriteOutputs(Engine& engine, const std::string& output_dir, std::ostream& out);
 
 // Rows of the goal's relation whose columns equal the goal's constants (and
