@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SEMLOC_WERROR "Treat warnings as errors" OFF)
 option(SEMLOC_BUILD_BENCH "Build the benchmarks in tools/bench" ON)
+option(SEMLOC_FUZZ "Link the fuzz targets of tools/fuzz with libFuzzer (clang; preset fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(SEMLOC_WERROR)
@@ -60,6 +61,7 @@ add_subdirectory(src/service)
 add_subdirectory(src/cli)
 
 add_subdirectory(tests)
+add_subdirectory(tools/fuzz)
 if(SEMLOC_BUILD_BENCH)
   add_subdirectory(tools/bench)
 endif()
