@@ -2,6 +2,7 @@
 // `semloc explain` through the built binary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -28,6 +29,15 @@ std::string ReadAll(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The names of the entries of `dir`, sorted.
+std::vector<std::string> EntriesOf(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 class RulesCliTest : public ::testing::Test {
@@ -77,10 +87,7 @@ TEST_F(RulesCliTest, AFailedWriteLeavesThePreviousOutputFile) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(dir_ + "/out/n.csv: write failed"), std::string::npos) << r.err;
   EXPECT_EQ(ReadAll(dir_ + "/out/n.csv"), "previous run\n");
-  std::vector<std::string> left;
-  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/out"))
-    left.push_back(e.path().filename().string());
-  EXPECT_EQ(left, std::vector<std::string>{"n.csv"});
+  EXPECT_EQ(EntriesOf(dir_ + "/out"), std::vector<std::string>{"n.csv"});
   // Without the limit the same run replaces it in full.
   auto ok = RunSemloc({"rules", "run", dir_ + "/n.dl", "-D", dir_ + "/out"});
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
@@ -113,10 +120,7 @@ TEST_F(RulesCliTest, OutputFilesAreReplacedAsASetOrNotAtAll) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(bad + ": cannot create the output file"), std::string::npos) << r.err;
   EXPECT_EQ(ReadAll(dir_ + "/out/a.csv"), "previous run\n");
-  std::vector<std::string> left;
-  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/out"))
-    left.push_back(e.path().filename().string());
-  EXPECT_EQ(left, std::vector<std::string>{"a.csv"});
+  EXPECT_EQ(EntriesOf(dir_ + "/out"), std::vector<std::string>{"a.csv"});
 }
 
 TEST_F(RulesCliTest, CheckReportsDiagnosticsAndExitCode) {
