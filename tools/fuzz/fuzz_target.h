@@ -16,11 +16,16 @@
 // build, the sanitizer preset included.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <string_view>
 
 #include "common/error.h"
@@ -48,5 +53,38 @@ void ExpectOnlyInputErrors(Body&& body) {
     Fail(e.what());
   }
 }
+
+// A scratch folder for the targets whose reader takes a path: made under
+// TMPDIR (else /tmp) when constructed, removed with everything in it when
+// destroyed.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/semloc_fuzz_XXXXXX";
+    if (mkdtemp(pattern.data()) == nullptr) Fail("cannot create a scratch folder");
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+
+  const std::string& path() const { return path_; }
+  // Writes `bytes` to the file `name` in the folder (replacing it); returns its path.
+  std::string Write(const std::string& name, std::string_view bytes) const {
+    const std::string file = path_ + "/" + name;
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) Fail("cannot write a scratch file");
+    return file;
+  }
+
+ private:
+  std::string path_;
+};
 
 }  // namespace semloc::fuzz
