@@ -506,7 +506,9 @@ class ClauseChecker {
                 want = Type::kFloat;
                 break;
               case BuiltinArgs::kFixed:
-                want = FromColumn(info->fixed[i]);
+                // A call with too many arguments has been reported (CheckBuiltin);
+                // the extra ones have no type to resolve against.
+                if (i < info->fixed.size()) want = FromColumn(info->fixed[i]);
                 break;
               case BuiltinArgs::kNumeric:
                 want = own;

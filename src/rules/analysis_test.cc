@@ -124,6 +124,17 @@ TEST(AnalysisTest, RedeclarationAndUnknownTypeAndFunctor) {
   EXPECT_NE(OnlyError(fn).message.find("functor '@dist' is not declared"), std::string::npos);
 }
 
+// Found by tools/fuzz (fuzz_rules_program, ASan): a built-in functor of fixed
+// argument types called with more arguments than it has types read past its
+// type list while resolving them, after the arity error was reported.
+TEST(AnalysisTest, ABuiltinFunctorWithTooManyArgumentsIsOneArityError) {
+  Checked c = Check(
+      ".decl w(s: symbol)\n.decl t(s: symbol)\n"
+      "t(substr(W, 3, W, 3, 10)) :- w(W).\n");
+  EXPECT_NE(OnlyError(c).message.find("functor 'substr' takes"), std::string::npos) << c.rendered;
+  EXPECT_NE(OnlyError(c).message.find("given 5"), std::string::npos) << c.rendered;
+}
+
 TEST(AnalysisTest, SingletonVariableIsAWarning) {
   Checked c = Check(".decl p(x: number, y: number)\n.decl q(x: number)\nq(x) :- p(x, y).\n");
   EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
