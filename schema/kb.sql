@@ -6,8 +6,11 @@
 -- KB without rules.
 --
 -- A knowledge base is one SQLite file. Besides these tables, every declared
--- relation R is stored in its own table named "rel_R" (see kb/README.md):
--- one column per attribute, named after it, typed INTEGER for symbol and
+-- relation R is stored in its own table named "rel_R" (see kb/README.md;
+-- "rel_R_2", "rel_R_3", ... when a table of that name up to ASCII case is
+-- there already, as for relations "edge" and "Edge"; relations.table_name
+-- says which): one column per attribute, named after it (attribute names of
+-- one relation must differ in more than case), typed INTEGER for symbol and
 -- number columns and REAL for float columns, with UNIQUE over all columns
 -- (set semantics) and rowid order = insertion order. semloc_kb embeds this
 -- file when it is built; `semloc kb init` runs it in one transaction.

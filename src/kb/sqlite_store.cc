@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -32,6 +34,13 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void Corrupt(const std::string& path, const std::string& what) {
   ThrowRuntime(path + ": the knowledge base is corrupt: " + what);
+}
+
+bool EqualIgnoringAsciiCase(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
 }
 
 std::string Quote(std::string_view identifier) {
@@ -210,6 +219,25 @@ struct SqliteStore::Connection {
     return s.Int(0) > 0;
   }
 
+  // A table name for a new relation: "rel_<relation>", or with "_2", "_3",
+  // ... appended when a table already has that name up to ASCII case, the
+  // way SQLite compares names — relations "edge" and "Edge" are two
+  // relations but cannot be two tables "rel_edge" and "rel_Edge". The
+  // relations table records each relation's table.
+  std::string NewTableName(const std::string& relation) {
+    Statement s(db, "SELECT count(*) FROM sqlite_master WHERE name = ? COLLATE NOCASE", path);
+    const std::string base = "rel_" + relation;
+    std::string name = base;
+    for (int n = 2;; ++n) {
+      s.Bind(1, std::string_view(name));
+      s.Step();
+      const bool taken = s.Int(0) > 0;
+      s.Reset();
+      if (!taken) return name;
+      name = base + "_" + std::to_string(n);
+    }
+  }
+
   // Database symbol id -> file symbol id, matched by text. Symbols the file
   // lacks are added when `add_missing`, else mapped to -1.
   std::vector<int64_t> FileSymbolIds(const Database& db, bool add_missing) {
@@ -288,8 +316,6 @@ SqliteStore::SqliteStore(std::string path, std::unique_ptr<Connection> connectio
 SqliteStore::SqliteStore(SqliteStore&&) noexcept = default;
 SqliteStore& SqliteStore::operator=(SqliteStore&&) noexcept = default;
 SqliteStore::~SqliteStore() = default;
-
-std::string SqliteStore::TableName(const std::string& relation) { return "rel_" + relation; }
 
 SqliteStore SqliteStore::Create(const std::string& path, bool overwrite) {
   std::error_code ec;
@@ -482,7 +508,18 @@ size_t SqliteStore::Save(const Database& db, const Database::Checkpoint* since,
       table = it->second.table;
       columns = it->second.names;
     } else {
-      table = TableName(name);
+      // SQLite's column names ignore ASCII case; attribute names do not.
+      for (size_t i = 0; i < columns.size(); ++i) {
+        for (size_t j = 0; j < i; ++j) {
+          if (EqualIgnoringAsciiCase(columns[i], columns[j])) {
+            ThrowInput(path_ + ": relation '" + name + "' has attributes '" + columns[j] +
+                       "' and '" + columns[i] +
+                       "', which differ only in case; the knowledge base's tables cannot keep "
+                       "them apart: rename one");
+          }
+        }
+      }
+      table = c.NewTableName(name);
       Statement decl(
           c.db, "INSERT INTO relations (name, position, arity, table_name) VALUES (?, ?, ?, ?)",
           path_);

@@ -23,7 +23,9 @@
 //    rule programs; opened for writing they are upgraded to version 2 in
 //    place (one transaction adding semloc_rules).
 //
-// Each relation R lives in table "rel_R" with one column per attribute,
+// Each relation R lives in table "rel_R" ("rel_R_2", ... when a table of that
+// name up to case exists: SQLite's names ignore ASCII case, relation names do
+// not; the relations table records which) with one column per attribute,
 // INTEGER for symbols (ids into the symbols table) and numbers, REAL for
 // floats (-0.0 and NaN, which SQLite's REAL cannot keep, are stored as their
 // 8 IEEE bytes in a BLOB so that every float round-trips bit for bit).
@@ -77,9 +79,6 @@ class SqliteStore {
 
   // Stored rule programs in load order (empty for a version-1 file).
   std::vector<RuleProgramRecord> LoadRulePrograms() const;
-
-  // Name of the SQLite table that stores relation `relation`.
-  static std::string TableName(const std::string& relation);
 
  private:
   struct Connection;

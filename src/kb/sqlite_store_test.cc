@@ -180,6 +180,38 @@ TEST_F(SqliteStoreTest, SaveRefusesAConflictingDeclarationAndWritesNothing) {
   EXPECT_EQ(back.RelationNames(), (std::vector<std::string>{"near"}));  // "fresh" rolled back
 }
 
+// Found by tools/fuzz (fuzz_service): POST /facts of a relation whose name
+// differs from a stored one only in case answered 500, since SQLite's table
+// names ignore case. Relation names do not: both relations are kept, each in
+// its own table, across a reopen. Attribute names that differ only in case
+// cannot be two SQLite columns: that is a clear input error, nothing written.
+TEST_F(SqliteStoreTest, NamesThatDifferOnlyInCase) {
+  const std::string path = Path("kb.sqlite");
+  {
+    SqliteStore store = SqliteStore::Create(path);
+    Database a;
+    a.Declare("edge", {ColumnType::kNumber}).Insert(std::vector<Word>{FromNumber(1)});
+    store.Save(a);
+    Database b;
+    b.Declare("Edge", {ColumnType::kNumber}).Insert(std::vector<Word>{FromNumber(2)});
+    b.Declare("EDGE", {ColumnType::kNumber}).Insert(std::vector<Word>{FromNumber(3)});
+    store.Save(b);
+  }
+  Database back;
+  SqliteStore::Open(path).LoadInto(back);
+  EXPECT_EQ(Describe(back), "edge(a0: number)\n 1\nEdge(a0: number)\n 2\nEDGE(a0: number)\n 3\n");
+  Database c;
+  c.Declare("r", {ColumnType::kNumber, ColumnType::kNumber}, {"a", "A"});
+  SqliteStore store = SqliteStore::Open(path);
+  const std::string message = ExpectInputError([&] { store.Save(c); });
+  EXPECT_NE(message.find("relation 'r' has attributes 'a' and 'A', which differ only in case"),
+            std::string::npos)
+      << message;
+  Database again;
+  store.LoadInto(again);
+  EXPECT_EQ(again.Find("r"), nullptr);
+}
+
 TEST_F(SqliteStoreTest, LoadIntoIsAllOrNothingForTheDatabase) {
   const std::string path = Path("kb.sqlite");
   SqliteStore store = SqliteStore::Create(path);
