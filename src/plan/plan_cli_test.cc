@@ -220,7 +220,11 @@ TEST(PlanCliTest, RecommendsARoutesFirstActionForASplitBelief) {
     return std::make_pair(rows,
                           chosen.empty() ? std::string() : chosen[0]["action"].get<std::string>());
   };
-  const auto [rows, best] = eq20({});
+  // Plain variables, not a structured binding: the lambda below captures
+  // them, which clang before 16 (the fuzz preset's) does not allow.
+  const auto ranked = eq20({});
+  const nlohmann::json& rows = ranked.first;
+  const std::string& best = ranked.second;
   ASSERT_EQ(rows.size(), 10u);
   EXPECT_EQ(best, rows[0]["action"].get<std::string>());
   // The first row of the ranking that is neither a forward move (when
