@@ -1,6 +1,7 @@
 // Fuzz targets: each *_fuzz.cc defines LLVMFuzzerTestOneInput() for one
-// input format that semloc reads from users (rule programs, queries, facts,
-// maps, beliefs, detection logs, rule test files).
+// input that semloc takes from users (rule programs, queries, facts, rule
+// test files, maps, beliefs, detection logs, MRCLAM datasets, Turtle, and
+// the service's requests).
 //
 // Contract of every target: any byte string is handed to the parser the
 // commands use; the only failure a target accepts is semloc::Error of kind
@@ -15,8 +16,6 @@
 // input a search once found (tools/fuzz/regressions/<target>/) in every
 // build, the sanitizer preset included.
 #pragma once
-
-#include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -59,7 +58,7 @@ void ExpectOnlyInputErrors(Body&& body) {
 // destroyed.
 class ScratchDir {
  public:
-  ScratchDir() {
+  ScratchDir() {  // mkdtemp: POSIX, in <cstdlib> (stdlib.h)
     const char* tmp = std::getenv("TMPDIR");
     std::string pattern =
         std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/semloc_fuzz_XXXXXX";

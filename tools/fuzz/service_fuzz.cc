@@ -6,6 +6,7 @@
 // client's mistakes, never 5xx (docs/service.md: 5xx only for ours) and
 // never a crash or a sanitizer report in a handler.
 #include <httplib.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <memory>
