@@ -90,16 +90,33 @@ void SpatialGrid::AddSegment(int id, Vec2 a, Vec2 b, double inflation) {
   const double reach = std::ceil((inflation + 0.25 * cell_) / cell_);
   const int span = std::max(cols_, rows_);
   const int k = reach < span ? std::max(static_cast<int>(reach), 1) : span;
-  std::vector<size_t> touched;
-  for (Vec2 s : SamplesAlong(a, b)) {
-    int sc = Col(s.x), sr = Row(s.y);
-    for (int r = std::max(sr - k, 0); r <= std::min(sr + k, rows_ - 1); ++r)
-      for (int c = std::max(sc - k, 0); c <= std::min(sc + k, cols_ - 1); ++c)
-        touched.push_back(static_cast<size_t>(r) * cols_ + c);
+  // The union of the samples' blocks, row by row. Consecutive samples are at
+  // most half a cell apart along a straight segment, so their cells differ
+  // by at most one in each direction: the samples whose blocks reach a row
+  // are consecutive and their column ranges overlap, and the union in each
+  // row is one range of columns. Kept as that range per row, the cost is
+  // samples x rows of a block plus the cells covered, not samples x cells of
+  // a block (a corridor as wide as the map touched every cell per sample).
+  const std::vector<Vec2> samples = SamplesAlong(a, b);
+  int first_row = rows_, last_row = -1;
+  for (Vec2 s : samples) {
+    first_row = std::min(first_row, std::max(Row(s.y) - k, 0));
+    last_row = std::max(last_row, std::min(Row(s.y) + k, rows_ - 1));
   }
-  std::sort(touched.begin(), touched.end());
-  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-  for (size_t c : touched) cells_[c].push_back(id);
+  if (last_row < first_row) return;
+  std::vector<int> from(last_row - first_row + 1, cols_), to(last_row - first_row + 1, -1);
+  for (Vec2 s : samples) {
+    const int sc = Col(s.x), sr = Row(s.y);
+    const int c0 = std::max(sc - k, 0), c1 = std::min(sc + k, cols_ - 1);
+    for (int r = std::max(sr - k, 0); r <= std::min(sr + k, rows_ - 1); ++r) {
+      from[r - first_row] = std::min(from[r - first_row], c0);
+      to[r - first_row] = std::max(to[r - first_row], c1);
+    }
+  }
+  for (int r = first_row; r <= last_row; ++r) {
+    for (int c = from[r - first_row]; c <= to[r - first_row]; ++c)
+      cells_[static_cast<size_t>(r) * cols_ + c].push_back(id);
+  }
 }
 
 }  // namespace semloc::map
