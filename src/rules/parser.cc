@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "rules/lexer.h"
 
@@ -491,9 +492,14 @@ class Parser : private TokenCursor {
       lit.atom = ParseAtom();
       return {{lit}};
     }
-    if (IsPunct("(")) {
+    if (IsPunct("(") && !not_a_body_.contains(position())) {
       // Either a parenthesised disjunction or a comparison starting with a
       // parenthesised expression: try the first, fall back to the second.
+      // Whether the first reading fails depends on the tokens alone, so a
+      // '(' where it failed is remembered and not tried again: the second
+      // reading may meet the same '(' again inside an aggregate's body, and
+      // retrying at every level made nested ones exponential (a 300-byte
+      // query took 27 s to parse).
       size_t save = position();
       try {
         Level level(*this, Take());
@@ -505,6 +511,7 @@ class Parser : private TokenCursor {
       } catch (const SyntaxError& e) {
         if (e.too_deep) throw;
       }
+      not_a_body_.insert(save);
       Seek(save);
     }
     if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text)) {
@@ -809,6 +816,7 @@ class Parser : private TokenCursor {
   DiagnosticList& diagnostics_;
   int nesting_ = 0;                              // Level objects alive
   std::unordered_map<const Expr*, int> levels_;  // tree depth by node, see Make
+  std::unordered_set<size_t> not_a_body_;        // '(' positions that are no parenthesised body
 };
 
 class ProgramReader {

@@ -168,6 +168,23 @@ std::string OnlyDiagnostic(const std::string& text) {
 
 // kMaxExpressionDepth counts the leaf too: 255 operators, parentheses,
 // minus signs or functor calls above a constant are the most there can be.
+// Found by tools/fuzz (fuzz_rules_query, a timeout): a '(' is first read as a
+// parenthesised body and, when that fails, as an expression, whose aggregates
+// hold bodies again; retrying at every level doubled the work per level (20
+// levels of this took 38 s, 40 would take days and time this test out). A
+// '(' that is no body is now tried once.
+TEST(ParserTest, NestedAggregatesInParenthesesParseInLinearTime) {
+  std::string query = "near(X, robot)";
+  for (int level = 0; level < 40; ++level) query = "(count : { " + query + " }) >= 0";
+  DiagnosticList d;
+  auto alts = ParseQuery(query, "<query>", d);
+  ASSERT_FALSE(d.HasErrors());
+  ASSERT_EQ(alts.size(), 1u);
+  ASSERT_EQ(alts[0].size(), 1u);
+  EXPECT_EQ(alts[0][0].kind, Literal::Kind::kComparison);
+  EXPECT_EQ(alts[0][0].op, ">=");
+}
+
 TEST(ParserTest, ExpressionsNestedDeeperThanTheLimitAreAnErrorAtTheTokenTooMany) {
   ASSERT_EQ(kMaxExpressionDepth, 256);
   const std::string too_deep = ": expression nested too deeply (more than 256 levels)";
