@@ -753,8 +753,16 @@ class ClauseChecker {
           break;
       }
     }
-    // Aggregate bodies: correlated variables come from outside.
+    // Aggregate bodies: correlated variables come from outside. A '_' is an
+    // atom's argument or nothing: inside an expression (-_, _ + 1, f(_), an
+    // aggregate's target) it has no value to compute with.
     std::function<void(const Expr&)> visit = [&](const Expr& e) {
+      for (const ExprPtr& a : e.args) {
+        if (a->kind == Expr::Kind::kWildcard) {
+          Error(a->location, "'_' inside an expression",
+                "'_' stands for an atom's argument; name a variable to compute with a value");
+        }
+      }
       if (e.kind == Expr::Kind::kAggregate) {
         // Correlated variables count as bound inside: when one is unbound
         // outside, that was reported there; no second error inside.

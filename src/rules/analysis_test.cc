@@ -135,6 +135,21 @@ TEST(AnalysisTest, ABuiltinFunctorWithTooManyArgumentsIsOneArityError) {
   EXPECT_NE(OnlyError(c).message.find("given 5"), std::string::npos) << c.rendered;
 }
 
+// Found by tools/fuzz (fuzz_rules_query): a '_' inside an expression (q(-_),
+// X = -_) passed the analysis and failed later as an internal error ("a
+// literal could not be scheduled", "wildcard compiled as a value").
+TEST(AnalysisTest, AWildcardInsideAnExpressionIsAnError) {
+  for (const char* body :
+       {"q(-_)", "q(X), X = -_", "q(X), X = _ + 1", "q(X), X = sum _ : { q(_) }"}) {
+    Checked c = Check(std::string(".decl q(x: number)\n.decl r()\nr() :- ") + body + ".\n");
+    EXPECT_NE(OnlyError(c).message.find("'_' inside an expression"), std::string::npos)
+        << body << "\n"
+        << c.rendered;
+  }
+  EXPECT_FALSE(Check(".decl q(x: number)\n.decl r()\nr() :- q(_), 1 = count : { q(_) }.\n")
+                   .diagnostics.HasErrors());
+}
+
 TEST(AnalysisTest, SingletonVariableIsAWarning) {
   Checked c = Check(".decl p(x: number, y: number)\n.decl q(x: number)\nq(x) :- p(x, y).\n");
   EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
