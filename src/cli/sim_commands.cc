@@ -2,7 +2,7 @@
 // (sim/simulator.h, sim/closed_loop.h), and `semloc sim scene`: the paper's
 // figs 5 and 6 (sim/paper_scene.h). Usage: docs/simulator.md.
 //
-//   semloc sim --map MAP --policy active|forward|random|all --trials N --seed S
+//   semloc sim --map MAP --policy active|forward|random|all|oracle --trials N --seed S
 //              --max-steps K [--json]          closed-loop trials, summary
 //   semloc sim --map MAP --steps K --out LOG.jsonl   one run as a detection log
 //   semloc sim scene --map MAP --out-dir DIR         figs 5 and 6 as PNGs
@@ -44,7 +44,7 @@ namespace {
 struct SimArgs {
   std::string map_path, policy = "active", out_path, rules_dir, trials_csv, trace_path;
   int trials = 200, max_steps = 40, steps = 0, particles = 2000, threads = 0, trial = 0;
-  int forward_steps = 3, lookahead = 1;
+  int forward_steps = 3, lookahead = 1, oracle_samples = sim::ClosedLoopOptions{}.oracle_samples;
   double plan_bin_theta_deg = 10, plan_bin_xy = 0.5;
   plan::ActionOptions plan_actions;  // costs of the active policy's actions
   double plan_alpha = plan::PlannerOptions{}.alpha;
@@ -93,6 +93,7 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
   o.planner.alpha = a.plan_alpha;
   o.planner.lookahead = a.lookahead;
   o.revisit_views = a.revisit_views;
+  o.oracle_samples = a.oracle_samples;
   if (a.no_routes)
     o.routes.reset();
   else
@@ -424,8 +425,10 @@ void RegisterSimCommands(CLI::App& app) {
       "consecutive steps. With --steps K --out LOG.jsonl, writes one run as a detection log\n"
       "with ground truth instead (replay it with `semloc localize`).");
   cmd->add_option("--map", args->map_path, "map file (JSON, schema/map.schema.json)");
-  cmd->add_option("--policy", args->policy, "active, forward, random, or all (trials only)")
-      ->check(CLI::IsMember({"active", "forward", "random", "all"}))
+  cmd->add_option("--policy", args->policy,
+                  "active, forward, random, all (those three; trials only), or oracle (a "
+                  "ceiling that knows the true pose: docs/simulator.md)")
+      ->check(CLI::IsMember({"active", "forward", "random", "all", "oracle"}))
       ->capture_default_str();
   cmd->add_option("--trials", args->trials, "number of trials")
       ->check(AtLeastOne())
@@ -479,6 +482,10 @@ void RegisterSimCommands(CLI::App& app) {
   cmd->add_flag("--plan-filter-posterior", args->plan_filter_posterior,
                 "active policy: the planner's posterior after each predicted view is the "
                 "filter's contextual update (eq 18), not the sensor model's");
+  cmd->add_option("--oracle-samples", args->oracle_samples,
+                  "oracle policy: outcomes drawn per action from the true pose")
+      ->check(AtLeastOne())
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: cores); results do not depend on it")
       ->check(AtLeastOne());

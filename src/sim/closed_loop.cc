@@ -49,6 +49,8 @@ class PolicyRunner {
         return actions_[forwards_.front()];
       case Policy::kActive:
         break;
+      case Policy::kOracle:  // RunTrial asks OracleChoice
+        ThrowRuntime("sim: the oracle policy does not choose from the belief");
     }
     std::vector<plan::ActionScore> ranked = planner_->Rank(particles);
     if (const plan::ActionScore* s = plan::BestAllowed(ranked, blocked, Viewed()))
@@ -177,6 +179,46 @@ bool Localized(const BeliefCheck& b, const SuccessCriterion& success) {
   return b.top_weight >= success.cluster_weight && b.top_error <= success.radius;
 }
 
+// The oracle policy's choice (closed_loop.h): for each action, the sum over
+// the outcomes drawn from `seeds` (the same ones for every action, so that
+// actions are compared on the same luck) of the weight the filter then holds
+// within the success radius of the truth, plus 1 for a frame that passes the
+// success test. Works on copies: the trial's simulator and filter do not
+// move. Ties go to the earlier action.
+const plan::Action& OracleChoice(const std::vector<plan::Action>& actions, const Simulator& sim,
+                                 const localize::ParticleFilter& pf,
+                                 const localize::ContextualModel& model,
+                                 filter::PlausibilityFilter* plausibility,
+                                 const ClosedLoopOptions& o, const std::vector<uint64_t>& seeds) {
+  const plan::Action* best = &actions.front();
+  double best_score = -1;
+  for (const plan::Action& action : actions) {
+    double score = 0;
+    for (uint64_t seed : seeds) {
+      Simulator outcome = sim;
+      outcome.Reseed(seed);
+      localize::ParticleFilter filter = pf;
+      localize::ContextualModel m = model;
+      TakeFrame(outcome.Execute(action).frame, plausibility, filter, m, false);
+      double error = 0;
+      const BeliefCheck c = CheckBelief(filter, outcome.pose(), o.success.radius, &error);
+      score += c.weight_near_truth + (Localized(c, o.success) ? 1 : 0);
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = &action;
+    }
+  }
+  return *best;
+}
+
+// The options both a recorded run and the trials need.
+void CheckPolicyOptions(const ClosedLoopOptions& o, const plan::ObservationPredictor* predictor) {
+  if (o.policy == Policy::kActive && predictor == nullptr)
+    ThrowInput("sim: the active policy needs the observation predictor");
+  if (o.oracle_samples < 1) ThrowInput("sim: --oracle-samples must be at least 1");
+}
+
 struct Worker {
   std::unique_ptr<filter::PlausibilityFilter> plausibility;
 };
@@ -196,6 +238,8 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
   std::optional<plan::RoutePlanner> routes;
   if (o.policy == Policy::kActive && o.routes) routes.emplace(*planner, o.measurement, *o.routes);
   PolicyRunner policy(o.policy, actions, planner, o.revisit_views, TrialSeed(o.seed, trial, 2));
+  std::mt19937_64 oracle_seeds(TrialSeed(o.seed, trial, 3));
+  std::vector<uint64_t> outcome_seeds(o.policy == Policy::kOracle ? o.oracle_samples : 0);
 
   double realized_gain = 0;
   FrameOutcome last;  // of the frame just taken
@@ -247,8 +291,12 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     auto t0 = std::chrono::steady_clock::now();
     std::optional<plan::RouteChoice> route;
     if (routes) route = routes->Choose(pf.particles(), estimate, blocked);
+    for (uint64_t& seed : outcome_seeds) seed = oracle_seeds();
     const plan::Action& action =
-        route ? policy.Routed(route->route.front()) : policy.Choose(pf.particles(), blocked);
+        o.policy == Policy::kOracle
+            ? OracleChoice(actions, sim, pf, model, worker.plausibility.get(), o, outcome_seeds)
+        : route ? policy.Routed(route->route.front())
+                : policy.Choose(pf.particles(), blocked);
     r.routed += route ? 1 : 0;
     auto t1 = std::chrono::steady_clock::now();
     r.plan_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
@@ -342,8 +390,7 @@ std::vector<log::Frame> RecordRun(const map::Map& map, const plan::ObservationPr
                                   std::vector<BeliefTrace>* trace) {
   if (o.max_steps < 1) ThrowInput("sim: --steps must be at least 1");
   if (trial < 0) ThrowInput("sim: --trial must be at least 0");
-  if (o.policy == Policy::kActive && predictor == nullptr)
-    ThrowInput("sim: the active policy needs the observation predictor");
+  CheckPolicyOptions(o, predictor);
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
   if (o.policy == Policy::kActive)
@@ -388,7 +435,8 @@ Policy ParsePolicy(const std::string& name) {
   if (name == "active") return Policy::kActive;
   if (name == "forward") return Policy::kForward;
   if (name == "random") return Policy::kRandom;
-  ThrowInput("unknown policy '" + name + "': use active, forward or random");
+  if (name == "oracle") return Policy::kOracle;
+  ThrowInput("unknown policy '" + name + "': use active, forward, random or oracle");
 }
 
 const char* PolicyName(Policy policy) {
@@ -399,6 +447,8 @@ const char* PolicyName(Policy policy) {
       return "forward";
     case Policy::kRandom:
       return "random";
+    case Policy::kOracle:
+      return "oracle";
   }
   return "?";
 }
@@ -424,8 +474,7 @@ ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPred
   if (o.trials < 1) ThrowInput("sim: --trials must be at least 1");
   if (o.max_steps < 1) ThrowInput("sim: --max-steps must be at least 1");
   if (o.threads < 1) ThrowInput("sim: --threads must be at least 1");
-  if (o.policy == Policy::kActive && predictor == nullptr)
-    ThrowInput("sim: the active policy needs the observation predictor");
+  CheckPolicyOptions(o, predictor);
   std::vector<plan::Action> actions = plan::MakeActions(map, o.planner.actions);
   std::unique_ptr<plan::Planner> planner;
   if (o.policy == Policy::kActive)

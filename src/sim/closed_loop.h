@@ -23,7 +23,14 @@
 //    split between two distant hypotheses takes the first action of
 //    plan::RoutePlanner's best route instead (plan/route_planner.h);
 //  - forward: forward 1 step; after a blocked move a turn drawn uniformly;
-//  - random: an action drawn uniformly from all actions.
+//  - random: an action drawn uniformly from all actions;
+//  - oracle: a ceiling, not a policy a robot could run: it knows the true
+//    pose. For each action it draws `oracle_samples` outcomes from copies of
+//    the simulator placed at the truth (fresh noise, not the draws the trial
+//    will make), puts each frame through a copy of the filter, and takes the
+//    action whose frames leave the most weight within the success radius of
+//    the truth (a frame that passes the success test counts 1 more). What a
+//    planner would reach if its belief named the right hypothesis.
 //
 // Trial i is independent: its simulator, filter and policy draw from seeds
 // derived from (seed, i) alone, so results do not depend on the number of
@@ -48,7 +55,7 @@
 
 namespace semloc::sim {
 
-enum class Policy { kActive, kForward, kRandom };
+enum class Policy { kActive, kForward, kRandom, kOracle };
 Policy ParsePolicy(const std::string& name);  // throws Error(kInput)
 const char* PolicyName(Policy policy);
 
@@ -90,6 +97,8 @@ struct ClosedLoopOptions {
   // Active policy: routes of several actions for a split belief
   // (plan/route_planner.h, scored with `measurement`); unset: eq 20 alone.
   std::optional<plan::RouteOptions> routes = plan::RouteOptions{};
+  // Oracle policy: outcomes drawn per action (>= 1).
+  int oracle_samples = 4;
   SuccessCriterion success;
 };
 
@@ -176,7 +185,7 @@ using TrialProgressFn = std::function<void(int done, int total)>;
 // Runs the trials. `predictor` is needed for the active policy (nullptr
 // otherwise is fine for forward/random); it is shared read-only by the
 // threads. Throws Error(kInput) for bad options (trials < 1, max_steps < 1,
-// threads < 1, active without predictor).
+// threads < 1, oracle_samples < 1, active without predictor).
 ClosedLoopSummary RunClosedLoop(const map::Map& map, const plan::ObservationPredictor* predictor,
                                 const ClosedLoopOptions& options,
                                 const TrialProgressFn& progress = nullptr);

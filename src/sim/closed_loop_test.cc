@@ -303,6 +303,29 @@ TEST_F(ClosedLoopTest, ActiveTrialsRecordExpectedAndRealisedGains) {
     EXPECT_EQ(r.turn_gains.actions + r.forward_gains.actions, 0);
 }
 
+// The oracle knows the truth: on the same starts it localizes at least as
+// often as the random policy, and sooner; its trials are deterministic and
+// do not depend on the thread count (its outcomes come from the trial's own
+// seed stream).
+TEST_F(ClosedLoopTest, TheOracleIsACeilingForThePassivePolicies) {
+  ClosedLoopOptions o = Small(Policy::kOracle);
+  o.trials = 8;
+  o.max_steps = 20;
+  o.filter.particles = o.filter.max_particles = 1000;
+  o.oracle_samples = 2;
+  o.threads = 2;
+  ClosedLoopSummary oracle = RunClosedLoop(map_, nullptr, o);
+  ClosedLoopOptions r = o;
+  r.policy = Policy::kRandom;
+  ClosedLoopSummary random = RunClosedLoop(map_, nullptr, r);
+  for (size_t i = 0; i < oracle.results.size(); ++i)
+    EXPECT_EQ(oracle.results[i].start.x, random.results[i].start.x) << i;
+  EXPECT_GT(oracle.successes, random.successes);  // 7 against 3 of 8 when written
+  EXPECT_LT(oracle.mean_steps, random.mean_steps);
+  o.threads = 1;
+  ExpectSameResults(oracle, RunClosedLoop(map_, nullptr, o));
+}
+
 TEST_F(ClosedLoopTest, BadOptionsAreInputErrors) {
   ClosedLoopOptions o = Small(Policy::kActive);
   EXPECT_THROW(RunClosedLoop(map_, nullptr, o), Error);  // active needs the predictor
@@ -311,6 +334,11 @@ TEST_F(ClosedLoopTest, BadOptionsAreInputErrors) {
   EXPECT_THROW(RunClosedLoop(map_, nullptr, o), Error);
   EXPECT_THROW(ParsePolicy("greedy"), Error);
   EXPECT_EQ(ParsePolicy("forward"), Policy::kForward);
+  EXPECT_EQ(ParsePolicy(PolicyName(Policy::kOracle)), Policy::kOracle);
+  o = Small(Policy::kOracle);
+  o.oracle_samples = 0;
+  EXPECT_THROW(RunClosedLoop(map_, nullptr, o), Error);
+  EXPECT_THROW(RecordRun(map_, nullptr, o, nullptr), Error);
 }
 
 TEST(PlannerForTest, ThePlannerExpectsWhatTheFilterDoesWithAnEmptyView) {

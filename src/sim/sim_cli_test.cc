@@ -23,18 +23,20 @@ using testing::RunSemloc;
 using testing::SourcePath;
 
 TEST(SimCliTest, TrialsPrintTheIssuesFields) {
-  testing::ProcessResult r =
-      RunSemloc({"sim", "--map", SourcePath("data/maps/paper_corridor.json"), "--policy", "forward",
-                 "--trials", "2", "--max-steps", "5", "--particles", "200", "--seed", "3",
-                 "--no-filter", "--json"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  nlohmann::json j = nlohmann::json::parse(r.out);
-  for (const char* key :
-       {"success_rate", "median_steps", "mean_steps", "p90_steps", "mean_plan_ms"})
-    EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["policy"], "forward");
-  EXPECT_GE(j["success_rate"].get<double>(), 0.0);
-  EXPECT_LE(j["p90_steps"].get<double>(), 5.0);
+  for (const char* policy : {"forward", "oracle"}) {
+    testing::ProcessResult r =
+        RunSemloc({"sim", "--map", SourcePath("data/maps/paper_corridor.json"), "--policy", policy,
+                   "--trials", "2", "--max-steps", "5", "--particles", "200", "--seed", "3",
+                   "--oracle-samples", "1", "--no-filter", "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    for (const char* key :
+         {"success_rate", "median_steps", "mean_steps", "p90_steps", "mean_plan_ms"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["policy"], policy);
+    EXPECT_GE(j["success_rate"].get<double>(), 0.0);
+    EXPECT_LE(j["p90_steps"].get<double>(), 5.0);
+  }
 }
 
 // A building that nothing was tuned on (data/maps/office_t.json, a T-shaped
@@ -202,7 +204,8 @@ TEST(SimCliTest, BadInputExitsWithTwo) {
       2);
   // Counts are checked when parsed, with the option named (not deep in the
   // planner or the trial loop).
-  for (const char* option : {"--trials", "--max-steps", "--particles", "--forward-steps"}) {
+  for (const char* option :
+       {"--trials", "--max-steps", "--particles", "--forward-steps", "--oracle-samples"}) {
     testing::ProcessResult c = RunSemloc({"sim", "--map", map, option, "0"});
     EXPECT_EQ(c.exit_code, 2) << option;
     EXPECT_EQ(c.err.rfind(std::string(option) + ":", 0), 0u) << c.err;

@@ -102,6 +102,9 @@ class Simulator {
 
   // Places the robot (no frame is produced).
   void Reset(const Pose2& pose);
+  // Draws the noise of what follows from `seed` (a copy of a simulator that
+  // should not repeat the original's draws: the oracle policy's samples).
+  void Reseed(uint64_t seed) { rng_.seed(seed); }
   // A random start: a point of the free space with a uniform heading.
   Pose2 RandomStart();
 

@@ -152,6 +152,28 @@ TEST(SimulatorTest, SameSeedSameLogOtherSeedOtherLog) {
   EXPECT_NE(da, Dump(c, 20));
 }
 
+// The oracle policy's outcomes: a copy draws what the original draws, a
+// reseeded copy draws other noise, the same for the same seed.
+TEST(SimulatorTest, ACopyRepeatsTheOriginalUntilReseeded) {
+  map::Map m = PaperMap();
+  Simulator original(m, {}, 5);
+  original.Reset(original.RandomStart());
+  Simulator copy = original, reseeded = original, reseeded_too = original;
+  reseeded.Reseed(11);
+  reseeded_too.Reseed(11);
+  auto run = [](Simulator& sim) {
+    std::ostringstream out;
+    for (int i = 0; i < 20; ++i)
+      log::WriteFrame(out, sim.Execute(i % 3 ? Forward(1) : Turn(2)).frame);
+    return out.str();
+  };
+  const std::string drawn = run(original);
+  EXPECT_EQ(drawn, run(copy));
+  const std::string fresh = run(reseeded);
+  EXPECT_NE(drawn, fresh);
+  EXPECT_EQ(fresh, run(reseeded_too));
+}
+
 TEST(SimulatorTest, WrittenLogReadsBackWithTruth) {
   map::Map m = PaperMap();
   Simulator sim(m, {}, 2);

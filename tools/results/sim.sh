@@ -4,8 +4,10 @@
 # mrclam_semantic.json, TRIALS global-localization trials of at most MAX_STEPS
 # actions each, one seed, every other parameter the defaults of `semloc sim`
 # (docs/simulator.md). Also replays the paper's figs 5 and 6 (`semloc sim
-# scene`). Prints one table per map and writes per-trial CSVs and the
-# pictures to OUT.
+# scene`). Prints one table per map, then the oracle's summary on the same
+# trials (`--policy oracle`, a ceiling that knows the true pose:
+# docs/simulator.md "The oracle"; about 4x the active policy's time), and
+# writes per-trial CSVs and the pictures to OUT.
 #
 #   tools/results/sim.sh                     # uses build/default/bin/semloc
 #   SEMLOC=build/sim/bin/semloc TRIALS=50 tools/results/sim.sh
@@ -13,6 +15,7 @@
 # Environment: SEMLOC (binary), OUT (work folder, default build/results/sim),
 # TRIALS (default 200), MAX_STEPS (default 40), PARTICLES (default 2000),
 # SEED (default 1), THREADS (default: cores; results do not depend on it),
+# ORACLE (default 1; 0 skips the oracle's trials),
 # SIM_ARGS (extra arguments of `semloc sim` and `semloc sim scene`, e.g.
 # --no-negative-information to measure without the localizer's negative
 # information on maps whose camera states p_detect).
@@ -25,6 +28,7 @@ MAX_STEPS=${MAX_STEPS:-40}
 PARTICLES=${PARTICLES:-2000}
 SEED=${SEED:-1}
 THREADS=${THREADS:-$(nproc)}
+ORACLE=${ORACLE:-1}
 read -r -a EXTRA <<< "${SIM_ARGS:-}"
 
 [[ -x $SEMLOC ]] || { echo "sim.sh: no semloc binary at $SEMLOC (set SEMLOC)" >&2; exit 2; }
@@ -35,6 +39,13 @@ for map in paper_corridor mrclam_semantic; do
   "$SEMLOC" sim --map "$ROOT/data/maps/$map.json" --policy all --trials "$TRIALS" \
     --max-steps "$MAX_STEPS" --particles "$PARTICLES" --seed "$SEED" --threads "$THREADS" \
     --trials-csv "$OUT/${map}_trials.csv" "${EXTRA[@]}" | tee "$OUT/${map}_summary.txt"
+  if [[ $ORACLE != 0 ]]; then
+    echo "-- $map, the oracle (knows the true pose; a ceiling, not a policy)"
+    "$SEMLOC" sim --map "$ROOT/data/maps/$map.json" --policy oracle --trials "$TRIALS" \
+      --max-steps "$MAX_STEPS" --particles "$PARTICLES" --seed "$SEED" --threads "$THREADS" \
+      --trials-csv "$OUT/${map}_oracle_trials.csv" "${EXTRA[@]}" --json |
+      tee "$OUT/${map}_oracle.json"
+  fi
 done
 
 echo "== paper scene (figs 5 and 6)"
