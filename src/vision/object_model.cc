@@ -8,7 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "common/text.h"
 #include "imageio/image_io.h"
+#include "vision/binary_blocks.h"
 #include "vision/json_file.h"
 
 namespace semloc::vision {
@@ -16,6 +18,7 @@ namespace {
 
 constexpr int kDescriptorSize = 128;
 constexpr int kMinTrainingFeatures = 8;
+constexpr int kMaxImageSide = 1 << 20;  // pixels; far beyond any camera
 
 [[noreturn]] void BadModel(const std::string& path, const std::string& what) {
   ThrowInput(path + ": not a valid object model: " + what +
@@ -144,7 +147,10 @@ ObjectModel ObjectModel::Load(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) ThrowInput(path + ": no such model file");
   ObjectModel model;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    // From memory, with the base64 blocks already decoded (binary_blocks.h).
+    const std::string text = PlainBinaryBlocks(ReadFile(path), path);
+    cv::FileStorage fs(
+        text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) BadModel(path, "cannot open it as YAML");
     cv::FileNode root = fs.root();
     if (root["format"].empty() || !root["format"].isString() ||
@@ -176,16 +182,18 @@ ObjectModel ObjectModel::Load(const std::string& path) {
     if (model.label.empty()) BadModel(path, "field \"label\" is empty");
     model.reference_distance_m = number("reference_distance_m");
     model.reference_height_px = number("reference_height_px");
-    model.image_size =
-        cv::Size(static_cast<int>(number("image_width")), static_cast<int>(number("image_height")));
+    // Checked before the cast: a double beyond int's range has no int.
+    const double width = number("image_width"), height = number("image_height");
+    if (!(width >= 1 && width <= kMaxImageSide && height >= 1 && height <= kMaxImageSide)) {
+      BadModel(path, "image_width and image_height must be positive (at most " +
+                         std::to_string(kMaxImageSide) + " pixels)");
+    }
+    model.image_size = cv::Size(static_cast<int>(width), static_cast<int>(height));
     if (!(model.reference_distance_m > 0) || !std::isfinite(model.reference_distance_m)) {
       BadModel(path, "reference_distance_m must be positive");
     }
     if (!(model.reference_height_px > 0) || !std::isfinite(model.reference_height_px)) {
       BadModel(path, "reference_height_px must be positive");
-    }
-    if (model.image_size.width <= 0 || model.image_size.height <= 0) {
-      BadModel(path, "image_width and image_height must be positive");
     }
     cv::Mat corners, points;
     root["outline"] >> corners;

@@ -103,6 +103,21 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
                   "reference_distance_m must be positive");
   ExpectLoadError(Edited(path, "label: box", "label: [1, 2]"), "field \"label\"");
   ExpectLoadError(Edited(path, "rows: 4", "rows: 3"), "not a valid object model");
+  // A size beyond int's range is refused before any cast.
+  ExpectLoadError(Edited(path, "image_width: 324", "image_width: 1e300"),
+                  "image_width and image_height must be positive");
+  ExpectLoadError(Edited(path, "image_width: 324", "image_width: 0"),
+                  "image_width and image_height must be positive");
+  // A base64 block whose header names no type hung OpenCV 4.6's reader
+  // (tools/fuzz/regressions/object_model); it is an error naming the line.
+  std::string text = ReadFile(path);
+  const size_t block = text.find("data: !!binary |", text.find("keypoints:"));
+  ASSERT_NE(block, std::string::npos);
+  const size_t end = text.find('\n', block);
+  text.replace(end, text.find("descriptors:") - end, "\n      " + std::string(32, 'A') + "\n");
+  const std::string hang = path + ".no_type.yml";
+  WriteFile(hang, text);
+  ExpectLoadError(hang, "a base64 block must name one element type");
   std::string garbage = path + ".garbage.yml";
   WriteFile(garbage, "this is: [not, a model\n");
   ExpectLoadError(garbage, "not a valid object model");

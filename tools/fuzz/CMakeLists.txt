@@ -43,6 +43,11 @@ semloc_fuzz_target(belief DEPS semloc_localize)
 semloc_fuzz_target(detection_log DEPS semloc_log SEEDS ${_src}/data/logs)
 semloc_fuzz_target(mrclam DEPS semloc_log semloc_map)
 semloc_fuzz_target(turtle DEPS semloc_ontology SEEDS ${_src}/ontology)
+semloc_fuzz_target(camera DEPS semloc_vision SEEDS ${_src}/data/vision/camera.json)
+semloc_fuzz_target(object_model DEPS semloc_vision)
+semloc_fuzz_target(training_spec DEPS semloc_vision SEEDS ${_src}/data/vision/training/box.json)
+semloc_fuzz_target(image_list DEPS semloc_vision
+                   SEEDS ${_src}/data/vision/sequence/images.jsonl)
 semloc_fuzz_target(service SOURCES ${_src}/src/service/service_test_support.cc
                    DEPS semloc_service semloc_test_support semloc_kb SQLite::SQLite3)
 # service_test_support.cc names the binary (for ServeProcess, unused here).

@@ -1,7 +1,8 @@
 // Fuzz targets: each *_fuzz.cc defines LLVMFuzzerTestOneInput() for one
 // input that semloc takes from users (rule programs, queries, facts, rule
-// test files, maps, beliefs, detection logs, MRCLAM datasets, Turtle, and
-// the service's requests).
+// test files, maps, beliefs, detection logs, MRCLAM datasets, Turtle, camera
+// files, object models, training sidecars, image lists, and the service's
+// requests).
 //
 // Contract of every target: any byte string is handed to the parser the
 // commands use; the only failure a target accepts is semloc::Error of kind

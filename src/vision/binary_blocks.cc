@@ -1,0 +1,213 @@
+#include "vision/binary_blocks.h"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "common/error.h"
+
+namespace semloc::vision {
+namespace {
+
+constexpr std::string_view kTag = "!!binary";
+constexpr size_t kHeaderSize = 24;  // OpenCV's base64 header: the type, space-padded
+
+[[noreturn]] void BadBlock(const std::string& path, int line, const std::string& what) {
+  ThrowInput(path + ":" + std::to_string(line) + ": a base64 block " + what);
+}
+
+int Base64Value(char c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '+') return 62;
+  if (c == '/') return 63;
+  return -1;
+}
+
+// Strict base64 (RFC 4648, padded); nullopt when `s` is not.
+std::optional<std::vector<uint8_t>> DecodeBase64(std::string_view s) {
+  if (s.size() % 4 != 0) return std::nullopt;
+  std::vector<uint8_t> out;
+  out.reserve(s.size() / 4 * 3);
+  for (size_t i = 0; i < s.size(); i += 4) {
+    const bool last = i + 4 == s.size();
+    int v[4];
+    int pad = 0;
+    for (int k = 0; k < 4; ++k) {
+      const char c = s[i + k];
+      if (c == '=' && last && k >= 2) {
+        v[k] = 0;
+        ++pad;
+        continue;
+      }
+      if (pad > 0) return std::nullopt;  // a character after '='
+      v[k] = Base64Value(c);
+      if (v[k] < 0) return std::nullopt;
+    }
+    const uint32_t n = (v[0] << 18) | (v[1] << 12) | (v[2] << 6) | v[3];
+    out.push_back(static_cast<uint8_t>(n >> 16));
+    if (pad < 2) out.push_back(static_cast<uint8_t>(n >> 8));
+    if (pad < 1) out.push_back(static_cast<uint8_t>(n));
+  }
+  return out;
+}
+
+template <typename T>
+T Element(const uint8_t* p) {  // little-endian, as OpenCV writes them
+  uint8_t bytes[sizeof(T)];
+  for (size_t i = 0; i < sizeof(T); ++i) bytes[i] = p[i];
+  if constexpr (std::endian::native == std::endian::big)
+    for (size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(bytes[i], bytes[sizeof(T) - 1 - i]);
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+// A real as FileStorage writes one: enough digits to read back the same
+// value, and its spellings of the non-finite ones.
+void AppendReal(double v, int digits, std::string& out) {
+  if (std::isnan(v)) {
+    out += ".Nan";
+  } else if (std::isinf(v)) {
+    out += v > 0 ? ".Inf" : "-.Inf";
+  } else {
+    char buffer[40];
+    const int n = std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+    out.append(buffer, n > 0 ? static_cast<size_t>(n) : 0);
+    // "1" would read back as an integer; FileStorage wants reals to look real.
+    if (std::strpbrk(buffer, ".eE") == nullptr) out += ".";
+  }
+}
+
+// The flow list of a decoded block (header and elements).
+std::string ValuesOf(const std::vector<uint8_t>& bytes, const std::string& path, int line) {
+  if (bytes.size() < kHeaderSize) BadBlock(path, line, "is shorter than its header");
+  std::string type(reinterpret_cast<const char*>(bytes.data()), kHeaderSize);
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\0')) type.pop_back();
+  size_t digits = 0;
+  while (digits < type.size() && type[digits] >= '0' && type[digits] <= '9') ++digits;
+  if (type.size() != digits + 1)
+    BadBlock(path, line, "must name one element type (u, c, w, s, i, f or d) in its header");
+  const char t = type.back();
+  size_t size = 0;
+  switch (t) {
+    case 'u':
+    case 'c':
+      size = 1;
+      break;
+    case 'w':
+    case 's':
+      size = 2;
+      break;
+    case 'i':
+    case 'f':
+      size = 4;
+      break;
+    case 'd':
+      size = 8;
+      break;
+    default:
+      BadBlock(path, line, "names the unknown element type '" + std::string(1, t) + "'");
+  }
+  const size_t data = bytes.size() - kHeaderSize;
+  if (data % size != 0)
+    BadBlock(path, line,
+             "holds a part of an element (" + std::to_string(data) + " bytes of " +
+                 std::to_string(size) + "-byte elements)");
+  std::string out = "[";
+  for (size_t at = kHeaderSize; at < bytes.size(); at += size) {
+    if (at > kHeaderSize) out += ", ";
+    const uint8_t* p = bytes.data() + at;
+    switch (t) {
+      case 'u':
+        out += std::to_string(p[0]);
+        break;
+      case 'c':
+        out += std::to_string(static_cast<int8_t>(p[0]));
+        break;
+      case 'w':
+        out += std::to_string(Element<uint16_t>(p));
+        break;
+      case 's':
+        out += std::to_string(Element<int16_t>(p));
+        break;
+      case 'i':
+        out += std::to_string(Element<int32_t>(p));
+        break;
+      case 'f':
+        AppendReal(Element<float>(p), 9, out);
+        break;
+      default:
+        AppendReal(Element<double>(p), 17, out);
+    }
+  }
+  return out + "]";
+}
+
+size_t Indent(std::string_view line) {
+  size_t n = 0;
+  while (n < line.size() && line[n] == ' ') ++n;
+  return n;
+}
+
+std::string_view TrimRight(std::string_view s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\r' || s.back() == '\t'))
+    s.remove_suffix(1);
+  return s;
+}
+
+// True when a tag after `before` (the line up to it) starts a YAML value:
+// after a key's ':', a sequence's '-', a flow's '[' ',' '{', or alone.
+bool StartsAValue(std::string_view before) {
+  before = TrimRight(before);
+  return before.empty() || std::string_view(":-[,{").find(before.back()) != std::string_view::npos;
+}
+
+}  // namespace
+
+std::string PlainBinaryBlocks(std::string_view text, const std::string& path) {
+  std::vector<std::string_view> lines;
+  for (size_t at = 0; at <= text.size();) {
+    size_t end = text.find('\n', at);
+    if (end == std::string_view::npos) end = text.size();
+    lines.push_back(text.substr(at, end - at));
+    at = end + 1;
+  }
+  std::string out;
+  out.reserve(text.size() * 2);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string_view line = lines[i];
+    const size_t tag = line.find(kTag);
+    if (tag == std::string_view::npos || !StartsAValue(line.substr(0, tag))) {
+      out += line;
+      if (i + 1 < lines.size()) out += '\n';
+      continue;
+    }
+    const int number = static_cast<int>(i) + 1;
+    if (TrimRight(line.substr(tag + kTag.size())) != " |")
+      BadBlock(path, number, "must be '!!binary |' at the end of its line");
+    // The block: the lines below indented deeper than this one.
+    std::string base64;
+    size_t next = i + 1;
+    for (; next < lines.size(); ++next) {
+      const std::string_view body = TrimRight(lines[next]);
+      if (body.empty() || Indent(body) <= Indent(line)) break;
+      base64 += body.substr(Indent(body));
+    }
+    const std::optional<std::vector<uint8_t>> bytes = DecodeBase64(base64);
+    if (!bytes) BadBlock(path, number, "is not base64 (RFC 4648, padded)");
+    out += line.substr(0, tag);
+    out += ValuesOf(*bytes, path, number);
+    out += '\n';
+    i = next - 1;
+  }
+  return out;
+}
+
+}  // namespace semloc::vision

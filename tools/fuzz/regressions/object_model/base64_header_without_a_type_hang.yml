@@ -1,0 +1,3 @@
+%YAML:1.
+image_width: 324
+imagee: €€€  ro   data: !!binary |ииииииииииииииииииииииииииииy54HAIA
