@@ -148,7 +148,11 @@ ObjectModel ObjectModel::Load(const std::string& path) {
   ObjectModel model;
   try {
     // From memory, with the base64 blocks already decoded (binary_blocks.h).
-    const std::string text = PlainBinaryBlocks(ReadFile(path), path);
+    // FileStorage picks its parser from the text whatever the flags say, and
+    // its XML parser dereferences null on some broken files: a model is YAML.
+    const std::string raw = ReadFile(path);
+    if (!raw.starts_with("%YAML")) BadModel(path, "it must start with %YAML (FileStorage YAML)");
+    const std::string text = PlainBinaryBlocks(raw, path);
     cv::FileStorage fs(
         text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) BadModel(path, "cannot open it as YAML");

@@ -121,6 +121,9 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
   std::string garbage = path + ".garbage.yml";
   WriteFile(garbage, "this is: [not, a model\n");
   ExpectLoadError(garbage, "not a valid object model");
+  // Not YAML: OpenCV 4.6 took this one for XML and crashed (null pointer).
+  WriteFile(garbage, "<?xmlA1\tm=");
+  ExpectLoadError(garbage, "it must start with %YAML");
   ExpectLoadError(path + ".missing.yml", "no such model file");
 }
 
