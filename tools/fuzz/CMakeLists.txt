@@ -28,7 +28,10 @@ function(semloc_fuzz_target name)
   file(WRITE ${CMAKE_BINARY_DIR}/fuzz/${target}.inputs "${inputs_lines}\n")
   if(NOT SEMLOC_FUZZ)
     semloc_add_test(NAME fuzz_replay.${name} COMMAND ${target} ${inputs})
-    set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300 LABELS "fuzz")
+    # As tools/fuzz/run: under ASan a malloc too large for the machine fails
+    # as it does outside (regressions/object_model), whatever ctest is given.
+    set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300 LABELS "fuzz"
+      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::allocator_may_return_null=1")
   endif()
 endfunction()
 
