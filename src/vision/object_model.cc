@@ -220,8 +220,14 @@ ObjectModel ObjectModel::Load(const std::string& path) {
       BadModel(path, "descriptors must be a " + std::to_string(points.rows) + " x " +
                          std::to_string(kDescriptorSize) + " 8-bit matrix (one per keypoint)");
     }
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
     BadModel(path, std::string("OpenCV could not parse it: ") + e.err);
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's YAML parser also throws std::length_error on some broken
+    // files (regressions/object_model/yaml_parser_length_error.yml).
+    BadModel(path, std::string("OpenCV could not parse it: ") + e.what());
   }
   return model;
 }

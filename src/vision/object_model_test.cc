@@ -124,6 +124,10 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
   // Not YAML: OpenCV 4.6 took this one for XML and crashed (null pointer).
   WriteFile(garbage, "<?xmlA1\tm=");
   ExpectLoadError(garbage, "it must start with %YAML");
+  // OpenCV's YAML parser threw std::length_error on this one; it is a bad model.
+  WriteFile(garbage, ReadFile(semloc::testing::SourcePath(
+                         "tools/fuzz/regressions/object_model/yaml_parser_length_error.yml")));
+  ExpectLoadError(garbage, "OpenCV could not parse it");
   ExpectLoadError(path + ".missing.yml", "no such model file");
 }
 
