@@ -19,10 +19,49 @@ namespace {
 constexpr int kDescriptorSize = 128;
 constexpr int kMinTrainingFeatures = 8;
 constexpr int kMaxImageSide = 1 << 20;  // pixels; far beyond any camera
+// Elements of one matrix: 2^26, five times 100,000 features' descriptors.
+constexpr long long kMaxMatrixElements = 1LL << 26;
 
 [[noreturn]] void BadModel(const std::string& path, const std::string& what) {
   ThrowInput(path + ": not a valid object model: " + what +
              " (retrain it with `semloc models train`)");
+}
+
+// The `rows:` and `cols:` lines of the file's matrices (the block style
+// FileStorage writes) must be whole numbers whose product stays within
+// kMaxMatrixElements: OpenCV reserves a matrix's memory from them before it
+// reads the data, so a damaged size line would reserve gigabytes.
+void CheckMatrixSizes(std::string_view text, const std::string& path) {
+  long long rows = -1;
+  int number = 0;
+  for (size_t at = 0; at < text.size(); ++number) {
+    size_t end = text.find('\n', at);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(at, end - at);
+    at = end + 1;
+    while (!line.empty() && line.front() == ' ') line.remove_prefix(1);
+    const bool is_rows = line.starts_with("rows:"), is_cols = line.starts_with("cols:");
+    if (!is_rows && !is_cols) continue;
+    std::string_view value = line.substr(5);
+    while (!value.empty() && value.front() == ' ') value.remove_prefix(1);
+    while (!value.empty() && (value.back() == ' ' || value.back() == '\r')) value.remove_suffix(1);
+    const bool digits = !value.empty() && value.size() <= 9 &&
+                        value.find_first_not_of("0123456789") == std::string_view::npos;
+    const std::string where = "line " + std::to_string(number + 1) + ": ";
+    if (!digits)
+      BadModel(path,
+               where + "a matrix's " + std::string(line.substr(0, 4)) + " must be a whole number");
+    const long long n = std::stoll(std::string(value));
+    if (is_rows) {
+      rows = n;
+    } else if (rows >= 0) {
+      if (rows * n > kMaxMatrixElements)
+        BadModel(path, where + "a matrix of " + std::to_string(rows) + " x " + std::to_string(n) +
+                           " is larger than any model (at most " +
+                           std::to_string(kMaxMatrixElements) + " elements)");
+      rows = -1;
+    }
+  }
 }
 
 }  // namespace
@@ -152,6 +191,7 @@ ObjectModel ObjectModel::Load(const std::string& path) {
     // its XML parser dereferences null on some broken files: a model is YAML.
     const std::string raw = ReadFile(path);
     if (!raw.starts_with("%YAML")) BadModel(path, "it must start with %YAML (FileStorage YAML)");
+    CheckMatrixSizes(raw, path);
     const std::string text = PlainBinaryBlocks(raw, path);
     cv::FileStorage fs(
         text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
