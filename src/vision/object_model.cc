@@ -10,8 +10,8 @@
 #include "common/error.h"
 #include "common/text.h"
 #include "imageio/image_io.h"
-#include "vision/binary_blocks.h"
 #include "vision/json_file.h"
+#include "vision/model_text.h"
 
 namespace semloc::vision {
 namespace {
@@ -19,50 +19,6 @@ namespace {
 constexpr int kDescriptorSize = 128;
 constexpr int kMinTrainingFeatures = 8;
 constexpr int kMaxImageSide = 1 << 20;  // pixels; far beyond any camera
-// Elements of one matrix: 2^26, five times 100,000 features' descriptors.
-constexpr long long kMaxMatrixElements = 1LL << 26;
-
-[[noreturn]] void BadModel(const std::string& path, const std::string& what) {
-  ThrowInput(path + ": not a valid object model: " + what +
-             " (retrain it with `semloc models train`)");
-}
-
-// The `rows:` and `cols:` lines of the file's matrices (the block style
-// FileStorage writes) must be whole numbers whose product stays within
-// kMaxMatrixElements: OpenCV reserves a matrix's memory from them before it
-// reads the data, so a damaged size line would reserve gigabytes.
-void CheckMatrixSizes(std::string_view text, const std::string& path) {
-  long long rows = -1;
-  int number = 0;
-  for (size_t at = 0; at < text.size(); ++number) {
-    size_t end = text.find('\n', at);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(at, end - at);
-    at = end + 1;
-    while (!line.empty() && line.front() == ' ') line.remove_prefix(1);
-    const bool is_rows = line.starts_with("rows:"), is_cols = line.starts_with("cols:");
-    if (!is_rows && !is_cols) continue;
-    std::string_view value = line.substr(5);
-    while (!value.empty() && value.front() == ' ') value.remove_prefix(1);
-    while (!value.empty() && (value.back() == ' ' || value.back() == '\r')) value.remove_suffix(1);
-    const bool digits = !value.empty() && value.size() <= 9 &&
-                        value.find_first_not_of("0123456789") == std::string_view::npos;
-    const std::string where = "line " + std::to_string(number + 1) + ": ";
-    if (!digits)
-      BadModel(path,
-               where + "a matrix's " + std::string(line.substr(0, 4)) + " must be a whole number");
-    const long long n = std::stoll(std::string(value));
-    if (is_rows) {
-      rows = n;
-    } else if (rows >= 0) {
-      if (rows * n > kMaxMatrixElements)
-        BadModel(path, where + "a matrix of " + std::to_string(rows) + " x " + std::to_string(n) +
-                           " is larger than any model (at most " +
-                           std::to_string(kMaxMatrixElements) + " elements)");
-      rows = -1;
-    }
-  }
-}
 
 }  // namespace
 
@@ -186,23 +142,18 @@ ObjectModel ObjectModel::Load(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) ThrowInput(path + ": no such model file");
   ObjectModel model;
   try {
-    // From memory, with the base64 blocks already decoded (binary_blocks.h).
-    // FileStorage picks its parser from the text whatever the flags say, and
-    // its XML parser dereferences null on some broken files: a model is YAML.
-    const std::string raw = ReadFile(path);
-    if (!raw.starts_with("%YAML")) BadModel(path, "it must start with %YAML (FileStorage YAML)");
-    CheckMatrixSizes(raw, path);
-    const std::string text = PlainBinaryBlocks(raw, path);
+    // From memory, checked and with the base64 blocks decoded (model_text.h).
+    const std::string text = ModelTextForOpenCv(ReadFile(path), path);
     cv::FileStorage fs(
         text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) BadModel(path, "cannot open it as YAML");
+    if (!fs.isOpened()) ThrowBadModel(path, "cannot open it as YAML");
     cv::FileNode root = fs.root();
     if (root["format"].empty() || !root["format"].isString() ||
         static_cast<std::string>(root["format"]) != kObjectModelFormat) {
-      BadModel(path, std::string("field \"format\" must be \"") + kObjectModelFormat + "\"");
+      ThrowBadModel(path, std::string("field \"format\" must be \"") + kObjectModelFormat + "\"");
     }
     if (root["version"].empty() || !root["version"].isInt()) {
-      BadModel(path, "field \"version\" must be a whole number");
+      ThrowBadModel(path, "field \"version\" must be a whole number");
     }
     int version = static_cast<int>(root["version"]);
     if (version > kObjectModelVersion) {
@@ -211,63 +162,63 @@ ObjectModel ObjectModel::Load(const std::string& path) {
                  std::to_string(kObjectModelVersion) +
                  "); upgrade semloc or retrain the model with this one");
     }
-    if (version < 1) BadModel(path, "field \"version\" must be >= 1");
+    if (version < 1) ThrowBadModel(path, "field \"version\" must be >= 1");
     auto number = [&](const char* key) {
       cv::FileNode n = root[key];
       if (n.empty() || !(n.isReal() || n.isInt())) {
-        BadModel(path, std::string("field \"") + key + "\" must be a number");
+        ThrowBadModel(path, std::string("field \"") + key + "\" must be a number");
       }
       return static_cast<double>(n);
     };
     if (root["label"].empty() || !root["label"].isString()) {
-      BadModel(path, "field \"label\" must be a string");
+      ThrowBadModel(path, "field \"label\" must be a string");
     }
     model.label = static_cast<std::string>(root["label"]);
-    if (model.label.empty()) BadModel(path, "field \"label\" is empty");
+    if (model.label.empty()) ThrowBadModel(path, "field \"label\" is empty");
     model.reference_distance_m = number("reference_distance_m");
     model.reference_height_px = number("reference_height_px");
     // Checked before the cast: a double beyond int's range has no int.
     const double width = number("image_width"), height = number("image_height");
     if (!(width >= 1 && width <= kMaxImageSide && height >= 1 && height <= kMaxImageSide)) {
-      BadModel(path, "image_width and image_height must be positive (at most " +
-                         std::to_string(kMaxImageSide) + " pixels)");
+      ThrowBadModel(path, "image_width and image_height must be positive (at most " +
+                              std::to_string(kMaxImageSide) + " pixels)");
     }
     model.image_size = cv::Size(static_cast<int>(width), static_cast<int>(height));
     if (!(model.reference_distance_m > 0) || !std::isfinite(model.reference_distance_m)) {
-      BadModel(path, "reference_distance_m must be positive");
+      ThrowBadModel(path, "reference_distance_m must be positive");
     }
     if (!(model.reference_height_px > 0) || !std::isfinite(model.reference_height_px)) {
-      BadModel(path, "reference_height_px must be positive");
+      ThrowBadModel(path, "reference_height_px must be positive");
     }
     cv::Mat corners, points;
     root["outline"] >> corners;
     root["keypoints"] >> points;
     root["descriptors"] >> model.descriptors;
     if (corners.rows != 4 || corners.cols != 2 || corners.type() != CV_32F) {
-      BadModel(path, "outline must be a 4 x 2 float matrix");
+      ThrowBadModel(path, "outline must be a 4 x 2 float matrix");
     }
     for (int i = 0; i < 4; ++i) {
       model.outline.emplace_back(corners.at<float>(i, 0), corners.at<float>(i, 1));
     }
     if (points.cols != 2 || points.type() != CV_32F || points.rows < 1) {
-      BadModel(path, "keypoints must be an n x 2 float matrix");
+      ThrowBadModel(path, "keypoints must be an n x 2 float matrix");
     }
     for (int i = 0; i < points.rows; ++i) {
       model.keypoints.emplace_back(points.at<float>(i, 0), points.at<float>(i, 1));
     }
     if (model.descriptors.rows != points.rows || model.descriptors.cols != kDescriptorSize ||
         model.descriptors.type() != CV_8U) {
-      BadModel(path, "descriptors must be a " + std::to_string(points.rows) + " x " +
-                         std::to_string(kDescriptorSize) + " 8-bit matrix (one per keypoint)");
+      ThrowBadModel(path, "descriptors must be a " + std::to_string(points.rows) + " x " +
+                              std::to_string(kDescriptorSize) + " 8-bit matrix (one per keypoint)");
     }
   } catch (const Error&) {
     throw;
   } catch (const cv::Exception& e) {
-    BadModel(path, std::string("OpenCV could not parse it: ") + e.err);
+    ThrowBadModel(path, std::string("OpenCV could not parse it: ") + e.err);
   } catch (const std::exception& e) {
     // OpenCV 4.6's YAML parser also throws std::length_error on some broken
     // files (regressions/object_model/yaml_parser_length_error.yml).
-    BadModel(path, std::string("OpenCV could not parse it: ") + e.what());
+    ThrowBadModel(path, std::string("OpenCV could not parse it: ") + e.what());
   }
   return model;
 }

@@ -105,7 +105,10 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
   ExpectLoadError(Edited(path, "rows: 4", "rows: 3"), "not a valid object model");
   // Sizes OpenCV would reserve memory for before reading the data.
   ExpectLoadError(Edited(path, "rows: 4", "rows: 400000000"), "is larger than any model");
-  ExpectLoadError(Edited(path, "cols: 2", "cols: \xd6" "2"), "line 12: a matrix's cols must be");
+  ExpectLoadError(Edited(path, "cols: 2",
+                         "cols: \xd6"
+                         "2"),
+                  ".yml:12: not a valid object model: a matrix's cols must be");
   // A size beyond int's range is refused before any cast.
   ExpectLoadError(Edited(path, "image_width: 324", "image_width: 1e300"),
                   "image_width and image_height must be positive");

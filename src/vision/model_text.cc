@@ -1,4 +1,4 @@
-#include "vision/binary_blocks.h"
+#include "vision/model_text.h"
 
 #include <bit>
 #include <cmath>
@@ -17,8 +17,10 @@ namespace {
 constexpr std::string_view kTag = "!!binary";
 constexpr size_t kHeaderSize = 24;  // OpenCV's base64 header: the type, space-padded
 
+std::string At(const std::string& path, int line) { return path + ":" + std::to_string(line); }
+
 [[noreturn]] void BadBlock(const std::string& path, int line, const std::string& what) {
-  ThrowInput(path + ":" + std::to_string(line) + ": a base64 block " + what);
+  ThrowBadModel(At(path, line), "a base64 block " + what);
 }
 
 int Base64Value(char c) {
@@ -169,9 +171,48 @@ bool StartsAValue(std::string_view before) {
   return before.empty() || std::string_view(":-[,{").find(before.back()) != std::string_view::npos;
 }
 
+// Tracks the `rows:` and `cols:` lines of the matrices (the block style
+// FileStorage writes: rows, then cols, then dt and data). OpenCV reserves a
+// matrix's memory from them before it reads the data.
+class MatrixSizeCheck {
+ public:
+  void Line(std::string_view line, const std::string& path, int number) {
+    line.remove_prefix(Indent(line));
+    const bool is_rows = line.starts_with("rows:"), is_cols = line.starts_with("cols:");
+    if (!is_rows && !is_cols) return;
+    std::string_view value = TrimRight(line.substr(5));
+    value.remove_prefix(Indent(value));
+    if (value.empty() || value.size() > 9 ||
+        value.find_first_not_of("0123456789") != std::string_view::npos)
+      ThrowBadModel(At(path, number),
+                    "a matrix's " + std::string(line.substr(0, 4)) + " must be a whole number");
+    const long long n = std::stoll(std::string(value));
+    if (is_rows) {
+      rows_ = n;
+      return;
+    }
+    if (rows_ >= 0 && rows_ * n > kMaxMatrixElements)
+      ThrowBadModel(At(path, number), "a matrix of " + std::to_string(rows_) + " x " +
+                                          std::to_string(n) +
+                                          " is larger than any model (at most " +
+                                          std::to_string(kMaxMatrixElements) + " elements)");
+    rows_ = -1;
+  }
+
+ private:
+  long long rows_ = -1;  // the last rows: line's, until its cols: line
+};
+
 }  // namespace
 
-std::string PlainBinaryBlocks(std::string_view text, const std::string& path) {
+void ThrowBadModel(const std::string& where, const std::string& what) {
+  ThrowInput(where + ": not a valid object model: " + what +
+             " (retrain it with `semloc models train`)");
+}
+
+std::string ModelTextForOpenCv(std::string_view text, const std::string& path) {
+  if (!text.starts_with("%YAML"))
+    ThrowBadModel(At(path, 1), "it must start with %YAML (FileStorage YAML)");
   std::vector<std::string_view> lines;
   for (size_t at = 0; at <= text.size();) {
     size_t end = text.find('\n', at);
@@ -179,17 +220,19 @@ std::string PlainBinaryBlocks(std::string_view text, const std::string& path) {
     lines.push_back(text.substr(at, end - at));
     at = end + 1;
   }
+  MatrixSizeCheck sizes;
   std::string out;
   out.reserve(text.size() * 2);
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::string_view line = lines[i];
+    const int number = static_cast<int>(i) + 1;
+    sizes.Line(line, path, number);
     const size_t tag = line.find(kTag);
     if (tag == std::string_view::npos || !StartsAValue(line.substr(0, tag))) {
       out += line;
       if (i + 1 < lines.size()) out += '\n';
       continue;
     }
-    const int number = static_cast<int>(i) + 1;
     if (TrimRight(line.substr(tag + kTag.size())) != " |")
       BadBlock(path, number, "must be '!!binary |' at the end of its line");
     // The block: the lines below indented deeper than this one.
