@@ -6,7 +6,6 @@ target_link_libraries(semloc_cli_output PRIVATE semloc_plan)
 
 add_executable(semloc
   main.cc
-  map_input.cc
   demo_commands.cc
   kb_commands.cc
   query_commands.cc

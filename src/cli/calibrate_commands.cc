@@ -8,8 +8,8 @@
 
 #include "calibrate/sensor_calibration.h"
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
+#include "contextmap/checked_map.h"
 #include "log/detection_log.h"
 #include "map/map.h"
 
@@ -211,7 +211,7 @@ void PrintReportTables(const calibrate::CalibrationReport& r, const map::Map& ma
 }
 
 void RunCalibrate(const CalibrateArgs& a) {
-  map::Map map = LoadCheckedMap(a.map_path);
+  map::Map map = contextmap::LoadCheckedMap(a.map_path);
   std::vector<std::vector<log::Frame>> logs;
   std::string names;
   for (const std::string& path : a.log_paths) {

@@ -118,7 +118,7 @@ TEST(Cli, CountsBelowOneAreRefusedByName) {
     }
 }
 
-// Every command takes its map through LoadCheckedMap (cli/map_input.h): a
+// Every command takes its map through LoadCheckedMap (contextmap/checked_map.h): a
 // class the ontology lacks, which `semloc map check` always refused, is
 // refused by all of them before the work, naming the file and JSON path.
 TEST(Cli, AMapClassOutsideTheOntologyIsRefusedByEveryCommand) {

@@ -11,11 +11,11 @@
 #include <optional>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
+#include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
 #include "localize/runner.h"
@@ -45,7 +45,7 @@ std::string DataPath(const DemoArgs& a, const std::string& relative) {
 // Stage 1: the paper's floor as a contextual map; which places show a Type A
 // doorplate straight ahead and nearby (the ambiguity of the paper's fig 5).
 void ShowContextualMap(const DemoArgs& a) {
-  map::Map m = LoadCheckedMap(DataPath(a, "maps/paper_corridor.json"));
+  map::Map m = contextmap::LoadCheckedMap(DataPath(a, "maps/paper_corridor.json"));
   auto cm = contextmap::ContextualMap::Build(m, contextmap::DefaultRulesDir());
   const kb::Relation* sees = cm->database().Find("sees");
   std::cout << "== 1. Contextual map of " << m.name << " (" << m.landmarks.size() << " landmarks, "
@@ -74,7 +74,7 @@ void ShowContextualMap(const DemoArgs& a) {
 void ShowLocalization(const DemoArgs& a) {
   const std::string map_path = DataPath(a, "maps/mrclam.json");
   const std::string log_path = DataPath(a, "logs/mrclam6_robot1_60s.jsonl");
-  map::Map m = LoadCheckedMap(map_path);
+  map::Map m = contextmap::LoadCheckedMap(map_path);
   std::vector<log::Frame> frames = log::ReadDetectionLog(log_path);
   std::cout << "\n== 2. Localization: " << log_path << " (" << frames.size()
             << " frames, real MRCLAM camera detections) on " << m.name
@@ -133,7 +133,7 @@ void ShowLocalization(const DemoArgs& a) {
 
 // Stage 3: the paper's figs 5 and 6 (sim/paper_scene.h), with pictures.
 void ShowActivePlanning(const DemoArgs& a) {
-  map::Map m = LoadCheckedMap(DataPath(a, "maps/paper_corridor.json"));
+  map::Map m = contextmap::LoadCheckedMap(DataPath(a, "maps/paper_corridor.json"));
   sim::PaperSceneOptions o;
   o.seed = a.seed;
   // The scene's own count (5000) unless more are asked for: a global start

@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/output_file.h"
+#include "contextmap/checked_map.h"
 #include "log/detection_log.h"
 #include "log/mrclam_importer.h"
 #include "map/map.h"
@@ -39,7 +39,7 @@ void WriteLog(const std::vector<log::Frame>& frames, const std::string& path) {
 
 void RunImportMrclam(const MrclamArgs& args) {
   std::cerr << "semloc import mrclam: reading map " << args.map_path << "\n";
-  map::Map map = LoadCheckedMap(args.map_path);
+  map::Map map = contextmap::LoadCheckedMap(args.map_path);
   std::cerr << "semloc import mrclam: reading robot " << args.options.robot << " from "
             << args.options.dataset_dir << "\n";
   log::MrclamSummary s;

@@ -19,7 +19,6 @@
 #include <thread>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/progress.h"
 #include "cli/validators.h"
@@ -28,6 +27,7 @@
 #include "common/output_file.h"
 #include "common/text.h"
 #include "context/context_facts.h"
+#include "contextmap/checked_map.h"
 #include "filter/plausibility_filter.h"
 #include "localize/belief_file.h"
 #include "localize/measurement_model.h"
@@ -138,7 +138,7 @@ void RunOne(const LocalizeArgs& a) {
   if (a.out_path.empty()) ThrowInput("localize: --out RESULT.json is required");
   localize::RunOptions o = MakeRunOptions(a.model, a.init, a.particles, a.min_particles,
                                           a.max_particles, a.seed, a.z_rand);
-  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
+  map::Map map = contextmap::LoadCheckedMap(a.map_path, a.rules_dir);
   const std::string source = a.image_list.empty() ? a.log_path : a.image_list;
   std::vector<log::Frame> frames = ReadRunFrames(a);
   if (!a.belief_out.empty() && frames.empty())
@@ -255,7 +255,8 @@ void RunManifest(const LocalizeArgs& a) {
   std::map<std::string, std::shared_ptr<const map::Map>> maps;
   for (const ManifestRun& r : runs)
     if (!maps.count(r.map_path))
-      maps[r.map_path] = std::make_shared<const map::Map>(LoadCheckedMap(r.map_path, a.rules_dir));
+      maps[r.map_path] =
+          std::make_shared<const map::Map>(contextmap::LoadCheckedMap(r.map_path, a.rules_dir));
 
   struct Outcome {
     std::optional<localize::RunMetrics> metrics;
@@ -441,7 +442,7 @@ void RegisterContext(CLI::App& app) {
   cmd->add_option("--frame", args->frame, "frame index in the log, 0-based")->capture_default_str();
   AddFormatOption(cmd, &args->format);
   cmd->callback([args] {
-    map::Map map = LoadCheckedMap(args->map_path);
+    map::Map map = contextmap::LoadCheckedMap(args->map_path);
     context::SymbolModel model(map.symbols);
     std::vector<log::Frame> frames = log::ReadDetectionLog(args->log_path);
     if (args->frame < 0 || args->frame >= static_cast<int>(frames.size()))

@@ -2,9 +2,8 @@
 // 2 bad usage or bad input, 3 a configured limit was exceeded.
 #include <malloc.h>
 
-#include <iostream>
-
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include "cli/commands.h"
 #include "common/error.h"

@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "common/error.h"
 #include "common/output_file.h"
 #include "common/text.h"
+#include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
 #include "log/detection_log.h"
@@ -39,7 +39,7 @@ void RunMapCheck(const MapCheckOptions& o) {
 
   // Against the ontology: the rule every command applies to its map
   // (LoadCheckedMap); here on the contextual map built anyway.
-  const std::vector<std::string> errors = OntologyProblems(m, *cm);
+  const std::vector<std::string> errors = contextmap::OntologyProblems(m, *cm);
   std::vector<std::string> warnings;
   std::set<std::string> classes;
   for (const map::Landmark& l : m.landmarks) classes.insert(l.cls);
@@ -58,7 +58,7 @@ void RunMapCheck(const MapCheckOptions& o) {
     warnings.push_back(std::to_string(blind) + " of " + std::to_string(m.nodes.size()) +
                        " nodes see no landmark at any heading");
   for (const std::string& w : warnings) std::cerr << o.map_path << ": warning: " << w << "\n";
-  ThrowIfProblems(m, errors);
+  contextmap::ThrowIfProblems(m, errors);
 
   Table t;
   t.columns = {"item", "value"};
@@ -138,7 +138,7 @@ void RunExplain(const FilterOptions& o, const map::Map& m, const std::vector<log
 }
 
 void RunFilter(const FilterOptions& o) {
-  map::Map m = LoadCheckedMap(o.map_path, o.rules_dir);
+  map::Map m = contextmap::LoadCheckedMap(o.map_path, o.rules_dir);
   std::vector<log::Frame> frames = log::ReadDetectionLog(o.log_path);
   if (!o.explain.empty()) return RunExplain(o, m, frames);
 

@@ -13,10 +13,10 @@
 #include <numbers>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
 #include "localize/belief_file.h"
 #include "localize/measurement_model.h"
@@ -51,7 +51,7 @@ void RunPlan(PlanArgs a) {
     const double n = a.odometry_noise;
     a.options.motion_noise = localize::OdometryNoise{n, n, n, n};
   }
-  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
+  map::Map map = contextmap::LoadCheckedMap(a.map_path, a.rules_dir);
   localize::BeliefFile belief = localize::ReadBeliefFile(a.belief_path);
   if (!belief.map.empty() && belief.map != map.name)
     std::cerr << a.belief_path << ": warning: the belief is for map '" << belief.map

@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
 #include "kb/database.h"
 #include "kb/sqlite_store.h"
@@ -134,7 +134,7 @@ void RegisterQueryCommands(CLI::App& app) {
     if (!args->source.map.empty()) {
       if (!args->source.program.empty())
         ThrowInput("--map answers from the bundled context rules; --program goes with --kb");
-      map = std::make_unique<map::Map>(LoadCheckedMap(args->source.map));
+      map = std::make_unique<map::Map>(contextmap::LoadCheckedMap(args->source.map));
       contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir());
       db = &contextual->database();
     } else if (!args->source.kb.empty() && args->source.program.empty()) {

@@ -12,7 +12,6 @@
 #include <thread>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/text.h"
@@ -70,9 +69,6 @@ std::string ReadToken(const std::string& path) {
 }
 
 void Serve(const ServeArgs& a) {
-  // The map as every command takes it (checked against the ontology of
-  // --rules); the server then loads it for itself.
-  (void)LoadCheckedMap(a.map, a.rules);
   service::ServerOptions o;
   o.kb_path = a.kb;
   o.map_path = a.map;

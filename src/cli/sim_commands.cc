@@ -18,12 +18,12 @@
 #include <utility>
 
 #include "cli/commands.h"
-#include "cli/map_input.h"
 #include "cli/output.h"
 #include "cli/progress.h"
 #include "cli/validators.h"
 #include "common/error.h"
 #include "common/output_file.h"
+#include "contextmap/checked_map.h"
 #include "map/map.h"
 
 #ifdef SEMLOC_HAVE_CLOSED_LOOP
@@ -106,7 +106,7 @@ sim::ClosedLoopOptions MakeOptions(const SimArgs& a, sim::Policy policy) {
 }
 
 void RunTrials(const SimArgs& a) {
-  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
+  map::Map map = contextmap::LoadCheckedMap(a.map_path, a.rules_dir);
   std::vector<sim::Policy> policies;
   if (a.policy == "all")
     policies = {sim::Policy::kActive, sim::Policy::kForward, sim::Policy::kRandom};
@@ -223,7 +223,7 @@ void WriteTrace(std::ostream& csv, const std::vector<sim::BeliefTrace>& trace) {
 }
 
 void WriteLog(const SimArgs& a) {
-  map::Map map = LoadCheckedMap(a.map_path, a.rules_dir);
+  map::Map map = contextmap::LoadCheckedMap(a.map_path, a.rules_dir);
   sim::Policy policy = sim::ParsePolicy(a.policy == "all" ? "active" : a.policy);
   std::unique_ptr<contextmap::ContextualMap> cm;
   std::unique_ptr<plan::ObservationPredictor> predictor;
@@ -267,7 +267,7 @@ struct CalibrateArgs {
 };
 
 void RunCalibration(const CalibrateArgs& a) {
-  map::Map map = LoadCheckedMap(a.sim.map_path, a.sim.rules_dir);
+  map::Map map = contextmap::LoadCheckedMap(a.sim.map_path, a.sim.rules_dir);
   auto cm = contextmap::ContextualMap::Build(
       map, a.sim.rules_dir.empty() ? contextmap::DefaultRulesDir() : a.sim.rules_dir);
   plan::ObservationPredictor predictor(*cm);
@@ -388,7 +388,7 @@ void RegisterScene(CLI::App* sim) {
   AddZRandOption(cmd, &args->z_rand);
   AddForwardModeOption(cmd, &args->along_corridor);
   cmd->callback([args] {
-    map::Map map = LoadCheckedMap(args->map_path, args->rules_dir);
+    map::Map map = contextmap::LoadCheckedMap(args->map_path, args->rules_dir);
     sim::PaperSceneOptions o;
     o.first_class = args->first_class;
     if (!args->node.empty()) o.node = args->node;

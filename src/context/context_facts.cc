@@ -1,8 +1,15 @@
 #include "context/context_facts.h"
 
 #include <array>
+#include <string_view>
+
+#include "map/map.h"
 
 namespace semloc::context {
+
+// The map stage refuses the robot's own symbol as an id (map::kRobotId); it
+// must be the one the frame facts use.
+static_assert(std::string_view(map::kRobotId) == kRobotConstant);
 
 std::vector<ContextFact> FrameContext(const SymbolModel& model,
                                       std::span<const log::Detection> detections) {

@@ -18,6 +18,7 @@
 
 #include "common/error.h"
 #include "common/text.h"
+#include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
 #include "filter/plausibility_filter.h"
 #include "localize/belief_file.h"
@@ -175,10 +176,15 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
                std::to_string(kMaxKeepAliveSeconds) + " seconds");
   if (options.json_depth < 2) ThrowInput("the JSON depth limit must be at least 2");
   if (!(options.query_timeout > 0)) ThrowInput("--query-timeout must be > 0 seconds");
-  if (!options.kb_path.empty())
-    kb = std::make_unique<SharedKnowledgeBase>(options.kb_path, options.query_readers);
   if (!options.map_path.empty()) {
     map = std::make_unique<map::Map>(map::LoadMap(options.map_path));
+    // Built at start, so that a rule error stops `semloc serve` (exit 2)
+    // instead of failing every POST /plan; its ontology part checks the map
+    // as every command does (contextmap/checked_map.h).
+    planning = std::make_unique<PlanContext>();
+    planning->context_map = contextmap::ContextualMap::Build(
+        *map, options.rules_dir.empty() ? contextmap::DefaultRulesDir() : options.rules_dir);
+    contextmap::ThrowIfProblems(*map, contextmap::OntologyProblems(*map, *planning->context_map));
     std::unique_ptr<filter::DetectionFilter> detection_filter;
     if (!options.no_filter) {
       filter::PlausibilityFilter::Options fo;
@@ -188,15 +194,14 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
     session =
         std::make_unique<LocalizerSession>(*map, options.localizer, std::move(detection_filter));
     NoteBelief();
-    // Built at start, so that a rule error stops `semloc serve` (exit 2)
-    // instead of failing every POST /plan.
-    planning = std::make_unique<PlanContext>();
-    planning->context_map = contextmap::ContextualMap::Build(
-        *map, options.rules_dir.empty() ? contextmap::DefaultRulesDir() : options.rules_dir);
     planning->predictor = std::make_unique<plan::ObservationPredictor>(*planning->context_map);
     planning->default_planner =
         std::make_unique<plan::Planner>(*planning->predictor, PlanDefaults());
   }
+  // After the map, so that a bad map is reported as by every command that
+  // takes one (before their other files).
+  if (!options.kb_path.empty())
+    kb = std::make_unique<SharedKnowledgeBase>(options.kb_path, options.query_readers);
   AddRoutes();
 
   int threads = options.threads;

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "common/error.h"
+#include "common/text.h"
 #include "rules/knowledge_base.h"
 #include "service/service_test_support.h"
 #include "support/process.h"
@@ -225,6 +227,27 @@ TEST_F(ServerTest, ErrorsAreJsonWithTheRightStatus) {
       "label": "tube_15", "score": 0.5, "range": -1, "bearing": 0}]})j");
   EXPECT_EQ(frame->status, 400);
   EXPECT_EQ(Json(frame)["path"], "detections[0].range");
+}
+
+// The map is checked against the ontology as every command checks it
+// (contextmap/checked_map.h), by the server itself, not only by `semloc serve`.
+TEST_F(ServerTest, AMapWithAClassTheOntologyLacksIsRefused) {
+  json doc = json::parse(ReadFile(SourcePath("data/maps/mrclam.json")));
+  doc["landmarks"][0]["class"] = "unicorn";
+  ServerOptions o = TestOptions(kb_path_);
+  o.map_path = dir_ + "/unicorn.json";
+  WriteFile(o.map_path, doc.dump(2));
+  try {
+    Server server(o);
+    FAIL() << "the server took the map";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find(o.map_path +
+                                         ": $.landmarks[0].class: class 'unicorn' is not in the "
+                                         "ontology"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST_F(ServerTest, StateChangesNeedTheToken) {

@@ -1,6 +1,7 @@
-// The map of every command that takes one: map::LoadMap (the file's syntax,
+// A map checked against the ontology: map::LoadMap (the file's syntax,
 // fields and geometry; docs/maps.md "Validation"), then the map against the
-// ontology, the rule `semloc map check` applies:
+// ontology of the rules folder, the rule every command that takes a map,
+// `semloc map check` and the service (service/server.h) apply:
 //
 //   - every landmark's class is a class of the ontology (known_class of
 //     rules/ontology.dl) and a kind of landmark (is_landmark_class);
@@ -20,7 +21,7 @@
 #include "contextmap/contextual_map.h"
 #include "map/map.h"
 
-namespace semloc::cli {
+namespace semloc::contextmap {
 
 // LoadMap(path) checked against the ontology of `rules_dir` (empty: the
 // default rules folder) and its ../ontology/semloc.ttl, as above.
@@ -29,10 +30,10 @@ map::Map LoadCheckedMap(const std::string& path, const std::string& rules_dir = 
 // The problems above, one message a problem (without the file name), for a
 // map and a contextual map built from it whose program includes
 // rules/ontology.dl; empty when there are none.
-std::vector<std::string> OntologyProblems(const map::Map& map, const contextmap::ContextualMap& cm);
+std::vector<std::string> OntologyProblems(const map::Map& map, const ContextualMap& cm);
 
 // Throws Error(kInput) naming `map.source_path` on each line when
 // `problems` is not empty.
 void ThrowIfProblems(const map::Map& map, const std::vector<std::string>& problems);
 
-}  // namespace semloc::cli
+}  // namespace semloc::contextmap

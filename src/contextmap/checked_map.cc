@@ -1,20 +1,14 @@
-#include "cli/map_input.h"
+#include "contextmap/checked_map.h"
 
 #include <set>
-#include <string_view>
 
 #include "common/error.h"
 #include "common/text.h"
-#include "context/context_facts.h"
 
-namespace semloc::cli {
+namespace semloc::contextmap {
 namespace {
 
-// The map stage refuses the robot's own symbol as an id (map::kRobotId);
-// it must be the one the frame facts use.
-static_assert(std::string_view(map::kRobotId) == context::kRobotConstant);
-
-std::set<std::string> FirstColumn(const contextmap::ContextualMap& cm, const std::string& rel) {
+std::set<std::string> FirstColumn(const ContextualMap& cm, const std::string& rel) {
   std::set<std::string> out;
   for (const auto& row : cm.Rows(rel))
     if (!row.empty()) out.insert(row[0]);
@@ -23,8 +17,7 @@ std::set<std::string> FirstColumn(const contextmap::ContextualMap& cm, const std
 
 }  // namespace
 
-std::vector<std::string> OntologyProblems(const map::Map& map,
-                                          const contextmap::ContextualMap& cm) {
+std::vector<std::string> OntologyProblems(const map::Map& map, const ContextualMap& cm) {
   const std::set<std::string> known = FirstColumn(cm, "known_class");
   const std::set<std::string> landmark_classes = FirstColumn(cm, "is_landmark_class");
   const std::vector<std::string> known_list(known.begin(), known.end());
@@ -59,12 +52,11 @@ map::Map LoadCheckedMap(const std::string& path, const std::string& rules_dir) {
   map::Map map = map::LoadMap(path);
   // Only the ontology's rules: the node contexts (context.dl) are not needed
   // to check the classes.
-  contextmap::BuildOptions options;
+  BuildOptions options;
   options.programs = {"ontology.dl"};
-  auto cm = contextmap::ContextualMap::Build(
-      map, rules_dir.empty() ? contextmap::DefaultRulesDir() : rules_dir, options);
+  auto cm = ContextualMap::Build(map, rules_dir.empty() ? DefaultRulesDir() : rules_dir, options);
   ThrowIfProblems(map, OntologyProblems(map, *cm));
   return map;
 }
 
-}  // namespace semloc::cli
+}  // namespace semloc::contextmap
