@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "common/error.h"
-#include "common/output_file.h"
 #include "common/text.h"
 
 namespace semloc::rules {
@@ -137,14 +136,6 @@ void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, s
     }
     out += '\n';
   }
-}
-
-void WriteFactsFile(const std::string& path, const kb::Relation& relation,
-                    const kb::SymbolTable& symbols, char delimiter) {
-  std::string out;
-  out.reserve(relation.size() * (relation.arity() * 8 + 1));
-  FormatFacts(relation, symbols, out, delimiter);
-  WriteOutputFile(path, out);
 }
 
 }  // namespace semloc::rules

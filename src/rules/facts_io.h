@@ -33,12 +33,5 @@ void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, s
 // Appends one cell.
 void FormatCell(kb::Word cell, kb::ColumnType type, const kb::SymbolTable& symbols,
                 std::string& out);
-// Writes the relation to `path` through an OutputFile (common/output_file.h):
-// the file is replaced only when all of it was written, so a failure (a full
-// disk) leaves the previous file as it was and no partial one. A path that
-// cannot be created throws Error(kInput) "<path>: cannot create the output
-// file: <reason>", a failed write Error(kRuntime).
-void WriteFactsFile(const std::string& path, const kb::Relation& relation,
-                    const kb::SymbolTable& symbols, char delimiter = '\t');
 
 }  // namespace semloc::rules
