@@ -164,43 +164,120 @@ std::string_view TrimRight(std::string_view s) {
   return s;
 }
 
-// True when a tag after `before` (the line up to it) starts a YAML value:
-// after a key's ':', a sequence's '-', a flow's '[' ',' '{', or alone.
-bool StartsAValue(std::string_view before) {
-  before = TrimRight(before);
-  return before.empty() || std::string_view(":-[,{").find(before.back()) != std::string_view::npos;
-}
-
-// Tracks the `rows:` and `cols:` lines of the matrices (the block style
-// FileStorage writes: rows, then cols, then dt and data). OpenCV reserves a
-// matrix's memory from them before it reads the data.
-class MatrixSizeCheck {
+// The layout of the block YAML FileStorage writes for a model, line by line:
+// after "%YAML..." and an optional "---", top-level "key: value" lines, a
+// matrix's value "!!opencv-matrix" followed by its fields rows:, cols:, dt:
+// and data: indented alike, and the data's continuation lines (a long flow
+// list, a base64 block) indented deeper. OpenCV's parser can be handed
+// nothing else: it looped forever on a few misplaced lines, e.g.
+// "%YAML:1.\n t:f\nAAA-\na" (tools/fuzz/regressions/object_model). The
+// rows: and cols: lines must be whole numbers whose product is at most
+// kMaxMatrixElements: OpenCV reserves a matrix's memory from them before it
+// reads the data.
+class ModelLayout {
  public:
-  void Line(std::string_view line, const std::string& path, int number) {
-    line.remove_prefix(Indent(line));
-    const bool is_rows = line.starts_with("rows:"), is_cols = line.starts_with("cols:");
-    if (!is_rows && !is_cols) return;
-    std::string_view value = TrimRight(line.substr(5));
+  explicit ModelLayout(const std::string& path) : path_(path) {}
+
+  // Checks line `number` (1-based; line 1 is the %YAML one). True when it
+  // is a matrix's "data: !!binary |", whose block the caller then decodes.
+  bool Line(std::string_view line, int number) {
+    const std::string_view body = TrimRight(line);
+    if (number == 1 || body.empty() || (number == 2 && body == "---")) return false;
+    const size_t indent = Indent(body);
+    if (indent == 0) {
+      const std::string_view value = Value(body, "a top-level line", number);
+      in_matrix_ = value == "!!opencv-matrix";
+      // A scalar: a number or a string (FileStorage quotes the ones YAML
+      // would read otherwise). OpenCV's parser acts on a tag even inside
+      // one (it decoded "x: a data: !!binary |..." as base64).
+      if (!in_matrix_ && (value.find("!!") != std::string_view::npos ||
+                          std::string_view("[{&*|>!%@`").find(value[0]) != std::string_view::npos))
+        Bad(number, "a top-level value must be a number, a string or !!opencv-matrix");
+      field_indent_ = 0;
+      in_data_ = false;
+      rows_ = -1;
+      return false;
+    }
+    if (!in_matrix_) Bad(number, "an indented line outside a matrix");
+    if (field_indent_ == 0) field_indent_ = indent;
+    if (indent > field_indent_) {
+      if (!in_data_) Bad(number, "an indented line that continues no matrix data");
+      NumberList(body.substr(indent), number);
+      return false;
+    }
+    if (indent < field_indent_) Bad(number, "a matrix's fields must be indented alike");
+    const std::string_view field = body.substr(indent);
+    const std::string_view value = Value(field, "a matrix's field", number);
+    const std::string_view key = field.substr(0, field.find(':'));
+    in_data_ = false;
+    if (key == "rows" || key == "cols") {
+      Size(key, value, number);
+    } else if (key == "data") {
+      if (value.starts_with(kTag)) {
+        if (value != "!!binary |")
+          Bad(number, "a base64 block must be '!!binary |' at the end of its line");
+        return true;  // its lines are the block's (decoded by the caller)
+      }
+      if (!value.starts_with("[")) Bad(number, "a matrix's data must be a list or a base64 block");
+      NumberList(value, number);
+      in_data_ = true;
+    } else if (key == "dt") {
+      if (value.find_first_not_of("0123456789abcdefghijklmnopqrstuvwxyz\"") !=
+          std::string_view::npos)
+        Bad(number, "a matrix's dt must be an element type such as f or u");
+    } else {
+      Bad(number,
+          "a matrix's fields are rows:, cols:, dt: and data:, not " + std::string(key) + ":");
+    }
+    return false;
+  }
+
+ private:
+  [[noreturn]] void Bad(int number, const std::string& what) const {
+    ThrowBadModel(At(path_, number), what);
+  }
+
+  // A flow list's text, or a line of it: numbers as FileStorage writes them
+  // (.Nan, .Inf), commas, brackets.
+  void NumberList(std::string_view text, int number) const {
+    if (text.find_first_not_of("0123456789+-.eE, []NaInf") != std::string_view::npos)
+      Bad(number, "a matrix's data must be a list of numbers");
+  }
+
+  // The value of "key: value" (key letters, digits and '_').
+  std::string_view Value(std::string_view body, const char* what, int number) const {
+    const size_t colon = body.find(": ");
+    const std::string_view key = body.substr(0, colon);
+    if (colon == std::string_view::npos || key.empty() ||
+        key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
+            std::string_view::npos ||
+        body.size() == colon + 2)
+      Bad(number, std::string(what) + " must be 'key: value'");
+    return body.substr(colon + 2);
+  }
+
+  void Size(std::string_view key, std::string_view value, int number) {
     value.remove_prefix(Indent(value));
     if (value.empty() || value.size() > 9 ||
         value.find_first_not_of("0123456789") != std::string_view::npos)
-      ThrowBadModel(At(path, number),
-                    "a matrix's " + std::string(line.substr(0, 4)) + " must be a whole number");
+      Bad(number, "a matrix's " + std::string(key) + " must be a whole number");
     const long long n = std::stoll(std::string(value));
-    if (is_rows) {
+    if (key == "rows") {
       rows_ = n;
       return;
     }
     if (rows_ >= 0 && rows_ * n > kMaxMatrixElements)
-      ThrowBadModel(At(path, number), "a matrix of " + std::to_string(rows_) + " x " +
-                                          std::to_string(n) +
-                                          " is larger than any model (at most " +
-                                          std::to_string(kMaxMatrixElements) + " elements)");
+      Bad(number, "a matrix of " + std::to_string(rows_) + " x " + std::to_string(n) +
+                      " is larger than any model (at most " + std::to_string(kMaxMatrixElements) +
+                      " elements)");
     rows_ = -1;
   }
 
- private:
-  long long rows_ = -1;  // the last rows: line's, until its cols: line
+  const std::string& path_;
+  bool in_matrix_ = false;   // since a top-level "key: !!opencv-matrix"
+  size_t field_indent_ = 0;  // of the matrix's fields; 0 until its first
+  bool in_data_ = false;     // the last field was a flow list's "data:"
+  long long rows_ = -1;      // the last rows: line's, until its cols: line
 };
 
 }  // namespace
@@ -220,21 +297,17 @@ std::string ModelTextForOpenCv(std::string_view text, const std::string& path) {
     lines.push_back(text.substr(at, end - at));
     at = end + 1;
   }
-  MatrixSizeCheck sizes;
+  ModelLayout layout(path);
   std::string out;
   out.reserve(text.size() * 2);
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::string_view line = lines[i];
     const int number = static_cast<int>(i) + 1;
-    sizes.Line(line, path, number);
-    const size_t tag = line.find(kTag);
-    if (tag == std::string_view::npos || !StartsAValue(line.substr(0, tag))) {
+    if (!layout.Line(line, number)) {
       out += line;
       if (i + 1 < lines.size()) out += '\n';
       continue;
     }
-    if (TrimRight(line.substr(tag + kTag.size())) != " |")
-      BadBlock(path, number, "must be '!!binary |' at the end of its line");
     // The block: the lines below indented deeper than this one.
     std::string base64;
     size_t next = i + 1;
@@ -245,7 +318,7 @@ std::string ModelTextForOpenCv(std::string_view text, const std::string& path) {
     }
     const std::optional<std::vector<uint8_t>> bytes = DecodeBase64(base64);
     if (!bytes) BadBlock(path, number, "is not base64 (RFC 4648, padded)");
-    out += line.substr(0, tag);
+    out += line.substr(0, line.find(kTag));
     out += ValuesOf(*bytes, path, number);
     out += '\n';
     i = next - 1;

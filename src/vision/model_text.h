@@ -3,15 +3,25 @@
 // An object model (vision/object_model.h) is FileStorage YAML, and OpenCV
 // 4.6's reader cannot be handed an arbitrary file: tools/fuzz's object_model
 // target found it looping forever on a base64 block whose header names no
-// type, crashing on a file starting "<?xml" whatever the flags said, and
-// reserving gigabytes from a damaged `rows:` or `cols:` line before finding
-// the data short. So the loader reads the file itself first, in one pass
-// over its lines (ModelTextForOpenCv):
-//  - the file must start with %YAML (FileStorage picks its parser from the
-//    text; a model is YAML);
-//  - each matrix's `rows:` and `cols:` lines must be whole numbers whose
-//    product is at most kMaxMatrixElements;
-//  - each base64 block
+// type and on a few misplaced lines ("%YAML:1.\n t:f\nAAA-\na"), crashing on
+// a file starting "<?xml" whatever the flags said, and reserving gigabytes
+// from a damaged `rows:` or `cols:` line before finding the data short. So
+// the loader reads the file itself first, in one pass over its lines
+// (ModelTextForOpenCv), and hands OpenCV only the layout FileStorage writes
+// for a model:
+//  - the file starts with %YAML (FileStorage picks its parser from the text;
+//    a model is YAML), then an optional "---";
+//  - top-level lines are "key: value" (key of letters, digits and '_'), the
+//    value a number or a string (no YAML tag, flow collection, anchor or
+//    block scalar: OpenCV acted on a "!!binary |" inside a string);
+//  - a matrix is "key: !!opencv-matrix" with its fields rows:, cols:, dt: and
+//    data: below, indented alike; only data's continuation lines (a long
+//    flow list, a base64 block) are indented deeper; dt: is a type such as
+//    f or u; data: a list of numbers or a base64 block; blank lines are
+//    allowed;
+//  - rows: and cols: are whole numbers whose product is at most
+//    kMaxMatrixElements;
+//  - a base64 block
 //      data: !!binary |
 //         MWYgICAgICAgICAgICAgICAgICAgICAg...
 //    (the base64 of a 24-byte header, the element type such as "1f" padded
@@ -34,10 +44,11 @@ inline constexpr long long kMaxMatrixElements = 1LL << 26;
 [[noreturn]] void ThrowBadModel(const std::string& where, const std::string& what);
 
 // `text` (the file at `path`) checked and with its base64 blocks as lists,
-// as above. A broken file is ThrowBadModel naming the line: no %YAML, a size
-// line that is no whole number or a matrix too large, a block that is not
-// base64 (RFC 4648, padded) of a header with one element type (u c w s i f
-// d, with an optional count) and a whole number of elements.
+// as above. A broken file is ThrowBadModel naming the line: no %YAML, a line
+// outside the layout, a size line that is no whole number or a matrix too
+// large, a block that is not base64 (RFC 4648, padded) of a header with one
+// element type (u c w s i f d, with an optional count) and a whole number of
+// elements.
 std::string ModelTextForOpenCv(std::string_view text, const std::string& path);
 
 }  // namespace semloc::vision

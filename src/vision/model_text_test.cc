@@ -45,29 +45,37 @@ TEST(ModelTextTest, ABlockBecomesTheListOfItsValues) {
             "%YAML:1.0\nm: !!opencv-matrix\n   rows: 1\n   data: [1., -2.5]\nnext: 3\n");
   // A block over several lines, of bytes.
   const std::string bytes = Block("1u", std::string("\x00\x07\xff", 3));
-  EXPECT_EQ(ModelTextForOpenCv("%YAML:1.0\nd: !!binary |\n  " + bytes.substr(0, 8) + "\n  " +
-                                   bytes.substr(8) + "\n",
+  EXPECT_EQ(ModelTextForOpenCv("%YAML:1.0\n---\nd: !!opencv-matrix\n  data: !!binary |\n    " +
+                                   bytes.substr(0, 8) + "\n    " + bytes.substr(8) + "\n",
                                "m.yml"),
-            "%YAML:1.0\nd: [0, 7, 255]\n");
-  // Text without blocks is left as it is, a tag inside a scalar too.
-  EXPECT_EQ(ModelTextForOpenCv("%YAML:1.0\nlabel: a !!binary b\n", "m.yml"),
-            "%YAML:1.0\nlabel: a !!binary b\n");
+            "%YAML:1.0\n---\nd: !!opencv-matrix\n  data: [0, 7, 255]\n");
+  // Text without blocks is left as it is, a flow list over several lines
+  // and a blank line too.
+  const std::string plain =
+      "%YAML:1.0\nlabel: a b\nm: !!opencv-matrix\n   rows: 1\n   cols: 3\n   dt: u\n"
+      "   data: [ 1, 2,\n       3 ]\n\nn: 2\n";
+  EXPECT_EQ(ModelTextForOpenCv(plain, "m.yml"), plain);
 }
 
 // The header that made OpenCV 4.6's reader loop forever (all zero bytes: no
 // type), and the other ways a block can be broken, are errors naming the line.
 TEST(ModelTextTest, BrokenBlocksAreErrorsNamingTheLine) {
-  const std::string y = "%YAML:1.0\n";
-  ExpectError(y + "d: !!binary |\n   " + std::string(32, 'A') + "\n",
-              "m.yml:2: not a valid object model: a base64 block must name one element type");
-  ExpectError(y + "d: !!binary |\n   ####\n",
-              "m.yml:2: not a valid object model: a base64 block is not base64");
-  ExpectError(y + "d: !!binary |\n   AAA\n", "is not base64");
-  ExpectError(y + "d: !!binary |\n   A=AA\n", "is not base64");
-  ExpectError(y + "d: !!binary |AAAA\n", "must be '!!binary |' at the end of its line");
-  ExpectError(y + "d: !!binary |\n   " + Block("1q", "") + "\n", "unknown element type 'q'");
-  ExpectError(y + "d: !!binary |\n   " + Block("1f", "abc") + "\n", "holds a part of an element");
-  ExpectError(y + "d: !!binary |\n   QUJD\n", "is shorter than its header");
+  const std::string y = "%YAML:1.0\nm: !!opencv-matrix\n   dt: u\n";
+  ExpectError(y + "   data: !!binary |\n      " + std::string(32, 'A') + "\n",
+              "m.yml:4: not a valid object model: a base64 block must name one element type");
+  ExpectError(y + "   data: !!binary |\n      ####\n",
+              "m.yml:4: not a valid object model: a base64 block is not base64");
+  ExpectError(y + "   data: !!binary |\n      AAA\n", "is not base64");
+  ExpectError(y + "   data: !!binary |\n      A=AA\n", "is not base64");
+  ExpectError(y + "   data: !!binary |AAAA\n", "must be '!!binary |' at the end of its line");
+  ExpectError(y + "   data: !!binary |\n      " + Block("1q", "") + "\n",
+              "unknown element type 'q'");
+  ExpectError(y + "   data: !!binary |\n      " + Block("1f", "abc") + "\n",
+              "holds a part of an element");
+  ExpectError(y + "   data: !!binary |\n      QUJD\n", "is shorter than its header");
+  // A block's lines end at the first blank or shallower line.
+  ExpectError(y + "   data: !!binary |\n      " + Block("1u", "a") + "\n\n      QUJD\n",
+              "m.yml:7: not a valid object model: an indented line that continues no matrix data");
 }
 
 // FileStorage picks its parser from the text (its XML parser crashed on a
@@ -89,6 +97,56 @@ TEST(ModelTextTest, NoYamlHeaderAndBadMatrixSizesAreErrorsNamingTheLine) {
   EXPECT_EQ(ModelTextForOpenCv(fine, "m.yml"), fine);
   EXPECT_EQ(ModelTextForOpenCv(y + "   rows: 8\r\n   cols:  3 \n", "m.yml"),
             y + "   rows: 8\r\n   cols:  3 \n");
+}
+
+// OpenCV's YAML parser looped forever on a few misplaced lines (found by
+// tools/fuzz's object_model target): only the layout FileStorage writes for
+// a model reaches it.
+TEST(ModelTextTest, LinesOutsideTheLayoutFileStorageWritesAreErrorsNamingTheLine) {
+  ExpectError("%YAML:1.\n t:f\nAAA-\na",
+              "m.yml:2: not a valid object model: an indented line outside a matrix");
+  ExpectError("%YAML:1.0\nAAA-\n",
+              "m.yml:2: not a valid object model: a top-level line must be "
+              "'key: value'");
+  ExpectError("%YAML:1.0\nt:f\n", "a top-level line must be 'key: value'");
+  ExpectError("%YAML:1.0\nk: \n", "a top-level line must be 'key: value'");
+  ExpectError("%YAML:1.0\na b: 1\n", "a top-level line must be 'key: value'");
+  ExpectError("%YAML:1.0\n\tk: 1\n", "a top-level line must be 'key: value'");
+  ExpectError("%YAML:1.0\nx: 1\n---\n", "m.yml:3: not a valid object model: a top-level line");
+  const std::string m = "%YAML:1.0\nm: !!opencv-matrix\n   rows: 1\n";
+  ExpectError(m + "  cols: 1\n",
+              "m.yml:4: not a valid object model: a matrix's fields must be "
+              "indented alike");
+  ExpectError(m + "     cols: 1\n",
+              "m.yml:4: not a valid object model: an indented line that "
+              "continues no matrix data");
+  ExpectError(m + "   size: 1\n", "a matrix's fields are rows:, cols:, dt: and data:, not size:");
+  ExpectError(m + "   cols 1\n", "a matrix's field must be 'key: value'");
+  ExpectError(m + "x: 1\n   cols: 1\n",
+              "m.yml:5: not a valid object model: an indented line "
+              "outside a matrix");
+  // Values: OpenCV's parser decoded a "!!binary |" inside a scalar as base64
+  // and looped forever (regressions/object_model/binary_tag_inside_a_scalar_hang.yml).
+  ExpectError("%YAML:1.0\ni: \xffro   data: !!binary |\xe8\xe8y54HAIA\n",
+              "m.yml:2: not a valid object model: a top-level value must be a number, a string or "
+              "!!opencv-matrix");
+  ExpectError("%YAML:1.0\nlabel: a !!binary b\n", "a top-level value must be a number, a string");
+  ExpectError("%YAML:1.0\nk: [1, 2]\n", "a top-level value must be a number, a string");
+  ExpectError("%YAML:1.0\nk: !!str x\n", "a top-level value must be a number, a string");
+  ExpectError(m + "   data: {a: 1}\n", "a matrix's data must be a list or a base64 block");
+  ExpectError(m + "   data: [ 1, x ]\n",
+              "m.yml:4: not a valid object model: a matrix's data must "
+              "be a list of numbers");
+  ExpectError(m + "   data: [ 1,\n      !!x ]\n",
+              "m.yml:5: not a valid object model: a matrix's "
+              "data must be a list of numbers");
+  ExpectError(m + "   dt: f: 1\n", "a matrix's dt must be an element type");
+  // What FileStorage writes of numbers and strings passes.
+  const std::string numbers =
+      m + "   dt: d\n   data: [ -1.5e+10, .Nan, -.Inf, .Inf,\n       3. ]\n";
+  EXPECT_EQ(ModelTextForOpenCv(numbers, "m.yml"), numbers);
+  EXPECT_EQ(ModelTextForOpenCv("%YAML:1.0\nlabel: \"a: b\"\nx: -2.5e-3\n", "m.yml"),
+            "%YAML:1.0\nlabel: \"a: b\"\nx: -2.5e-3\n");
 }
 
 }  // namespace

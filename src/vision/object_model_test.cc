@@ -101,7 +101,8 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
                   "field \"format\"");
   ExpectLoadError(Edited(path, "reference_distance_m: 5.", "reference_distance_m: -5."),
                   "reference_distance_m must be positive");
-  ExpectLoadError(Edited(path, "label: box", "label: [1, 2]"), "field \"label\"");
+  ExpectLoadError(Edited(path, "label: box", "label: [1, 2]"),
+                  "a top-level value must be a number, a string");
   ExpectLoadError(Edited(path, "rows: 4", "rows: 3"), "not a valid object model");
   // Sizes OpenCV would reserve memory for before reading the data.
   ExpectLoadError(Edited(path, "rows: 4", "rows: 400000000"), "is larger than any model");
@@ -130,10 +131,13 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
   // Not YAML: OpenCV 4.6 took this one for XML and crashed (null pointer).
   WriteFile(garbage, "<?xmlA1\tm=");
   ExpectLoadError(garbage, "it must start with %YAML");
-  // OpenCV's YAML parser threw std::length_error on this one; it is a bad model.
+  // OpenCV's YAML parser threw std::length_error on this one; its layout is
+  // not one FileStorage writes (vision/model_text.h), so it no longer gets there.
   WriteFile(garbage, ReadFile(semloc::testing::SourcePath(
                          "tools/fuzz/regressions/object_model/yaml_parser_length_error.yml")));
-  ExpectLoadError(garbage, "OpenCV could not parse it");
+  ExpectLoadError(garbage, "not a valid object model");
+  // What OpenCV's parser refuses within that layout is a bad model too.
+  ExpectLoadError(Edited(path, "dt: f", "dt: q"), "OpenCV could not parse it");
   ExpectLoadError(path + ".missing.yml", "no such model file");
 }
 

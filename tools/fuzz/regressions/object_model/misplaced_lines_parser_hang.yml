@@ -1,0 +1,4 @@
+%YAML:1.
+ t:f
+AAA-
+a
