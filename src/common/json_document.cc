@@ -1,6 +1,9 @@
 #include "common/json_document.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <regex>
 #include <utility>
 #include <vector>
@@ -39,17 +42,34 @@ namespace {
 
 // Builds the document through nlohmann's SAX interface rather than
 // json::parse so that (a) every error, number overflow included, arrives with
-// its byte position, and (b) a key repeated within one object — which
-// json::parse silently resolves to the last value — is reported.
+// its byte position, (b) a key repeated within one object — which
+// json::parse silently resolves to the last value — is reported, and (c)
+// each value is seen with its path, for the rules' limits.
 class DocumentBuilder {
  public:
   using string_t = json::string_t;
 
+  explicit DocumentBuilder(const JsonRules& rules) : rules_(rules) {}
+
   bool null() { return Value(nullptr); }
   bool boolean(bool v) { return Value(v); }
   bool number_integer(json::number_integer_t v) { return Value(v); }
-  bool number_unsigned(json::number_unsigned_t v) { return Value(v); }
-  bool number_float(json::number_float_t v, const string_t&) { return Value(v); }
+  bool number_unsigned(json::number_unsigned_t v) {
+    if (rules_.integers_within_int64 &&
+        v > static_cast<json::number_unsigned_t>(std::numeric_limits<int64_t>::max()))
+      return Fail(JsonFailure::Kind::kNumberRange, CurrentPath(),
+                  "integer out of range (beyond 64-bit signed)");
+    return Value(v);
+  }
+  bool number_float(json::number_float_t v, const string_t& lexeme) {
+    if (!std::isfinite(v))
+      return Fail(JsonFailure::Kind::kNumberRange, CurrentPath(),
+                  "number out of range: " + Clip(lexeme));
+    if (rules_.integers_within_int64 && lexeme.find_first_of(".eE") == std::string::npos)
+      return Fail(JsonFailure::Kind::kNumberRange, CurrentPath(),
+                  "integer out of range (beyond 64-bit signed): " + Clip(lexeme));
+    return Value(v);
+  }
   bool string(string_t& v) { return Value(std::move(v)); }
   bool binary(json::binary_t& v) { return Value(json::binary(std::move(v))); }
   bool start_object(std::size_t) { return Open(json::object()); }
@@ -57,50 +77,63 @@ class DocumentBuilder {
   bool end_object() { return Close(); }
   bool end_array() { return Close(); }
   bool key(string_t& k) {
-    if (open_.back().value->contains(k)) {
-      duplicate_path_ = open_.back().path + "." + k;
-      return false;
-    }
+    if (open_.back().value->contains(k))
+      return Fail(JsonFailure::Kind::kDuplicateKey, Key(open_.back().path, k),
+                  "key given twice in one object");
     key_ = std::move(k);
     return true;
   }
   bool parse_error(std::size_t byte, const std::string&, const json::exception& e) {
-    error_byte_ = byte;
-    error_ = e.what();
+    failure_ = JsonFailure{JsonFailure::Kind::kSyntax, CurrentPath(), byte, e.what()};
     return false;
   }
 
   json& root() { return root_; }
-  const std::string& duplicate_path() const { return duplicate_path_; }
-  const std::string& error() const { return error_; }
-  size_t error_byte() const { return error_byte_; }
+  const std::optional<JsonFailure>& failure() const { return failure_; }
 
  private:
   struct Open_ {
     json* value;
     std::string path;
   };
-  // Inserts v where the parser stands; returns it and its JSON path.
-  std::pair<json*, std::string> Insert(json v) {
+
+  static std::string Clip(const std::string& s) {
+    return s.size() > 40 ? s.substr(0, 40) + "..." : s;
+  }
+  std::string Key(const std::string& path, const std::string& key) const {
+    return path.empty() ? key : path + "." + key;
+  }
+  // The path of the value the parser is about to insert.
+  std::string CurrentPath() const {
+    if (open_.empty()) return rules_.root_path;
+    const Open_& top = open_.back();
+    return top.value->is_array() ? Index(top.path, top.value->size()) : Key(top.path, key_);
+  }
+  // Inserts v where the parser stands; returns it.
+  json* Insert(json v) {
     if (open_.empty()) {
       root_ = std::move(v);
-      return {&root_, "$"};
+      return &root_;
     }
     Open_& top = open_.back();
     if (top.value->is_array()) {
       top.value->push_back(std::move(v));
-      return {&top.value->back(), Index(top.path, top.value->size() - 1)};
+      return &top.value->back();
     }
     json& slot = (*top.value)[key_];
     slot = std::move(v);
-    return {&slot, top.path + "." + key_};
+    return &slot;
   }
   bool Value(json v) {
     Insert(std::move(v));
     return true;
   }
   bool Open(json v) {
-    auto [where, path] = Insert(std::move(v));
+    std::string path = CurrentPath();
+    if (rules_.max_depth > 0 && static_cast<int>(open_.size()) >= rules_.max_depth)
+      return Fail(JsonFailure::Kind::kTooDeep, path,
+                  "nested deeper than " + std::to_string(rules_.max_depth) + " levels");
+    json* where = Insert(std::move(v));
     open_.push_back({where, std::move(path)});
     return true;
   }
@@ -108,30 +141,48 @@ class DocumentBuilder {
     open_.pop_back();
     return true;
   }
+  bool Fail(JsonFailure::Kind kind, std::string path, std::string message) {
+    failure_ = JsonFailure{kind, std::move(path), 0, std::move(message)};
+    return false;
+  }
 
+  const JsonRules& rules_;
   json root_;
   std::vector<Open_> open_;
   std::string key_;
-  std::string duplicate_path_;
-  std::string error_;
-  size_t error_byte_ = 0;
+  std::optional<JsonFailure> failure_;
 };
 
 }  // namespace
 
+std::optional<JsonFailure> ParseJsonValue(std::string_view text, const JsonRules& rules,
+                                          json& out) {
+  DocumentBuilder builder(rules);
+  if (json::sax_parse(text, &builder) && !builder.failure()) {
+    out = std::move(builder.root());
+    return std::nullopt;
+  }
+  // sax_parse stops at the first false; a false without a failure recorded
+  // cannot happen, but is still a syntax error rather than a value.
+  return builder.failure()
+             ? builder.failure()
+             : JsonFailure{JsonFailure::Kind::kSyntax, rules.root_path, 0, "parse error"};
+}
+
 json ParseJsonDocument(const std::string& text, const std::string& file, const std::string& help,
                        int line) {
-  DocumentBuilder builder;
-  if (json::sax_parse(text, &builder)) return std::move(builder.root());
-  if (!builder.duplicate_path().empty())
-    ThrowInput((line > 0 ? file + ":" + std::to_string(line) : file) + ": " +
-               builder.duplicate_path() + ": key given twice in one object");
+  json out;
+  const std::optional<JsonFailure> failure = ParseJsonValue(text, JsonRules{}, out);
+  if (!failure) return out;
+  if (failure->kind != JsonFailure::Kind::kSyntax)
+    ThrowInput((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + failure->path + ": " +
+               failure->message);
   // what(): "[json.exception.parse_error.101] parse error at line 1, column 2: <cause>"
   static const std::regex prefix(
       R"(^\[json\.exception\.[a-z_]+\.\d+\] (parse error)?( at line \d+, column \d+)?:? ?)");
   Diagnostic d;
-  d.location = LocationOfByte(text, file, builder.error_byte());
-  d.message = "invalid JSON: " + std::regex_replace(builder.error(), prefix, "");
+  d.location = LocationOfByte(text, file, failure->byte);
+  d.message = "invalid JSON: " + std::regex_replace(failure->message, prefix, "");
   d.help = help;
   std::string rendered;
   if (line > 0) {

@@ -50,5 +50,44 @@ TEST(JsonDocument, OneLineOfAJsonLinesFileNamesItsLine) {
   EXPECT_EQ(ErrorOf("{\"a\": 1, \"a\": 1}", 3), "f.json:3: $.a: key given twice in one object");
 }
 
+// The one builder under ParseJsonDocument (files) and the service's request
+// bodies: each failure with the path of the value, in the caller's style.
+TEST(JsonDocument, ParseJsonValueNamesTheFailingValueByItsPath) {
+  nlohmann::json out;
+  auto failure = [&](const std::string& text, const JsonRules& rules) {
+    std::optional<JsonFailure> f = ParseJsonValue(text, rules, out);
+    EXPECT_TRUE(f.has_value()) << text;
+    return f.value_or(JsonFailure{});
+  };
+  JsonRules file;
+  JsonFailure dup = failure(R"({"a": [{"k": 1, "k": 2}]})", file);
+  EXPECT_EQ(dup.kind, JsonFailure::Kind::kDuplicateKey);
+  EXPECT_EQ(dup.path, "$.a[0].k");
+  JsonRules request;
+  request.root_path = "";
+  request.max_depth = 3;
+  request.integers_within_int64 = true;
+  EXPECT_EQ(failure(R"({"a": [{"k": 1, "k": 2}]})", request).path, "a[0].k");
+  JsonFailure deep = failure(R"({"a": [1, [[2]]]})", request);
+  EXPECT_EQ(deep.kind, JsonFailure::Kind::kTooDeep);
+  EXPECT_EQ(deep.path, "a[1][0]");
+  EXPECT_EQ(deep.message, "nested deeper than 3 levels");
+  JsonFailure big = failure(R"({"n": [0, 9223372036854775808]})", request);
+  EXPECT_EQ(big.kind, JsonFailure::Kind::kNumberRange);
+  EXPECT_EQ(big.path, "n[1]");
+  EXPECT_EQ(failure("99999999999999999999", request).message,
+            "integer out of range (beyond 64-bit signed): 99999999999999999999");
+  JsonFailure syntax = failure("{\"a\": [1,\n 2,]}", request);
+  EXPECT_EQ(syntax.kind, JsonFailure::Kind::kSyntax);
+  EXPECT_EQ(syntax.path, "a[2]");
+  EXPECT_GT(syntax.byte, 10u);
+  // Without the request's rules the same texts are values.
+  EXPECT_FALSE(ParseJsonValue(R"({"a": [1, [[2]]]})", file, out));
+  EXPECT_FALSE(ParseJsonValue("99999999999999999999", file, out));
+  EXPECT_DOUBLE_EQ(out.get<double>(), 1e20);
+  EXPECT_FALSE(ParseJsonValue(R"({"n": 9223372036854775808})", file, out));
+  EXPECT_EQ(out["n"].get<uint64_t>(), 9223372036854775808u);
+}
+
 }  // namespace
 }  // namespace semloc

@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "common/json_document.h"
 #include "common/json_text.h"
 #include "common/text.h"
 
@@ -35,138 +36,28 @@ void ThrowBadField(const std::string& path, const std::string& what) {
   throw RequestError(400, "bad_field", (path.empty() ? "body" : path) + ": " + what, path);
 }
 
-namespace {
-
-// Builds the DOM like nlohmann's own parser, but sees each value with its
-// path and the lexeme of each number, so it can refuse what JSON allows and
-// a request must not (see the header).
-class StrictSax {
- public:
-  StrictSax(std::string_view text, int max_depth) : text_(text), max_depth_(max_depth) {}
-
-  bool null() { return Put(nullptr); }
-  bool boolean(bool v) { return Put(v); }
-  bool number_integer(json::number_integer_t v) { return Put(v); }
-  bool number_unsigned(json::number_unsigned_t v) {
-    if (v > static_cast<json::number_unsigned_t>(std::numeric_limits<int64_t>::max()))
-      return Fail(CurrentPath(), "integer out of range (beyond 64-bit signed)");
-    return Put(static_cast<int64_t>(v));
-  }
-  bool number_float(json::number_float_t v, const std::string& lexeme) {
-    if (!std::isfinite(v)) return Fail(CurrentPath(), "number out of range: " + Clip(lexeme));
-    if (lexeme.find_first_of(".eE") == std::string::npos)
-      return Fail(CurrentPath(), "integer out of range (beyond 64-bit signed): " + Clip(lexeme));
-    return Put(v);
-  }
-  bool string(std::string& s) { return Put(std::move(s)); }
-  bool binary(json::binary_t&) { return Fail(CurrentPath(), "binary values are not JSON"); }
-  bool start_object(size_t) { return Open(json::object()); }
-  bool start_array(size_t) { return Open(json::array()); }
-  bool end_object() { return Close(); }
-  bool end_array() { return Close(); }
-  bool key(std::string& k) {
-    Level& top = stack_.back();
-    if (top.node->contains(k)) return Fail(JoinPath(PathOfStack(), k), "duplicate field");
-    top.key = std::move(k);
-    return true;
-  }
-  bool parse_error(size_t position, const std::string&, const nlohmann::detail::exception& ex) {
-    std::string what = ex.what();
-    // "[json.exception.parse_error.101] parse error at line 1, ..." -> "parse error at ..."
-    if (size_t close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != what.npos)
-      what = what.substr(close + 2);
-    size_t end = std::min(position, text_.size());
-    int line = 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + end, '\n'));
-    // The path of the value being read when the error came (e.g. a number
-    // beyond double range is a lexer error).
-    std::string path = CurrentPath();
-    error_ = RequestError(
-        400, "bad_json", (path.empty() ? "" : path + ": ") + "malformed JSON: " + what, path, line);
-    return false;
-  }
-
-  json& root() { return root_; }
-  const std::optional<RequestError>& error() const { return error_; }
-
- private:
-  struct Level {
-    json* node;
-    std::string key;   // objects: key of the value being read
-    size_t index = 0;  // arrays: index of the next value
-  };
-
-  static std::string Clip(const std::string& s) {
-    return s.size() > 40 ? s.substr(0, 40) + "..." : s;
-  }
-
-  // Path of the innermost open container.
-  std::string PathOfStack() const {
-    std::string path;
-    for (size_t i = 0; i + 1 < stack_.size(); ++i) {
-      const Level& l = stack_[i];
-      path = l.node->is_object() ? JoinPath(path, l.key) : JoinPath(path, l.index - 1);
-    }
-    return path;
-  }
-  // Path of the value about to be put into the top container.
-  std::string CurrentPath() const {
-    if (stack_.empty()) return "";
-    const Level& top = stack_.back();
-    std::string base = PathOfStack();
-    return top.node->is_object() ? JoinPath(base, top.key) : JoinPath(base, top.index);
-  }
-
-  // Places `value` in the current container; returns its address.
-  json* Place(json value) {
-    if (stack_.empty()) {
-      root_ = std::move(value);
-      return &root_;
-    }
-    Level& top = stack_.back();
-    if (top.node->is_object()) return &((*top.node)[top.key] = std::move(value));
-    top.index++;
-    top.node->push_back(std::move(value));
-    return &top.node->back();
-  }
-  bool Put(json value) {
-    Place(std::move(value));
-    return true;
-  }
-  bool Open(json container) {
-    if (static_cast<int>(stack_.size()) >= max_depth_)
-      return Fail(CurrentPath(), "nested deeper than " + std::to_string(max_depth_) + " levels");
-    json* node = Place(std::move(container));
-    stack_.push_back({node, "", 0});
-    return true;
-  }
-  bool Close() {
-    stack_.pop_back();
-    return true;
-  }
-  bool Fail(const std::string& path, const std::string& what) {
-    error_ = RequestError(400, "bad_json", (path.empty() ? "body" : path) + ": " + what, path);
-    return false;
-  }
-
-  std::string_view text_;
-  int max_depth_;
-  json root_;
-  std::vector<Level> stack_;
-  std::optional<RequestError> error_;
-};
-
-}  // namespace
-
 json ParseJsonBody(std::string_view body, int max_depth) {
   if (body.find_first_not_of(" \t\r\n") == std::string_view::npos)
     throw RequestError(400, "bad_json", "the request needs a JSON body", "", std::nullopt);
-  StrictSax sax(body, max_depth);
-  bool ok = json::sax_parse(body, &sax, json::input_format_t::json, true, false);
-  if (!ok || sax.error()) {
-    if (sax.error()) throw *sax.error();
-    throw RequestError(400, "bad_json", "malformed JSON", "", std::nullopt);
-  }
-  return std::move(sax.root());
+  JsonRules rules;
+  rules.root_path = "";
+  rules.max_depth = max_depth;
+  rules.integers_within_int64 = true;
+  json out;
+  const std::optional<JsonFailure> failure = ParseJsonValue(body, rules, out);
+  if (!failure) return out;
+  const std::string& path = failure->path;
+  if (failure->kind != JsonFailure::Kind::kSyntax)
+    throw RequestError(400, "bad_json", (path.empty() ? "body" : path) + ": " + failure->message,
+                       path);
+  // "[json.exception.parse_error.101] parse error at line 1, ..." -> "parse error at ..."
+  std::string what = failure->message;
+  if (size_t close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != what.npos)
+    what = what.substr(close + 2);
+  const size_t end = std::min(failure->byte, body.size());
+  const int line = 1 + static_cast<int>(std::count(body.begin(), body.begin() + end, '\n'));
+  throw RequestError(400, "bad_json", (path.empty() ? "" : path + ": ") + "malformed JSON: " + what,
+                     path, line);
 }
 
 bool IsValidUtf8(std::string_view s) {

@@ -3,7 +3,8 @@
 // request gets the same kind of answer, a RequestError naming the bad field
 // by its path ("facts[2].args[0]: must be a string or a number, got null").
 //
-// ParseJsonBody is stricter than JSON itself, because a request must mean
+// ParseJsonBody (common/json_document.h's ParseJsonValue with the rules a
+// request needs) is stricter than JSON itself, because a request must mean
 // one thing: duplicate keys, nesting deeper than `max_depth`, integers
 // outside int64 and numbers that overflow a double (1e999) are refused with
 // the path of the offending value; syntax errors and invalid UTF-8 carry the
