@@ -77,10 +77,11 @@ class DocumentBuilder {
   bool end_object() { return Close(); }
   bool end_array() { return Close(); }
   bool key(string_t& k) {
-    if (open_.back().value->contains(k))
-      return Fail(JsonFailure::Kind::kDuplicateKey, Key(open_.back().path, k),
+    Open_& top = open_.back();
+    if (top.value->contains(k))
+      return Fail(JsonFailure::Kind::kDuplicateKey, Key(ContainerPath(), k),
                   "key given twice in one object");
-    key_ = std::move(k);
+    top.key = std::move(k);
     return true;
   }
   bool parse_error(std::size_t byte, const std::string&, const json::exception& e) {
@@ -94,20 +95,33 @@ class DocumentBuilder {
  private:
   struct Open_ {
     json* value;
-    std::string path;
+    std::string key;  // an object's: the key of the value being read
   };
 
   static std::string Clip(const std::string& s) {
     return s.size() > 40 ? s.substr(0, 40) + "..." : s;
   }
-  std::string Key(const std::string& path, const std::string& key) const {
+  static std::string Key(const std::string& path, const std::string& key) {
+    if (key.empty()) return path;  // no key read yet: the object's own path
     return path.empty() ? key : path + "." + key;
+  }
+  // The step from level `l` to the value read in it: `next` for the value
+  // about to be inserted, else the one inserted last (an open container).
+  static std::string Step(const std::string& path, const Open_& l, bool next) {
+    if (!l.value->is_array()) return Key(path, l.key);
+    return Index(path, l.value->size() - (next ? 0 : 1));
+  }
+  // Paths are built only for a failure: a document of many containers
+  // costs none.
+  std::string ContainerPath() const {
+    std::string path = rules_.root_path;
+    for (size_t i = 0; i + 1 < open_.size(); ++i) path = Step(path, open_[i], false);
+    return path;
   }
   // The path of the value the parser is about to insert.
   std::string CurrentPath() const {
     if (open_.empty()) return rules_.root_path;
-    const Open_& top = open_.back();
-    return top.value->is_array() ? Index(top.path, top.value->size()) : Key(top.path, key_);
+    return Step(ContainerPath(), open_.back(), true);
   }
   // Inserts v where the parser stands; returns it.
   json* Insert(json v) {
@@ -120,7 +134,7 @@ class DocumentBuilder {
       top.value->push_back(std::move(v));
       return &top.value->back();
     }
-    json& slot = (*top.value)[key_];
+    json& slot = (*top.value)[top.key];
     slot = std::move(v);
     return &slot;
   }
@@ -129,12 +143,11 @@ class DocumentBuilder {
     return true;
   }
   bool Open(json v) {
-    std::string path = CurrentPath();
-    if (rules_.max_depth > 0 && static_cast<int>(open_.size()) >= rules_.max_depth)
-      return Fail(JsonFailure::Kind::kTooDeep, path,
-                  "nested deeper than " + std::to_string(rules_.max_depth) + " levels");
+    if (rules_.max_depth && static_cast<int>(open_.size()) >= *rules_.max_depth)
+      return Fail(JsonFailure::Kind::kTooDeep, CurrentPath(),
+                  "nested deeper than " + std::to_string(*rules_.max_depth) + " levels");
     json* where = Insert(std::move(v));
-    open_.push_back({where, std::move(path)});
+    open_.push_back({where, ""});
     return true;
   }
   bool Close() {
@@ -149,7 +162,6 @@ class DocumentBuilder {
   const JsonRules& rules_;
   json root_;
   std::vector<Open_> open_;
-  std::string key_;
   std::optional<JsonFailure> failure_;
 };
 

@@ -26,7 +26,9 @@ SourceLocation LocationOfByte(const std::string& text, const std::string& file, 
 struct JsonRules {
   // The document's own path: "$" gives "$.a.b[0]", "" gives "a.b[0]".
   std::string root_path = "$";
-  int max_depth = 0;  // containers nested deeper are refused; 0: any depth
+  // Containers nested deeper are refused (0: every container); unset: any
+  // depth.
+  std::optional<int> max_depth;
   // Integers beyond int64 are refused: an unsigned above INT64_MAX, and an
   // integer lexeme only a double holds (99999999999999999999).
   bool integers_within_int64 = false;

@@ -81,6 +81,16 @@ TEST(JsonDocument, ParseJsonValueNamesTheFailingValueByItsPath) {
   EXPECT_EQ(syntax.kind, JsonFailure::Kind::kSyntax);
   EXPECT_EQ(syntax.path, "a[2]");
   EXPECT_GT(syntax.byte, 10u);
+  // A syntax error names the value being read in the innermost open
+  // container, not a key read in one already closed.
+  EXPECT_EQ(failure(R"({"facts": [{"relation": "edge"}], })", request).path, "facts");
+  EXPECT_EQ(failure(R"({"c": {,}})", request).path, "c");
+  EXPECT_EQ(failure(R"({"a": {"b": [1, {"x": 1}]}, "a": 2})", file).path, "$.a");
+  // A limit of 0 refuses every container.
+  JsonRules flat = request;
+  flat.max_depth = 0;
+  EXPECT_EQ(failure("[]", flat).kind, JsonFailure::Kind::kTooDeep);
+  EXPECT_FALSE(ParseJsonValue("7", flat, out));
   // Without the request's rules the same texts are values.
   EXPECT_FALSE(ParseJsonValue(R"({"a": [1, [[2]]]})", file, out));
   EXPECT_FALSE(ParseJsonValue("99999999999999999999", file, out));

@@ -19,6 +19,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/geometry.h"
@@ -188,6 +189,11 @@ struct Map {
 
   std::shared_ptr<const MapIndex> index;  // set by BuildIndex()
 };
+
+// True for a class label as the ontology spells them: lower_snake_case,
+// [a-z][a-z0-9_]* ("fire_plug"). Landmark classes and symbols must be one;
+// so must an object model's label (vision/object_model.h).
+bool IsClassLabel(std::string_view label);
 
 // Reads, validates and indexes a map file (see the header comment).
 Map LoadMap(const std::string& path);

@@ -122,10 +122,6 @@ std::string Index(const std::string& path, size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
-const std::regex& ClassPattern() {
-  static const std::regex re("[a-z][a-z0-9_]*");
-  return re;
-}
 const std::regex& IdPattern() {
   static const std::regex re("[A-Za-z0-9_][A-Za-z0-9_.:-]*");
   return re;
@@ -153,7 +149,7 @@ std::vector<std::string> Names(const Reader& r, const json& j, const std::string
   std::vector<std::string> out;
   for (size_t i = 0; i < j.size(); ++i) {
     std::string s = r.String(j[i], Index(path, i));
-    if (!std::regex_match(s, ClassPattern()))
+    if (!IsClassLabel(s))
       r.Fail(Index(path, i), "symbol " + Quote(s) + " must be lower_snake_case");
     if (std::find(out.begin(), out.end(), s) != out.end())
       r.Fail(Index(path, i), "duplicate symbol " + Quote(s));
@@ -228,7 +224,7 @@ SymbolDefinitions ReadSymbols(const Reader& r, const json& j, const std::string&
       Obj d(r, arr[i], Index(p, i), {"name", "upper", "reference"});
       DistanceSymbol sym;
       sym.name = d.Str("name");
-      if (!std::regex_match(sym.name, ClassPattern()))
+      if (!IsClassLabel(sym.name))
         r.Fail(d.Path("name"), "symbol " + Quote(sym.name) + " must be lower_snake_case");
       if (!seen.insert(sym.name).second)
         r.Fail(d.Path("name"), "duplicate symbol " + Quote(sym.name));
@@ -358,7 +354,7 @@ Map ParseMap(const std::string& text, const std::string& path) {
       if (node_index.count(l.id))
         r.Fail(o.Path("id"), "landmark id " + Quote(l.id) + " is also a node id");
       l.cls = o.Str("class");
-      if (!std::regex_match(l.cls, ClassPattern()))
+      if (!IsClassLabel(l.cls))
         r.Fail(o.Path("class"),
                "class label " + Quote(l.cls) + " must be lower_snake_case, as in the ontology");
       l.x = o.Num("x");
@@ -422,6 +418,11 @@ Map ParseMap(const std::string& text, const std::string& path) {
                                               Quote(m.nodes[e.to].id) + " crosses a wall");
   }
   return m;
+}
+
+bool IsClassLabel(std::string_view label) {
+  return !label.empty() && label[0] >= 'a' && label[0] <= 'z' &&
+         label.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string_view::npos;
 }
 
 Map LoadMap(const std::string& path) { return ParseMap(ReadFile(path), path); }

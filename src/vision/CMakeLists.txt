@@ -6,7 +6,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d flann)
 
 semloc_library(vision
   SOURCES model_text.cc camera.cc json_file.cc object_model.cc detector.cc image_sequence.cc
-  DEPS semloc_common semloc_log semloc_imageio ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  DEPS semloc_common semloc_map semloc_log semloc_imageio ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # SYSTEM: OpenCV's headers trip C++20 deprecation warnings we cannot fix.
 target_include_directories(semloc_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

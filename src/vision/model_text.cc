@@ -1,5 +1,6 @@
 #include "vision/model_text.h"
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -164,16 +165,10 @@ std::string_view TrimRight(std::string_view s) {
   return s;
 }
 
-// The layout of the block YAML FileStorage writes for a model, line by line:
-// after "%YAML..." and an optional "---", top-level "key: value" lines, a
-// matrix's value "!!opencv-matrix" followed by its fields rows:, cols:, dt:
-// and data: indented alike, and the data's continuation lines (a long flow
-// list, a base64 block) indented deeper. OpenCV's parser can be handed
-// nothing else: it looped forever on a few misplaced lines, e.g.
-// "%YAML:1.\n t:f\nAAA-\na" (tools/fuzz/regressions/object_model). The
-// rows: and cols: lines must be whole numbers whose product is at most
-// kMaxMatrixElements: OpenCV reserves a matrix's memory from them before it
-// reads the data.
+// The layout of the block YAML FileStorage writes for a model, line by line
+// (model_text.h). OpenCV's parser can be handed nothing else: it looped
+// forever on a few misplaced lines, "%YAML:1.\n t:f\nAAA-\na", and on a tag
+// inside a string (tools/fuzz/regressions/object_model).
 class ModelLayout {
  public:
   explicit ModelLayout(const std::string& path) : path_(path) {}
@@ -185,20 +180,23 @@ class ModelLayout {
     if (number == 1 || body.empty() || (number == 2 && body == "---")) return false;
     const size_t indent = Indent(body);
     if (indent == 0) {
+      End();
       const std::string_view value = Value(body, "a top-level line", number);
-      in_matrix_ = value == "!!opencv-matrix";
-      // A scalar: a number or a string (FileStorage quotes the ones YAML
-      // would read otherwise). OpenCV's parser acts on a tag even inside
-      // one (it decoded "x: a data: !!binary |..." as base64).
-      if (!in_matrix_ && (value.find("!!") != std::string_view::npos ||
-                          std::string_view("[{&*|>!%@`").find(value[0]) != std::string_view::npos))
-        Bad(number, "a top-level value must be a number, a string or !!opencv-matrix");
-      field_indent_ = 0;
-      in_data_ = false;
-      rows_ = -1;
+      if (value == "!!opencv-matrix") {
+        matrix_line_ = number;
+        field_indent_ = 0;
+        next_field_ = 0;
+        return false;
+      }
+      // A number or a name: all a model holds (its label is a class,
+      // map::IsClassLabel), and nothing a YAML parser reads as more.
+      if (value.find_first_not_of(kNameCharacters) != std::string_view::npos)
+        Bad(number,
+            "a top-level value must be a number, a name (letters, digits, _ . + -) or "
+            "!!opencv-matrix");
       return false;
     }
-    if (!in_matrix_) Bad(number, "an indented line outside a matrix");
+    if (matrix_line_ == 0) Bad(number, "an indented line outside a matrix");
     if (field_indent_ == 0) field_indent_ = indent;
     if (indent > field_indent_) {
       if (!in_data_) Bad(number, "an indented line that continues no matrix data");
@@ -206,33 +204,53 @@ class ModelLayout {
       return false;
     }
     if (indent < field_indent_) Bad(number, "a matrix's fields must be indented alike");
+    in_data_ = false;
     const std::string_view field = body.substr(indent);
     const std::string_view value = Value(field, "a matrix's field", number);
     const std::string_view key = field.substr(0, field.find(':'));
-    in_data_ = false;
-    if (key == "rows" || key == "cols") {
-      Size(key, value, number);
-    } else if (key == "data") {
-      if (value.starts_with(kTag)) {
-        if (value != "!!binary |")
-          Bad(number, "a base64 block must be '!!binary |' at the end of its line");
-        return true;  // its lines are the block's (decoded by the caller)
-      }
+    if (next_field_ >= kFields.size() || key != kFields[next_field_])
+      Bad(number, "a matrix's fields are rows:, cols:, dt: and data:, in that order, not " +
+                      std::string(key) + ": here");
+    ++next_field_;
+    if (key == "rows") {
+      rows_ = WholeNumber(key, value, number);
+    } else if (key == "cols") {
+      cols_ = WholeNumber(key, value, number);
+      CheckElements(1, number);
+    } else if (key == "dt") {
+      // OpenCV's type names, with an optional channel count; models use f and u.
+      const bool channels = value.size() == 2 && value[0] >= '1' && value[0] <= '4';
+      if (value.size() != 1 + (channels ? 1 : 0) ||
+          std::string_view("ucwsifd").find(value.back()) == std::string_view::npos)
+        Bad(number,
+            "a matrix's dt must be an element type (u, c, w, s, i, f or d, with up to 4 "
+            "channels)");
+      CheckElements(channels ? value[0] - '0' : 1, number);
+    } else if (value.starts_with(kTag)) {  // data
+      if (value != "!!binary |")
+        Bad(number, "a base64 block must be '!!binary |' at the end of its line");
+      return true;  // its lines are the block's (decoded by the caller)
+    } else {
       if (!value.starts_with("[")) Bad(number, "a matrix's data must be a list or a base64 block");
       NumberList(value, number);
       in_data_ = true;
-    } else if (key == "dt") {
-      if (value.find_first_not_of("0123456789abcdefghijklmnopqrstuvwxyz\"") !=
-          std::string_view::npos)
-        Bad(number, "a matrix's dt must be an element type such as f or u");
-    } else {
-      Bad(number,
-          "a matrix's fields are rows:, cols:, dt: and data:, not " + std::string(key) + ":");
     }
     return false;
   }
 
+  // After the last line: the last matrix must be whole.
+  void End() {
+    if (matrix_line_ > 0 && next_field_ < kFields.size())
+      Bad(matrix_line_, "a matrix needs rows:, cols:, dt: and data:");
+    matrix_line_ = 0;
+    in_data_ = false;
+  }
+
  private:
+  static constexpr std::array<std::string_view, 4> kFields = {"rows", "cols", "dt", "data"};
+  static constexpr std::string_view kNameCharacters =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.+-";
+
   [[noreturn]] void Bad(int number, const std::string& what) const {
     ThrowBadModel(At(path_, number), what);
   }
@@ -244,40 +262,42 @@ class ModelLayout {
       Bad(number, "a matrix's data must be a list of numbers");
   }
 
-  // The value of "key: value" (key letters, digits and '_').
+  // The value of "key: value" (key of letters, digits and '_'; the value
+  // starts right after ": ").
   std::string_view Value(std::string_view body, const char* what, int number) const {
     const size_t colon = body.find(": ");
     const std::string_view key = body.substr(0, colon);
     if (colon == std::string_view::npos || key.empty() ||
         key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
             std::string_view::npos ||
-        body.size() == colon + 2)
+        body.size() == colon + 2 || body[colon + 2] == ' ')
       Bad(number, std::string(what) + " must be 'key: value'");
     return body.substr(colon + 2);
   }
 
-  void Size(std::string_view key, std::string_view value, int number) {
-    value.remove_prefix(Indent(value));
+  long long WholeNumber(std::string_view key, std::string_view value, int number) const {
     if (value.empty() || value.size() > 9 ||
         value.find_first_not_of("0123456789") != std::string_view::npos)
       Bad(number, "a matrix's " + std::string(key) + " must be a whole number");
-    const long long n = std::stoll(std::string(value));
-    if (key == "rows") {
-      rows_ = n;
-      return;
-    }
-    if (rows_ >= 0 && rows_ * n > kMaxMatrixElements)
-      Bad(number, "a matrix of " + std::to_string(rows_) + " x " + std::to_string(n) +
-                      " is larger than any model (at most " + std::to_string(kMaxMatrixElements) +
-                      " elements)");
-    rows_ = -1;
+    return std::stoll(std::string(value));
+  }
+
+  // OpenCV reserves a matrix's memory from its sizes before it reads the
+  // data. rows and cols have at most 9 digits: the product fits.
+  void CheckElements(int channels, int number) const {
+    if (rows_ * cols_ * channels <= kMaxMatrixElements) return;
+    Bad(number, "a matrix of " + std::to_string(rows_) + " x " + std::to_string(cols_) +
+                    (channels > 1 ? " x " + std::to_string(channels) + " channels" : "") +
+                    " is larger than any model (at most " + std::to_string(kMaxMatrixElements) +
+                    " elements)");
   }
 
   const std::string& path_;
-  bool in_matrix_ = false;   // since a top-level "key: !!opencv-matrix"
+  int matrix_line_ = 0;      // of the open matrix's "key: !!opencv-matrix"; 0: none
   size_t field_indent_ = 0;  // of the matrix's fields; 0 until its first
+  size_t next_field_ = 0;    // index in kFields
   bool in_data_ = false;     // the last field was a flow list's "data:"
-  long long rows_ = -1;      // the last rows: line's, until its cols: line
+  long long rows_ = 0, cols_ = 0;
 };
 
 }  // namespace
@@ -288,8 +308,13 @@ void ThrowBadModel(const std::string& where, const std::string& what) {
 }
 
 std::string ModelTextForOpenCv(std::string_view text, const std::string& path) {
+  // The directive FileStorage writes, "%YAML:1.0" (YAML's own "%YAML 1.x" too).
+  const std::string_view first = TrimRight(text.substr(0, text.find('\n')));
   if (!text.starts_with("%YAML"))
     ThrowBadModel(At(path, 1), "it must start with %YAML (FileStorage YAML)");
+  if (first.size() != 9 || (first[5] != ':' && first[5] != ' ') || first.substr(6, 2) != "1." ||
+      first[8] < '0' || first[8] > '9')
+    ThrowBadModel(At(path, 1), "its first line must be %YAML:1.0");
   std::vector<std::string_view> lines;
   for (size_t at = 0; at <= text.size();) {
     size_t end = text.find('\n', at);
@@ -323,6 +348,7 @@ std::string ModelTextForOpenCv(std::string_view text, const std::string& path) {
     out += '\n';
     i = next - 1;
   }
+  layout.End();
   return out;
 }
 

@@ -12,14 +12,17 @@
 //  - the file starts with %YAML (FileStorage picks its parser from the text;
 //    a model is YAML), then an optional "---";
 //  - top-level lines are "key: value" (key of letters, digits and '_'), the
-//    value a number or a string (no YAML tag, flow collection, anchor or
-//    block scalar: OpenCV acted on a "!!binary |" inside a string);
-//  - a matrix is "key: !!opencv-matrix" with its fields rows:, cols:, dt: and
-//    data: below, indented alike; only data's continuation lines (a long
-//    flow list, a base64 block) are indented deeper; dt: is a type such as
-//    f or u; data: a list of numbers or a base64 block; blank lines are
-//    allowed;
-//  - rows: and cols: are whole numbers whose product is at most
+//    value a number or a name (letters, digits, _ . + -): all a model holds
+//    (its label is a class, map::IsClassLabel), and no YAML tag, quote,
+//    flow collection or comment (OpenCV acted on a "!!binary |", or "!^",
+//    inside a string);
+//  - a matrix is "key: !!opencv-matrix" with its fields rows:, cols:, dt:
+//    and data: below, in that order and indented alike (OpenCV reads them
+//    by name, so an order of its own would let a size escape the check);
+//    only data's continuation lines (a long flow list, a base64 block) are
+//    indented deeper; dt: is a type u c w s i f d with at most 4 channels;
+//    data: a list of numbers or a base64 block; blank lines are allowed;
+//  - rows: and cols: are whole numbers; rows x cols x channels is at most
 //    kMaxMatrixElements;
 //  - a base64 block
 //      data: !!binary |

@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/text.h"
 #include "imageio/image_io.h"
+#include "map/map.h"
 #include "vision/json_file.h"
 #include "vision/model_text.h"
 
@@ -30,8 +31,14 @@ TrainingSpec LoadTrainingSpec(const std::string& path) {
   nlohmann::json j = ReadJsonObjectFile(path, "sidecar");
   CheckKnownFields(j, {"label", "reference_distance_m", "bbox", "mask", "$schema"}, path);
   TrainingSpec spec;
-  if (!j.contains("label") || !j["label"].is_string() || j["label"].get<std::string>().empty()) {
-    ThrowInput(path + ": field \"label\" must be a non-empty string (the object's class)");
+  // A class label as the map's (map::IsClassLabel): the detections must name
+  // the map's classes, and FileStorage would write some other strings as
+  // YAML of another shape (a label "[a]" opens a sequence).
+  if (!j.contains("label") || !j["label"].is_string() ||
+      !map::IsClassLabel(j["label"].get<std::string>())) {
+    ThrowInput(path +
+               ": field \"label\" must be the object's class in lower_snake_case, as the map's "
+               "classes (e.g. \"fire_plug\")");
   }
   spec.label = j["label"].get<std::string>();
   if (!j.contains("reference_distance_m") || !j["reference_distance_m"].is_number() ||
@@ -174,7 +181,8 @@ ObjectModel ObjectModel::Load(const std::string& path) {
       ThrowBadModel(path, "field \"label\" must be a string");
     }
     model.label = static_cast<std::string>(root["label"]);
-    if (model.label.empty()) ThrowBadModel(path, "field \"label\" is empty");
+    if (!map::IsClassLabel(model.label))
+      ThrowBadModel(path, "field \"label\" must be a class in lower_snake_case");
     model.reference_distance_m = number("reference_distance_m");
     model.reference_height_px = number("reference_height_px");
     // Checked before the cast: a double beyond int's range has no int.

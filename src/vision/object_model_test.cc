@@ -102,7 +102,9 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
   ExpectLoadError(Edited(path, "reference_distance_m: 5.", "reference_distance_m: -5."),
                   "reference_distance_m must be positive");
   ExpectLoadError(Edited(path, "label: box", "label: [1, 2]"),
-                  "a top-level value must be a number, a string");
+                  "a top-level value must be a number, a name");
+  ExpectLoadError(Edited(path, "label: box", "label: Box"),
+                  "field \"label\" must be a class in lower_snake_case");
   ExpectLoadError(Edited(path, "rows: 4", "rows: 3"), "not a valid object model");
   // Sizes OpenCV would reserve memory for before reading the data.
   ExpectLoadError(Edited(path, "rows: 4", "rows: 400000000"), "is larger than any model");
@@ -137,7 +139,7 @@ TEST(ObjectModelTest, LoadValidatesVersionAndFields) {
                          "tools/fuzz/regressions/object_model/yaml_parser_length_error.yml")));
   ExpectLoadError(garbage, "not a valid object model");
   // What OpenCV's parser refuses within that layout is a bad model too.
-  ExpectLoadError(Edited(path, "dt: f", "dt: q"), "OpenCV could not parse it");
+  ExpectLoadError(Edited(path, "cols: 2", "cols: 3"), "OpenCV could not parse it");
   ExpectLoadError(path + ".missing.yml", "no such model file");
 }
 
@@ -163,6 +165,9 @@ TEST(ObjectModelTest, SidecarIsValidated) {
   expect_error(R"({"label": "x", "reference_distance_m": 0})", "reference_distance_m");
   expect_error(R"({"label": "x", "reference_distance_m": 1, "bbox": [1, 2, 3]})", "bbox");
   expect_error(R"({"label": "x", "reference_distance_m": 1, "lable": 2})", "did you mean");
+  // A class as the map's: FileStorage would write "[a]" as a sequence.
+  expect_error(R"({"label": "[a]", "reference_distance_m": 1})", "lower_snake_case");
+  expect_error(R"({"label": "Fire Plug", "reference_distance_m": 1})", "lower_snake_case");
   expect_error("{\"label\": \"x\",\n\"reference_distance_m\": 1,,}", "b.json:2:27");
 }
 
