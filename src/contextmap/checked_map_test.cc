@@ -2,12 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "common/error.h"
+#include "common/text.h"
 
 namespace semloc::contextmap {
 namespace {
@@ -18,10 +17,7 @@ std::string Source(const std::string& relative) {
 
 // The paper map with landmark 2's class replaced.
 map::Map PaperMapWithClass(const std::string& cls) {
-  std::ifstream in(Source("data/maps/paper_corridor.json"));
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json doc = nlohmann::json::parse(text.str());
+  nlohmann::json doc = nlohmann::json::parse(ReadFile(Source("data/maps/paper_corridor.json")));
   doc["landmarks"][2]["class"] = cls;
   return map::ParseMap(doc.dump(), "edited.json");
 }

@@ -248,8 +248,11 @@ class ModelLayout {
 
  private:
   static constexpr std::array<std::string_view, 4> kFields = {"rows", "cols", "dt", "data"};
+  // A key's characters; a name (a top-level value) may also hold . + -.
   static constexpr std::string_view kNameCharacters =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.+-";
+  static constexpr std::string_view kKeyCharacters =
+      kNameCharacters.substr(0, kNameCharacters.size() - 3);
 
   [[noreturn]] void Bad(int number, const std::string& what) const {
     ThrowBadModel(At(path_, number), what);
@@ -268,8 +271,7 @@ class ModelLayout {
     const size_t colon = body.find(": ");
     const std::string_view key = body.substr(0, colon);
     if (colon == std::string_view::npos || key.empty() ||
-        key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
-            std::string_view::npos ||
+        key.find_first_not_of(kKeyCharacters) != std::string_view::npos ||
         body.size() == colon + 2 || body[colon + 2] == ' ')
       Bad(number, std::string(what) + " must be 'key: value'");
     return body.substr(colon + 2);
