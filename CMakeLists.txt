@@ -60,6 +60,15 @@ add_subdirectory(src/sim)
 add_subdirectory(src/service)
 add_subdirectory(src/cli)
 
+# `cmake --install BUILD --prefix P`: P/bin/semloc, its image codec module in
+# P/lib/semloc, and the files it reads when no option names others (rules,
+# ontology, schemas, the demo's data) in P/share/semloc
+# (src/common/install_layout.h).
+install(TARGETS semloc RUNTIME DESTINATION bin)
+install(TARGETS semloc_imageio_module LIBRARY DESTINATION lib/semloc)
+install(DIRECTORY rules ontology schema DESTINATION share/semloc)
+install(DIRECTORY data/maps data/logs data/vision DESTINATION share/semloc/data)
+
 add_subdirectory(tests)
 add_subdirectory(tools/fuzz)
 if(SEMLOC_BUILD_BENCH)

@@ -14,6 +14,7 @@
 #include "cli/output.h"
 #include "cli/validators.h"
 #include "common/error.h"
+#include "common/install_layout.h"
 #include "common/text.h"
 #include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
@@ -29,7 +30,7 @@ namespace semloc::cli {
 namespace {
 
 struct DemoArgs {
-  std::string data_dir = std::string(SEMLOC_SOURCE_DIR) + "/data";
+  std::string data_dir = ShippedFilesDir() + "/data";
   std::string out_dir = "semloc-demo";
   uint64_t seed = 1;
   int particles = 2000;

@@ -223,7 +223,7 @@ void RegisterMapCommands(CLI::App& app) {
       "(node contexts of rules/context.dl) and print a summary. Exit 2 on an invalid map.");
   check->add_option("MAP", check_options->map_path, "Map file (JSON)")->required();
   check->add_option("--rules", check_options->rules_dir,
-                    "Rules folder (default: $SEMLOC_RULES_DIR or the source tree's rules/)");
+                    "Rules folder (default: $SEMLOC_RULES_DIR, else semloc's own rules/)");
   AddFormatOption(check, &check_options->format);
   check->callback([check_options] { RunMapCheck(*check_options); });
 
@@ -237,7 +237,7 @@ void RegisterMapCommands(CLI::App& app) {
       ->required();
   filter->add_option("--out", filter_options->out_path, "Output detection log (JSON Lines)");
   filter->add_option("--rules", filter_options->rules_dir,
-                     "Rules folder (default: $SEMLOC_RULES_DIR or the source tree's rules/)");
+                     "Rules folder (default: $SEMLOC_RULES_DIR, else semloc's own rules/)");
   filter
       ->add_option("--pose", filter_options->pose,
                    "Robot pose for the checks that need one (inside/behind a wall): none, or\n"

@@ -132,7 +132,7 @@ void RegisterPlanCommands(CLI::App& app) {
                   "belief file (JSON, schema/belief.schema.json; `semloc localize --belief-out`)")
       ->required();
   cmd->add_option("--rules", args->rules_dir,
-                  "rules folder (default: $SEMLOC_RULES_DIR or the source tree's rules/)");
+                  "rules folder (default: $SEMLOC_RULES_DIR, else semloc's own rules/)");
   cmd->add_option("--max-forward", args->options.actions.max_forward_steps,
                   "K: forward actions of 1..K steps (step length from the map)")
       ->check(CLI::Range(1, plan::kMaxForwardSteps))

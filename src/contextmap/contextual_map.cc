@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/install_layout.h"
 #include "map/map_facts.h"
 #include "ontology/turtle_loader.h"
 #include "rules/diagnostics.h"
@@ -72,7 +73,7 @@ std::vector<std::vector<std::string>> ContextualMap::Rows(const std::string& rel
 
 std::string DefaultRulesDir() {
   if (const char* env = std::getenv("SEMLOC_RULES_DIR"); env != nullptr && *env != '\0') return env;
-  return std::string(SEMLOC_SOURCE_DIR) + "/rules";
+  return ShippedFilesDir() + "/rules";
 }
 
 }  // namespace semloc::contextmap

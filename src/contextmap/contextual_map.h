@@ -79,7 +79,8 @@ class ContextualMap {
 void AddCameraIntrinsics(const map::Map& map, kb::Database& db);
 
 // The rules folder a command uses when none is given: $SEMLOC_RULES_DIR, else
-// the source tree's rules/.
+// the shipped rules/ (common/install_layout.h: the installed copy, or the
+// source tree's).
 std::string DefaultRulesDir();
 
 }  // namespace semloc::contextmap

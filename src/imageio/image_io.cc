@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "common/error.h"
+#include "common/install_layout.h"
 #include "imageio/module_abi.h"
 
 namespace semloc::imageio {
@@ -72,11 +73,10 @@ std::vector<std::string> ModuleSearchPath() {
     }
     candidates.push_back(normal);
   };
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    add(exe.parent_path() / kModuleFileName);
-    add(exe.parent_path() / ".." / "lib" / kModuleFileName);
+  if (std::string exe_dir = ExecutableDir(); !exe_dir.empty()) {
+    add(fs::path(exe_dir) / kModuleFileName);
+    add(fs::path(exe_dir) / ".." / "lib" / kModuleFileName);             // the build tree
+    add(fs::path(exe_dir) / ".." / "lib" / "semloc" / kModuleFileName);  // installed
   }
   add(SEMLOC_IMAGEIO_BUILD_PATH);
   return candidates;

@@ -16,7 +16,9 @@
 //   2. next to the running executable: <exe dir>/semloc_imageio.so;
 //   3. <exe dir>/../lib/semloc_imageio.so (the build tree puts it there, for
 //      build/<preset>/bin/semloc);
-//   4. the path where this build wrote it (fixed at compile time), so that
+//   4. <exe dir>/../lib/semloc/semloc_imageio.so (where `cmake --install`
+//      puts it, for <prefix>/bin/semloc);
+//   5. the path where this build wrote it (fixed at compile time), so that
 //      test executables elsewhere in the build tree find it.
 // The first candidate that exists is opened; when none exists, or it cannot be
 // opened, or it is not a module of this build (ABI number or OpenCV version

@@ -226,12 +226,14 @@ TEST(ImageIoModule, SearchPathHonoursTheOverrideAlone) {
   ::unsetenv("SEMLOC_IMAGEIO_MODULE");
   EXPECT_EQ(path, ModuleSearchPath());
   if (before) ::setenv("SEMLOC_IMAGEIO_MODULE", saved.c_str(), 1);
-  // Next to this executable, then ../lib, then where the build wrote it.
+  // Next to this executable, then ../lib, ../lib/semloc (installed), then
+  // where the build wrote it.
   const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
-  ASSERT_EQ(path.size(), 3u);
+  ASSERT_EQ(path.size(), 4u);
   EXPECT_EQ(path[0], (exe / "semloc_imageio.so").lexically_normal().string());
   EXPECT_EQ(path[1], (exe / "../lib/semloc_imageio.so").lexically_normal().string());
-  EXPECT_EQ(path[2], fs::path(SEMLOC_IMAGEIO_MODULE_PATH).lexically_normal().string());
+  EXPECT_EQ(path[2], (exe / "../lib/semloc/semloc_imageio.so").lexically_normal().string());
+  EXPECT_EQ(path[3], fs::path(SEMLOC_IMAGEIO_MODULE_PATH).lexically_normal().string());
 }
 
 // The semloc binary with SEMLOC_IMAGEIO_MODULE set: a bad path is a clear
