@@ -18,13 +18,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// x as the file would write it (shortest round-trip form: 14.5, 1e+12).
+std::string FormatNumber(double x) {
+  std::ostringstream out;
+  out << std::setprecision(17) << x;
+  std::string shortest = out.str();
+  for (int digits = 1; digits < 17; ++digits) {
+    std::ostringstream trial;
+    trial << std::setprecision(digits) << x;
+    if (std::stod(trial.str()) == x) return trial.str();
+  }
+  return shortest;
+}
+
 // The integer a numeric column holds, or an error naming the row.
 int IntegerColumn(const MrclamRow& row, size_t column, const std::string& path,
                   const std::string& name) {
   double x = row.values[column];
   if (x != std::floor(x) || std::abs(x) > 1e9) {
     ThrowInput(path + ":" + std::to_string(row.line) + ": column " + std::to_string(column + 1) +
-               " (" + name + "): must be an integer, got " + std::to_string(x));
+               " (" + name + "): must be an integer, got " + FormatNumber(x));
   }
   return static_cast<int>(x);
 }
@@ -100,6 +113,53 @@ std::vector<std::string> LandmarkMismatches(const map::Map& map, const std::map<
   return lines;
 }
 
+// "a, b, c" of `items`.
+std::string JoinInts(const std::vector<int>& items) {
+  std::string text;
+  for (int i : items) text += (text.empty() ? "" : ", ") + std::to_string(i);
+  return text;
+}
+
+// Warnings for subjects the importer can only guess at (MrclamSummary::
+// warnings): a Barcodes.dat subject that Landmark_Groundtruth.dat does not
+// list is taken for a robot, right for MRCLAM's robots (numbered before the
+// landmarks: 1-5, then 6-20) but not for a landmark left out of the landmark
+// table, so such subjects numbered after the first landmark are named; and
+// map landmarks "L<S>" whose subject the dataset does not list.
+std::vector<std::string> SubjectWarnings(const map::Map& map,
+                                         const std::map<int, BarcodeMeaning>& barcodes,
+                                         const std::map<int, Vec2>& landmarks,
+                                         const std::string& barcodes_path,
+                                         const std::string& landmarks_path) {
+  std::vector<std::string> lines;
+  std::set<int> guessed;
+  for (const auto& [code, meaning] : barcodes) {
+    if (meaning.kind == SubjectKind::kRobot && !landmarks.empty() &&
+        meaning.subject > landmarks.begin()->first)
+      guessed.insert(meaning.subject);
+  }
+  if (!guessed.empty()) {
+    lines.push_back(barcodes_path + ": subjects " + JoinInts({guessed.begin(), guessed.end()}) +
+                    " are not in " + landmarks_path + " but numbered among its landmarks (from " +
+                    std::to_string(landmarks.begin()->first) +
+                    "); their reads are labelled robot (a landmark left out of the landmark "
+                    "table?)");
+  }
+  std::vector<int> absent;
+  for (const map::Landmark& l : map.landmarks) {
+    if (l.id.size() < 2 || l.id[0] != 'L') continue;
+    int subject = 0;
+    auto [p, e] = std::from_chars(l.id.data() + 1, l.id.data() + l.id.size(), subject);
+    if (e == std::errc() && p == l.id.data() + l.id.size() && !landmarks.count(subject))
+      absent.push_back(subject);
+  }
+  if (!absent.empty()) {
+    lines.push_back("map landmarks of subjects " + JoinInts(absent) + " are not in " +
+                    landmarks_path + ": the map may be of another MRCLAM run");
+  }
+  return lines;
+}
+
 }  // namespace
 
 std::vector<MrclamRow> ReadMrclamTable(const std::string& path,
@@ -107,13 +167,21 @@ std::vector<MrclamRow> ReadMrclamTable(const std::string& path,
                                        bool time_ordered) {
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInput(path + ": cannot open");
+  std::ostringstream whole;
+  whole << in.rdbuf();
+  if (in.bad()) ThrowRuntime(path + ": read error");
+  const std::string content = whole.str();
   std::vector<MrclamRow> rows;
-  std::string text;
   int line = 0;
   const size_t columns = column_names.size();
-  while (std::getline(in, text)) {
+  // Lines end in \n, \r\n or a lone \r (old Mac editors): a file of \r
+  // endings read as one line would be one '#' comment, silently empty.
+  for (size_t begin = 0; begin < content.size();) {
+    size_t end = content.find_first_of("\r\n", begin);
+    if (end == std::string::npos) end = content.size();
+    std::string text = content.substr(begin, end - begin);
+    begin = end + (content.compare(end, 2, "\r\n") == 0 ? 2 : 1);
     ++line;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
     size_t first = text.find_first_not_of(" \t");
     if (first == std::string::npos || text[first] == '#') continue;
     std::string where = path + ":" + std::to_string(line);
@@ -152,7 +220,6 @@ std::vector<MrclamRow> ReadMrclamTable(const std::string& path,
     }
     rows.push_back(std::move(row));
   }
-  if (in.bad()) ThrowRuntime(path + ": read error");
   return rows;
 }
 
@@ -232,8 +299,14 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   for (const char* kind : {"_Measurement.dat", "_Odometry.dat", "_Groundtruth.dat"}) {
     std::string path = (fs::path(dir) / (robot + kind)).string();
     if (!fs::is_regular_file(path)) {
+      const std::string present = RobotsPresent(dir);
+      if (fs::is_regular_file(fs::path(dir) / (robot + "_Measurement.dat"))) {
+        ThrowInput(path + ": not found: robot " + std::to_string(options.robot) +
+                   " has a measurement file but no " + robot + kind +
+                   " (each robot needs _Measurement.dat, _Odometry.dat and _Groundtruth.dat)");
+      }
       ThrowInput(path + ": not found: robot " + std::to_string(options.robot) +
-                 " is not in this dataset (robots present: " + RobotsPresent(dir) + ")");
+                 " is not in this dataset (robots present: " + present + ")");
     }
   }
   const std::string measurement_path = (fs::path(dir) / (robot + "_Measurement.dat")).string();
@@ -255,10 +328,16 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   for (const auto& [subject, where] : landmark_positions) landmark_subjects.push_back(subject);
   std::map<int, std::string> classes = MrclamLandmarkClasses(map, landmark_subjects);
   std::map<int, BarcodeMeaning> barcodes;
+  std::map<int, int> subject_lines;  // subject -> its line in Barcodes.dat
   for (const MrclamRow& row : ReadMrclamTable(barcodes_path, {"subject", "barcode"}, false)) {
     BarcodeMeaning m;
     m.subject = IntegerColumn(row, 0, barcodes_path, "subject");
     int code = IntegerColumn(row, 1, barcodes_path, "barcode");
+    if (auto [it, fresh] = subject_lines.emplace(m.subject, row.line); !fresh) {
+      ThrowInput(barcodes_path + ":" + std::to_string(row.line) + ": subject " +
+                 std::to_string(m.subject) + " listed twice (first on line " +
+                 std::to_string(it->second) + ")");
+    }
     if (landmark_positions.count(m.subject)) {
       m.kind = SubjectKind::kLandmark;
       m.label = classes.at(m.subject);
@@ -278,6 +357,10 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
        ReadMrclamTable(odometry_path, {"time [s]", "v [m/s]", "w [rad/s]"}, true)) {
     commands.push_back({row.values[0], row.values[1], row.values[2]});
   }
+  // When commands are known (before the first and after the last the robot
+  // is at rest, so a gap there needs no filling).
+  std::optional<std::pair<double, double>> odometry_span;
+  if (!commands.empty()) odometry_span = {commands.front().t, commands.back().t};
   OdometryIntegrator odometry(std::move(commands));
   std::vector<TruthInterpolator::Sample> samples;
   for (const MrclamRow& row :
@@ -294,6 +377,13 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
 
   MrclamSummary s;
   s.warnings = LandmarkMismatches(map, landmark_positions, landmarks_path);
+  for (std::string& w :
+       SubjectWarnings(map, barcodes, landmark_positions, barcodes_path, landmarks_path))
+    s.warnings.push_back(std::move(w));
+  if (!odometry_span)
+    s.warnings.push_back(odometry_path + ": no data rows: the robot is taken to be at rest");
+  if (measurements.empty())
+    s.warnings.push_back(measurement_path + ": no data rows: the log has no frames");
   std::vector<Frame> frames;
   // A frame at time t: odometry since the previous frame, truth at t.
   auto make_frame = [&](double t) {
@@ -309,6 +399,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
     f.truth = truth.At(t);
     return f;
   };
+  int frame_line = 0;  // the Measurement.dat line of the last frame's first row
   if (!measurements.empty()) {
     const double begin = measurements.front().values[0] + options.start;
     const double end = options.duration ? begin + *options.duration : HUGE_VAL;
@@ -323,16 +414,35 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       // frames.back() is the last measurement frame here, since odometry-only
       // frames are only added just before one.
       if (frames.empty() || t - frames.back().t > options.same_frame_window) {
-        if (!frames.empty() && options.max_odometry_step > 0) {
-          // Odometry-only frames inside a long gap (see the header comment).
-          const double last = frames.back().t;
-          const int steps = static_cast<int>(std::ceil((t - last) / options.max_odometry_step));
-          for (int i = 1; i < steps; ++i) {
-            frames.push_back(make_frame(last + i * options.max_odometry_step));
-            ++s.odometry_frames;
+        if (!frames.empty() && options.max_odometry_step > 0 && odometry_span) {
+          // Odometry-only frames inside a long gap (see the header comment),
+          // at last + i step, where a step (p_i - step, p_i] meets the
+          // commands' span.
+          const double last = frames.back().t, step = options.max_odometry_step;
+          const double from = std::max(last, odometry_span->first);
+          const double to = std::min(t, odometry_span->second);
+          if (to - from > kMaxFilledGapS) {
+            std::ostringstream msg;
+            msg << where << ": " << FormatNumber(t - last)
+                << " s after the previous measurement (line " << frame_line
+                << ") while odometry runs on: filling the gap every " << FormatNumber(step)
+                << " s would take " << FormatNumber(std::ceil((to - from) / step))
+                << " frames; is a time mistyped? (--max-odometry-step 0 imports without filling)";
+            ThrowInput(msg.str());
+          }
+          if (to > from) {
+            const auto steps = static_cast<int64_t>(std::ceil((t - last) / step));
+            const auto first = static_cast<int64_t>(std::floor((from - last) / step)) + 1;
+            const auto final =
+                std::min(steps - 1, static_cast<int64_t>(std::ceil((to - last) / step)));
+            for (int64_t i = std::max<int64_t>(first, 1); i <= final; ++i) {
+              frames.push_back(make_frame(last + static_cast<double>(i) * step));
+              ++s.odometry_frames;
+            }
           }
         }
         frames.push_back(make_frame(t));
+        frame_line = row.line;
       }
       Detection d;
       d.id = "r" + std::to_string(options.robot) + "_" + std::to_string(k + 1);

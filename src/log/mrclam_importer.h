@@ -25,7 +25,9 @@
 //   truth as above): MRCLAM robots go up to a minute without a measurement,
 //   and a filter fed one net increment for a whole curved path gets the
 //   noise of the straight chord (the odometry noise scales with the motion),
-//   so it leaves the gap in the wrong place. 0 turns this off.
+//   so it leaves the gap in the wrong place. 0 turns this off. Only the part
+//   of a gap inside the odometry commands' span is filled (the robot is at
+//   rest outside it), and a gap of more than kMaxFilledGapS there is an error.
 // - truth is the 100 Hz ground truth interpolated linearly at t (heading on
 //   the circle); absent when t is outside the ground truth or its bracketing
 //   samples are more than max_truth_gap apart.
@@ -114,7 +116,10 @@ struct MrclamSummary {
   double first_t = 0, last_t = 0;  // of the frames written (0 when none)
   // Problems that do not stop the import, one line each: map landmarks that
   // lie more than kLandmarkMismatchM from where the dataset's
-  // Landmark_Groundtruth.dat puts them (a map of another MRCLAM run).
+  // Landmark_Groundtruth.dat puts them, or that it does not list (a map of
+  // another MRCLAM run); non-landmark subjects of Barcodes.dat that have no
+  // Robot<S>_Measurement.dat (labelled robot, perhaps a landmark left out of
+  // the landmark table); an odometry or measurement file without data rows.
   std::vector<std::string> warnings;
 };
 
@@ -123,6 +128,10 @@ struct MrclamSummary {
 // are below a millimetre, and a map made from the dataset by
 // tools/maps/make_maps.py copies them exactly.
 inline constexpr double kLandmarkMismatchM = 0.1;
+// The longest gap between two measurements (while odometry commands are
+// known) that max_odometry_step filling fills; a longer one is an input error
+// (a mistyped time would otherwise ask for millions of frames). A day.
+inline constexpr double kMaxFilledGapS = 86400;
 
 // Label of each landmark subject: the class of map landmark "L<subject>".
 // Throws Error(kInput) naming the map when one is missing.

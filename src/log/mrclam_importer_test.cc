@@ -344,6 +344,116 @@ TEST(MrclamImporter, SubjectsAreDerivedFromTheData) {
   EXPECT_EQ(frames[2].detections[0].label, "robot");      // subject 7
 }
 
+TEST(MrclamImporter, LinesMayEndInCrLfOrALoneCr) {
+  // Every file of the tiny dataset rewritten with the other line ends gives
+  // the same frames; a file of lone \r read as one line would be one comment.
+  MrclamOptions lf = TinyOptions();
+  lf.max_odometry_step = 0.25;
+  const std::vector<Frame> expected = ImportMrclam(lf, TinyMap(), nullptr);
+  for (const std::string ending : {"\r\n", "\r"}) {
+    std::string dir = TinyCopyWith(ending == "\r" ? "cr" : "crlf", "", "");
+    for (const auto& e : fs::directory_iterator(dir)) {
+      std::ifstream in(e.path());
+      std::string text, line;
+      while (std::getline(in, line)) text += line + ending;
+      in.close();
+      std::ofstream(e.path(), std::ios::trunc | std::ios::binary) << text;
+    }
+    MrclamOptions o = lf;
+    o.dataset_dir = dir;
+    MrclamSummary s;
+    std::vector<Frame> frames = ImportMrclam(o, TinyMap(), &s);
+    ASSERT_EQ(frames.size(), expected.size());
+    for (size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_EQ(frames[i].t, expected[i].t);
+      EXPECT_EQ(frames[i].odom.dx, expected[i].odom.dx);
+      EXPECT_EQ(frames[i].detections.size(), expected[i].detections.size());
+    }
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  }
+  // Line numbers count a lone \r as a line end too.
+  EXPECT_NE(ImportError("crline", "Robot1_Measurement.dat", "# a\r# b\r10.0 63 x 0.1\r")
+                .find("Robot1_Measurement.dat:3: column 3"),
+            std::string::npos);
+}
+
+TEST(MrclamImporter, GapsAreFilledOnlyWhileOdometryRunsAndAMistypedTimeIsAnError) {
+  MrclamOptions o = TinyOptions();
+  o.max_odometry_step = 0.25;
+  // The last command is at 12.0: a measurement at 20.0 is reached by filling
+  // up to 12.0 and no further (at rest after the last command).
+  o.dataset_dir =
+      TinyCopyWith("rest", "Robot1_Measurement.dat", "10.000 63 2.0 0.1\n20.000 81 4.0 0.3\n");
+  std::vector<Frame> frames = ImportMrclam(o, TinyMap(), nullptr);
+  ASSERT_EQ(frames.size(), 10u);  // 10.0, fill 10.25 .. 12.0 (8), 20.0
+  EXPECT_EQ(frames[8].t, 12.0);
+  EXPECT_EQ(frames[9].t, 20.0);
+  EXPECT_EQ(frames[9].odom.dx, 0.0);  // nothing moves after 12.0
+  // A measurement time mistyped by 1e6 s is refused at its line, before the
+  // odometry file's last command (mistyped too) asks for 4e6 frames.
+  std::string dir =
+      TinyCopyWith("typo", "Robot1_Measurement.dat", "10.000 63 2.0 0.1\n1000010.5 81 4.0 0.3\n");
+  std::ofstream(fs::path(dir) / "Robot1_Odometry.dat", std::ios::trunc)
+      << "9.0 0 0\n10.2 0.2 0\n1000012.0 0 0\n";
+  o.dataset_dir = dir;
+  try {
+    ImportMrclam(o, TinyMap(), nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find("Robot1_Measurement.dat:2: 1000000.5 s after the previous "
+                                         "measurement (line 1)"),
+              std::string::npos)
+        << e.what();
+  }
+  o.max_odometry_step = 0;  // without filling it imports
+  EXPECT_EQ(ImportMrclam(o, TinyMap(), nullptr).size(), 2u);
+}
+
+TEST(MrclamImporter, WarnsOfSubjectsItGuessesAndFilesWithoutRows) {
+  // Subject 7 left out of the landmark table (but numbered after landmark 6):
+  // read as a robot, with a warning; the map's L7 is not in the dataset.
+  MrclamOptions o = TinyOptions();
+  o.dataset_dir = TinyCopyWith("guess", "Landmark_Groundtruth.dat", "6 1.0 2.0 0.0001 0.0001\n");
+  map::Map m = TinyMap();
+  MrclamSummary s;
+  ImportMrclam(o, m, &s);
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find("Barcodes.dat: subjects 7 are not in"), std::string::npos)
+      << s.warnings[0];
+  EXPECT_NE(s.warnings[1].find("map landmarks of subjects 7 are not in"), std::string::npos)
+      << s.warnings[1];
+  // A header-only odometry file: at rest, said so.
+  o.dataset_dir = TinyCopyWith("noodo", "Robot1_Odometry.dat", "# t v w\n");
+  ImportMrclam(o, TinyMap(), &s);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("Robot1_Odometry.dat: no data rows: the robot is taken to be at "
+                               "rest"),
+            std::string::npos);
+}
+
+TEST(MrclamImporter, ARobotMissingOneFileIsToldSo) {
+  std::string dir = TinyCopyWith("notruth", "", "");
+  fs::remove(fs::path(dir) / "Robot1_Groundtruth.dat");
+  MrclamOptions o = TinyOptions();
+  o.dataset_dir = dir;
+  try {
+    ImportMrclam(o, TinyMap(), nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("robot 1 has a measurement file but no "
+                                         "Robot1_Groundtruth.dat"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NE(ImportError("dupsubject", "Barcodes.dat", "1 5\n6 63\n7 81\n7 82\n")
+                .find("Barcodes.dat:4: subject 7 listed twice (first on line 3)"),
+            std::string::npos);
+  EXPECT_NE(ImportError("m4b", "Robot1_Measurement.dat", "10.0 63.5 2.0 0.1\n")
+                .find("column 2 (barcode): must be an integer, got 63.5"),
+            std::string::npos);
+}
+
 // Against the real MRCLAM dataset 6 (skipped when ../shared/data is absent):
 // every measurement row becomes one detection, and dead reckoning from the
 // imported increments stays close to the ground truth over 20 s.

@@ -11,10 +11,12 @@ deterministic: running the script again gives byte-identical files.
 """
 
 import argparse
+import glob
 import itertools
 import json
 import math
 import os
+import re
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -265,8 +267,8 @@ def mrclam_extent(dataset):
     landmarks = {int(row[0]): (row[1], row[2])
                  for row in read_table(os.path.join(dataset, "Landmark_Groundtruth.dat"))}
     xs, ys = [p[0] for p in landmarks.values()], [p[1] for p in landmarks.values()]
-    for robot in range(1, 6):
-        path = os.path.join(dataset, "Robot%d_Groundtruth.dat" % robot)
+    # Every robot of the run (MRCLAM has 5), whatever their numbers.
+    for path in sorted(glob.glob(os.path.join(dataset, "Robot*_Groundtruth.dat"))):
         with open(path) as f:
             for line in f:
                 if line.startswith("#"):
@@ -342,7 +344,8 @@ def spread_classes(landmarks):
     def score():
         pairs = [dist(a, b) for a, b in itertools.combinations(subjects, 2)
                  if group[a] == group[b]]
-        return (min(pairs), sum(pairs))
+        # Five tubes or fewer: every class has one member, none is shared.
+        return (min(pairs), sum(pairs)) if pairs else (math.inf, 0.0)
 
     best = score()
     improved = True
@@ -395,19 +398,35 @@ def main():
         print("make_maps: %s not found; MRCLAM maps not written" % args.mrclam, file=sys.stderr)
         return 1
     landmarks, lo, hi = mrclam_extent(args.mrclam)
+    if not landmarks:
+        print("make_maps: %s lists no landmark; MRCLAM maps not written"
+              % os.path.join(args.mrclam, "Landmark_Groundtruth.dat"), file=sys.stderr)
+        return 1
+    number = re.search(r"Dataset(\d+)$", os.path.basename(os.path.normpath(args.mrclam)))
+    run = "dataset %s" % number.group(1) if number else os.path.basename(
+        os.path.normpath(args.mrclam))
     identity = {s: "tube_%d" % s for s in landmarks}
-    dump(mrclam_base("mrclam",
-                     "UTIAS MRCLAM dataset 6 arena: the 15 barcode tubes at their surveyed "
+    semantic, spread = spread_classes(landmarks)
+    sizes = sorted({list(semantic.values()).count(c) for c in set(semantic.values())})
+    members = "%d" % sizes[0] if len(sizes) == 1 else "%d-%d" % (sizes[0], sizes[-1])
+    apart = ("members at least %.2f m apart" % spread if math.isfinite(spread)
+             else "no class shared")
+    # Both maps are made before either is written: a failure leaves neither.
+    maps = [
+        (mrclam_base("mrclam",
+                     "UTIAS MRCLAM %s arena: the %d barcode tubes at their surveyed "
                      "positions (Landmark_Groundtruth.dat), each its own class, so a "
                      "detection identifies one tube; walls at the robots' ground-truth extent "
-                     "plus %.1f m." % MARGIN, landmarks, lo, hi, identity),
-         os.path.join(args.out, "mrclam.json"))
-    semantic, spread = spread_classes(landmarks)
-    dump(mrclam_base("mrclam_semantic",
-                     "UTIAS MRCLAM dataset 6 arena with the tubes in 5 classes of 3 (members "
-                     "at least %.2f m apart): a detection names a class, not a tube." % spread,
-                     landmarks, lo, hi, semantic),
-         os.path.join(args.out, "mrclam_semantic.json"))
+                     "plus %.1f m." % (run, len(landmarks), MARGIN), landmarks, lo, hi,
+                     identity), "mrclam.json"),
+        (mrclam_base("mrclam_semantic",
+                     "UTIAS MRCLAM %s arena with the tubes in %d classes of %s (%s): a "
+                     "detection names a class, not a tube." % (
+                         run, len(set(semantic.values())), members, apart),
+                     landmarks, lo, hi, semantic), "mrclam_semantic.json"),
+    ]
+    for doc, name in maps:
+        dump(doc, os.path.join(args.out, name))
     return 0
 
 
