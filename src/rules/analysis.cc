@@ -411,7 +411,11 @@ class ClauseChecker {
     switch (info->args) {
       case BuiltinArgs::kSymbols:
         for (size_t i = 0; i < args.size(); ++i) {
-          if (args[i] != Type::kSymbol) mismatch(i, "symbol", "convert with to_string(X)");
+          if (args[i] == Type::kSymbol) continue;
+          // Soufflé's to_number also takes a number (itself) or a float
+          // (truncated, as ftoi).
+          if (info->id == BuiltinFunctor::kToNumber && Numeric(args[i])) continue;
+          mismatch(i, "symbol", "convert with to_string(X)");
         }
         break;
       case BuiltinArgs::kFloats:

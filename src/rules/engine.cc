@@ -600,6 +600,18 @@ bool Engine::Eval(int index, Word& out) {
   return false;
 }
 
+namespace {
+
+// ftoi, and to_number of a float: truncation toward zero; a value outside
+// the int64 range (or not finite) makes the rule not fire.
+bool FloatToNumber(double v, Word& out) {
+  if (!std::isfinite(v) || v >= 9.2233720368547758e18 || v < -9.2233720368547758e18) return false;
+  out = kb::FromNumber(static_cast<int64_t>(v));
+  return true;
+}
+
+}  // namespace
+
 bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
   Word args[32] = {};
   size_t n = std::min<size_t>(e.args.size(), 32);
@@ -625,24 +637,42 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
       out = kb::FromNumber(static_cast<int64_t>(text(0).size()));
       return true;
     case BuiltinFunctor::kSubstr: {
+      // As Soufflé (std::string::substr on the converted indices): a start
+      // outside [0, size] gives "", a negative length the rest.
       std::string_view s = text(0);
       int64_t from = kb::ToNumber(args[1]), len = kb::ToNumber(args[2]);
-      if (from < 0 || len < 0 || static_cast<uint64_t>(from) > s.size()) return false;
-      std::string piece(s.substr(static_cast<size_t>(from), static_cast<size_t>(len)));
+      std::string piece;
+      if (from >= 0 && static_cast<uint64_t>(from) <= s.size()) {
+        piece = s.substr(static_cast<size_t>(from),
+                         len < 0 ? std::string_view::npos : static_cast<size_t>(len));
+      }
       out = kb::FromSymbol(symbols.Intern(piece));
       return true;
     }
     case BuiltinFunctor::kToString: {
-      std::string s = arg_type(0) == ColumnType::kFloat ? FloatToText(f(0))
+      // Soufflé's to_string is std::to_string: a float with six decimals.
+      std::string s = arg_type(0) == ColumnType::kFloat ? std::to_string(f(0))
                                                         : std::to_string(kb::ToNumber(args[0]));
       out = kb::FromSymbol(symbols.Intern(s));
       return true;
     }
     case BuiltinFunctor::kToNumber: {
+      if (arg_type(0) == ColumnType::kNumber) {
+        out = args[0];
+        return true;
+      }
+      if (arg_type(0) == ColumnType::kFloat) return FloatToNumber(f(0), out);
+      // As Soufflé's std::stoll: leading white space and a sign, then the
+      // longest run of digits (the rest ignored); no digits at all, or out
+      // of range, and the rule does not fire (Soufflé aborts the run).
       std::string_view s = text(0);
+      size_t at = s.find_first_not_of(" \t\n\v\f\r");
+      if (at == std::string_view::npos) return false;
+      s.remove_prefix(at);
+      if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);
       int64_t v = 0;
       auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return false;
+      if (ec != std::errc()) return false;
       out = kb::FromNumber(v);
       return true;
     }
@@ -656,14 +686,8 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
     }
     case BuiltinFunctor::kItof:
       return set_float(static_cast<double>(kb::ToNumber(args[0])));
-    case BuiltinFunctor::kFtoi: {
-      double v = f(0);
-      if (!std::isfinite(v) || v >= 9.2233720368547758e18 || v < -9.2233720368547758e18) {
-        return false;
-      }
-      out = kb::FromNumber(static_cast<int64_t>(v));
-      return true;
-    }
+    case BuiltinFunctor::kFtoi:
+      return FloatToNumber(f(0), out);
     case BuiltinFunctor::kMin:
     case BuiltinFunctor::kMax: {
       bool is_min = e.builtin == BuiltinFunctor::kMin;

@@ -23,9 +23,13 @@
 //    fixpoint iterations, or more than timeout_seconds of evaluation throw
 //    Error(kLimit) naming the limit and the rule that was running; memory is
 //    bounded through max_tuples.
-//  - Arithmetic on numbers wraps around (two's complement); division or
-//    modulo by zero, to_number of a non-number and out-of-range substr make
-//    the rule not fire for that binding.
+//  - Arithmetic on numbers wraps around (two's complement). String functors
+//    follow Soufflé's C++ library calls: substr(s, i, n) is s.substr(i, n)
+//    with "" for a start outside [0, strlen] and the rest for n < 0;
+//    to_number reads as std::stoll (white space, sign, digits, rest ignored);
+//    to_string(float) is std::to_string (six decimals). Where Soufflé aborts
+//    the run (division or modulo by zero, to_number of a string without
+//    digits) the rule does not fire for that binding.
 //  - With provenance on, each derived tuple records its clause and premise
 //    rows (rules/provenance.h).
 //  - FreezeStatic() lets lookups into relations that no longer change read

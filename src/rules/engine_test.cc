@@ -85,7 +85,7 @@ TEST(EngineTest, FloatsAndBuiltinFunctors) {
   h.Run();
   EXPECT_EQ(h.Rows("out"),
             (Rows{"sqrt,1.5", "half,1.125", "floor,2", "ceil,3", "atan2,0", "max,2.25"}));
-  EXPECT_EQ(h.Rows("s"), (Rows{"cat,abcde", "substr,ell", "str,42", "fstr,2.25"}));
+  EXPECT_EQ(h.Rows("s"), (Rows{"cat,abcde", "substr,ell", "str,42", "fstr,2.250000"}));
   EXPECT_EQ(h.Rows("n"), (Rows{"len,5", "num,-17", "abs,5", "min,1", "ftoi,2"}));
 }
 

@@ -50,7 +50,7 @@ size_t ParseFacts(std::string_view text, const std::string& file_name, kb::Relat
       }
       switch (types[c]) {
         case ColumnType::kSymbol:
-          if (c + 1 == arity && arity > 1 && cell.find(delimiter) != std::string_view::npos) {
+          if (c + 1 == arity && cell.find(delimiter) != std::string_view::npos) {
             ThrowInput(where() + ": line has more than " + std::to_string(arity) +
                        " columns for relation '" + relation.name() + "'");
           }
@@ -130,6 +130,7 @@ void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, s
   const std::vector<ColumnType>& types = relation.types();
   for (uint32_t r = 0, n = static_cast<uint32_t>(relation.size()); r < n; ++r) {
     std::span<const Word> t = relation.Row(r);
+    if (arity == 0) out += "()";  // Soufflé's writer: a true nullary relation is "()"
     for (size_t c = 0; c < arity; ++c) {
       if (c) out += delimiter;
       FormatCell(t[c], types[c], symbols, out);

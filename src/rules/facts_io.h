@@ -27,7 +27,8 @@ size_t ParseFacts(std::string_view text, const std::string& file_name, kb::Relat
 size_t LoadFactsFile(const std::string& path, kb::Relation& relation, kb::SymbolTable& symbols,
                      char delimiter = '\t');
 
-// Appends the relation's rows to `out`.
+// Appends the relation's rows to `out`, one a line (a nullary relation that
+// holds its one row writes "()", as Soufflé).
 void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, std::string& out,
                  char delimiter = '\t');
 // Appends one cell.

@@ -9,15 +9,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "rules/functors.h"
 #include "rules/lexer.h"
 
 namespace semloc::rules {
 namespace {
-
-constexpr std::string_view kBuiltinFunctors[] = {
-    "cat",  "strlen", "substr", "to_string", "to_number", "to_float", "itof", "ftoi",
-    "min",  "max",    "abs",    "sqrt",      "sin",       "cos",      "tan",  "atan2",
-    "asin", "acos",   "atan",   "exp",       "log",       "floor",    "ceil", "round"};
 
 // Thrown inside the parser and caught at statement level.
 struct SyntaxError {
@@ -258,7 +254,18 @@ class Parser : private TokenCursor {
   void DeclStatement(Program& program, const SourceLocation& where) {
     Declaration decl;
     decl.location = Where(Peek());
+    const Token& name = Peek();
     decl.name = ExpectIdentifier("a relation name after .decl");
+    // As in Soufflé, where these are keywords: `cat(x)` in a body is the
+    // functor, so a relation of that name could never be used.
+    if (IsBuiltinFunctor(decl.name) || decl.name == "count" || decl.name == "sum" ||
+        decl.name == "mean") {
+      Fail(name,
+           "'" + decl.name + "' is a built-in " +
+               (IsBuiltinFunctor(decl.name) ? "functor" : "aggregate") +
+               " and cannot name a relation",
+           "rename the relation, e.g. '" + decl.name + "_of'");
+    }
     Expect("(", "after the relation name");
     if (!IsPunct(")")) {
       while (true) {
@@ -903,12 +910,7 @@ class ProgramReader {
 
 }  // namespace
 
-bool IsBuiltinFunctor(std::string_view name) {
-  for (std::string_view f : kBuiltinFunctors) {
-    if (f == name) return true;
-  }
-  return false;
-}
+bool IsBuiltinFunctor(std::string_view name) { return FindBuiltin(name) != nullptr; }
 
 Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics) {
   Program program;
