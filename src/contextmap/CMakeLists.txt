@@ -5,4 +5,4 @@ semloc_library(contextmap
   DEPS semloc_common semloc_kb semloc_rules semloc_ontology semloc_map)
 semloc_test(semloc_contextmap_test
   SOURCES checked_map_test.cc geometry_functors_test.cc contextual_map_test.cc
-  DEPS semloc_contextmap)
+  DEPS semloc_contextmap semloc_test_support)

@@ -22,6 +22,14 @@ void AddCameraIntrinsics(const map::Map& map, kb::Database& db) {
   rel.Insert(row);
 }
 
+const std::vector<RequiredRelation>& NodeContextRelations() {
+  using kb::ColumnType;
+  constexpr ColumnType S = ColumnType::kSymbol;
+  static const std::vector<RequiredRelation> kRelations = {{"sees", {S, S, S, S, S}},
+                                                           {"relation", {S, S, S, S, S}}};
+  return kRelations;
+}
+
 ContextualMap::ContextualMap(const map::Map& map)
     : map_(map), db_(std::make_unique<kb::Database>()), geometry_(map) {}
 
@@ -51,6 +59,14 @@ std::unique_ptr<ContextualMap> ContextualMap::Build(const map::Map& map,
   diagnostics.ThrowIfErrors(sources);
   if (!diagnostics.diagnostics().empty()) cm->warnings_ = diagnostics.Render(sources);
   cm->program_ = std::make_unique<rules::AnalyzedProgram>(std::move(analyzed));
+  const std::string main_program = options.programs.empty()
+                                       ? rules_dir
+                                       : (fs::path(rules_dir) / options.programs.back()).string();
+  const bool node_contexts = options.programs == std::vector<std::string>{"context.dl"};
+  for (const RequiredRelation& r : options.required ? *options.required
+                                   : node_contexts  ? NodeContextRelations()
+                                                    : std::vector<RequiredRelation>{})
+    cm->program_->RequireRelation(r.name, r.types, options.user, main_program);
 
   kb::Database& db = *cm->db_;
   map::AddMapFacts(map, db);

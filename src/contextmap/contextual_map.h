@@ -17,6 +17,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,12 +31,28 @@
 
 namespace semloc::contextmap {
 
+// A relation that C++ code reads or fills, and the column types it assumes.
+struct RequiredRelation {
+  std::string name;
+  std::vector<kb::ColumnType> types;
+};
+
+// The node contexts the planner and the commands read from context.dl.
+const std::vector<RequiredRelation>& NodeContextRelations();
+
 struct BuildOptions {
   // Rule files, relative to rules_dir, evaluated as one program (context.dl
   // includes contextual_map.dl, which includes ontology.dl).
   std::vector<std::string> programs = {"context.dl"};
   // Relations each frame fills (see rules::FrameSession).
   std::vector<std::string> frame_relations;
+  // Relations the caller will read or fill, checked after the analysis
+  // (rules::AnalyzedProgram::RequireRelation, naming `user` and the last of
+  // `programs`): a rule set edited by hand that drops or reshapes one is
+  // refused before anything is evaluated. Unset: NodeContextRelations()
+  // when `programs` is context.dl alone, else none.
+  std::optional<std::vector<RequiredRelation>> required;
+  std::string user = "the contextual map (the planner's predictions)";
   // The ontology; empty: <rules_dir>/../ontology/semloc.ttl.
   std::string ontology_path;
   rules::EngineOptions engine;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/process.h"
 
 namespace semloc::contextmap {
 namespace {
@@ -138,6 +139,36 @@ TEST(ContextualMapTest, MissingRulesFolderOrProgramIsAnInputError) {
   BuildOptions options;
   options.programs = {"no_such_program.dl"};
   EXPECT_THROW(ContextualMap::Build(m, RulesDir(), options), Error);
+}
+
+// The planner reads sees/5 and relation/5 of context.dl: a rule set that
+// drops or reshapes one is refused at the declaration (or the program), with
+// what is needed, instead of a map check that passes and a planner that fails.
+TEST(ContextualMapTest, ARuleSetWithoutTheNodeContextsIsRefused) {
+  map::Map m = HandMap();
+  auto message = [&](const std::string& from, const std::string& to) {
+    try {
+      ContextualMap::Build(m, testing::EditedRules("context.dl", from, to));
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kInput);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string reshaped =
+      message("",
+              ".include \"contextual_map.dl\"\n"
+              ".decl sees(node: symbol, heading: symbol, landmark: symbol, distance: symbol)\n"
+              ".decl relation(node: symbol, heading: symbol, a: symbol, b: symbol, r: symbol)\n");
+  EXPECT_NE(reshaped.find("rules/context.dl:2:7: relation 'sees' is declared (symbol, symbol, "
+                          "symbol, symbol); the contextual map (the planner's predictions) needs "
+                          "sees(symbol, symbol, symbol, symbol, symbol)"),
+            std::string::npos)
+      << reshaped;
+  std::string missing = message("", ".include \"contextual_map.dl\"\n");
+  EXPECT_NE(missing.find("rules/context.dl: the rules declare no relation 'sees'"),
+            std::string::npos)
+      << missing;
 }
 
 }  // namespace

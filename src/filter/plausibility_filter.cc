@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "common/error.h"
 #include "rules/provenance.h"
@@ -27,9 +28,28 @@ class FrameScope {
 
 }  // namespace
 
+namespace {
+
+// The frame relations InsertFrame fills, with the column types it writes.
+const std::vector<contextmap::RequiredRelation>& FrameRelationTypes() {
+  using kb::ColumnType;
+  constexpr ColumnType S = ColumnType::kSymbol, F = ColumnType::kFloat, N = ColumnType::kNumber;
+  static const std::vector<contextmap::RequiredRelation> kRelations = {{"det", {S, S, F, F, F}},
+                                                                       {"det_seq", {S, N}},
+                                                                       {"det_z", {S, F}},
+                                                                       {"det_height_px", {S, F}},
+                                                                       {"robot_pose", {F, F, F}}};
+  return kRelations;
+}
+
+}  // namespace
+
 const std::vector<std::string>& PlausibilityFilter::FrameRelations() {
-  static const std::vector<std::string> kRelations = {"det", "det_seq", "det_z", "det_height_px",
-                                                      "robot_pose"};
+  static const std::vector<std::string> kRelations = [] {
+    std::vector<std::string> names;
+    for (const auto& r : FrameRelationTypes()) names.push_back(r.name);
+    return names;
+  }();
   return kRelations;
 }
 
@@ -40,14 +60,15 @@ PlausibilityFilter::PlausibilityFilter(const map::Map& map, Options options)
   contextmap::BuildOptions build;
   build.programs = {"plausibility.dl"};
   build.frame_relations = FrameRelations();
+  build.required = FrameRelationTypes();
+  build.required->push_back({"rejected", {kb::ColumnType::kSymbol, kb::ColumnType::kSymbol}});
+  build.required->push_back({"accepted", {kb::ColumnType::kSymbol}});
+  build.user = "the plausibility filter";
   build.ontology_path = options_.ontology_path;
   build.engine = options_.engine;
   build.engine.provenance = options_.provenance;
   map_ = contextmap::ContextualMap::Build(
       map, options_.rules_dir.empty() ? contextmap::DefaultRulesDir() : options_.rules_dir, build);
-  for (const char* needed : {"rejected", "accepted"})
-    if (map_->program().RelationId(needed) < 0)
-      ThrowInput("plausibility.dl: the rules must declare relation '" + std::string(needed) + "'");
 }
 
 std::optional<Pose2> PlausibilityFilter::PoseFor(const log::Frame& frame) const {
@@ -96,11 +117,22 @@ FilterResult PlausibilityFilter::ReadResult(const log::Frame& frame) {
     reasons[std::string(symbols.Text(kb::ToSymbol(row[0])))].emplace_back(
         symbols.Text(kb::ToSymbol(row[1])));
   }
+  // The rules' own accepted relation has the last word too: a detection that
+  // no rule rejects but that accepted leaves out is not passed on either
+  // (the shipped rules accept exactly what they do not reject).
+  const kb::Relation& accepted = session.relation("accepted");
+  std::set<std::string, std::less<>> accepted_ids;
+  for (size_t r = session.static_size("accepted"); r < accepted.size(); ++r)
+    accepted_ids.emplace(symbols.Text(kb::ToSymbol(accepted.Row(static_cast<uint32_t>(r))[0])));
   FilterResult result;
   for (const log::Detection& d : frame.detections) {
     auto it = reasons.find(d.id);
     if (it == reasons.end()) {
-      result.accepted.push_back(d);
+      if (accepted_ids.count(d.id)) {
+        result.accepted.push_back(d);
+      } else {
+        result.rejected.push_back({d.id, std::string(kNotAcceptedReason)});
+      }
       continue;
     }
     std::vector<std::string>& list = it->second;

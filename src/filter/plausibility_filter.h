@@ -14,18 +14,28 @@
 // ground truth instead when Options::pose_from_truth is set (evaluations).
 //
 // A detection with several reasons is rejected once, its reasons sorted and
-// joined by "; ". The map must outlive the filter. Not thread-safe.
+// joined by "; "; one that no rule rejects but accepted(Det) leaves out is
+// rejected with kNotAcceptedReason (a rule set may tighten accepted). The
+// rules must declare the relations the filter fills and reads with the
+// column types it uses (det(symbol, symbol, float, float, float), ...,
+// rejected(symbol, symbol), accepted(symbol)); otherwise construction throws
+// Error(kInput) naming the declaration. The map must outlive the filter. Not
+// thread-safe.
 #pragma once
 
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "contextmap/contextual_map.h"
 #include "filter/detection_filter.h"
 #include "map/map.h"
 
 namespace semloc::filter {
+
+inline constexpr std::string_view kNotAcceptedReason =
+    "not accepted: no rule rejects it, but accepted(Det) leaves it out";
 
 class PlausibilityFilter : public DetectionFilter {
  public:

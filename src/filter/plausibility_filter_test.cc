@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/process.h"
 
 namespace semloc::filter {
 namespace {
@@ -253,6 +254,72 @@ TEST_F(PlausibilityFilterTest, ExplainPrintsTheProof) {
   EXPECT_NE(proof.find("det_z"), std::string::npos) << proof;
   EXPECT_EQ(filter_.Explain(f, std::nullopt, "d2"), "");
   EXPECT_THROW(filter_.Explain(f, std::nullopt, "nope"), Error);
+}
+
+// The filter reads rejected(symbol, symbol) and fills the det relations: a
+// rule set that declares them otherwise is refused at the declaration (it
+// was read with the wrong layout: a crash, or other rows' text as reasons).
+TEST(PlausibilityFilterRuleSet, ReshapedRelationsTheFilterReadsAreRefused) {
+  map::Map m = Corridor();
+  auto message = [&](const std::string& from, const std::string& to) {
+    PlausibilityFilter::Options o;
+    o.rules_dir = testing::EditedRules("plausibility.dl", from, to);
+    try {
+      PlausibilityFilter filter(m, o);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kInput);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A whole rule set of its own, consistent, but with rejected's reason a
+  // number; then one whose det has a number score.
+  const std::string frame =
+      ".include \"contextual_map.dl\"\n"
+      ".decl det(id: symbol, label: symbol, score: SCORE, range: float, bearing: float)\n"
+      ".decl det_seq(id: symbol, n: number)\n.decl det_z(id: symbol, z: float)\n"
+      ".decl det_height_px(id: symbol, h: float)\n"
+      ".decl robot_pose(x: float, y: float, theta: float)\n.decl accepted(id: symbol)\n";
+  auto with = [&](const std::string& score, const std::string& rest) {
+    std::string text = frame;
+    text.replace(text.find("SCORE"), 5, score);
+    return text + rest;
+  };
+  std::string reason = message("", with("float",
+                                        ".decl rejected(id: symbol, reason: number)\n"
+                                        "rejected(D, 7) :- det(D, _, _, _, _).\n"
+                                        "accepted(D) :- det(D, _, _, _, _), !rejected(D, _).\n"));
+  EXPECT_NE(reason.find("rules/plausibility.dl:8:7: relation 'rejected' is declared (symbol, "
+                        "number); the plausibility filter needs rejected(symbol, symbol)"),
+            std::string::npos)
+      << reason;
+  std::string det = message("", with("number",
+                                     ".decl rejected(id: symbol, reason: symbol)\n"
+                                     "accepted(D) :- det(D, _, _, _, _), !rejected(D, _).\n"));
+  EXPECT_NE(det.find("plausibility.dl:2:7: relation 'det' is declared (symbol, symbol, number, "
+                     "float, float); the plausibility filter needs det(symbol, symbol, float, "
+                     "float, float)"),
+            std::string::npos)
+      << det;
+}
+
+// accepted(Det) is read, not assumed to be "not rejected": a rule set that
+// tightens it drops what it leaves out, with a reason.
+TEST(PlausibilityFilterRuleSet, WhatAcceptedLeavesOutIsNotPassedOn) {
+  map::Map m = Corridor();
+  PlausibilityFilter::Options o;
+  o.rules_dir = testing::EditedRules(
+      "plausibility.dl", "accepted(D) :- det(D, _, _, _, _), !has_rejection(D).",
+      "accepted(D) :- det(D, _, _, _, _), !has_rejection(D), D != \"d2\".");
+  PlausibilityFilter filter(m, o);
+  log::Frame f;
+  f.detections = {At("d1", "doorplate_a", 6, 1.5), At("d2", "tube_6", 4, 0.5)};
+  FilterResult r = filter.Filter(f);
+  ASSERT_EQ(r.accepted.size(), 1u);
+  EXPECT_EQ(r.accepted[0].id, "d1");
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_EQ(r.rejected[0].detection_id, "d2");
+  EXPECT_EQ(r.rejected[0].reason, kNotAcceptedReason);
 }
 
 }  // namespace

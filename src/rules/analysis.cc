@@ -1186,6 +1186,34 @@ AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
   return Analyzer(std::move(program), diagnostics, options).Run();
 }
 
+namespace {
+
+// "(symbol, float)" of `types`.
+std::string Signature(const std::vector<kb::ColumnType>& types) {
+  std::string text;
+  for (kb::ColumnType t : types)
+    text += (text.empty() ? "" : ", ") + std::string(kb::ColumnTypeName(t));
+  return "(" + text + ")";
+}
+
+}  // namespace
+
+void AnalyzedProgram::RequireRelation(std::string_view name,
+                                      const std::vector<kb::ColumnType>& types,
+                                      std::string_view user, std::string_view program_path) const {
+  const std::string wanted = std::string(name) + Signature(types);
+  int id = RelationId(name);
+  if (id < 0) {
+    ThrowInput(std::string(program_path) + ": the rules declare no relation '" + std::string(name) +
+               "'" + DidYouMeanRelation(name) + "; " + std::string(user) + " needs " + wanted);
+  }
+  const RelationInfo& r = relations[static_cast<size_t>(id)];
+  if (r.types != types) {
+    ThrowInput(r.location.ToString() + ": relation '" + r.name + "' is declared " +
+               Signature(r.types) + "; " + std::string(user) + " needs " + wanted);
+  }
+}
+
 AnalyzedProgram LoadProgram(const std::string& path, std::string* warnings) {
   DiagnosticList diagnostics;
   Program program = ParseProgramFile(path, diagnostics);

@@ -75,6 +75,14 @@ struct AnalyzedProgram {
   // " (did you mean 'x'?)" naming the declared relation closest to `name`,
   // or "" (common/text.h DidYouMean over the relation names).
   std::string DidYouMeanRelation(std::string_view name) const;
+  // For C++ code that reads or fills a relation of the program: throws
+  // Error(kInput) unless `name` is declared with exactly these column types.
+  // The message names the declaration's file:line:col (or, for a relation
+  // not declared, `program_path`) and `user`, the code that needs it
+  // ("the plausibility filter"), so that a rule set edited by hand is
+  // refused with a reason instead of being read with the wrong layout.
+  void RequireRelation(std::string_view name, const std::vector<kb::ColumnType>& types,
+                       std::string_view user, std::string_view program_path) const;
 };
 
 struct AnalyzeOptions {

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 namespace semloc::testing {
@@ -106,6 +107,21 @@ void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+std::string EditedRules(const std::string& file, const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  fs::path dir = MakeTempDir("semloc-rules");
+  for (const char* sub : {"rules", "ontology"})
+    fs::copy(SourcePath(sub), dir / sub, fs::copy_options::recursive);
+  fs::path path = dir / "rules" / file;
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (from.empty()) text.clear();
+  size_t at = from.empty() ? 0 : text.find(from);
+  if (at == std::string::npos) throw std::runtime_error(path.string() + " holds no '" + from + "'");
+  WriteFile(path.string(), text.replace(at, from.size(), to));
+  return (dir / "rules").string();
 }
 
 std::vector<std::string> LeftoverTemporaries(const std::string& dir) {

@@ -31,6 +31,12 @@ std::string SourcePath(const std::string& relative);
 // Writes `text` to `path`, creating parent directories.
 void WriteFile(const std::string& path, const std::string& text);
 
+// A copy of the source tree's rules/ and ontology/ in a fresh temp dir, with
+// the first `from` in rules/<file> replaced by `to` (a rule set edited by a
+// user; an empty `from`: the whole file); returns the copy's rules folder.
+// Throws when `from` is not there.
+std::string EditedRules(const std::string& file, const std::string& from, const std::string& to);
+
 // Names of the files in `dir` that an interrupted or failed OutputFile would
 // leave ("<name>.tmp.<suffix>", common/output_file.h); empty when none.
 std::vector<std::string> LeftoverTemporaries(const std::string& dir);
