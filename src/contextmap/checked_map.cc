@@ -22,6 +22,14 @@ std::vector<std::string> OntologyProblems(const map::Map& map, const ContextualM
   const std::set<std::string> landmark_classes = FirstColumn(cm, "is_landmark_class");
   const std::vector<std::string> known_list(known.begin(), known.end());
   std::vector<std::string> problems;
+  // Nothing known at all is the ontology's or the rules' fault, not each
+  // landmark's: one problem that names them.
+  if (known.empty() && !map.landmarks.empty()) {
+    problems.push_back("no landmark class can be checked: the ontology " + cm.ontology_path() +
+                       " with the rules of " + cm.rules_dir() +
+                       " defines no class at all (known_class of ontology.dl is empty)");
+    return problems;
+  }
   for (size_t i = 0; i < map.landmarks.size(); ++i) {
     const map::Landmark& l = map.landmarks[i];
     // Landmarks keep the file's order, so i is the index in the file.

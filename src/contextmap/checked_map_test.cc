@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "common/text.h"
+#include "support/process.h"
 
 namespace semloc::contextmap {
 namespace {
@@ -55,6 +56,23 @@ TEST(CheckedMapTest, AClassTheOntologyLacksOrThatIsNoLandmarkIsAProblemNamingThe
     EXPECT_NE(what.find("\n1 error(s)"), std::string::npos) << what;
   }
   EXPECT_NO_THROW(ThrowIfProblems(bad, {}));
+}
+
+// An empty ontology (or rules that no longer derive known_class) is one
+// problem that names the ontology, not one "not in the ontology" per landmark.
+TEST(CheckedMapTest, AnOntologyThatKnowsNoClassIsOneProblemNamingIt) {
+  const map::Map map = PaperMapWithClass("doorplate_a");
+  const std::string ontology = testing::MakeTempDir("semloc-ontology") + "/empty.ttl";
+  testing::WriteFile(ontology, "");
+  BuildOptions options;
+  options.programs = {"ontology.dl"};
+  options.ontology_path = ontology;
+  const std::vector<std::string> problems =
+      OntologyProblems(map, *ContextualMap::Build(map, Source("rules"), options));
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_NE(problems[0].find("no landmark class can be checked: the ontology " + ontology),
+            std::string::npos)
+      << problems[0];
 }
 
 }  // namespace

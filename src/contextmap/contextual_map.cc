@@ -75,6 +75,8 @@ std::unique_ptr<ContextualMap> ContextualMap::Build(const map::Map& map,
                              ? (fs::path(rules_dir) / ".." / "ontology" / "semloc.ttl").string()
                              : options.ontology_path;
   ontology::LoadTurtle(ontology, db);
+  cm->ontology_path_ = ontology;
+  cm->rules_dir_ = rules_dir;
 
   cm->geometry_.Register(cm->functors_);
   cm->session_ = std::make_unique<rules::FrameSession>(*cm->program_, db, options.frame_relations,

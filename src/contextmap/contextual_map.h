@@ -74,6 +74,9 @@ class ContextualMap {
   rules::Engine& engine() { return session_->engine(); }
   // Warnings the rule analysis produced (rendered), e.g. singleton variables.
   const std::string& warnings() const { return warnings_; }
+  // The Turtle file and the rules folder it was built from (for messages).
+  const std::string& ontology_path() const { return ontology_path_; }
+  const std::string& rules_dir() const { return rules_dir_; }
 
   // The rows of a relation as display text, one vector a tuple (tests, CLI).
   std::vector<std::vector<std::string>> Rows(const std::string& relation) const;
@@ -88,6 +91,7 @@ class ContextualMap {
   std::unique_ptr<rules::AnalyzedProgram> program_;
   std::unique_ptr<rules::FrameSession> session_;
   std::string warnings_;
+  std::string ontology_path_, rules_dir_;
 };
 
 // Declares camera_intrinsics(fx, fy, cx, cy) with the map camera's row: the

@@ -256,8 +256,12 @@ TurtleStats ParseTurtle(const std::string& text, const std::string& name, kb::Da
   if (!reader) ThrowRuntime(name + ": cannot create the Turtle reader");
   serd_reader_set_strict(reader.get(), true);
   serd_reader_set_error_sink(reader.get(), ErrorSink, &collector);
+  // serd 0.30 reads past the end of an empty string (valgrind: uninitialised
+  // reads, a different error on every run); an empty document holds nothing.
   SerdStatus status =
-      serd_reader_read_string(reader.get(), reinterpret_cast<const uint8_t*>(text.c_str()));
+      text.empty()
+          ? SERD_SUCCESS
+          : serd_reader_read_string(reader.get(), reinterpret_cast<const uint8_t*>(text.c_str()));
   if (status > SERD_FAILURE || !collector.error().empty())
     ThrowSyntax(text, {name, collector.line(), collector.column()},
                 collector.error().empty() ? reinterpret_cast<const char*>(serd_strerror(status))

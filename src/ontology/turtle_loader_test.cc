@@ -103,6 +103,15 @@ TEST(TurtleLoaderTest, UndefinedPrefixIsAnError) {
   }
 }
 
+// An empty document is a valid one of no statements (serd 0.30 read past the
+// end of an empty string: a different error on every run under valgrind).
+TEST(TurtleLoaderTest, AnEmptyDocumentHoldsNothing) {
+  kb::Database db;
+  ParseTurtle("", "empty.ttl", db);
+  EXPECT_TRUE(Rows(db, "triple").empty());
+  EXPECT_TRUE(Rows(db, "prefix").empty());
+}
+
 TEST(TurtleLoaderTest, MissingFileIsAnInputError) {
   kb::Database db;
   try {
