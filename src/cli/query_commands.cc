@@ -135,7 +135,9 @@ void RegisterQueryCommands(CLI::App& app) {
       if (!args->source.program.empty())
         ThrowInput("--map answers from the bundled context rules; --program goes with --kb");
       map = std::make_unique<map::Map>(contextmap::LoadCheckedMap(args->source.map));
-      contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir());
+      contextmap::BuildOptions build;
+      build.engine = options;  // the limits hold for the node contexts too
+      contextual = contextmap::ContextualMap::Build(*map, contextmap::DefaultRulesDir(), build);
       db = &contextual->database();
     } else if (!args->source.kb.empty() && args->source.program.empty()) {
       stored = rules::KnowledgeBase::Open(args->source.kb, /*read_only=*/true);

@@ -9,6 +9,7 @@ uint32_t SymbolTable::Intern(std::string_view text) {
   if (texts_.size() >= 0xffffffffu) ThrowLimit("the symbol table is full (2^32 - 1 symbols)");
   const auto id = static_cast<uint32_t>(texts_.size());
   texts_.push_back(std::make_unique<std::string>(text));
+  text_bytes_ += text.size();
   ids_.emplace(std::string_view(*texts_.back()), id);
   return id;
 }

@@ -29,12 +29,15 @@ class SymbolTable {
   // The text of `id`; id must be < size().
   std::string_view Text(uint32_t id) const;
   size_t size() const;
+  // Bytes of symbol text held (the sum of the texts' lengths).
+  size_t text_bytes() const { return text_bytes_; }
 
  private:
   // Strings live in a deque-like list of blocks so that string_views into
   // them stay valid while the table grows.
   std::vector<std::unique_ptr<std::string>> texts_;
   std::unordered_map<std::string_view, uint32_t> ids_;
+  size_t text_bytes_ = 0;
 };
 
 }  // namespace semloc::kb

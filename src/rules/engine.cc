@@ -131,9 +131,17 @@ void Engine::LimitHit(const std::string& what) {
 
 void Engine::Tick() {
   if ((++ticks_ & 0xfff) != 0) return;
+  CheckTimeAndSymbols();
+}
+
+void Engine::CheckTimeAndSymbols() {
   std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   if (elapsed.count() > options_.timeout_seconds) {
     LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s (--timeout)");
+  }
+  if (db_.symbols().text_bytes() > options_.max_symbol_bytes) {
+    LimitHit("more than " + std::to_string(options_.max_symbol_bytes >> 20) +
+             " MiB of symbol text (strings built by cat, substr or to_string)");
   }
 }
 
@@ -176,7 +184,9 @@ void Engine::EvaluateStratum(int stratum, std::span<const size_t> base, bool run
       LimitHit("more than " + std::to_string(options_.max_iterations) +
                " iterations (--max-iterations)");
     }
-    Tick();
+    // Every iteration, not every 4096th tick: an iteration can be slow (a
+    // join over millions of rows, or strings growing by one a round).
+    CheckTimeAndSymbols();
     bool more = false;
     for (int r : reads) {
       uint32_t size = static_cast<uint32_t>(relations_[r]->size());

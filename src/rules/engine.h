@@ -20,9 +20,10 @@
 //  - Set semantics and deterministic order: results are the rows of each
 //    relation in insertion order, the same on every run.
 //  - Limits: more than max_tuples derived tuples, more than max_iterations
-//    fixpoint iterations, or more than timeout_seconds of evaluation throw
-//    Error(kLimit) naming the limit and the rule that was running; memory is
-//    bounded through max_tuples.
+//    fixpoint iterations, more than timeout_seconds of evaluation (checked
+//    at least once an iteration), or more than max_symbol_bytes of symbol
+//    text throw Error(kLimit) naming the limit and the rule that was
+//    running; memory is bounded through max_tuples and max_symbol_bytes.
 //  - Arithmetic on numbers wraps around (two's complement). String functors
 //    follow Soufflé's C++ library calls: substr(s, i, n) is s.substr(i, n)
 //    with "" for a start outside [0, strlen] and the rest for n < 0;
@@ -60,6 +61,10 @@ struct EngineOptions {
   uint64_t max_tuples = 10'000'000;
   uint64_t max_iterations = 1'000'000;
   double timeout_seconds = 60;
+  // Symbol text the database may hold before evaluation stops: strings that
+  // cat/substr/to_string build grow without adding many tuples
+  // (s(cat(X, "a")) :- s(X). takes 1e5 iterations to hold 5 GB).
+  uint64_t max_symbol_bytes = uint64_t{1} << 30;
 };
 
 struct EngineStats {
@@ -125,6 +130,7 @@ class Engine {
   void Flush();
   void Derived();
   void Tick();
+  void CheckTimeAndSymbols();  // the time and symbol-text limits, now
   [[noreturn]] void LimitHit(const std::string& what);
 
   const AnalyzedProgram& program_;

@@ -192,6 +192,24 @@ TEST(EngineTest, RunawayProgramsStopAtLimits) {
   }
 }
 
+// A string that grows by one character an iteration adds one tuple a round:
+// neither max_tuples nor max_iterations would stop it before its symbol text
+// filled the memory (1e5 rounds hold 5 GB).
+TEST(EngineTest, StringsGrowingWithoutEndStopAtTheSymbolTextLimit) {
+  EngineOptions options;
+  options.max_symbol_bytes = 1 << 20;
+  Harness h(".decl s(x: symbol)\ns(\"a\").\ns(cat(x, \"a\")) :- s(x).\n", options);
+  try {
+    h.Run();
+    FAIL() << "expected a limit error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kLimit);
+    std::string m = e.what();
+    EXPECT_NE(m.find("more than 1 MiB of symbol text"), std::string::npos) << m;
+    EXPECT_NE(m.find("t.dl:3:1"), std::string::npos) << m;
+  }
+}
+
 TEST(EngineTest, ProvenanceGivesProofTree) {
   EngineOptions options;
   options.provenance = true;
