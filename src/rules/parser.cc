@@ -154,17 +154,26 @@ class Parser : private TokenCursor {
   SourceLocation Where(const Token& t) const { return {file_, t.line, t.column}; }
 
   static std::string Describe(const Token& t) {
+    // A token is quoted whole up to 60 bytes: a 3 MB identifier in an
+    // edited rule file must not become 3 MB of error message.
+    constexpr size_t kShown = 60;
+    auto shown = [&] {
+      if (t.text.size() <= kShown) return t.text;
+      size_t cut = kShown;
+      while (cut > 0 && (static_cast<unsigned char>(t.text[cut]) & 0xC0) == 0x80) --cut;  // UTF-8
+      return t.text.substr(0, cut) + "... (" + std::to_string(t.text.size()) + " bytes)";
+    };
     switch (t.kind) {
       case TokenKind::kEnd:
         return "end of input";
       case TokenKind::kDirective:
-        return "'." + t.text + "'";
+        return "'." + shown() + "'";
       case TokenKind::kString:
-        return "string \"" + t.text + "\"";
+        return "string \"" + shown() + "\"";
       case TokenKind::kError:
         return t.text;
       default:
-        return "'" + t.text + "'";
+        return "'" + shown() + "'";
     }
   }
 

@@ -223,6 +223,14 @@ TEST(ParserTest, ExpressionsNestedDeeperThanTheLimitAreAnErrorAtTheTokenTooMany)
             "1:264" + too_deep);
 }
 
+// A huge token in an edited file is quoted in part, with its size.
+TEST(ParserTest, AHugeUnexpectedTokenIsQuotedInPart) {
+  const std::string message = OnlyDiagnostic("r(1) " + std::string(100000, 'z') + ".");
+  EXPECT_NE(message.find("'" + std::string(60, 'z') + "... (100000 bytes)'"), std::string::npos)
+      << message.substr(0, 200);
+  EXPECT_LT(message.size(), 400u);
+}
+
 TEST(ParserTest, TooDeepExpressionReportsAndParsingGoesOn) {
   DiagnosticList d;
   Program p = Parse("r(1" + Repeat(" + 1", 300) + ").\nr(2).\n", d);
