@@ -113,6 +113,18 @@ std::vector<std::string> LandmarkMismatches(const map::Map& map, const std::map<
   return lines;
 }
 
+// Columns 2 and 3 (x, y in metres) within map::kMaxCoordinate, as a map's
+// coordinates must be: a mistyped 1e300 would make every error infinite.
+void RequireCoordinates(const MrclamRow& row, const std::string& path) {
+  for (size_t c : {1, 2}) {
+    if (std::abs(row.values[c]) > map::kMaxCoordinate) {
+      ThrowInput(path + ":" + std::to_string(row.line) + ": column " + std::to_string(c + 1) +
+                 (c == 1 ? " (x [m])" : " (y [m])") + ": " + FormatNumber(row.values[c]) +
+                 " is beyond +-" + FormatNumber(map::kMaxCoordinate) + " m");
+    }
+  }
+}
+
 // "a, b, c" of `items`.
 std::string JoinInts(const std::vector<int>& items) {
   std::string text;
@@ -319,6 +331,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   for (const MrclamRow& row :
        ReadMrclamTable(landmarks_path, {"subject", "x [m]", "y [m]", "sd x", "sd y"}, false)) {
     int s = IntegerColumn(row, 0, landmarks_path, "subject");
+    RequireCoordinates(row, landmarks_path);
     if (!landmark_positions.emplace(s, Vec2{row.values[1], row.values[2]}).second) {
       ThrowInput(landmarks_path + ":" + std::to_string(row.line) + ": subject " +
                  std::to_string(s) + " listed twice");
@@ -365,6 +378,7 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   std::vector<TruthInterpolator::Sample> samples;
   for (const MrclamRow& row :
        ReadMrclamTable(truth_path, {"time [s]", "x [m]", "y [m]", "theta [rad]"}, true)) {
+    RequireCoordinates(row, truth_path);
     samples.push_back({row.values[0], {row.values[1], row.values[2], row.values[3]}});
   }
   if (!(options.max_odometry_step >= 0) || !std::isfinite(options.max_odometry_step))

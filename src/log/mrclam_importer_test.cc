@@ -449,6 +449,9 @@ TEST(MrclamImporter, ARobotMissingOneFileIsToldSo) {
   EXPECT_NE(ImportError("dupsubject", "Barcodes.dat", "1 5\n6 63\n7 81\n7 82\n")
                 .find("Barcodes.dat:4: subject 7 listed twice (first on line 3)"),
             std::string::npos);
+  EXPECT_NE(ImportError("far", "Robot1_Groundtruth.dat", "9.9 0 0 0\n10.0 1e300 0 0\n")
+                .find("Robot1_Groundtruth.dat:2: column 2 (x [m]): 1e+300 is beyond +-1e+07 m"),
+            std::string::npos);
   EXPECT_NE(ImportError("m4b", "Robot1_Measurement.dat", "10.0 63.5 2.0 0.1\n")
                 .find("column 2 (barcode): must be an integer, got 63.5"),
             std::string::npos);

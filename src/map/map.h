@@ -29,6 +29,9 @@ namespace semloc::map {
 // The robot's own symbol in the rules' facts (context::kRobotConstant, as in
 // near(d3, robot)): no node or landmark may take it as its id.
 inline constexpr const char* kRobotId = "robot";
+// The largest |coordinate| a map (or a pose read from data) may have, in
+// metres: keeps every extent, distance and product finite.
+inline constexpr double kMaxCoordinate = 1e7;
 
 struct Landmark {
   std::string id;                // unique, e.g. "L07"

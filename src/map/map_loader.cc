@@ -23,8 +23,7 @@ namespace {
 
 using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTolerance = 1e-6;     // metres: "inside the bounds" slack
-constexpr double kMaxCoordinate = 1e7;  // metres: keeps every extent finite
+constexpr double kTolerance = 1e-6;  // metres: "inside the bounds" slack
 
 std::string Quote(const std::string& s) { return '"' + s + '"'; }
 
