@@ -169,6 +169,20 @@ TEST(EngineTest, MissingOrMismatchedFunctorIsAnInputError) {
   EXPECT_THROW(Engine(program, db2, {}, &wrong), Error);
 }
 
+// The message of the limit error that running `text` with `options` stops
+// at ("" and a failure when it runs to the end).
+std::string LimitMessage(const std::string& text, const EngineOptions& options) {
+  Harness h(text, options);
+  try {
+    h.Run();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kLimit);
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a limit error";
+  return "";
+}
+
 TEST(EngineTest, RunawayProgramsStopAtLimits) {
   const char* text = ".decl n(x: number)\nn(0).\nn(x + 1) :- n(x).\n";
   for (int which = 0; which < 3; ++which) {
@@ -176,38 +190,20 @@ TEST(EngineTest, RunawayProgramsStopAtLimits) {
     if (which == 0) options.max_iterations = 1000;
     if (which == 1) options.max_tuples = 5000;
     if (which == 2) options.timeout_seconds = 0.05;
-    Harness h(text, options);
-    try {
-      h.Run();
-      FAIL() << "expected a limit error";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.kind(), Error::Kind::kLimit);
-      std::string m = e.what();
-      const char* flag = which == 0   ? "--max-iterations"
-                         : which == 1 ? "--max-tuples"
-                                      : "--timeout";
-      EXPECT_NE(m.find(flag), std::string::npos) << m;
-      EXPECT_NE(m.find("t.dl:3:1"), std::string::npos) << m;
-    }
-  }
-}
-
-// A string that grows by one character an iteration adds one tuple a round:
-// neither max_tuples nor max_iterations would stop it before its symbol text
-// filled the memory (1e5 rounds hold 5 GB).
-TEST(EngineTest, StringsGrowingWithoutEndStopAtTheSymbolTextLimit) {
-  EngineOptions options;
-  options.max_symbol_bytes = 1 << 20;
-  Harness h(".decl s(x: symbol)\ns(\"a\").\ns(cat(x, \"a\")) :- s(x).\n", options);
-  try {
-    h.Run();
-    FAIL() << "expected a limit error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), Error::Kind::kLimit);
-    std::string m = e.what();
-    EXPECT_NE(m.find("more than 1 MiB of symbol text"), std::string::npos) << m;
+    std::string m = LimitMessage(text, options);
+    const char* flag = which == 0 ? "--max-iterations" : which == 1 ? "--max-tuples" : "--timeout";
+    EXPECT_NE(m.find(flag), std::string::npos) << m;
     EXPECT_NE(m.find("t.dl:3:1"), std::string::npos) << m;
   }
+  // A string that grows by one character an iteration adds one tuple a
+  // round: neither max_tuples nor max_iterations would stop it before its
+  // symbol text filled the memory (1e5 rounds hold 5 GB).
+  EngineOptions options;
+  options.max_symbol_bytes = 1 << 20;
+  std::string m =
+      LimitMessage(".decl s(x: symbol)\ns(\"a\").\ns(cat(x, \"a\")) :- s(x).\n", options);
+  EXPECT_NE(m.find("more than 1 MiB of symbol text"), std::string::npos) << m;
+  EXPECT_NE(m.find("t.dl:3:1"), std::string::npos) << m;
 }
 
 TEST(EngineTest, ProvenanceGivesProofTree) {
