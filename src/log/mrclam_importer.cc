@@ -18,17 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// x as the file would write it (shortest round-trip form: 14.5, 1e+12).
+// x as the file would write it: the shortest text that reads back as x
+// (14.5, 5000, 1e+300).
 std::string FormatNumber(double x) {
-  std::ostringstream out;
-  out << std::setprecision(17) << x;
-  std::string shortest = out.str();
-  for (int digits = 1; digits < 17; ++digits) {
-    std::ostringstream trial;
-    trial << std::setprecision(digits) << x;
-    if (std::stod(trial.str()) == x) return trial.str();
-  }
-  return shortest;
+  char text[32];
+  auto [end, ec] = std::to_chars(text, text + sizeof text, x);
+  return std::string(text, end);
 }
 
 // The integer a numeric column holds, or an error naming the row.
@@ -481,6 +476,14 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
       ++s.detections;
       frames.back().detections.push_back(std::move(d));
     }
+  }
+  if (frames.empty() && !measurements.empty()) {
+    s.warnings.push_back(
+        "no measurement in the excerpt (--start " + FormatNumber(options.start) + " s" +
+        (options.duration ? ", --duration " + FormatNumber(*options.duration) + " s" : "") +
+        "): the run's measurements span " +
+        FormatNumber(measurements.back().values[0] - measurements.front().values[0]) +
+        " s from its first");
   }
   s.frames = static_cast<int>(frames.size());
   for (const Frame& f : frames) s.frames_with_truth += f.truth ? 1 : 0;

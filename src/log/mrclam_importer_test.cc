@@ -423,6 +423,15 @@ TEST(MrclamImporter, WarnsOfSubjectsItGuessesAndFilesWithoutRows) {
       << s.warnings[0];
   EXPECT_NE(s.warnings[1].find("map landmarks of subjects 7 are not in"), std::string::npos)
       << s.warnings[1];
+  // An excerpt past the end of the run: no frames, said so.
+  MrclamOptions late = TinyOptions();
+  late.start = 5000;
+  EXPECT_TRUE(ImportMrclam(late, TinyMap(), &s).empty());
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("no measurement in the excerpt (--start 5000 s): the run's "
+                               "measurements span 1.25 s from its first"),
+            std::string::npos)
+      << s.warnings[0];
   // A header-only odometry file: at rest, said so.
   o.dataset_dir = TinyCopyWith("noodo", "Robot1_Odometry.dat", "# t v w\n");
   ImportMrclam(o, TinyMap(), &s);
