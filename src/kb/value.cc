@@ -14,6 +14,12 @@ std::string_view ColumnTypeName(ColumnType type) {
   return "unknown";
 }
 
+std::string ColumnTypeNames(const std::vector<ColumnType>& types) {
+  std::string text;
+  for (ColumnType t : types) text += (text.empty() ? "" : ", ") + std::string(ColumnTypeName(t));
+  return text;
+}
+
 std::optional<ColumnType> ParseColumnType(std::string_view name) {
   if (name == "symbol") return ColumnType::kSymbol;
   if (name == "number") return ColumnType::kNumber;

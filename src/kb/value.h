@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace semloc::kb {
 
@@ -21,6 +22,8 @@ enum class ColumnType : uint8_t { kSymbol, kNumber, kFloat };
 
 // "symbol", "number", "float": the names used by the rule language and schema.
 std::string_view ColumnTypeName(ColumnType type);
+// The names of `types` joined by ", " ("symbol, float"), as signatures are written.
+std::string ColumnTypeNames(const std::vector<ColumnType>& types);
 std::optional<ColumnType> ParseColumnType(std::string_view name);
 
 inline Word FromNumber(int64_t v) { return static_cast<Word>(v); }

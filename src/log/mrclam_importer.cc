@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/text.h"
 
 namespace semloc::log {
 
@@ -46,6 +47,14 @@ std::string RequireFile(const std::string& dir, const std::string& name) {
   return path;
 }
 
+// `items` in decimal, joined by `separator`.
+template <typename Ints>
+std::string JoinInts(const Ints& items, std::string_view separator) {
+  std::vector<std::string> parts;
+  for (int i : items) parts.push_back(std::to_string(i));
+  return JoinStrings(parts, separator);
+}
+
 // Robots whose Measurement file is in `dir`, for the "not present" message.
 std::string RobotsPresent(const std::string& dir) {
   std::set<int> robots;
@@ -61,10 +70,7 @@ std::string RobotsPresent(const std::string& dir) {
       if (e == std::errc() && p == digits.data() + digits.size()) robots.insert(r);
     }
   }
-  if (robots.empty()) return "none";
-  std::string s;
-  for (int r : robots) s += (s.empty() ? "" : " ") + std::to_string(r);
-  return s;
+  return robots.empty() ? "none" : JoinInts(robots, " ");
 }
 
 enum class SubjectKind { kLandmark, kRobot, kUnknown };
@@ -120,13 +126,6 @@ void RequireCoordinates(const MrclamRow& row, const std::string& path) {
   }
 }
 
-// "a, b, c" of `items`.
-std::string JoinInts(const std::vector<int>& items) {
-  std::string text;
-  for (int i : items) text += (text.empty() ? "" : ", ") + std::to_string(i);
-  return text;
-}
-
 // Warnings for subjects the importer can only guess at (MrclamSummary::
 // warnings): a Barcodes.dat subject that Landmark_Groundtruth.dat does not
 // list is taken for a robot, right for MRCLAM's robots (numbered before the
@@ -146,13 +145,13 @@ std::vector<std::string> SubjectWarnings(const map::Map& map,
       guessed.insert(meaning.subject);
   }
   if (!guessed.empty()) {
-    lines.push_back(barcodes_path + ": subjects " + JoinInts({guessed.begin(), guessed.end()}) +
-                    " are not in " + landmarks_path + " but numbered among its landmarks (from " +
+    lines.push_back(barcodes_path + ": subjects " + JoinInts(guessed, ", ") + " are not in " +
+                    landmarks_path + " but numbered among its landmarks (from " +
                     std::to_string(landmarks.begin()->first) +
                     "); their reads are labelled robot (a landmark left out of the landmark "
                     "table?)");
   }
-  std::vector<int> absent;
+  std::vector<int> absent;  // in the map's order
   for (const map::Landmark& l : map.landmarks) {
     if (l.id.size() < 2 || l.id[0] != 'L') continue;
     int subject = 0;
@@ -161,7 +160,7 @@ std::vector<std::string> SubjectWarnings(const map::Map& map,
       absent.push_back(subject);
   }
   if (!absent.empty()) {
-    lines.push_back("map landmarks of subjects " + JoinInts(absent) + " are not in " +
+    lines.push_back("map landmarks of subjects " + JoinInts(absent, ", ") + " are not in " +
                     landmarks_path + ": the map may be of another MRCLAM run");
   }
   return lines;
@@ -306,14 +305,13 @@ std::vector<Frame> ImportMrclam(const MrclamOptions& options, const map::Map& ma
   for (const char* kind : {"_Measurement.dat", "_Odometry.dat", "_Groundtruth.dat"}) {
     std::string path = (fs::path(dir) / (robot + kind)).string();
     if (!fs::is_regular_file(path)) {
-      const std::string present = RobotsPresent(dir);
       if (fs::is_regular_file(fs::path(dir) / (robot + "_Measurement.dat"))) {
         ThrowInput(path + ": not found: robot " + std::to_string(options.robot) +
                    " has a measurement file but no " + robot + kind +
                    " (each robot needs _Measurement.dat, _Odometry.dat and _Groundtruth.dat)");
       }
       ThrowInput(path + ": not found: robot " + std::to_string(options.robot) +
-                 " is not in this dataset (robots present: " + present + ")");
+                 " is not in this dataset (robots present: " + RobotsPresent(dir) + ")");
     }
   }
   const std::string measurement_path = (fs::path(dir) / (robot + "_Measurement.dat")).string();

@@ -1186,22 +1186,10 @@ AnalyzedProgram Analyze(Program program, DiagnosticList& diagnostics,
   return Analyzer(std::move(program), diagnostics, options).Run();
 }
 
-namespace {
-
-// "(symbol, float)" of `types`.
-std::string Signature(const std::vector<kb::ColumnType>& types) {
-  std::string text;
-  for (kb::ColumnType t : types)
-    text += (text.empty() ? "" : ", ") + std::string(kb::ColumnTypeName(t));
-  return "(" + text + ")";
-}
-
-}  // namespace
-
 void AnalyzedProgram::RequireRelation(std::string_view name,
                                       const std::vector<kb::ColumnType>& types,
                                       std::string_view user, std::string_view program_path) const {
-  const std::string wanted = std::string(name) + Signature(types);
+  const std::string wanted = std::string(name) + "(" + kb::ColumnTypeNames(types) + ")";
   int id = RelationId(name);
   if (id < 0) {
     ThrowInput(std::string(program_path) + ": the rules declare no relation '" + std::string(name) +
@@ -1209,8 +1197,8 @@ void AnalyzedProgram::RequireRelation(std::string_view name,
   }
   const RelationInfo& r = relations[static_cast<size_t>(id)];
   if (r.types != types) {
-    ThrowInput(r.location.ToString() + ": relation '" + r.name + "' is declared " +
-               Signature(r.types) + "; " + std::string(user) + " needs " + wanted);
+    ThrowInput(r.location.ToString() + ": relation '" + r.name + "' is declared (" +
+               kb::ColumnTypeNames(r.types) + "); " + std::string(user) + " needs " + wanted);
   }
 }
 

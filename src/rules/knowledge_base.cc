@@ -74,12 +74,10 @@ AnalyzedProgram AnalyzeStored(const kb::Database& facts, const std::vector<Store
   for (const RelationInfo& r : analyzed.relations) {
     const kb::Relation* stored = facts.Find(r.name);
     if (stored == nullptr || stored->types() == r.types) continue;
-    std::string have;
-    for (size_t i = 0; i < stored->arity(); ++i)
-      have += std::string(i ? ", " : "") + std::string(kb::ColumnTypeName(stored->types()[i]));
     diagnostics.AddError(r.location,
                          "relation '" + r.name + "' is stored in the knowledge base as " + r.name +
-                             "(" + have + "), with other column types than declared here",
+                             "(" + kb::ColumnTypeNames(stored->types()) +
+                             "), with other column types than declared here",
                          "declare it with the stored types (semloc kb dump)");
   }
   std::set<int> reported;
