@@ -16,6 +16,7 @@
 #include "common/text.h"
 #include "contextmap/checked_map.h"
 #include "contextmap/contextual_map.h"
+#include "filter/landmark_check.h"
 #include "filter/plausibility_filter.h"
 #include "log/detection_log.h"
 #include "map/map.h"
@@ -57,8 +58,16 @@ void RunMapCheck(const MapCheckOptions& o) {
   if (blind > 0)
     warnings.push_back(std::to_string(blind) + " of " + std::to_string(m.nodes.size()) +
                        " nodes see no landmark at any heading");
-  for (const std::string& w : warnings) std::cerr << o.map_path << ": warning: " << w << "\n";
   contextmap::ThrowIfProblems(m, errors);
+  // Landmarks the plausibility rules would reject however well they are seen
+  // (filter/landmark_check.h): placed where their class cannot be.
+  filter::PlausibilityFilter::Options filter_options;
+  filter_options.rules_dir = rules_dir;
+  filter::PlausibilityFilter plausibility(m, filter_options);
+  const std::vector<filter::LandmarkRejection> rejected =
+      filter::RejectedLandmarks(m, plausibility);
+  for (const filter::LandmarkRejection& r : rejected) warnings.push_back(filter::Describe(r));
+  for (const std::string& w : warnings) std::cerr << o.map_path << ": warning: " << w << "\n";
 
   Table t;
   t.columns = {"item", "value"};
@@ -75,6 +84,7 @@ void RunMapCheck(const MapCheckOptions& o) {
   add("relation facts", static_cast<int64_t>(cm->Rows("relation").size()));
   add("landmarks seen from some node", static_cast<int64_t>(seen.size()));
   add("nodes seeing no landmark", static_cast<int64_t>(blind));
+  add("landmarks the filter would reject", static_cast<int64_t>(rejected.size()));
   add("warnings", static_cast<int64_t>(warnings.size()));
   PrintTable(t, o.format, std::cout);
 }
@@ -220,7 +230,10 @@ void RegisterMapCommands(CLI::App& app) {
   CLI::App* check = map_group->add_subcommand(
       "check",
       "Validate a map file and its classes against the ontology, build its contextual map\n"
-      "(node contexts of rules/context.dl) and print a summary. Exit 2 on an invalid map.");
+      "(node contexts of rules/context.dl) and print a summary. Exit 2 on an invalid map.\n"
+      "Warns about landmarks no node sees, and about landmarks the plausibility rules\n"
+      "(rules/plausibility.dl) would reject even when seen exactly: placed off a wall,\n"
+      "inside one, outside their class's mounting heights, or visible from nowhere.");
   check->add_option("MAP", check_options->map_path, "Map file (JSON)")->required();
   check->add_option("--rules", check_options->rules_dir,
                     "Rules folder (default: $SEMLOC_RULES_DIR, else semloc's own rules/)");
