@@ -73,11 +73,7 @@ rules::Program LoadSources(const Source& source, kb::Database& db) {
   for (const rules::RelationInfo& r : analyzed.relations) {
     if (!r.input) continue;
     kb::Relation& rel = db.Declare(r.name, r.types, r.attribute_names);
-    std::string path = source.fact_dir + "/" + r.name + ".facts";
-    auto it = r.input_parameters.find("filename");
-    if (it != r.input_parameters.end()) path = source.fact_dir + "/" + it->second;
-    std::error_code ec;
-    if (std::filesystem::exists(path, ec)) rules::LoadFactsFile(path, rel, db.symbols());
+    rules::LoadInputRelation(r, source.fact_dir, rel, db.symbols(), nullptr);
   }
   return program;
 }

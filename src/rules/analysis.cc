@@ -115,8 +115,12 @@ class ClauseChecker {
         head_inferred_(head_inferred) {}
 
   ClauseTypes Run() {
+    std::vector<const Expr*> head;
+    for (const ExprPtr& a : clause_.head.args) head.push_back(a.get());
+    FindCorrelated(clause_.body, head, {});
     CheckAtoms();
     InferVariableTypes(clause_.body);
+    RefineLiteralTypedVariables();
     CheckHead();
     CheckBody(clause_.body);
     std::set<std::string> bound;
@@ -290,7 +294,7 @@ class ClauseChecker {
         auto b = Peek(*e.args[1]);
         if (!a || !b) return std::nullopt;
         auto u = Unify(*a, *b);
-        return u ? *u : Type::kUnknown;
+        return u ? IntegralIfModulo(e, *u) : Type::kUnknown;
       }
       case Expr::Kind::kFunctor: {
         const BuiltinInfo* info = FindBuiltin(e.name);
@@ -354,7 +358,7 @@ class ClauseChecker {
           Error(e.location, "'%' is not defined on floats", "use numbers, or fmod-like arithmetic");
           return Type::kUnknown;
         }
-        return *u;
+        return IntegralIfModulo(e, *u);
       }
       case Expr::Kind::kFunctor:
         return CheckBuiltin(e);
@@ -483,6 +487,112 @@ class ClauseChecker {
     return FromColumn(sig.result);
   }
 
+  // '%' is integral (as in Soufflé): of two integer literals, a number.
+  static Type IntegralIfModulo(const Expr& binary, Type unified) {
+    return binary.name == "%" && unified == Type::kPoly ? Type::kNumber : unified;
+  }
+
+  // The type argument i of a functor call `e` of type `own` must have
+  // (kUnknown when the call does not fix it).
+  Type ArgumentContext(const Expr& e, size_t i, Type own) const {
+    if (e.kind == Expr::Kind::kUserFunctor) {
+      auto it = program_.functors.find(e.name);
+      if (it != program_.functors.end() && i < it->second.parameters.size())
+        return FromColumn(it->second.parameters[i]);
+      return Type::kUnknown;
+    }
+    const BuiltinInfo* info = FindBuiltin(e.name);
+    if (info == nullptr) return Type::kUnknown;
+    switch (info->args) {
+      case BuiltinArgs::kSymbols:
+        return Type::kSymbol;
+      case BuiltinArgs::kFloats:
+        return Type::kFloat;
+      case BuiltinArgs::kFixed:
+        // A call with too many arguments has been reported (CheckBuiltin);
+        // the extra ones have no type to resolve against.
+        return i < info->fixed.size() ? FromColumn(info->fixed[i]) : Type::kUnknown;
+      case BuiltinArgs::kNumeric:
+        return own;
+      case BuiltinArgs::kAnyNumeric:
+        return Type::kNumber;
+    }
+    return Type::kUnknown;
+  }
+
+  // Variables typed by integer literals alone (X = 3, N = sum 1 : {...}:
+  // kPoly) take the type their uses demand — a float column of the head or
+  // of an atom, a comparison or arithmetic with a float — as Soufflé's
+  // polymorphic constants do (a(X) :- X = 3. with a float column writes 3.0,
+  // not the integer's bits); a use that demands a number first makes it a
+  // number, and a later float use is then a type mismatch. Those no use
+  // decides stay kPoly and become numbers (Concrete).
+  void RefineLiteralTypedVariables() {
+    const RelationInfo* head = head_inferred_ ? nullptr : Relation(clause_.head);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (size_t i = 0; head && i < clause_.head.args.size() && i < head->types.size(); ++i)
+        changed |= Refine(*clause_.head.args[i], FromColumn(head->types[i]));
+      changed |= RefineBody(clause_.body);
+    }
+  }
+
+  bool RefineBody(const std::vector<Literal>& body) {
+    bool changed = false;
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kComparison) {
+        Type t = Unify(Peek(*l.lhs).value_or(Type::kUnknown), Peek(*l.rhs).value_or(Type::kUnknown))
+                     .value_or(Type::kUnknown);
+        changed |= Refine(*l.lhs, t);
+        changed |= Refine(*l.rhs, t);
+        continue;
+      }
+      const RelationInfo* rel = Relation(l.atom);
+      for (size_t i = 0; i < l.atom.args.size(); ++i) {
+        Type want = rel && i < rel->types.size() ? FromColumn(rel->types[i]) : Type::kUnknown;
+        changed |= Refine(*l.atom.args[i], want);
+      }
+    }
+    return changed;
+  }
+
+  // Gives kPoly variables under `e` the numeric type `context` demands (or
+  // the one e's own operands fix); true if one changed.
+  bool Refine(const Expr& e, Type context) {
+    Type own = Peek(e).value_or(Type::kUnknown);
+    if (own == Type::kPoly && (context == Type::kNumber || context == Type::kFloat)) own = context;
+    bool changed = false;
+    switch (e.kind) {
+      case Expr::Kind::kVariable: {
+        auto it = var_types_.find(e.name);
+        if (it != var_types_.end() && it->second == Type::kPoly && own != Type::kPoly) {
+          it->second = own;
+          changed = true;
+        }
+        break;
+      }
+      case Expr::Kind::kUnary:
+      case Expr::Kind::kBinary:
+        for (const ExprPtr& a : e.args) changed |= Refine(*a, own);
+        break;
+      case Expr::Kind::kFunctor:
+      case Expr::Kind::kUserFunctor:
+        for (size_t i = 0; i < e.args.size(); ++i)
+          changed |= Refine(*e.args[i], ArgumentContext(e, i, own));
+        break;
+      case Expr::Kind::kAggregate:
+        if (!e.args.empty() &&
+            (e.aggregate_op == AggregateOp::kSum || e.aggregate_op == AggregateOp::kMin ||
+             e.aggregate_op == AggregateOp::kMax))
+          changed |= Refine(*e.args[0], own);
+        changed |= RefineBody(e.aggregate_body);
+        break;
+      default:
+        break;
+    }
+    return changed;
+  }
+
   // Records the concrete type of every term: integer literals take the type
   // their context demands (1 in X + 1 with X a float is 1.0).
   void Resolve(const Expr& e, Type context) {
@@ -497,46 +607,10 @@ class ClauseChecker {
       case Expr::Kind::kBinary:
         for (const ExprPtr& a : e.args) Resolve(*a, own);
         break;
-      case Expr::Kind::kFunctor: {
-        const BuiltinInfo* info = FindBuiltin(e.name);
-        for (size_t i = 0; i < e.args.size(); ++i) {
-          Type want = Type::kUnknown;
-          if (info != nullptr) {
-            switch (info->args) {
-              case BuiltinArgs::kSymbols:
-                want = Type::kSymbol;
-                break;
-              case BuiltinArgs::kFloats:
-                want = Type::kFloat;
-                break;
-              case BuiltinArgs::kFixed:
-                // A call with too many arguments has been reported (CheckBuiltin);
-                // the extra ones have no type to resolve against.
-                if (i < info->fixed.size()) want = FromColumn(info->fixed[i]);
-                break;
-              case BuiltinArgs::kNumeric:
-                want = own;
-                break;
-              case BuiltinArgs::kAnyNumeric:
-                want = Type::kNumber;
-                break;
-            }
-          }
-          Resolve(*e.args[i], want);
-        }
+      case Expr::Kind::kFunctor:
+      case Expr::Kind::kUserFunctor:
+        for (size_t i = 0; i < e.args.size(); ++i) Resolve(*e.args[i], ArgumentContext(e, i, own));
         break;
-      }
-      case Expr::Kind::kUserFunctor: {
-        auto it = program_.functors.find(e.name);
-        for (size_t i = 0; i < e.args.size(); ++i) {
-          Type want = Type::kUnknown;
-          if (it != program_.functors.end() && i < it->second.parameters.size()) {
-            want = FromColumn(it->second.parameters[i]);
-          }
-          Resolve(*e.args[i], want);
-        }
-        break;
-      }
       case Expr::Kind::kAggregate:
         if (!e.args.empty()) {
           Type t = Peek(*e.args[0]).value_or(Type::kUnknown);
@@ -636,35 +710,42 @@ class ClauseChecker {
 
   // ---- grounding -----------------------------------------------------------
 
-  // Variables occurring in this clause outside every aggregate.
-  void CollectOutside(const Expr* agg, std::set<std::string>& out) {
-    std::function<void(const Expr&)> visit_expr;
-    std::function<void(const std::vector<Literal>&)> visit_body =
-        [&](const std::vector<Literal>& body) {
-          for (const Literal& l : body) ForEachTopExpression(l, visit_expr);
-        };
-    // Occurrences inside aggregates (this one or another) do not count:
-    // a variable used only inside aggregates is local to each of them, as in
-    // Soufflé (L = min T : {...}, H = max T : {...} share no T).
-    (void)agg;
-    visit_expr = [&](const Expr& e) {
-      if (e.kind == Expr::Kind::kAggregate) return;
-      if (e.kind == Expr::Kind::kVariable) out.insert(e.name);
-      for (const ExprPtr& a : e.args) visit_expr(*a);
+  // ClauseTypes::correlated for every aggregate of `body` and `extra` (the
+  // head's arguments, or an aggregate's target) and below, given the
+  // variables of the enclosing scopes. A variable used only inside
+  // aggregates of one level is local to each of them, as in Soufflé
+  // (L = min T : {...}, H = max T : {...} share no T); one bound in an
+  // enclosing aggregate's body is that aggregate's to give
+  // (sum C : { s(X), C = count : { r(X, _) } } counts r(X, _) per X).
+  void FindCorrelated(const std::vector<Literal>& body, const std::vector<const Expr*>& extra,
+                      std::set<std::string> scope) {
+    std::vector<const Expr*> aggregates;
+    std::function<void(const Expr&)> visit = [&](const Expr& e) {
+      if (e.kind == Expr::Kind::kAggregate) {
+        aggregates.push_back(&e);
+        return;
+      }
+      if (e.kind == Expr::Kind::kVariable) scope.insert(e.name);
+      for (const ExprPtr& a : e.args) visit(*a);
     };
-    for (const ExprPtr& a : clause_.head.args) visit_expr(*a);
-    visit_body(clause_.body);
+    for (const Expr* e : extra) visit(*e);
+    for (const Literal& l : body) ForEachTopExpression(l, visit);
+    for (const Expr* agg : aggregates) {
+      std::set<std::string>& shared = types_.correlated[agg];
+      ForEachVariable(*agg, [&](const Expr& v) {
+        if (scope.count(v.name)) shared.insert(v.name);
+      });
+      std::vector<const Expr*> target;
+      for (const ExprPtr& a : agg->args) target.push_back(a.get());
+      FindCorrelated(agg->aggregate_body, target, scope);
+    }
   }
 
   // Variables an aggregate needs from outside (correlated variables).
-  std::set<std::string> Correlated(const Expr& agg) {
-    std::set<std::string> outside, inside, out;
-    CollectOutside(&agg, outside);
-    ForEachVariable(agg, [&](const Expr& v) { inside.insert(v.name); });
-    for (const std::string& v : inside) {
-      if (outside.count(v)) out.insert(v);
-    }
-    return out;
+  const std::set<std::string>& Correlated(const Expr& agg) const {
+    static const std::set<std::string> kNone;
+    auto it = types_.correlated.find(&agg);
+    return it == types_.correlated.end() ? kNone : it->second;
   }
 
   bool AllBound(const Expr& e, const std::set<std::string>& bound) {
@@ -939,11 +1020,11 @@ class Analyzer {
       switch (io.kind) {
         case IoDirective::Kind::kInput:
           rel.input = true;
-          rel.input_parameters = io.parameters;
+          rel.input_parameters.push_back(io.parameters);
           break;
         case IoDirective::Kind::kOutput:
           rel.output = true;
-          rel.output_parameters = io.parameters;
+          rel.output_parameters.push_back(io.parameters);
           break;
         case IoDirective::Kind::kPrintSize:
           rel.printsize = true;

@@ -17,6 +17,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -35,8 +36,10 @@ struct RelationInfo {
   bool input = false;
   bool output = false;
   bool printsize = false;
-  std::map<std::string, std::string> input_parameters;   // from .input r(...)
-  std::map<std::string, std::string> output_parameters;  // from .output r(...)
+  // The parameters of each .input r(...) / .output r(...) directive, in
+  // source order (a relation may be read from, or written to, several places).
+  std::vector<std::map<std::string, std::string>> input_parameters;
+  std::vector<std::map<std::string, std::string>> output_parameters;
   int stratum = -1;
 };
 
@@ -57,6 +60,11 @@ struct FunctorSignature {
 struct ClauseTypes {
   std::map<std::string, kb::ColumnType> variables;
   std::unordered_map<const Expr*, kb::ColumnType> expressions;  // every non-wildcard term
+  // Per aggregate: the variables it shares with its enclosing scope (the
+  // clause outside every aggregate, and the bodies of the aggregates it is
+  // nested in, outside their other aggregates), which must be bound before it
+  // is computed; its other variables are local to it, as in Soufflé.
+  std::unordered_map<const Expr*, std::set<std::string>> correlated;
 };
 
 struct AnalyzedProgram {

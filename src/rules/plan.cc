@@ -1,5 +1,6 @@
 #include "rules/plan.h"
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -9,26 +10,6 @@ namespace semloc::rules {
 namespace {
 
 using kb::ColumnType;
-
-// Counts variable occurrences; into_aggregates: also those inside aggregates.
-void CountVariables(const Expr& e, std::map<std::string, int>& counts, bool into_aggregates);
-void CountVariables(const std::vector<Literal>& body, std::map<std::string, int>& counts,
-                    bool into_aggregates) {
-  for (const Literal& l : body) {
-    if (l.kind == Literal::Kind::kComparison) {
-      CountVariables(*l.lhs, counts, into_aggregates);
-      CountVariables(*l.rhs, counts, into_aggregates);
-    } else {
-      for (const ExprPtr& a : l.atom.args) CountVariables(*a, counts, into_aggregates);
-    }
-  }
-}
-void CountVariables(const Expr& e, std::map<std::string, int>& counts, bool into_aggregates) {
-  if (e.kind == Expr::Kind::kAggregate && !into_aggregates) return;
-  if (e.kind == Expr::Kind::kVariable) ++counts[e.name];
-  for (const ExprPtr& a : e.args) CountVariables(*a, counts, into_aggregates);
-  if (e.kind == Expr::Kind::kAggregate) CountVariables(e.aggregate_body, counts, true);
-}
 
 void CollectAggregates(const Expr& e, std::vector<const Expr*>& out) {
   for (const ExprPtr& a : e.args) CollectAggregates(*a, out);
@@ -98,10 +79,7 @@ class Compiler {
         clause_(program.program.clauses[clause_id]),
         types_(program.clause_types[clause_id]),
         functors_(functors),
-        symbols_(symbols) {
-    CountVariables(clause_.body, outside_counts_, false);
-    for (const ExprPtr& a : clause_.head.args) CountVariables(*a, outside_counts_, false);
-  }
+        symbols_(symbols) {}
 
   ClausePlan Run() {
     plan_.clause = clause_.id;
@@ -255,15 +233,14 @@ class Compiler {
     }
   }
 
-  // An aggregate can be computed once every variable it shares with the
-  // clause outside the aggregates is bound (the others are local to it).
+  // An aggregate can be computed once every variable it shares with its
+  // enclosing scope is bound (ClauseTypes::correlated; the others are local
+  // to it).
   bool AggregateReady(const Expr& agg, const std::set<std::string>& bound) const {
-    std::map<std::string, int> inside;
-    CountVariables(agg, inside, true);
-    for (const auto& [name, n] : inside) {
-      if (outside_counts_.count(name) && !bound.count(name)) return false;
-    }
-    return true;
+    auto it = types_.correlated.find(&agg);
+    if (it == types_.correlated.end()) return true;
+    return std::all_of(it->second.begin(), it->second.end(),
+                       [&](const std::string& v) { return bound.count(v) > 0; });
   }
 
   // Places the aggregates inside `e` that are ready; true if all are placed.
@@ -359,38 +336,78 @@ class Compiler {
     return n;
   }
 
+  // An atom's argument that is an expression over variables bound neither
+  // before the atom nor by its own columns (p(Y - 1) scanned before the atom
+  // that binds Y: the delta atom of a recursive rule, or the greedy order):
+  // the column's value is kept in `reg` and compared with the expression once
+  // its variables are bound.
+  struct DeferredCheck {
+    int reg = 0;
+    const Expr* expr = nullptr;
+  };
+
   void PlaceAtom(const Atom& atom, int position, bool is_delta, std::set<std::string>& bound,
-                 std::vector<PlanOp>& ops) {
+                 std::vector<PlanOp>& ops, std::vector<DeferredCheck>& deferred) {
     PlanOp op;
     op.kind = PlanOp::Kind::kScan;
     op.relation = program_.RelationId(atom.relation);
     op.atom_position = position;
     op.row_slot = position;
-    std::set<std::string> before = bound;
+    const std::set<std::string> before = bound;
     std::vector<std::pair<int, const Expr*>> post_checks;
+    auto fresh_variable = [&](const Expr& a) {
+      return a.kind == Expr::Kind::kVariable && !before.count(a.name);
+    };
+    // The atom's own variables first, so that an expression over them
+    // (p(X, X + 1)) is a check on the same row.
+    for (size_t i = 0; i < atom.args.size(); ++i) {
+      const Expr& a = *atom.args[i];
+      if (!fresh_variable(a)) continue;
+      if (bound.count(a.name)) {
+        post_checks.push_back({static_cast<int>(i), &a});  // repeated in this atom: p(X, X)
+      } else {
+        op.binds.push_back({static_cast<int>(i), Register(a.name)});
+        bound.insert(a.name);
+      }
+    }
     for (size_t i = 0; i < atom.args.size(); ++i) {
       const Expr& a = *atom.args[i];
       int column = static_cast<int>(i);
-      if (a.kind == Expr::Kind::kWildcard) continue;
-      if (a.kind == Expr::Kind::kVariable && !before.count(a.name)) {
-        if (bound.count(a.name)) {
-          post_checks.push_back({column, &a});  // repeated in this atom: p(X, X)
-        } else {
-          op.binds.push_back({column, Register(a.name)});
-          bound.insert(a.name);
-        }
-        continue;
-      }
+      if (a.kind == Expr::Kind::kWildcard || fresh_variable(a)) continue;
       if (Bound(a, before) && !is_delta) {
         op.mask |= kb::ColumnMask{1} << i;
         op.key.push_back(Compile(a));
-      } else {
+      } else if (Bound(a, bound)) {
         post_checks.push_back({column, &a});
+      } else {
+        int reg = next_reg_++;
+        op.binds.push_back({column, reg});
+        deferred.push_back({reg, &a});
       }
     }
     for (const auto& [column, expr] : post_checks) op.checks.push_back({column, Compile(*expr)});
     if (op.mask != 0) indexes_.push_back({op.relation, op.mask});
     ops.push_back(std::move(op));
+  }
+
+  // The filter reg = expr of a DeferredCheck, once every variable of expr is
+  // bound (its aggregates placed first); false while some is not.
+  bool TryPlaceDeferred(const DeferredCheck& d, std::set<std::string>& bound,
+                        std::vector<PlanOp>& ops) {
+    if (!Bound(*d.expr, bound, true)) return false;
+    PlaceAggregates(*d.expr, bound, ops);
+    CompiledExpr column;
+    column.op = CompiledExpr::Op::kRegister;
+    column.reg = d.reg;
+    column.type = TypeOf(*d.expr);
+    PlanOp op;
+    op.kind = PlanOp::Kind::kFilter;
+    op.compare = CompareOp::kEq;
+    op.compare_type = column.type;
+    op.lhs = Add(std::move(column));
+    op.rhs = Compile(*d.expr);
+    ops.push_back(std::move(op));
+    return true;
   }
 
   void PlanBody(const std::vector<Literal>& body, std::set<std::string>& bound, int delta_position,
@@ -420,6 +437,7 @@ class Compiler {
         others.push_back(&l);
       }
     }
+    std::vector<DeferredCheck> deferred;
     auto place_others = [&] {
       for (bool progress = true; progress;) {
         progress = false;
@@ -431,10 +449,18 @@ class Compiler {
             ++it;
           }
         }
+        for (auto it = deferred.begin(); it != deferred.end();) {
+          if (TryPlaceDeferred(*it, bound, ops)) {
+            it = deferred.erase(it);
+            progress = true;
+          } else {
+            ++it;
+          }
+        }
       }
     };
     auto place = [&](size_t entry, bool is_delta) {
-      PlaceAtom(*atoms[entry].second, atoms[entry].first, is_delta, bound, ops);
+      PlaceAtom(*atoms[entry].second, atoms[entry].first, is_delta, bound, ops, deferred);
       ops.back().copy_slots = std::move(copies[entry]);
       atoms.erase(atoms.begin() + static_cast<std::ptrdiff_t>(entry));
       copies.erase(copies.begin() + static_cast<std::ptrdiff_t>(entry));
@@ -458,6 +484,11 @@ class Compiler {
       ThrowRuntime(others.front()->location.ToString() +
                    ": internal error: a literal could not be scheduled (ungrounded variable)");
     }
+    if (!deferred.empty()) {
+      ThrowRuntime(deferred.front().expr->location.ToString() +
+                   ": internal error: an atom's argument could not be checked (ungrounded "
+                   "variable)");
+    }
   }
 
   const AnalyzedProgram& program_;
@@ -467,7 +498,6 @@ class Compiler {
   kb::SymbolTable& symbols_;
   ClausePlan plan_;
   std::map<std::string, int> regs_;
-  std::map<std::string, int> outside_counts_;  // occurrences outside every aggregate
   std::map<const Expr*, int> placed_aggregates_;
   std::vector<std::pair<int, kb::ColumnMask>> indexes_;
   int next_reg_ = 0;

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "common/error.h"
 #include "common/output_file.h"
@@ -31,13 +32,16 @@ std::string FileFor(const std::string& dir, const std::map<std::string, std::str
 
 }  // namespace
 
-void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnings) {
-  const AnalyzedProgram& program = engine.program();
-  for (size_t r = 0; r < program.relations.size(); ++r) {
-    const RelationInfo& info = program.relations[r];
-    if (!info.input) continue;
-    std::string path = FileFor(fact_dir, info.input_parameters, info.name + ".facts");
+void LoadInputRelation(const RelationInfo& info, const std::string& fact_dir, kb::Relation& rel,
+                       kb::SymbolTable& symbols, std::string* warnings) {
+  std::set<std::string> read;
+  for (const auto& params : info.input_parameters) {
+    std::string path = FileFor(fact_dir, params, info.name + ".facts");
+    if (!read.insert(path).second) continue;
     std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+      ThrowInput(path + ": is a directory, not the facts file of input relation '" + info.name +
+                 "'");
     if (!std::filesystem::exists(path, ec)) {
       if (warnings != nullptr) {
         *warnings += "warning: no facts file '" + path + "' for input relation '" + info.name +
@@ -45,8 +49,17 @@ void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnin
       }
       continue;
     }
-    LoadFactsFile(path, engine.relation(static_cast<int>(r)), engine.database().symbols(),
-                  Delimiter(info.input_parameters));
+    LoadFactsFile(path, rel, symbols, Delimiter(params));
+  }
+}
+
+void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnings) {
+  const AnalyzedProgram& program = engine.program();
+  for (size_t r = 0; r < program.relations.size(); ++r) {
+    const RelationInfo& info = program.relations[r];
+    if (!info.input) continue;
+    LoadInputRelation(info, fact_dir, engine.relation(static_cast<int>(r)),
+                      engine.database().symbols(), warnings);
   }
 }
 
@@ -57,29 +70,32 @@ void WriteOutputs(Engine& engine, const std::string& output_dir, std::ostream& o
   for (size_t r = 0; r < program.relations.size(); ++r) {
     const RelationInfo& info = program.relations[r];
     const kb::Relation& rel = engine.relation(static_cast<int>(r));
-    if (info.output) {
-      auto io = info.output_parameters.find("IO");
-      char delimiter = Delimiter(info.output_parameters);
-      if (output_dir == "-" || (io != info.output_parameters.end() && io->second == "stdout")) {
+    std::set<std::string> written;  // "-" for stdout, else the path
+    for (const auto& params : info.output_parameters) {
+      auto io = params.find("IO");
+      char delimiter = Delimiter(params);
+      if (output_dir == "-" || (io != params.end() && io->second == "stdout")) {
+        if (!written.insert("-").second) continue;
         std::string text = "---------------\n" + info.name + "\n===============\n";
         FormatFacts(rel, engine.database().symbols(), text, delimiter);
         text += "===============\n";
         out << text;
-      } else {
-        if (!dir_ready) {
-          std::error_code ec;
-          std::filesystem::create_directories(output_dir, ec);
-          if (ec)
-            ThrowRuntime("cannot create output directory '" + output_dir + "': " + ec.message());
-          dir_ready = true;
-        }
-        auto file = std::make_unique<OutputFile>(
-            FileFor(output_dir, info.output_parameters, info.name + ".csv"));
-        std::string text;
-        FormatFacts(rel, engine.database().symbols(), text, delimiter);
-        file->stream() << text;
-        pending.push_back(std::move(file));
+        continue;
       }
+      std::string path = FileFor(output_dir, params, info.name + ".csv");
+      if (!written.insert(path).second) continue;
+      if (!dir_ready) {
+        std::error_code ec;
+        std::filesystem::create_directories(output_dir, ec);
+        if (ec)
+          ThrowRuntime("cannot create output directory '" + output_dir + "': " + ec.message());
+        dir_ready = true;
+      }
+      auto file = std::make_unique<OutputFile>(path);
+      std::string text;
+      FormatFacts(rel, engine.database().symbols(), text, delimiter);
+      file->stream() << text;
+      pending.push_back(std::move(file));
     }
     if (info.printsize) out << info.name << "\t" << rel.size() << "\n";
   }

@@ -6,7 +6,9 @@
 // Contract (as Soufflé's command line): `filename=` and `delimiter=` I/O
 // parameters override the defaults (tab); relative file names are relative
 // to the fact/output directory; output directory "-" (or IO=stdout) prints
-// each relation to `out` framed by its name, as Soufflé does. A missing
+// each relation to `out` framed by its name, as Soufflé does; a relation with
+// several .input or .output directives is read from or written to each place
+// they name (once per distinct place). A missing
 // .facts file leaves the relation empty and adds a warning (Soufflé stops
 // with an error here; semloc treats it as an empty input). Output
 // directories are created when missing.
@@ -23,6 +25,13 @@ namespace semloc::rules {
 
 // Loads every .input relation; warnings (missing files) are appended.
 void LoadInputs(Engine& engine, const std::string& fact_dir, std::string* warnings);
+
+// Loads the files of one .input relation (each of its directives: filename=
+// and delimiter=, default <name>.facts) into `rel`. A missing file adds a
+// warning; a path that is a directory, or a malformed file, throws
+// Error(kInput) naming it.
+void LoadInputRelation(const RelationInfo& info, const std::string& fact_dir, kb::Relation& rel,
+                       kb::SymbolTable& symbols, std::string* warnings);
 
 // Writes every .output relation and prints .printsize ones to `out`. The
 // files are written as a set: each goes to a temporary beside its target
