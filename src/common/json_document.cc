@@ -14,14 +14,6 @@ namespace semloc {
 
 using json = nlohmann::json;
 
-namespace {
-
-std::string Index(const std::string& path, size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-}  // namespace
-
 // nlohmann reports the byte offset of the last character read; turn it into
 // the 1-based line and column a text editor shows.
 SourceLocation LocationOfByte(const std::string& text, const std::string& file, size_t byte) {
@@ -105,23 +97,30 @@ class DocumentBuilder {
     if (key.empty()) return path;  // no key read yet: the object's own path
     return path.empty() ? key : path + "." + key;
   }
-  // The step from level `l` to the value read in it: `next` for the value
-  // about to be inserted, else the one inserted last (an open container).
-  static std::string Step(const std::string& path, const Open_& l, bool next) {
-    if (!l.value->is_array()) return Key(path, l.key);
-    return Index(path, l.value->size() - (next ? 0 : 1));
+  // Appends the step from level `l` to the value read in it: `next` for the
+  // value about to be inserted, else the one inserted last (an open
+  // container). In place, so that a path of n levels costs O(n), not O(n^2).
+  static void AppendStep(std::string& path, const Open_& l, bool next) {
+    if (l.value->is_array()) {
+      path += "[" + std::to_string(l.value->size() - (next ? 0 : 1)) + "]";
+    } else if (!l.key.empty()) {
+      if (!path.empty()) path += '.';
+      path += l.key;
+    }
   }
   // Paths are built only for a failure: a document of many containers
   // costs none.
   std::string ContainerPath() const {
     std::string path = rules_.root_path;
-    for (size_t i = 0; i + 1 < open_.size(); ++i) path = Step(path, open_[i], false);
+    for (size_t i = 0; i + 1 < open_.size(); ++i) AppendStep(path, open_[i], false);
     return path;
   }
   // The path of the value the parser is about to insert.
   std::string CurrentPath() const {
     if (open_.empty()) return rules_.root_path;
-    return Step(ContainerPath(), open_.back(), true);
+    std::string path = ContainerPath();
+    AppendStep(path, open_.back(), true);
+    return path;
   }
   // Inserts v where the parser stands; returns it.
   json* Insert(json v) {
@@ -184,11 +183,17 @@ std::optional<JsonFailure> ParseJsonValue(std::string_view text, const JsonRules
 json ParseJsonDocument(const std::string& text, const std::string& file, const std::string& help,
                        int line) {
   json out;
-  const std::optional<JsonFailure> failure = ParseJsonValue(text, JsonRules{}, out);
+  JsonRules rules;
+  rules.max_depth = kMaxDocumentDepth;
+  const std::optional<JsonFailure> failure = ParseJsonValue(text, rules, out);
   if (!failure) return out;
-  if (failure->kind != JsonFailure::Kind::kSyntax)
-    ThrowInput((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + failure->path + ": " +
+  if (failure->kind != JsonFailure::Kind::kSyntax) {
+    // A path 256 levels deep is 768 characters of "[0]": its start says where.
+    const std::string path =
+        failure->path.size() > 80 ? failure->path.substr(0, 60) + "..." : failure->path;
+    ThrowInput((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + path + ": " +
                failure->message);
+  }
   // what(): "[json.exception.parse_error.101] parse error at line 1, column 2: <cause>"
   static const std::regex prefix(
       R"(^\[json\.exception\.[a-z_]+\.\d+\] (parse error)?( at line \d+, column \d+)?:? ?)");

@@ -51,7 +51,14 @@ struct JsonFailure {
 std::optional<JsonFailure> ParseJsonValue(std::string_view text, const JsonRules& rules,
                                           nlohmann::json& out);
 
-// Parses `text`, the content of `file`, as one JSON value. Throws
+// How deep ParseJsonDocument lets containers nest. No semloc file comes near
+// it (a map is 4 levels deep); an unknown field a log carries along may be
+// any JSON, but a value nested 100,000 deep overflowed the stack when the
+// frame copied it, and its error path took time quadratic in the depth.
+inline constexpr int kMaxDocumentDepth = 256;
+
+// Parses `text`, the content of `file`, as one JSON value (containers nested
+// at most kMaxDocumentDepth deep). Throws
 // Error(kInput): "file:line:col: error: invalid JSON: <cause>" (with the
 // line and a caret, and `help` when given), or "file: $.a.b: key given twice
 // in one object". For JSON Lines, `line` is the number of the line `text`

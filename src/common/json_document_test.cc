@@ -52,6 +52,21 @@ TEST(JsonDocument, OneLineOfAJsonLinesFileNamesItsLine) {
 
 // The one builder under ParseJsonDocument (files) and the service's request
 // bodies: each failure with the path of the value, in the caller's style.
+// Containers nested beyond kMaxDocumentDepth are an input error naming the
+// path, reported at once: 100,000 levels overflowed the stack (a log line
+// whose unknown field held them), and 1,000,000 unclosed '[' took a minute.
+TEST(JsonDocument, NestingBeyondTheDocumentDepthIsAnInputError) {
+  auto nested = [](int depth) {
+    return std::string(static_cast<size_t>(depth), '[') +
+           std::string(static_cast<size_t>(depth), ']');
+  };
+  EXPECT_NO_THROW(ParseJsonDocument(nested(kMaxDocumentDepth), "f.json"));
+  std::string deep = ErrorOf(nested(kMaxDocumentDepth + 1), 7);
+  EXPECT_EQ(deep.rfind("f.json:7: $[0][0]", 0), 0u) << deep.substr(0, 80);
+  EXPECT_NE(deep.find("nested deeper than 256 levels"), std::string::npos) << deep;
+  EXPECT_NE(ErrorOf("{\"x\": " + std::string(1000000, '[')).find("$.x[0][0]"), std::string::npos);
+}
+
 TEST(JsonDocument, ParseJsonValueNamesTheFailingValueByItsPath) {
   nlohmann::json out;
   auto failure = [&](const std::string& text, const JsonRules& rules) {
