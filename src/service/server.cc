@@ -211,8 +211,13 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
   http.set_keep_alive_timeout(options.keep_alive_timeout);
   http.set_tcp_nodelay(true);
   // Remember the listening socket: Bind() raises its backlog.
+  // SO_REUSEADDR only (a restart may bind while the old socket is in
+  // TIME_WAIT), not httplib's default SO_REUSEPORT: with it a second
+  // `semloc serve` on the same port started too, and the kernel split the
+  // requests between two servers with two knowledge bases.
   http.set_socket_options([this](socket_t sock) {
-    httplib::default_socket_options(sock);
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
     listen_socket = sock;
   });
   auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {

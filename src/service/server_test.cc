@@ -81,6 +81,24 @@ class ServerTest : public ::testing::Test {
   std::unique_ptr<httplib::Client> client_;
 };
 
+// A second server cannot take a port one already listens on (httplib's
+// default SO_REUSEPORT let it, and the kernel split the requests between the
+// two servers and their knowledge bases).
+TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
+  Start();
+  ServerOptions second = TestOptions(kb_path_);
+  second.port = server_->port();
+  Server other(std::move(second));
+  try {
+    other.Bind();
+    ADD_FAILURE() << "a second server bound port " << server_->port();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("(in use, or not an address of this machine)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(ServerTest, HealthVersionMetrics) {
   Start();
   auto h = client_->Get("/health");
