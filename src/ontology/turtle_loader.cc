@@ -14,6 +14,7 @@
 
 #include "common/diagnostic.h"
 #include "common/error.h"
+#include "common/json_document.h"
 #include "common/text.h"
 
 namespace semloc::ontology {
@@ -239,6 +240,42 @@ std::string BlankPrefix(const std::string& name) {
   return (out.empty() ? "b" : out) + "_";
 }
 
+// The byte offset of the first '(' or '[' that opens more than `limit`
+// nested collections or blank nodes, outside strings, IRIs and comments; npos
+// if none. serd parses them recursively: 30,000 levels overflowed the stack.
+size_t FirstTooDeepNesting(const std::string& text, int limit) {
+  int depth = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n' && text[i] != '\r') ++i;
+    } else if (c == '<') {
+      while (i + 1 < text.size() && text[i + 1] != '>') ++i;
+      ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool long_string = text.compare(i, 3, std::string(3, c)) == 0;
+      i += long_string ? 3 : 1;
+      while (i < text.size()) {
+        if (text[i] == '\\') {
+          i += 2;
+        } else if (text[i] == c && (!long_string || text.compare(i, 3, std::string(3, c)) == 0)) {
+          i += long_string ? 2 : 0;
+          break;
+        } else {
+          ++i;
+        }
+      }
+    } else if (c == '\\') {
+      ++i;  // an escaped character of a local name: ex:a\(b
+    } else if (c == '(' || c == '[') {
+      if (++depth > limit) return i;
+    } else if ((c == ')' || c == ']') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 void DeclareTurtleRelations(kb::Database& db) {
@@ -250,6 +287,10 @@ void DeclareTurtleRelations(kb::Database& db) {
 }
 
 TurtleStats ParseTurtle(const std::string& text, const std::string& name, kb::Database& db) {
+  if (size_t at = FirstTooDeepNesting(text, kMaxTurtleNesting); at != std::string::npos)
+    ThrowSyntax(text, LocationOfByte(text, name, at + 1),
+                "collections and blank nodes nested more than " +
+                    std::to_string(kMaxTurtleNesting) + " deep");
   Collector collector(BlankPrefix(name));
   std::unique_ptr<SerdReader, ReaderDeleter> reader(serd_reader_new(
       SERD_TURTLE, &collector, nullptr, BaseSink, PrefixSink, StatementSink, nullptr));

@@ -32,6 +32,11 @@
 
 namespace semloc::ontology {
 
+// Collections ( ... ) and blank nodes [ ... ] nested deeper than this are a
+// syntax error (serd's recursive descent would overflow the stack; an
+// ontology nests a few levels).
+inline constexpr int kMaxTurtleNesting = 256;
+
 struct TurtleStats {
   size_t statements = 0;  // statements read (duplicates included)
   size_t literals = 0;

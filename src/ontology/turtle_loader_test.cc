@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "common/error.h"
 #include "common/text.h"
@@ -101,6 +102,46 @@ TEST(TurtleLoaderTest, UndefinedPrefixIsAnError) {
     EXPECT_EQ(std::string(e.what()).rfind("undef.ttl:1:1: error: undefined prefix 'ex:'", 0), 0u)
         << e.what();
   }
+}
+
+// Collections and blank nodes nested beyond kMaxTurtleNesting are a syntax
+// error at the bracket too many (30,000 levels crashed serd's recursive
+// parser); brackets inside strings, IRIs and comments do not count, and the
+// limit itself loads.
+TEST(TurtleLoaderTest, NestingBeyondTheLimitIsASyntaxError) {
+  const std::string head = "@prefix ex: <http://example.org/ns#> .\n";
+  // "( ( ... ex:x ) )" and "[ ex:p [ ex:p ... ex:x ] ]", `depth` levels.
+  auto nested = [](const std::string& open, char close, int depth) {
+    std::string s;
+    for (int i = 0; i < depth; ++i) s += open;
+    s += "ex:x";
+    for (int i = 0; i < depth; ++i) s += std::string(" ") + close;
+    return s;
+  };
+  for (const auto& [open, close] :
+       {std::pair{std::string("( "), ')'}, std::pair{std::string("[ ex:p "), ']'}}) {
+    kb::Database db;
+    try {
+      ParseTurtle(head + "ex:a ex:b " + nested(open, close, 30000) + " .\n", "deep.ttl", db);
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      std::string what = e.what();
+      // "ex:a ex:b " is 10 columns; the 257th bracket follows 256 levels.
+      size_t column = 10 + kMaxTurtleNesting * open.size() + 1;
+      EXPECT_EQ(what.rfind("deep.ttl:2:" + std::to_string(column) +
+                               ": error: collections and blank nodes nested more than 256 deep",
+                           0),
+                0u)
+          << what.substr(0, 120);
+    }
+    EXPECT_EQ(db.Find("triple"), nullptr);
+  }
+  kb::Database db;
+  std::string brackets_in_text = "ex:c ex:d \"((((\" , '''[[[''' , <http://e/(((> . # ((((\n";
+  ParseTurtle(
+      head + "ex:a ex:b " + nested("( ", ')', kMaxTurtleNesting) + " .\n" + brackets_in_text,
+      "limit.ttl", db);
+  EXPECT_FALSE(Rows(db, "triple").empty());
 }
 
 // An empty document is a valid one of no statements (serd 0.30 read past the
