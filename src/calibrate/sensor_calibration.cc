@@ -25,10 +25,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[i] * (1 - f) + v[i + 1] * f;
 }
 
-// The motion model's rotation magnitude for noise: a backward move is not a
-// half turn (localize/motion_model.h).
-double FoldRotation(double a) { return std::min(std::abs(a), std::numbers::pi - std::abs(a)); }
-
 // The true robot-frame increment from pose a to pose b.
 Pose2 RelativePose(const Pose2& a, const Pose2& b) {
   double c = std::cos(a.theta), s = std::sin(a.theta);
@@ -295,7 +291,8 @@ CalibrationReport Calibrate(const map::Map& map, const std::vector<std::vector<l
       Pose2 cmd = cur.odom.AsIncrement();
       Pose2 real = RelativePose(*prev.truth, *cur.truth);
       localize::OdometryStep step = localize::MakeOdometryStep(cmd, {});
-      double r1 = FoldRotation(step.rot1), r2 = FoldRotation(step.rot2);
+      // The rotation sizes the motion model's noise grows with.
+      double r1 = step.rot1_size, r2 = step.rot2_size;
       double R = r1 * r1 + r2 * r2, T = step.trans * step.trans;
       double eth = AngleDiff(real.theta, cmd.theta);
       double real_trans = std::hypot(real.x, real.y);

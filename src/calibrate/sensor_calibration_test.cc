@@ -67,9 +67,12 @@ std::vector<log::Frame> SyntheticLog(const map::Map& map, Truth& truth, int fram
     if (k > 0) {
       Pose2 cmd;
       double kind = uni(rng);
-      if (std::hypot(pose.x, pose.y) > 3) {
-        // Back towards the centre: a turn on the spot.
-        cmd.theta = AngleDiff(std::atan2(-pose.y, -pose.x), pose.theta);
+      double to_centre = AngleDiff(std::atan2(-pose.y, -pose.x), pose.theta);
+      if (std::hypot(pose.x, pose.y) > 3 && std::abs(to_centre) > 0.3) {
+        // Back towards the centre: a turn on the spot, then (below) a drive.
+        cmd.theta = to_centre;
+      } else if (std::hypot(pose.x, pose.y) > 3) {
+        cmd.x = 0.5;
       } else if (kind < 0.33) {
         cmd.theta = (uni(rng) < 0.5 ? -1 : 1) * (0.2 + 0.8 * uni(rng));
       } else if (kind < 0.66) {

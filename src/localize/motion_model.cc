@@ -13,8 +13,18 @@ OdometryStep MakeOdometryStep(const Pose2& increment, const OdometryNoise& noise
   // on the spot.
   s.rot1 = s.trans < 1e-3 ? 0.0 : std::atan2(increment.y, increment.x);
   s.rot2 = AngleDiff(increment.theta, s.rot1);
-  auto fold = [](double a) { return std::min(std::abs(a), std::numbers::pi - std::abs(a)); };
-  double r1 = fold(s.rot1), r2 = fold(s.rot2), t2 = s.trans * s.trans;
+  // AMCL folds both rotations into [0, pi/2] (min(|a|, pi - |a|)) so that
+  // driving backwards (rot1 ~ pi, rot2 ~ -pi) is not taken for two half
+  // turns. The fold belongs to backward travel only: applied to a turn on the
+  // spot it gave a half turn no rotation noise at all and a 135-degree turn
+  // that of a 45-degree one, in the filter and in the simulator alike.
+  const bool backward = s.trans >= 1e-3 && std::abs(s.rot1) > std::numbers::pi / 2;
+  auto size = [backward](double a) {
+    return backward ? std::min(std::abs(a), std::numbers::pi - std::abs(a)) : std::abs(a);
+  };
+  s.rot1_size = size(s.rot1);
+  s.rot2_size = size(s.rot2);
+  double r1 = s.rot1_size, r2 = s.rot2_size, t2 = s.trans * s.trans;
   s.sd_rot1 = std::sqrt(noise.alpha1 * r1 * r1 + noise.alpha2 * t2);
   s.sd_rot2 = std::sqrt(noise.alpha1 * r2 * r2 + noise.alpha2 * t2);
   s.sd_trans = std::sqrt(noise.alpha3 * t2 + noise.alpha4 * (r1 * r1 + r2 * r2));

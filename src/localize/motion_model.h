@@ -29,6 +29,10 @@ Pose2 SampleOdometry(const Pose2& pose, const Pose2& increment, const OdometryNo
 // computed once per prediction by MakeOdometryStep.
 struct OdometryStep {
   double rot1 = 0, trans = 0, rot2 = 0;
+  // The rotations' sizes the noise grows with: |rot1|, |rot2|, except for
+  // backward travel, where both are folded (min(|a|, pi - |a|)) so that
+  // reversing is not two half turns.
+  double rot1_size = 0, rot2_size = 0;
   double sd_rot1 = 0, sd_trans = 0, sd_rot2 = 0;
 };
 OdometryStep MakeOdometryStep(const Pose2& increment, const OdometryNoise& noise);

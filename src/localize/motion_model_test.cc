@@ -51,5 +51,27 @@ TEST(MotionModelTest, BackwardMotionIsNotAHalfTurnOfNoise) {
   EXPECT_NEAR(NormalizeAngle(p.theta), 0.0, 1e-9);
 }
 
+// A turn on the spot gets rotation noise in proportion to its size (sd =
+// sqrt(alpha1) |angle|): the fold that keeps reversing exact made a half turn
+// exact and a 135-degree turn as noisy as a 45-degree one.
+TEST(MotionModelTest, TurnsOnTheSpotAreNoisyInProportionToTheirSize) {
+  OdometryNoise noise{0.04, 0.0, 0.0, 0.0};  // sd = 0.2 x the angle
+  for (double angle :
+       {std::numbers::pi / 4, std::numbers::pi / 2, 3 * std::numbers::pi / 4, std::numbers::pi}) {
+    OdometryStep step = MakeOdometryStep({0, 0, angle}, noise);
+    EXPECT_NEAR(step.sd_rot1 * step.sd_rot1 + step.sd_rot2 * step.sd_rot2, 0.04 * angle * angle,
+                1e-12)
+        << angle;
+    std::mt19937_64 rng(5);
+    double sum2 = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      double e = AngleDiff(SampleOdometry({0, 0, 0}, {0, 0, angle}, noise, rng).theta, angle);
+      sum2 += e * e;
+    }
+    EXPECT_NEAR(std::sqrt(sum2 / n), 0.2 * angle, 0.02 * angle) << angle;
+  }
+}
+
 }  // namespace
 }  // namespace semloc::localize

@@ -238,15 +238,21 @@ TEST(PlanCliTest, RecommendsARoutesFirstActionForASplitBelief) {
     }
     return std::string();
   };
-  // Leave out the three best turns: a forward move is left first, and a
-  // blocked robot takes the next turn instead.
+  // Leave out the turns ranked above the best forward move (at least three):
+  // a forward move is left first, and a blocked robot takes the next turn
+  // instead.
   std::vector<std::string> top_turns;
+  bool forward_seen = false;
   for (const nlohmann::json& row : rows) {
     const std::string name = row["action"].get<std::string>();
-    if (name.rfind("turn_", 0) == 0 && top_turns.size() < 3) top_turns.push_back(name);
+    forward_seen = forward_seen || name.rfind("forward_", 0) == 0;
+    if (name.rfind("turn_", 0) == 0 && (!forward_seen || top_turns.size() < 3))
+      top_turns.push_back(name);
   }
-  ASSERT_EQ(top_turns.size(), 3u);
-  const std::string viewed = top_turns[0] + "," + top_turns[1] + "," + top_turns[2];
+  ASSERT_GE(top_turns.size(), 3u);
+  ASSERT_LT(top_turns.size(), 7u);  // a turn is left for the blocked robot
+  std::string viewed;
+  for (const std::string& t : top_turns) viewed += (viewed.empty() ? "" : ",") + t;
   const std::string unblocked = eq20({"--viewed", viewed}).second;
   EXPECT_EQ(unblocked, first_allowed(top_turns, false));
   EXPECT_EQ(unblocked.rfind("forward_", 0), 0u) << unblocked;

@@ -40,12 +40,15 @@ TEST(SimCliTest, TrialsPrintTheIssuesFields) {
 }
 
 // A building that nothing was tuned on (data/maps/office_t.json, a T-shaped
-// office floor): over the same 40 trials the active policy succeeds more
-// often than the passive ones and needs fewer steps.
+// office floor): over the same 200 trials the active policy succeeds more
+// often than the passive ones and needs fewer steps. (40 trials, 2 s, were
+// too few: with the turns' rotation noise in proportion to their size the
+// medians of 40 trials were 12 against forward's 11.5; 200 give 10 against
+// 15 and 17 in about 10 s.)
 TEST(SimCliTest, TheActivePolicyBeatsThePassiveOnesOnAnotherBuilding) {
-  testing::ProcessResult r =
-      RunSemloc({"sim", "--map", SourcePath("data/maps/office_t.json"), "--policy", "all",
-                 "--trials", "40", "--max-steps", "30", "--seed", "1", "--threads", "2", "--json"});
+  testing::ProcessResult r = RunSemloc({"sim", "--map", SourcePath("data/maps/office_t.json"),
+                                        "--policy", "all", "--trials", "200", "--max-steps", "30",
+                                        "--seed", "1", "--threads", "2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   std::map<std::string, nlohmann::json> by_policy;
@@ -438,21 +441,23 @@ TEST(SimCliTest, SplitBeliefsAreRoutedUnlessRoutesAreOff) {
 
 // `sim calibrate`: one row per belief and action, the means by kind in JSON.
 TEST(SimCliTest, CalibratePrintsExpectedAndRealisedGains) {
+  // Two beliefs: the one of seed 1 alone draws frames without a detection,
+  // on which the outlier floor below changes nothing.
   testing::ProcessResult r =
       RunSemloc({"sim", "calibrate", "--map", SourcePath("data/maps/paper_corridor.json"),
-                 "--beliefs", "1", "--draws", "2", "--particles", "200", "--json"});
+                 "--beliefs", "2", "--draws", "2", "--particles", "200", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j["rows"].is_array());
-  EXPECT_EQ(j["rows"].size(), 10u);  // forward 1..3 and 7 turns
-  EXPECT_EQ(j["forward"]["actions"].get<int>() + j["turn"]["actions"].get<int>(), 10);
+  EXPECT_EQ(j["rows"].size(), 20u);  // per belief: forward 1..3 and 7 turns
+  EXPECT_EQ(j["forward"]["actions"].get<int>() + j["turn"]["actions"].get<int>(), 20);
   for (const char* key : {"expected_gain", "realised_filter", "realised_bayes"}) {
     EXPECT_TRUE(j["turn"].contains(key)) << key;
     EXPECT_TRUE(j["rows"][0].contains(key)) << key;
   }
   // --z-rand reaches the filter whose realised gains are measured.
   testing::ProcessResult set = RunSemloc(
-      {"sim", "calibrate", "--map", SourcePath("data/maps/paper_corridor.json"), "--beliefs", "1",
+      {"sim", "calibrate", "--map", SourcePath("data/maps/paper_corridor.json"), "--beliefs", "2",
        "--draws", "2", "--particles", "200", "--json", "--z-rand", "0.5"});
   ASSERT_EQ(set.exit_code, 0) << set.err;
   EXPECT_NE(nlohmann::json::parse(set.out)["turn"]["realised_filter"],
