@@ -75,6 +75,8 @@ std::string CodeOfStatus(int status) {
       return "method_not_allowed";
     case 408:
       return "timeout";
+    case 411:
+      return "length_required";
     case 413:
       return "body_too_large";
     case 414:
@@ -219,6 +221,26 @@ Server::Impl::Impl(ServerOptions o) : options(std::move(o)) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
     listen_socket = sock;
+  });
+  // httplib caps a body by its Content-Length only: a chunked one was read
+  // whole whatever --max-body said (400 MiB: 1.3 GB of memory). A request
+  // without a length is refused before its body is read (411, which RFC 9110
+  // allows), and the connection closed, since the unread body would
+  // otherwise be taken for the next request.
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (!req.has_header("Transfer-Encoding")) return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 411;
+    res.set_header("Connection", "close");
+    res.set_content(ErrorJson(CodeOfStatus(411),
+                              "send the body with a Content-Length (chunked transfer encoding "
+                              "is not accepted; the limit is " +
+                                  std::to_string(options.max_body_bytes) + " bytes)",
+                              std::nullopt)
+                            .dump() +
+                        "\n",
+                    "application/json");
+    metrics.Record("(transport)", 411, 0);
+    return httplib::Server::HandlerResponse::Handled;
   });
   auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
     Dispatch(req, res);

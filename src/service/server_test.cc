@@ -99,6 +99,30 @@ TEST_F(ServerTest, ASecondServerOnTheSamePortIsRefused) {
   }
 }
 
+// A chunked body (no Content-Length) is refused before it is read: httplib
+// caps only a Content-Length, and a 400 MiB chunked body was read whole.
+TEST_F(ServerTest, AChunkedBodyIsRefusedWithoutBeingRead) {
+  Start();
+  size_t sent = 0;
+  auto endless = [&sent](size_t, httplib::DataSink& sink) {
+    const std::string chunk(1 << 16, 'x');
+    if (sent > (64u << 20)) return false;  // never reached: the server closes first
+    sent += chunk.size();
+    return sink.write(chunk.data(), chunk.size());
+  };
+  httplib::Result r = client_->Post("/query", kAuth, endless, "application/json");
+  if (r) {  // the server may close before the client reads its reply
+    EXPECT_EQ(r->status, 411);
+    EXPECT_EQ(Json(r)["error"], "length_required") << r->body;
+  }
+  EXPECT_LT(sent, 64u << 20);
+  // The server goes on serving.
+  httplib::Client fresh("127.0.0.1", server_->port());
+  httplib::Result health = fresh.Get("/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
 TEST_F(ServerTest, HealthVersionMetrics) {
   Start();
   auto h = client_->Get("/health");
