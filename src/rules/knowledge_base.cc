@@ -234,9 +234,9 @@ QueryResult KnowledgeBase::Query(std::string_view query, const EngineOptions& op
   return result;
 }
 
-std::string KnowledgeBase::Explain(std::string_view goal, int depth, size_t limit, bool json) {
-  State::Evaluation& e =
-      state_->Evaluate(state_->evaluation ? state_->evaluation->options : EngineOptions{});
+std::string KnowledgeBase::Explain(std::string_view goal, int depth, size_t limit, bool json,
+                                   const EngineOptions& options) {
+  State::Evaluation& e = state_->Evaluate(options);
   return ExplainGoal(*e.engine, std::string(goal), depth, limit, json);
 }
 

@@ -65,8 +65,11 @@ class KnowledgeBase {
 
   // Runs `query` over facts + stored rules. Error(kInput) for a bad query.
   QueryResult Query(std::string_view query, const EngineOptions& options = {});
-  // Proof trees (text or JSON array) of up to `limit` tuples matching `goal`.
-  std::string Explain(std::string_view goal, int depth, size_t limit, bool json);
+  // Proof trees (text or JSON array) of up to `limit` tuples matching `goal`,
+  // the stored rules evaluated with provenance under `options`' limits (the
+  // evaluation Query caches for the same limits; Error(kLimit) when hit).
+  std::string Explain(std::string_view goal, int depth, size_t limit, bool json,
+                      const EngineOptions& options = {});
 
   // All-or-nothing writes (see the contract). Return the number of facts
   // added / removed (duplicates and absent facts count 0).

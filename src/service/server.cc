@@ -160,6 +160,7 @@ struct Server::Impl {
   Reply MetricsText(const httplib::Request&);
   Reply Query(const httplib::Request&);
   Reply Explain(const httplib::Request&);
+  rules::EngineOptions QueryLimits() const;
   Reply Facts(const httplib::Request&, bool retract);
   Reply Frames(const httplib::Request&);
   Reply Belief(const httplib::Request&);
@@ -517,12 +518,17 @@ Reply Server::Impl::Query(const httplib::Request& req) {
                             static_cast<int64_t>(options.max_rows));
   r.Finish();
   RequireKb();
-  // One set of limits for every query: the KB caches its evaluation of the
-  // stored rules per set of limits.
+  return {200, kb->Query(q, QueryLimits(), static_cast<size_t>(limit)), "", "application/json"};
+}
+
+// One set of limits for every query and explanation: the KB caches its
+// evaluation of the stored rules per set of limits, so /explain reuses the
+// evaluation /query made (and is held to --query-timeout and --max-tuples).
+rules::EngineOptions Server::Impl::QueryLimits() const {
   rules::EngineOptions engine;
   engine.timeout_seconds = options.query_timeout;
   engine.max_tuples = options.max_tuples;
-  return {200, kb->Query(q, engine, static_cast<size_t>(limit)), "", "application/json"};
+  return engine;
 }
 
 Reply Server::Impl::Explain(const httplib::Request& req) {
@@ -534,8 +540,10 @@ Reply Server::Impl::Explain(const httplib::Request& req) {
   int depth = static_cast<int>(IntParam(req, "depth", 16, 1, 64));
   size_t limit = static_cast<size_t>(IntParam(req, "limit", 10, 1, 100));
   RequireKb();
-  return {
-      200, {{"fact", fact}, {"proofs", kb->Explain(fact, depth, limit)}}, "", "application/json"};
+  return {200,
+          {{"fact", fact}, {"proofs", kb->Explain(fact, depth, limit, QueryLimits())}},
+          "",
+          "application/json"};
 }
 
 Reply Server::Impl::Facts(const httplib::Request& req, bool retract) {

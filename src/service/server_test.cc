@@ -687,6 +687,22 @@ TEST_F(ServerTest, SlowQueriesRunInParallelAndDoNotBlockHealth) {
   EXPECT_LT(both, 1.9);
 }
 
+// /explain is held to the server's query limits (it evaluated the stored
+// rules with the defaults, 60 s and 10M tuples, whatever --max-tuples said).
+TEST_F(ServerTest, ExplainIsHeldToTheQueryLimits) {
+  WriteFile(dir_ + "/cube.dl",
+            ".decl cube(a: number, b: number, c: number)\n"
+            "cube(A, B, C) :- n(A), n(B), n(C).\n");
+  auto load = RunSemloc({"kb", "load", "--kb", kb_path_, dir_ + "/cube.dl"});
+  ASSERT_EQ(load.exit_code, 0) << load.err;
+  ServerOptions o = TestOptions(kb_path_);
+  o.max_tuples = 10'000;  // the cube of 100 n facts is 1,000,000
+  Start(o);
+  httplib::Result r = client_->Get("/explain?fact=n(1)");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 422) << r->body;
+}
+
 TEST_F(ServerTest, StopFinishesRequestsInFlight) {
   ServerOptions o = TestOptions(kb_path_);
   o.query_timeout = 0.8;

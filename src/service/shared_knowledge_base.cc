@@ -113,10 +113,11 @@ json SharedKnowledgeBase::Query(std::string_view query, const rules::EngineOptio
   return out;
 }
 
-json SharedKnowledgeBase::Explain(std::string_view goal, int depth, size_t limit) {
+json SharedKnowledgeBase::Explain(std::string_view goal, int depth, size_t limit,
+                                  const rules::EngineOptions& options) {
   Reader& reader = Acquire();
   OnExit release{[&] { Release(reader); }};
-  std::string text = reader.kb->Explain(goal, depth, limit, true);
+  std::string text = reader.kb->Explain(goal, depth, limit, true, options);
   json proofs = json::parse(text, nullptr, false);
   if (proofs.is_discarded()) ThrowRuntime("the knowledge base's explanation is not valid JSON");
   return proofs;

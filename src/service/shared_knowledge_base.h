@@ -42,7 +42,8 @@ class SharedKnowledgeBase {
   nlohmann::json Query(std::string_view query, const rules::EngineOptions& options,
                        size_t max_rows);
   // Proof trees of up to `limit` tuples matching `goal`, as JSON.
-  nlohmann::json Explain(std::string_view goal, int depth, size_t limit);
+  nlohmann::json Explain(std::string_view goal, int depth, size_t limit,
+                         const rules::EngineOptions& options);
 
   // All-or-nothing writes of JSON-lines facts; return facts added / removed.
   size_t Assert(std::string_view jsonl);
