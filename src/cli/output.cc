@@ -67,7 +67,10 @@ nlohmann::json TableJson(const Table& table) {
 void PrintTable(const Table& table, OutputFormat format, std::ostream& out) {
   switch (format) {
     case OutputFormat::kJson:
-      out << TableJson(table).dump(2) << "\n";
+      // Symbols from .facts files given to `rules`/`query` may hold any bytes
+      // (Soufflé takes them as they are): not UTF-8, they print as U+FFFD
+      // rather than failing the output.
+      out << TableJson(table).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       return;
     case OutputFormat::kCsv: {
       for (size_t i = 0; i < table.columns.size(); ++i)

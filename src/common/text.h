@@ -23,6 +23,11 @@ std::string JoinStrings(const std::vector<std::string>& parts, std::string_view 
 // Edit distance (insertions, deletions, substitutions, adjacent swaps).
 size_t EditDistance(std::string_view a, std::string_view b);
 
+// The offset of the first byte of `text` that does not begin a well-formed
+// UTF-8 sequence (RFC 3629: no overlong forms, no surrogates, at most
+// U+10FFFF), or npos when the whole text is UTF-8.
+size_t FirstInvalidUtf8(std::string_view text);
+
 // The candidate closest to `word` when it is close enough to be a plausible
 // typo (distance <= max(1, len/3)), else nothing.
 std::optional<std::string> ClosestMatch(std::string_view word,

@@ -13,6 +13,21 @@ TEST(JoinStrings, SeparatesPartsOnly) {
   EXPECT_EQ(JoinStrings({"a", "", "c"}, ", "), "a, , c");
 }
 
+TEST(FirstInvalidUtf8, FindsTheFirstByteThatIsNotUtf8) {
+  constexpr size_t kNone = std::string_view::npos;
+  EXPECT_EQ(FirstInvalidUtf8(""), kNone);
+  EXPECT_EQ(FirstInvalidUtf8("plain ascii"), kNone);
+  EXPECT_EQ(FirstInvalidUtf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"), kNone);  // é € 😀
+  EXPECT_EQ(FirstInvalidUtf8("a\xFF"), 1u);
+  EXPECT_EQ(FirstInvalidUtf8("ab\xC3"), 2u);            // cut off
+  EXPECT_EQ(FirstInvalidUtf8("\xC0\xAF"), 0u);          // overlong '/'
+  EXPECT_EQ(FirstInvalidUtf8("x\xE0\x80\xAF"), 1u);     // overlong
+  EXPECT_EQ(FirstInvalidUtf8("\xED\xA0\x80"), 0u);      // a surrogate
+  EXPECT_EQ(FirstInvalidUtf8("\xF4\x90\x80\x80"), 0u);  // beyond U+10FFFF
+  EXPECT_EQ(FirstInvalidUtf8("\xC3\x28"), 0u);          // bad continuation
+  EXPECT_EQ(FirstInvalidUtf8(std::string_view("a\0b", 3)), kNone);
+}
+
 TEST(EditDistance, Classic) {
   EXPECT_EQ(EditDistance("kitten", "sitting"), 3u);
   EXPECT_EQ(EditDistance("", "abc"), 3u);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -303,6 +304,15 @@ std::vector<RawFact> ParseTsv(const std::string& file, const std::string& relati
   std::vector<RawFact> facts;
   ForEachLine(text, [&](int number, std::string_view line) {
     if (line.empty()) return;
+    // Symbols are text: the KB's JSON answers (query, explain, the service)
+    // cannot carry bytes that are not UTF-8, as the JSON and Turtle loaders
+    // already refuse them.
+    if (size_t bad = FirstInvalidUtf8(line); bad != std::string_view::npos) {
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(line[bad]));
+      ThrowInput(file + ":" + std::to_string(number) + ":" + std::to_string(bad + 1) +
+                 ": not UTF-8 (byte " + byte + "); facts files are UTF-8 text");
+    }
     RawFact fact;
     fact.relation = relation;
     fact.line = number;

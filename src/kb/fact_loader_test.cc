@@ -142,6 +142,11 @@ TEST(FactLoaderTest, BadTsvLinesLoadNothingAndNameLineAndColumn) {
   m = ExpectErrorAt("new.facts:2: ", [&] { LoadTsvFacts(db, "new.facts", "fresh", "a\tb\nc\n"); });
   EXPECT_EQ(db.Find("fresh"), nullptr);
   ExpectErrorAt("my-rel.facts: ", [&] { LoadTsvFacts(db, "my-rel.facts", "my-rel", "a\n"); });
+  // Symbols are UTF-8 text (the KB answers in JSON): a stray byte is an error.
+  m = ExpectErrorAt("e.facts:2:2: ",
+                    [&] { LoadTsvFacts(db, "e.facts", "e", "caf\xC3\xA9\tb\na\xFF\tb\n"); });
+  EXPECT_NE(m.find("not UTF-8 (byte 0xFF)"), std::string::npos) << m;
+  EXPECT_EQ(db.Find("e"), nullptr);
 }
 
 TEST(FactLoaderTest, FilesAndDirectoriesAllOrNothing) {

@@ -206,7 +206,7 @@ std::string ExplainGoal(Engine& engine, const std::string& goal_text, int depth,
   if (json) {
     nlohmann::json out = nlohmann::json::array();
     for (uint32_t row : rows) out.push_back(printer.Json(relation, row, depth));
-    return out.dump(2) + "\n";
+    return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   }
   std::string out;
   for (size_t i = 0; i < rows.size(); ++i) {
