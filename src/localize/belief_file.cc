@@ -7,6 +7,7 @@
 #include "common/json_text.h"
 #include "common/output_file.h"
 #include "common/text.h"
+#include "map/map.h"
 
 namespace semloc::localize {
 namespace {
@@ -54,6 +55,13 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
             Fail(source, where + "[" + std::to_string(k) + "]", "must be a finite number");
           }
           v[k] = row[k].get<double>();
+        }
+        // A particle is a pose on a map: beyond the coordinates any map may
+        // have (map::kMaxCoordinate) it is a broken file, not a belief.
+        for (int k = 0; k < 2; ++k) {
+          if (std::abs(v[k]) > map::kMaxCoordinate)
+            Fail(source, where + "[" + std::to_string(k) + "]",
+                 "must be a coordinate within +-1e+07 m");
         }
         if (v[3] < 0) Fail(source, where + "[3]", "weight must be >= 0");
         total += v[3];

@@ -33,13 +33,16 @@ void ExpectRejected(const std::string& text, const std::string& fragment) {
 
 TEST(BeliefFile, RejectsBadInputNamingTheField) {
   ExpectRejected("{", "b.json:1:2: error: invalid JSON");
-  ExpectRejected("{\"t\": 0,\n \"particles\": [[1, 1, 0, 1e400]]}", "b.json:2:30: error: invalid JSON: number overflow");
+  ExpectRejected("{\"t\": 0,\n \"particles\": [[1, 1, 0, 1e400]]}",
+                 "b.json:2:30: error: invalid JSON: number overflow");
   ExpectRejected("[]", "must be an object");
   ExpectRejected(R"({"t": 1})", "particles: missing");
   ExpectRejected(R"({"particles": []})", "at least one particle");
   ExpectRejected(R"({"particles": [[1, 2, 3]]})", "particles[0]: must be [x, y, theta, weight]");
   ExpectRejected(R"({"particles": [[1, "a", 3, 1]]})", "particles[0][1]: must be a finite number");
   ExpectRejected(R"({"particles": [[1, 2, 3, -1]]})", "particles[0][3]: weight must be >= 0");
+  ExpectRejected(R"({"particles": [[1, 2, 3, 1], [1, -1e300, 0, 1]]})",
+                 "particles[1][1]: must be a coordinate within +-1e+07 m");
   ExpectRejected(R"({"particles": [[1, 2, 3, 0]]})", "must not all be 0");
   ExpectRejected(R"({"particles": [[1, 2, 3, 1]], "weights": 2})", "weights: unknown field");
 }

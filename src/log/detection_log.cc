@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/json_lines.h"
 #include "common/json_text.h"
+#include "map/map.h"
 
 namespace semloc::log {
 
@@ -25,18 +26,33 @@ std::string Join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-// The constraint a number must meet beyond being finite.
-enum class Bound { kAny, kNonNegative, kUnitInterval };
+// The constraint a number must meet beyond being finite. kCoordinate: a
+// position on a map, |x| <= map::kMaxCoordinate as the map loader demands (a
+// truth at 1e300 made the run's ATE infinite, written as null).
+enum class Bound { kAny, kNonNegative, kUnitInterval, kCoordinate };
 
 double NumberValue(const json& value, const std::string& where, const std::string& path,
                    Bound bound) {
   const char* need = bound == Bound::kAny           ? "must be a finite number"
                      : bound == Bound::kNonNegative ? "must be a finite number >= 0"
+                     : bound == Bound::kCoordinate  ? "must be a coordinate within +-1e+07 m"
                                                     : "must be a number in [0, 1]";
   if (!value.is_number()) Fail(where, path, std::string(need) + ", got " + JsonTypeName(value));
   double x = value.get<double>();
-  bool ok = std::isfinite(x) && (bound == Bound::kAny || x >= 0) &&
-            (bound != Bound::kUnitInterval || x <= 1);
+  bool ok = std::isfinite(x);
+  switch (bound) {
+    case Bound::kAny:
+      break;
+    case Bound::kNonNegative:
+      ok = ok && x >= 0;
+      break;
+    case Bound::kUnitInterval:
+      ok = ok && x >= 0 && x <= 1;
+      break;
+    case Bound::kCoordinate:
+      ok = ok && std::abs(x) <= map::kMaxCoordinate;
+      break;
+  }
   if (!ok) {
     std::ostringstream got;
     got << x;
@@ -200,8 +216,8 @@ Frame FrameFromJson(const json& j, const std::string& where) {
       Fail(where, "truth", "must be an object {x, y, theta}, got " + JsonTypeName(*truth));
     }
     OnlyFields(*truth, {"x", "y", "theta"}, where, "truth");
-    f.truth = Pose2{RequiredNumber(*truth, "x", where, "truth"),
-                    RequiredNumber(*truth, "y", where, "truth"),
+    f.truth = Pose2{RequiredNumber(*truth, "x", where, "truth", Bound::kCoordinate),
+                    RequiredNumber(*truth, "y", where, "truth", Bound::kCoordinate),
                     RequiredNumber(*truth, "theta", where, "truth")};
   }
   for (auto it = j.begin(); it != j.end(); ++it) {

@@ -346,7 +346,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"truth_unknown_field", WithField("truth", R"({"x":1,"y":2,"theta":0,"z":0})"),
                 ":1: truth.z: unknown field"},
         BadCase{"truth_string", WithField("truth", R"({"x":1,"y":"1","theta":0})"),
-                ":1: truth.y: must be a finite number, got a string"}),
+                ":1: truth.y: must be a coordinate within +-1e+07 m, got a string"},
+        BadCase{"truth_far_off", WithField("truth", R"({"x":1e300,"y":1,"theta":0})"),
+                ":1: truth.x: must be a coordinate within +-1e+07 m, got 1e+300"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
 // JSON text cannot spell NaN or infinity (1e999 overflows, see BadInput), but
