@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -557,6 +558,14 @@ void RegisterSimCommands(CLI::App& app) {
     if (args->map_path.empty()) ThrowInput("sim: --map is required");
     if (!args->out_path.empty()) {
       if (args->steps < 1) ThrowInput("sim: --out needs --steps K (K >= 1)");
+      // One file for both: the log committed last would silently replace
+      // the other.
+      std::error_code ec;
+      if (!args->trace_path.empty() && (args->trace_path == args->out_path ||
+                                        std::filesystem::weakly_canonical(args->trace_path, ec) ==
+                                            std::filesystem::weakly_canonical(args->out_path, ec)))
+        ThrowInput("sim: --trace and --out name the same file (" + args->out_path +
+                   "); give the trace CSV its own path");
       WriteLog(*args);
     } else {
       if (args->steps > 0) ThrowInput("sim: --steps goes with --out LOG.jsonl");

@@ -143,6 +143,13 @@ TEST(SimCliTest, TraceWritesTheBeliefOfEveryFrame) {
   testing::ProcessResult bad = RunSemloc({"sim", "--map", map, "--trace", dir + "/c.csv"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--trace goes with --out"), std::string::npos) << bad.err;
+  // One path for both files (the log replaced the trace): refused, even
+  // spelled another way.
+  testing::ProcessResult same =
+      RunSemloc({"sim", "--map", map, "--policy", "random", "--steps", "3", "--out",
+                 dir + "/x.jsonl", "--trace", dir + "/./x.jsonl", "--particles", "100"});
+  EXPECT_EQ(same.exit_code, 2);
+  EXPECT_NE(same.err.find("--trace and --out name the same file"), std::string::npos) << same.err;
   testing::ProcessResult unwritable = run(dir + "/no/such/dir/t.csv");
   EXPECT_EQ(unwritable.exit_code, 2);
   EXPECT_NE(unwritable.err.find("cannot create"), std::string::npos) << unwritable.err;
