@@ -251,12 +251,19 @@ std::vector<ManifestRun> ReadManifest(const LocalizeArgs& a) {
 
 void RunManifest(const LocalizeArgs& a) {
   std::vector<ManifestRun> runs = ReadManifest(a);
-  // Each distinct map is loaded once and shared (a Map is immutable).
+  // Each distinct map is loaded once and shared (a Map is immutable). A map
+  // that fails fails its runs, in their error column, not the others.
   std::map<std::string, std::shared_ptr<const map::Map>> maps;
-  for (const ManifestRun& r : runs)
-    if (!maps.count(r.map_path))
+  std::map<std::string, std::string> map_errors;
+  for (const ManifestRun& r : runs) {
+    if (maps.count(r.map_path) || map_errors.count(r.map_path)) continue;
+    try {
       maps[r.map_path] =
           std::make_shared<const map::Map>(contextmap::LoadCheckedMap(r.map_path, a.rules_dir));
+    } catch (const Error& e) {
+      map_errors[r.map_path] = e.what();
+    }
+  }
 
   struct Outcome {
     std::optional<localize::RunMetrics> metrics;
@@ -268,6 +275,10 @@ void RunManifest(const LocalizeArgs& a) {
   auto worker = [&] {
     for (size_t i; (i = next++) < runs.size();) {
       const ManifestRun& r = runs[i];
+      if (auto bad = map_errors.find(r.map_path); bad != map_errors.end()) {
+        outcomes[i].error = bad->second;
+        continue;
+      }
       auto start = std::chrono::steady_clock::now();
       try {
         std::optional<OutputFile> csv;

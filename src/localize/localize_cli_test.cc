@@ -370,32 +370,35 @@ TEST(LocalizeCliTest, PlausibilityFilterRejectsBeforeTheUpdate) {
 TEST(LocalizeCliTest, ManifestRunsInParallelIntoOneTable) {
   std::string dir = MakeTempDir("loc_cli_manifest");
   std::string log = WriteSyntheticLog(dir);
-  nlohmann::json manifest = {{"runs",
-                              {{{"name", "ctx"},
-                                {"map", SourcePath("data/maps/mrclam.json")},
-                                {"log", "synthetic.jsonl"},
-                                {"model", "contextual"},
-                                {"particles", 500}},
-                               {{"name", "met"},
-                                {"map", SourcePath("data/maps/mrclam.json")},
-                                {"log", "synthetic.jsonl"},
-                                {"model", "metric"},
-                                {"particles", 500},
-                                {"init", "truth"}},
-                               {{"name", "broken"},
-                                {"map", SourcePath("data/maps/mrclam.json")},
-                                {"log", "nope.jsonl"}}}}};
+  nlohmann::json manifest = {
+      {"runs",
+       {{{"name", "ctx"},
+         {"map", SourcePath("data/maps/mrclam.json")},
+         {"log", "synthetic.jsonl"},
+         {"model", "contextual"},
+         {"particles", 500}},
+        {{"name", "met"},
+         {"map", SourcePath("data/maps/mrclam.json")},
+         {"log", "synthetic.jsonl"},
+         {"model", "metric"},
+         {"particles", 500},
+         {"init", "truth"}},
+        {{"name", "broken"}, {"map", SourcePath("data/maps/mrclam.json")}, {"log", "nope.jsonl"}},
+        {{"name", "no_map"}, {"map", "missing_map.json"}, {"log", "synthetic.jsonl"}}}}};
   WriteFile(dir + "/m.json", manifest.dump());
   auto r = RunSemloc(
       {"localize", "--manifest", dir + "/m.json", "--format", "json", "--out", dir + "/all.json"});
   EXPECT_EQ(r.exit_code, 1) << "one run failed";
   nlohmann::json rows = nlohmann::json::parse(r.out);
-  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0]["name"], "ctx");
   EXPECT_EQ(rows[1]["model"], "metric");
   EXPECT_EQ(rows[1]["init"], "truth");
   EXPECT_EQ(rows[1]["frames"], 300);
   EXPECT_NE(rows[2]["error"].get<std::string>().find("nope.jsonl"), std::string::npos);
+  // A map that cannot be loaded fails its own runs, not the manifest.
+  EXPECT_NE(rows[3]["error"].get<std::string>().find("missing_map.json"), std::string::npos)
+      << rows[3];
   nlohmann::json all = nlohmann::json::parse(ReadFile(dir + "/all.json"));
   EXPECT_TRUE(all[0].contains("ate_rmse_m"));
   // A manifest with an unknown field is an input error naming it.
