@@ -199,6 +199,10 @@ Frame FrameFromJson(const json& j, const std::string& where) {
   auto dets = j.find("detections");
   if (dets == j.end()) Fail(where, "detections", "missing (required; may be [])");
   if (!dets->is_array()) Fail(where, "detections", "must be an array, got " + JsonTypeName(*dets));
+  if (dets->size() > kMaxDetectionsPerFrame)
+    Fail(where, "detections",
+         "holds " + std::to_string(dets->size()) + " detections, more than a frame may (" +
+             std::to_string(kMaxDetectionsPerFrame) + ")");
   std::unordered_map<std::string, size_t> first_index;
   for (size_t i = 0; i < dets->size(); ++i) {
     std::string path = "detections[" + std::to_string(i) + "]";

@@ -25,6 +25,7 @@
 // reads back as the same double.
 #pragma once
 
+#include <cstddef>
 #include <iosfwd>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -52,6 +53,12 @@ Pose2 UnicycleIncrement(double v, double w, double dt);
 // `second` applied after `first`, both robot-frame increments: the pose
 // composition first (+) second.
 Pose2 ComposeIncrements(const Pose2& first, const Pose2& second);
+
+// The most detections one frame may hold. The localizer's contextual model
+// compares every pair of a frame's detections (o-o relations), so its memory
+// and time grow with the square of their number: 2,000 in one frame took 2 GB
+// and 4,000 ran out of memory. A camera frame of landmarks holds a handful.
+inline constexpr size_t kMaxDetectionsPerFrame = 256;
 
 struct Detection {
   std::string id;                                   // unique within the log, e.g. "d17"

@@ -347,6 +347,15 @@ INSTANTIATE_TEST_SUITE_P(
                 ":1: truth.z: unknown field"},
         BadCase{"truth_string", WithField("truth", R"({"x":1,"y":"1","theta":0})"),
                 ":1: truth.y: must be a coordinate within +-1e+07 m, got a string"},
+        BadCase{"too_many_detections",
+                [] {
+                  std::string dets;
+                  for (size_t i = 0; i <= kMaxDetectionsPerFrame; ++i)
+                    dets += std::string(i ? "," : "") + R"({"id":"d)" + std::to_string(i) +
+                            R"(","label":"x","score":1,"range":1,"bearing":0})";
+                  return R"({"t":0,"odom":null,"detections":[)" + dets + "]}";
+                }(),
+                ":1: detections: holds 257 detections, more than a frame may (256)"},
         BadCase{"truth_far_off", WithField("truth", R"({"x":1e300,"y":1,"theta":0})"),
                 ":1: truth.x: must be a coordinate within +-1e+07 m, got 1e+300"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
