@@ -444,8 +444,9 @@ void CheckParams(const httplib::Request& req, const std::vector<std::string>& na
     if (!known) {
       std::string expected;
       for (const std::string& n : names) expected += (expected.empty() ? "" : ", ") + n;
-      ThrowBadField("query." + key,
-                    "unknown parameter" + DidYouMean(key, names) + " (expected " + expected + ")");
+      ThrowBadField("query." + key, "unknown parameter" + DidYouMean(key, names) +
+                                        (names.empty() ? " (this endpoint takes none)"
+                                                       : " (expected " + expected + ")"));
     }
     if (req.params.count(key) > 1) ThrowBadField("query." + key, "given more than once");
   }

@@ -247,6 +247,12 @@ TEST_F(ServerTest, ErrorsAreJsonWithTheRightStatus) {
   EXPECT_NE(Json(nf)["detail"].get<std::string>().find("did you mean '/health'"),
             std::string::npos);
   EXPECT_TRUE(Json(nf)["line"].is_null());
+  auto param = client_->Get("/health?x=1");
+  EXPECT_EQ(param->status, 400);
+  EXPECT_NE(
+      Json(param)["detail"].get<std::string>().find("unknown parameter (this endpoint takes none)"),
+      std::string::npos)
+      << param->body;
   auto na = client_->Get("/facts");
   EXPECT_EQ(na->status, 405);
   EXPECT_EQ(na->get_header_value("Allow"), "POST, DELETE");
