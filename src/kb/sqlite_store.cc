@@ -355,12 +355,34 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
     ThrowInput(path +
                ": the file is empty, not a knowledge base; create one with `semloc kb init`");
   }
+  // A write that was killed (kill -9 during `kb load`) leaves a hot journal,
+  // which SQLite rolls back on the next open that may write; a read-only
+  // connection cannot, and every read failed with "attempt to write a
+  // readonly database". Roll it back first when the file may be written.
+  const std::string journal = path + "-journal";
+  const bool hot_journal = read_only && fs::exists(journal, ec) && fs::file_size(journal, ec) > 0;
+  if (hot_journal) {
+    sqlite3* recover = nullptr;
+    if (sqlite3_open_v2(path.c_str(), &recover, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK) {
+      sqlite3_busy_timeout(recover, 5000);
+      sqlite3_exec(recover, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+    }
+    sqlite3_close(recover);
+  }
   auto c = std::make_unique<Connection>(path);
   const int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   const int rc = sqlite3_open_v2(path.c_str(), &c->db, flags, nullptr);
   if (rc != SQLITE_OK) Fail(c->db, rc, path, "opening the file");
   sqlite3_busy_timeout(c->db, 5000);
   {
+    if (hot_journal && fs::exists(journal, ec) && fs::file_size(journal, ec) > 0 &&
+        sqlite3_exec(c->db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr) !=
+            SQLITE_OK) {
+      ThrowInput(path + ": an interrupted write left " + journal +
+                 ", which only a process that may write the file can roll back; run a command "
+                 "that writes it (e.g. `semloc kb load --kb " +
+                 path + " FILE`) as a user who may, then read it again");
+    }
     Statement has_meta(
         c->db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'", path);
     has_meta.Step();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -239,6 +241,41 @@ TEST_F(SqliteStoreTest, CreateRefusesANonEmptyFileUnlessOverwriting) {
   EXPECT_NO_THROW(SqliteStore::Create(Path("empty.sqlite")));
   ExpectInputError([&] { SqliteStore::Create(Path("no/such/dir/kb.sqlite")); });
   ExpectInputError([&] { SqliteStore::Create(dir_); });
+}
+
+// A writer killed mid-transaction leaves a hot journal; a read-only open
+// rolls it back (it failed with "attempt to write a readonly database") and
+// sees the file as it was before the write.
+TEST_F(SqliteStoreTest, AReadOnlyOpenRollsBackAWriteThatWasKilled) {
+  const std::string path = Path("kb.sqlite");
+  {
+    SqliteStore store = SqliteStore::Create(path);
+    Database db;
+    db.Declare("p", {ColumnType::kNumber}).Insert(std::vector<Word>{FromNumber(1)});
+    store.Save(db);
+  }
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // A transaction whose changes spill into the file (a cache of one
+    // page), then an exit without commit or rollback: the journal stays hot.
+    sqlite3* db = nullptr;
+    if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) _exit(2);
+    sqlite3_exec(db, "PRAGMA cache_size = 1; BEGIN; CREATE TABLE junk(x);", nullptr, nullptr,
+                 nullptr);
+    for (int i = 0; i < 2000; ++i)
+      sqlite3_exec(db, "INSERT INTO junk VALUES (randomblob(500))", nullptr, nullptr, nullptr);
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_GT(std::filesystem::file_size(path + "-journal"), 0u) << "no hot journal was left";
+  SqliteStore reader = SqliteStore::Open(path, /*read_only=*/true);
+  Database back;
+  reader.LoadInto(back);
+  EXPECT_EQ(Describe(back), "p(a0: number)\n 1\n");
+  EXPECT_FALSE(std::filesystem::exists(path + "-journal"));
 }
 
 TEST_F(SqliteStoreTest, OpenRefusesMissingEmptyAndForeignFiles) {
