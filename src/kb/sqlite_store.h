@@ -22,6 +22,10 @@
 //  - Version 1 files (facts only) open: read-only they read as a KB without
 //    rule programs; opened for writing they are upgraded to version 2 in
 //    place (one transaction adding semloc_rules).
+//  - A write that was killed leaves a hot journal; Open() rolls it back (a
+//    read-only open too, through a short writable connection), so every
+//    reader sees the file as it was before that write. Without permission to
+//    write the file it throws Error(kInput) saying so.
 //
 // Each relation R lives in table "rel_R" ("rel_R_2", ... when a table of that
 // name up to case exists: SQLite's names ignore ASCII case, relation names do
