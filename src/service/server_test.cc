@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <sqlite3.h>
 
 #include <chrono>
 #include <fstream>
@@ -279,6 +280,32 @@ TEST_F(ServerTest, ErrorsAreJsonWithTheRightStatus) {
 
 // The map is checked against the ontology as every command checks it
 // (contextmap/checked_map.h), by the server itself, not only by `semloc serve`.
+// Stored rules that no longer analyse (here edited in the file behind the
+// KB's back) stop the server at start, naming the rule; it used to start and
+// fail every query with 400.
+TEST_F(ServerTest, StoredRulesThatNoLongerAnalyseStopTheServerAtStart) {
+  WriteFile(dir_ + "/dd.dl", ".decl dd(a: number)\ndd(X) :- n(X).\n");
+  auto load = RunSemloc({"kb", "load", "--kb", kb_path_, dir_ + "/dd.dl"});
+  ASSERT_EQ(load.exit_code, 0) << load.err;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(kb_path_.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(db,
+                         "UPDATE semloc_rules SET text = '.decl dd(a: number)\ndd(X) :- nn(X).\n' "
+                         "WHERE origin LIKE '%dd.dl'",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  try {
+    Server server(TestOptions(kb_path_));
+    FAIL() << "the server started on rules that do not analyse";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find("dd.dl:2:10: error: relation 'nn' is not declared"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(ServerTest, AMapWithAClassTheOntologyLacksIsRefused) {
   json doc = json::parse(ReadFile(SourcePath("data/maps/mrclam.json")));
   doc["landmarks"][0]["class"] = "unicorn";

@@ -10,6 +10,10 @@ using nlohmann::json;
 SharedKnowledgeBase::SharedKnowledgeBase(std::string path, int readers) : path_(std::move(path)) {
   if (readers < 1) ThrowInput("query readers must be at least 1");
   writer_ = rules::KnowledgeBase::Open(path_, false);
+  // Stored rules that no longer analyse (edited in the file, or against
+  // facts of another shape) would fail every query with 400: refuse to start
+  // instead, with their file:line:col (Error(kInput)).
+  writer_->DerivedRelations();
   readers_.resize(static_cast<size_t>(readers));
   for (Reader& r : readers_) r.kb = rules::KnowledgeBase::Open(path_, true);
   CountFacts();
