@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
+
+#include "contextmap/geometry_functors.h"
 
 namespace semloc::filter {
 namespace {
@@ -64,12 +65,6 @@ log::Frame ExactFrame(const map::Map& map, const map::Landmark& l, const Viewpoi
   return frame;
 }
 
-std::string FormatMetres(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2f", v);
-  return buffer;
-}
-
 }  // namespace
 
 std::vector<LandmarkRejection> RejectedLandmarks(const map::Map& map, PlausibilityFilter& filter) {
@@ -103,7 +98,8 @@ std::string Describe(const LandmarkRejection& r) {
            " is visible from no pose of the free space (camera range, field of view, height "
            "and walls): no detection of it can reach the localizer";
   return head + ": the plausibility rules reject even an exact detection of it from (" +
-         FormatMetres(r.viewpoint->x) + ", " + FormatMetres(r.viewpoint->y) +
+         contextmap::GeometryFunctors::Fixed(r.viewpoint->x, 2) + ", " +
+         contextmap::GeometryFunctors::Fixed(r.viewpoint->y, 2) +
          ") and every other viewpoint tried, so the filter would drop every true detection: " +
          r.reason;
 }
