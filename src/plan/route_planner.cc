@@ -147,7 +147,8 @@ void RoutePlanner::Extend(Search& search, const Poses& a, const Poses& b, int de
 }
 
 std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Particle> particles,
-                                                const localize::Estimate& estimate, bool blocked) {
+                                                const localize::Estimate& estimate, bool blocked,
+                                                ViewedSectors viewed) {
   if (estimate.hypotheses.size() < 2) return std::nullopt;
   const localize::Hypothesis& h0 = estimate.hypotheses[0];
   const localize::Hypothesis& h1 = estimate.hypotheses[1];
@@ -162,6 +163,8 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
   const Poses b = SampleHypothesis(particles, h1, options_.samples);
   Extend(search, a, b, 0, 0.0, false);
   if (search.best_path.empty()) return std::nullopt;
+  const Action& first = *search.best_path.front();
+  if (first.kind == Action::Kind::kTurn && (viewed >> first.sector & 1u)) return std::nullopt;
   RouteChoice choice;
   for (const Action* action : search.best_path) choice.route.push_back(*action);
   choice.score = search.best;
@@ -173,14 +176,14 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
 }
 
 std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Particle> particles,
-                                                bool blocked) {
+                                                bool blocked, ViewedSectors viewed) {
   localize::Estimate estimate =
       localize::EstimateOfParticles(particles, localize::ParticleFilterOptions{}.bin_xy);
   double total = 0;
   for (const localize::Particle& p : particles) total += p.weight;
   if (!(total > 0)) return std::nullopt;
   for (localize::Hypothesis& h : estimate.hypotheses) h.weight /= total;
-  return Choose(particles, estimate, blocked);
+  return Choose(particles, estimate, blocked, viewed);
 }
 
 std::string RouteText(const RouteChoice& choice) {
@@ -205,7 +208,7 @@ Recommendation Recommend(std::span<const ActionScore> ranked, RoutePlanner* rout
                          std::span<const localize::Particle> particles, bool blocked,
                          ViewedSectors viewed) {
   Recommendation r;
-  if (routes) r.route = routes->Choose(particles, blocked);
+  if (routes) r.route = routes->Choose(particles, blocked, viewed);
   if (r.route)
     r.action = r.route->route.front().name;
   else if (const ActionScore* best = BestAllowed(ranked, blocked, viewed))

@@ -29,6 +29,17 @@
 // score, and the caller plans again after it (receding horizon). Costs of eq
 // 20 are left out: every action counts one.
 //
+// A best route that starts with a turn to a heading already viewed from this
+// spot (ViewedSectors, the views eq 20's choice may not re-take: BestAllowed)
+// is no answer: Choose returns nullopt and eq 20 decides. Why: the routes are
+// re-planned after every action and move without noise, and their best first
+// action kept re-taking a view the robot had just had while a turn on the
+// spot blurred its pose (in 39 failed trials of 200 on paper_corridor, 20 of
+// their 40 decisions were routed, mostly turns on one spot). Leaving such a
+// route out measured +0.02 to +0.05 success on four seeds; searching for the
+// best route without those turns measured no gain (docs/simulator.md
+// "Session 20").
+//
 // Owns a ContextualModel (per-frame state): one RoutePlanner per thread.
 // Keeps a reference to the planner, which must outlive it.
 #pragma once
@@ -78,12 +89,15 @@ class RoutePlanner {
   // The best route for `particles` with `estimate` (ParticleFilter's, of the
   // same particles, each hypothesis' weight its share of the total weight);
   // nullopt when the belief is not split (see above) or no route tells the
-  // hypotheses apart. `blocked`: the last forward move was.
+  // hypotheses apart, or when the best route's first action turns to a
+  // heading in `viewed` (see above). `blocked`: the last forward move was.
   std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles,
-                                    const localize::Estimate& estimate, bool blocked);
+                                    const localize::Estimate& estimate, bool blocked,
+                                    ViewedSectors viewed = 0);
   // The same with the estimate the localizer would make of `particles`
   // (localize::EstimateOfParticles with the filter's default cell).
-  std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles, bool blocked);
+  std::optional<RouteChoice> Choose(std::span<const localize::Particle> particles, bool blocked,
+                                    ViewedSectors viewed = 0);
 
   const RouteOptions& options() const { return options_; }
 
@@ -120,7 +134,7 @@ std::string DescribeRoute(const RouteChoice& choice);
 // chooses: the first action of the best route when `routes` is given and the
 // belief is split, else BestAllowed of eq 20's `ranked` (Planner::Rank):
 // after a `blocked` forward move no forward move, and no turn to a heading
-// in `viewed`.
+// in `viewed` (RoutePlanner::Choose leaves out a route that starts with one).
 struct Recommendation {
   std::string action;                // empty only when `ranked` is
   std::optional<RouteChoice> route;  // set when the route planner chose

@@ -138,6 +138,35 @@ TEST(RoutePlannerTest, ABlockedRobotsRouteStartsWithATurn) {
                  choice->route[i].kind == Action::Kind::kTurn);
 }
 
+TEST(RoutePlannerTest, ARouteThatStartsByReTakingAViewIsNoAnswer) {
+  Paper p;
+  RoutePlanner routes(p.planner, {});
+  const TwoModes belief(kWest, 0.5, kTwin, 0.5);
+  // Blocked: the route starts with a turn (see above).
+  const std::optional<RouteChoice> fresh = routes.Choose(belief.particles, belief.estimate, true);
+  ASSERT_TRUE(fresh);
+  const Action& turn = fresh->route.front();
+  ASSERT_EQ(turn.kind, Action::Kind::kTurn);
+  const ViewedSectors that_view = 1u << turn.sector;
+  const ViewedSectors other_views = 0xFEu & ~that_view;
+  // That heading viewed from this spot: no route, whatever else was viewed.
+  EXPECT_FALSE(routes.Choose(belief.particles, belief.estimate, true, that_view));
+  EXPECT_FALSE(routes.Choose(belief.particles, true, that_view | other_views));
+  // Other headings viewed: the same route.
+  const std::optional<RouteChoice> same =
+      routes.Choose(belief.particles, belief.estimate, true, other_views);
+  ASSERT_TRUE(same);
+  EXPECT_EQ(RouteText(*same), RouteText(*fresh));
+  // Recommend falls back to eq 20's choice under the same rule.
+  const std::vector<ActionScore> ranked = p.planner.Rank(belief.particles);
+  const Recommendation r = Recommend(ranked, &routes, belief.particles, true, that_view);
+  EXPECT_FALSE(r.route);
+  const ActionScore* best = BestAllowed(ranked, true, that_view);
+  ASSERT_NE(best, nullptr);
+  EXPECT_EQ(r.action, best->action.name);
+  EXPECT_NE(r.action, turn.name);
+}
+
 TEST(RoutePlannerTest, ClustersTheParticlesItselfAsTheFilterWould) {
   Paper p;
   RoutePlanner routes(p.planner, {});

@@ -85,9 +85,6 @@ class PolicyRunner {
     viewed_[heading_] = true;
   }
 
- private:
-  static constexpr int kSectors = context::kBearingSectors;
-
   // The views taken from this spot, relative to the current heading
   // (plan::ViewedSectors); none with revisit_views.
   plan::ViewedSectors Viewed() const {
@@ -97,6 +94,10 @@ class PolicyRunner {
       if (viewed_[(heading_ + k) % kSectors]) viewed |= 1u << k;
     return viewed;
   }
+
+ private:
+  static constexpr int kSectors = context::kBearingSectors;
+
   // The configured action of the same name as `action` (null if none is).
   const plan::Action* Configured(const plan::Action& action) const {
     for (const plan::Action& a : actions_)
@@ -290,7 +291,7 @@ TrialResult RunTrial(const map::Map& map, const ClosedLoopOptions& o,
     if (step >= o.max_steps) break;
     auto t0 = std::chrono::steady_clock::now();
     std::optional<plan::RouteChoice> route;
-    if (routes) route = routes->Choose(pf.particles(), estimate, blocked);
+    if (routes) route = routes->Choose(pf.particles(), estimate, blocked, policy.Viewed());
     for (uint64_t& seed : outcome_seeds) seed = oracle_seeds();
     const plan::Action& action =
         o.policy == Policy::kOracle

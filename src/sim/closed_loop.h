@@ -21,7 +21,8 @@
 //    belief may still say the way is free; repeating the move would change
 //    nothing and the robot would stand forever). With `routes` set, a belief
 //    split between two distant hypotheses takes the first action of
-//    plan::RoutePlanner's best route instead (plan/route_planner.h);
+//    plan::RoutePlanner's best route instead (plan/route_planner.h), unless
+//    that route starts with a turn to a heading already viewed from the spot;
 //  - forward: forward 1 step; after a blocked move a turn drawn uniformly;
 //  - random: an action drawn uniformly from all actions;
 //  - oracle: a ceiling, not a policy a robot could run: it knows the true
