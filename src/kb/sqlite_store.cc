@@ -19,8 +19,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// How long a statement waits for another process's lock before it fails.
+constexpr int kBusyTimeoutMs = 5000;
+
 // Throws the Error that an SQLite failure means for the user: a file that is
-// not a database is bad input; anything else is a runtime failure.
+// not a database, one another process holds locked past the busy timeout, or
+// one that may not be written is something the user can act on (input);
+// anything else is a runtime failure.
 [[noreturn]] void Fail(sqlite3* db, int rc, const std::string& path, std::string_view doing) {
   const std::string detail = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   const int primary = rc & 0xff;
@@ -28,6 +33,16 @@ namespace fs = std::filesystem;
     ThrowInput(path + ": not a semloc knowledge base (the file is not an SQLite database)");
   }
   if (primary == SQLITE_CANTOPEN) ThrowInput(path + ": cannot open the file: " + detail);
+  if (primary == SQLITE_BUSY || primary == SQLITE_LOCKED) {
+    ThrowInput(path + ": the knowledge base is locked by another process (waited " +
+               std::to_string(kBusyTimeoutMs / 1000) + " s while " + std::string(doing) +
+               "); try again when its write has finished");
+  }
+  if (primary == SQLITE_READONLY) {
+    ThrowInput(path + ": the knowledge base cannot be written (" + detail +
+               "); check the permissions of the file and of its folder (SQLite writes a journal "
+               "beside it)");
+  }
   if (primary == SQLITE_CORRUPT) ThrowRuntime(path + ": the knowledge base is corrupt: " + detail);
   ThrowRuntime(path + ": SQLite failed while " + std::string(doing) + ": " + detail);
 }
@@ -364,7 +379,7 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
   if (hot_journal) {
     sqlite3* recover = nullptr;
     if (sqlite3_open_v2(path.c_str(), &recover, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK) {
-      sqlite3_busy_timeout(recover, 5000);
+      sqlite3_busy_timeout(recover, kBusyTimeoutMs);
       sqlite3_exec(recover, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
     }
     sqlite3_close(recover);
@@ -373,7 +388,7 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
   const int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   const int rc = sqlite3_open_v2(path.c_str(), &c->db, flags, nullptr);
   if (rc != SQLITE_OK) Fail(c->db, rc, path, "opening the file");
-  sqlite3_busy_timeout(c->db, 5000);
+  sqlite3_busy_timeout(c->db, kBusyTimeoutMs);
   {
     if (hot_journal && fs::exists(journal, ec) && fs::file_size(journal, ec) > 0 &&
         sqlite3_exec(c->db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr) !=

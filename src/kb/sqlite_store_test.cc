@@ -278,6 +278,23 @@ TEST_F(SqliteStoreTest, AReadOnlyOpenRollsBackAWriteThatWasKilled) {
   EXPECT_FALSE(std::filesystem::exists(path + "-journal"));
 }
 
+TEST_F(SqliteStoreTest, AKnowledgeBaseLockedByAnotherWriterIsAnInputErrorThatSaysSo) {
+  const std::string path = Path("kb.sqlite");
+  SqliteStore::Create(path);
+  // Another connection (as another process would) holds the write lock.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const std::string m = ExpectInputError([&] { SqliteStore::Open(path); });
+  EXPECT_NE(m.find(path + ": the knowledge base is locked by another process (waited 5 s"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("try again"), std::string::npos) << m;
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  SqliteStore::Open(path);  // free again
+}
+
 TEST_F(SqliteStoreTest, OpenRefusesMissingEmptyAndForeignFiles) {
   std::string m = ExpectInputError([&] { SqliteStore::Open(Path("missing.sqlite")); });
   EXPECT_NE(m.find("no such knowledge base"), std::string::npos) << m;
