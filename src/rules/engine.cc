@@ -137,7 +137,8 @@ void Engine::Tick() {
 void Engine::CheckTimeAndSymbols() {
   std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   if (elapsed.count() > options_.timeout_seconds) {
-    LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s (--timeout)");
+    LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s (" +
+             options_.timeout_option + ")");
   }
   if (db_.symbols().text_bytes() > options_.max_symbol_bytes) {
     LimitHit("more than " + std::to_string(options_.max_symbol_bytes >> 20) +

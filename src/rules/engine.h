@@ -61,6 +61,9 @@ struct EngineOptions {
   uint64_t max_tuples = 10'000'000;
   uint64_t max_iterations = 1'000'000;
   double timeout_seconds = 60;
+  // The option that sets timeout_seconds, named by the limit's message
+  // (`semloc serve` calls it --query-timeout).
+  std::string timeout_option = "--timeout";
   // Symbol text the database may hold before evaluation stops: strings that
   // cat/substr/to_string build grow without adding many tuples
   // (s(cat(X, "a")) :- s(X). takes 1e5 iterations to hold 5 GB).

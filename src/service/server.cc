@@ -13,6 +13,7 @@
 #include <numbers>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -528,6 +529,7 @@ Reply Server::Impl::Query(const httplib::Request& req) {
 rules::EngineOptions Server::Impl::QueryLimits() const {
   rules::EngineOptions engine;
   engine.timeout_seconds = options.query_timeout;
+  engine.timeout_option = "--query-timeout";
   engine.max_tuples = options.max_tuples;
   return engine;
 }
@@ -673,6 +675,16 @@ Reply Server::Impl::Reset(const httplib::Request& req) {
     ThrowBadField("init", "must be global or pose, got \"" + init + "\"");
   }
   RequireLocalizer();
+  // A pose off the map would leave every particle where no frame can weigh
+  // it (the map prior only scales them); say so instead of resetting to it.
+  if (pose && map->max.x > map->min.x && map->max.y > map->min.y &&
+      !(pose->x >= map->min.x && pose->x <= map->max.x && pose->y >= map->min.y &&
+        pose->y <= map->max.y)) {
+    std::ostringstream what;
+    what << "(" << pose->x << ", " << pose->y << ") lies outside the map's bounds (" << map->min.x
+         << ".." << map->max.x << " x " << map->min.y << ".." << map->max.y << ")";
+    ThrowBadField("pose", what.str());
+  }
   std::lock_guard lock(session_mu);
   if (pose) {
     session->InitAround(*pose, sigma_xy, sigma_theta);

@@ -236,6 +236,14 @@ TEST_F(ServerTest, FramesBeliefAndReset) {
   EXPECT_NEAR(Json(reset)["estimate"]["x"].get<double>(), 1, 0.1);
   EXPECT_EQ(Json(reset)["frames"], 0);
   EXPECT_EQ(Post("/reset", "")->status, 200);  // no body: global
+  // A pose off the map is refused and the belief stays as it was.
+  const json global = Json(client_->Get("/belief"));
+  auto off = Post("/reset", R"j({"init": "pose", "pose": {"x": 40, "y": 2, "theta": 0}})j");
+  EXPECT_EQ(off->status, 400) << off->body;
+  EXPECT_NE(off->body.find("outside the map's bounds (-0.5..5.5 x -5..6.5)"), std::string::npos)
+      << off->body;
+  EXPECT_EQ(Json(off)["path"], "pose") << off->body;
+  EXPECT_EQ(Json(client_->Get("/belief")), global);
 }
 
 TEST_F(ServerTest, ErrorsAreJsonWithTheRightStatus) {
@@ -425,6 +433,7 @@ TEST_F(ServerTest, MalformedCorpusGets4xxAndChangesNothing) {
       {"POST", "/reset", R"j({"init": "teleport"})j"},
       {"POST", "/reset", R"j({"init": "pose"})j"},
       {"POST", "/reset", R"j({"init": "pose", "pose": {"x": 1, "y": 2}})j"},
+      {"POST", "/reset", R"j({"init": "pose", "pose": {"x": 1e8, "y": 2, "theta": 0}})j"},
       {"POST", "/reset", R"j({"init": "global", "pose": {"x": 1, "y": 2, "theta": 0}})j"},
       {"GET", "/explain", ""},
       {"GET", "/explain?fact=path(a,b)&depth=abc", ""},
@@ -700,7 +709,7 @@ TEST_F(ServerTest, SlowQueriesRunInParallelAndDoNotBlockHealth) {
     httplib::Client c("127.0.0.1", server_->port());
     c.set_read_timeout(20, 0);
     auto r = c.Post("/query", slow, "application/json");
-    return r ? r->status : -1;
+    return r ? std::pair(r->status, r->body) : std::pair(-1, std::string());
   };
   auto start = std::chrono::steady_clock::now();
   auto a = std::async(std::launch::async, run);
@@ -713,8 +722,11 @@ TEST_F(ServerTest, SlowQueriesRunInParallelAndDoNotBlockHealth) {
   EXPECT_LT(health_s, 0.5);
   EXPECT_EQ(a.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
       << "the slow query finished before /health was asked";
-  EXPECT_EQ(a.get(), 422);
-  EXPECT_EQ(b.get(), 422);
+  const auto [a_status, a_body] = a.get();
+  EXPECT_EQ(a_status, 422);
+  // The limit is named by the server's option, not the CLI's --timeout.
+  EXPECT_NE(a_body.find("(--query-timeout)"), std::string::npos) << a_body;
+  EXPECT_EQ(b.get().first, 422);
   double both = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Serialized they would take 2 timeouts.
   EXPECT_LT(both, 1.9);
