@@ -60,6 +60,12 @@ Pose2 ComposeIncrements(const Pose2& first, const Pose2& second);
 // and 4,000 ran out of memory. A camera frame of landmarks holds a handful.
 inline constexpr size_t kMaxDetectionsPerFrame = 256;
 
+// The largest |t| of a frame, seconds (31,700 years from any epoch; Unix time
+// is 1.8e9). Beyond it a double cannot tell frames 10 ms apart, and near
+// 1e308 adding the convergence hold to a time changed nothing, so every
+// run "converged" at once.
+inline constexpr double kMaxLogTime = 1e12;
+
 struct Detection {
   std::string id;                                   // unique within the log, e.g. "d17"
   std::string label;                                // class or landmark label from the detector

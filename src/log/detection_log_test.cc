@@ -270,6 +270,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"t_bool", WithField("t", "true"), ":1: t: must be a finite number, got a boolean"},
         BadCase{"t_huge", R"({"t": 1e400, "odom": null, "detections": []})",
                 ":1:11: error: invalid JSON: number overflow"},
+        BadCase{"t_beyond_any_clock", WithField("t", "1e308"),
+                ":1: t: must be within +-1e12 s (log times are seconds), got 1e+308"},
         BadCase{"t_decreasing", Good(5, "a") + "\n" + Good(4.5, "b"),
                 ":2: t: 4.5 is before the previous frame's t 5.0 (line 1)"},
         BadCase{"missing_odom", Without("odom"),
