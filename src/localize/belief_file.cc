@@ -1,5 +1,6 @@
 #include "localize/belief_file.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
@@ -69,6 +70,13 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
       }
       if (belief.particles.empty()) Fail(source, "particles", "must hold at least one particle");
       if (!(total > 0)) Fail(source, "particles", "weights must not all be 0");
+      // Weights are relative: finite ones whose sum overflows (1e308 each)
+      // are the same belief divided by the largest.
+      if (!std::isfinite(total)) {
+        double largest = 0;
+        for (const Particle& p : belief.particles) largest = std::max(largest, p.weight);
+        for (Particle& p : belief.particles) p.weight /= largest;
+      }
     } else if (key != "$schema") {
       Fail(source, key, "unknown field (expected map, t, particles)");
     }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "common/error.h"
 #include "support/process.h"
 
@@ -45,6 +47,19 @@ TEST(BeliefFile, RejectsBadInputNamingTheField) {
                  "particles[1][1]: must be a coordinate within +-1e+07 m");
   ExpectRejected(R"({"particles": [[1, 2, 3, 0]]})", "must not all be 0");
   ExpectRejected(R"({"particles": [[1, 2, 3, 1]], "weights": 2})", "weights: unknown field");
+}
+
+TEST(BeliefFile, WeightsWhoseSumOverflowsKeepTheirProportions) {
+  const BeliefFile b = ParseBeliefFile(
+      R"({"particles": [[1, 2, 0, 1e308], [3, 4, 0, 1.5e308], [5, 6, 0, 0.5e308]]})", "b.json");
+  ASSERT_EQ(b.particles.size(), 3u);
+  EXPECT_DOUBLE_EQ(b.particles[0].weight / b.particles[1].weight, 1 / 1.5);
+  EXPECT_DOUBLE_EQ(b.particles[2].weight / b.particles[1].weight, 0.5 / 1.5);
+  double total = 0;
+  for (const Particle& p : b.particles) total += p.weight;
+  EXPECT_TRUE(std::isfinite(total));
+  // Weights that sum to a finite number are kept as written.
+  EXPECT_EQ(ParseBeliefFile(R"({"particles": [[1, 2, 0, 3]]})", "b.json").particles[0].weight, 3);
 }
 
 }  // namespace
