@@ -50,6 +50,9 @@ const ImageModule& ProcessModule() {
   static std::optional<ImageModule> module;
   static std::string failure;
   std::call_once(once, [] {
+    // Read by libopencv_imgcodecs's static initialisers, so set before the
+    // module (which links it) is loaded; a value the user set wins.
+    setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxImagePixels).c_str(), 0);
     try {
       module = ImageModule::Open(ModuleSearchPath());
     } catch (const Error& e) {

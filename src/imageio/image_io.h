@@ -34,16 +34,28 @@
 // their dependencies is not safe while their static objects are alive.
 //
 // Errors of ReadImage/WriteImage start with the image's path: Error(kInput)
-// for a missing, empty, unreadable or undecodable file and for a path whose
-// extension names no format; Error(kRuntime) when a file cannot be written.
+// for a missing, empty, unreadable or undecodable file, for an image of more
+// than kMaxImagePixels pixels and for a path whose extension names no format;
+// Error(kRuntime) when a file cannot be written.
+//
+// Size: OpenCV decodes any image of up to 2^30 pixels (a 30000 x 30000 PNG
+// is 2.7 GB of 8-bit BGR). Before opening the module, semloc sets
+// OPENCV_IO_MAX_IMAGE_PIXELS (which the codec library reads when it loads) to
+// kMaxImagePixels unless the environment sets it already, so such an image is
+// refused from its header, before any decoding.
 #pragma once
 
+#include <cstddef>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace semloc::imageio {
+
+// The most pixels an image may have (128 Mi: 12 000 x 11 000; a camera frame
+// of 24 megapixels is a fifth of it); see "Size" above.
+inline constexpr size_t kMaxImagePixels = size_t{1} << 27;
 
 enum class ReadMode {
   kGrey,       // 8-bit, one channel (colour images are converted)

@@ -142,6 +142,31 @@ TEST(ImageIo, MissingEmptyAndCorruptFilesAreInputErrorsNamingThePath) {
   fs::remove_all(dir);
 }
 
+TEST(ImageIo, AnImageOfTooManyPixelsIsRefusedFromItsHeader) {
+  const std::string dir = MakeTempDir("semloc-imageio");
+  // A PNG whose header says 30000 x 30000 RGB (2.7 GB decoded), with one
+  // small IDAT chunk and IEND: 68 bytes, refused before any pixel is decoded.
+  const unsigned char bytes[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48,
+      0x44, 0x52, 0x00, 0x00, 0x75, 0x30, 0x00, 0x00, 0x75, 0x30, 0x08, 0x02, 0x00, 0x00,
+      0x00, 0xe9, 0x45, 0x6f, 0xed, 0x00, 0x00, 0x00, 0x0b, 0x49, 0x44, 0x41, 0x54, 0x78,
+      0x9c, 0x63, 0x60, 0x40, 0x05, 0x00, 0x00, 0x10, 0x00, 0x01, 0x39, 0xbd, 0x8f, 0x65,
+      0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+  const std::string header(reinterpret_cast<const char*>(bytes), sizeof bytes);
+  WriteFile(dir + "/huge.png", header);
+  const std::string m =
+      ErrorOf([&] { ReadImage(dir + "/huge.png", ReadMode::kColour); }, Error::Kind::kInput);
+  EXPECT_NE(m.find(dir + "/huge.png: the image has more pixels than the " +
+                   std::to_string(kMaxImagePixels) + " semloc decodes"),
+            std::string::npos)
+      << m;
+  // An ordinary image still reads.
+  const cv::Mat small(4, 3, CV_8UC3, cv::Scalar(1, 2, 3));
+  WriteImage(dir + "/small.png", small);
+  EXPECT_EQ(ReadImage(dir + "/small.png", ReadMode::kColour).cols, 3);
+  fs::remove_all(dir);
+}
+
 TEST(ImageIo, WriteErrorsNameThePath) {
   const std::string dir = MakeTempDir("semloc-imageio");
   const std::string no_folder = dir + "/no/such/folder/out.png";

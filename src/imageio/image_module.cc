@@ -2,6 +2,7 @@
 // code linked with libopencv_imgcodecs; loaded by image_io.cc on the first
 // image read or write. Every entry point turns any exception into a status and
 // a message, so none crosses the dlopen() boundary.
+#include <cstdlib>
 #include <new>
 #include <opencv2/imgcodecs.hpp>
 
@@ -74,7 +75,17 @@ __attribute__((visibility("default"))) int semloc_imageio_read(const char* path,
         return Fail(error, SEMLOC_IMAGEIO_RUNTIME,
                     "unknown image read mode " + std::to_string(mode) + " (a bug)");
     }
-    cv::Mat image = cv::imread(path, flags);
+    cv::Mat image;
+    try {
+      image = cv::imread(path, flags);
+    } catch (const cv::Exception& e) {
+      // validateInputImageSize's check on the header (image_io.h, "Size").
+      if (e.err.find("MAX_IMAGE_PIXELS") == std::string::npos) throw;
+      const char* limit = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS");
+      return Fail(error, SEMLOC_IMAGEIO_INPUT,
+                  std::string("the image has more pixels than the ") + (limit ? limit : "?") +
+                      " semloc decodes (set OPENCV_IO_MAX_IMAGE_PIXELS to allow more)");
+    }
     if (image.empty()) {
       // haveImageReader looks at the file's signature only: it tells "not an
       // image" apart from "an image, but damaged".
