@@ -29,16 +29,28 @@ constexpr int kBusyTimeoutMs = 5000;
 [[noreturn]] void Fail(sqlite3* db, int rc, const std::string& path, std::string_view doing) {
   const std::string detail = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   const int primary = rc & 0xff;
+  // The connections leave extended codes off; ask for the failed call's.
+  const int extended = db ? sqlite3_extended_errcode(db) : rc;
   if (primary == SQLITE_NOTADB) {
     ThrowInput(path + ": not a semloc knowledge base (the file is not an SQLite database)");
   }
   if (primary == SQLITE_CANTOPEN) ThrowInput(path + ": cannot open the file: " + detail);
-  if (primary == SQLITE_BUSY || primary == SQLITE_LOCKED) {
-    ThrowInput(path + ": the knowledge base is locked by another process (waited " +
-               std::to_string(kBusyTimeoutMs / 1000) + " s while " + std::string(doing) +
+  // BUSY is another connection's lock (SQLITE_LOCKED, a conflict within one
+  // connection, is a bug and stays a runtime failure).
+  if (primary == SQLITE_BUSY) {
+    ThrowInput(path + ": the knowledge base is locked by another process (after waiting up to " +
+               std::to_string(kBusyTimeoutMs) + " ms while " + std::string(doing) +
                "); try again when its write has finished");
   }
-  if (primary == SQLITE_READONLY) {
+  if (extended == SQLITE_READONLY_DBMOVED) {
+    ThrowInput(path + ": the knowledge base file was replaced or moved while open (" + detail +
+               "); run the command again");
+  }
+  // Permissions (plain READONLY, or a journal that cannot be written beside
+  // the file); the other READONLY codes are SQLite's own state, runtime.
+  if (primary == SQLITE_READONLY &&
+      (extended == SQLITE_READONLY || extended == SQLITE_READONLY_ROLLBACK ||
+       extended == SQLITE_READONLY_DIRECTORY || extended == SQLITE_READONLY_CANTINIT)) {
     ThrowInput(path + ": the knowledge base cannot be written (" + detail +
                "); check the permissions of the file and of its folder (SQLite writes a journal "
                "beside it)");
@@ -346,6 +358,7 @@ SqliteStore SqliteStore::Create(const std::string& path, bool overwrite) {
   const int rc =
       sqlite3_open_v2(path.c_str(), &c->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (rc != SQLITE_OK) Fail(c->db, rc, path, "creating the file");
+  sqlite3_busy_timeout(c->db, kBusyTimeoutMs);
   {
     Transaction tx(c->db, path, "BEGIN IMMEDIATE");
     c->Exec(kKbSchemaSql, "creating the schema");
@@ -390,9 +403,14 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
   if (rc != SQLITE_OK) Fail(c->db, rc, path, "opening the file");
   sqlite3_busy_timeout(c->db, kBusyTimeoutMs);
   {
-    if (hot_journal && fs::exists(journal, ec) && fs::file_size(journal, ec) > 0 &&
-        sqlite3_exec(c->db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr) !=
-            SQLITE_OK) {
+    const int read_rc =
+        hot_journal && fs::exists(journal, ec) && fs::file_size(journal, ec) > 0
+            ? sqlite3_exec(c->db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr)
+            : SQLITE_OK;
+    // A journal that is another process's write in progress (it holds the
+    // lock) is not one a killed write left: say it is locked.
+    if ((read_rc & 0xff) == SQLITE_BUSY) Fail(c->db, read_rc, path, "reading the schema");
+    if (read_rc != SQLITE_OK) {
       ThrowInput(path + ": an interrupted write left " + journal +
                  ", which only a process that may write the file can roll back; run a command "
                  "that writes it (e.g. `semloc kb load --kb " +

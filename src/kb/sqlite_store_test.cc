@@ -286,7 +286,7 @@ TEST_F(SqliteStoreTest, AKnowledgeBaseLockedByAnotherWriterIsAnInputErrorThatSay
   ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
   const std::string m = ExpectInputError([&] { SqliteStore::Open(path); });
-  EXPECT_NE(m.find(path + ": the knowledge base is locked by another process (waited 5 s"),
+  EXPECT_NE(m.find(path + ": the knowledge base is locked by another process (after waiting up to 5000 ms"),
             std::string::npos)
       << m;
   EXPECT_NE(m.find("try again"), std::string::npos) << m;

@@ -70,13 +70,13 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
       }
       if (belief.particles.empty()) Fail(source, "particles", "must hold at least one particle");
       if (!(total > 0)) Fail(source, "particles", "weights must not all be 0");
-      // Weights are relative: finite ones whose sum overflows (1e308 each)
-      // are the same belief divided by the largest.
-      if (!std::isfinite(total)) {
-        double largest = 0;
-        for (const Particle& p : belief.particles) largest = std::max(largest, p.weight);
+      // Weights are relative: divided by the largest when it exceeds 1, they
+      // are the same belief, and neither their sum (1e308 each overflowed it)
+      // nor a weight times a coordinate (the estimate's mean) can overflow.
+      double largest = 0;
+      for (const Particle& p : belief.particles) largest = std::max(largest, p.weight);
+      if (largest > 1)
         for (Particle& p : belief.particles) p.weight /= largest;
-      }
     } else if (key != "$schema") {
       Fail(source, key, "unknown field (expected map, t, particles)");
     }

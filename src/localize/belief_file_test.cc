@@ -58,8 +58,15 @@ TEST(BeliefFile, WeightsWhoseSumOverflowsKeepTheirProportions) {
   double total = 0;
   for (const Particle& p : b.particles) total += p.weight;
   EXPECT_TRUE(std::isfinite(total));
-  // Weights that sum to a finite number are kept as written.
-  EXPECT_EQ(ParseBeliefFile(R"({"particles": [[1, 2, 0, 3]]})", "b.json").particles[0].weight, 3);
+  // One weight of 1e305 (a finite sum) times a coordinate overflowed the
+  // estimate's mean; divided by the largest, none exceeds 1.
+  const BeliefFile one =
+      ParseBeliefFile(R"({"particles": [[1e4, 2, 0, 1e305], [1, 2, 0, 5e304]]})", "b.json");
+  EXPECT_EQ(one.particles[0].weight, 1);
+  EXPECT_EQ(one.particles[1].weight, 0.5);
+  // Weights of at most 1 are kept as written.
+  EXPECT_EQ(ParseBeliefFile(R"({"particles": [[1, 2, 0, 0.25]]})", "b.json").particles[0].weight,
+            0.25);
 }
 
 }  // namespace

@@ -190,8 +190,11 @@ Frame FrameFromJson(const json& j, const std::string& where) {
   if (!j.is_object()) ThrowInput(where + ": a frame must be a JSON object, got " + JsonTypeName(j));
   Frame f;
   f.t = RequiredNumber(j, "t", where, "");
-  if (std::abs(f.t) > kMaxLogTime)
-    Fail(where, "t", "must be within +-1e12 s (log times are seconds), got " + json(f.t).dump());
+  if (std::abs(f.t) > kMaxLogTime) {
+    std::ostringstream what;
+    what << "must be within +-" << kMaxLogTime << " s (log times are seconds), got " << f.t;
+    Fail(where, "t", what.str());
+  }
   auto odom = j.find("odom");
   if (odom == j.end()) {
     Fail(where, "odom", "missing (required; write \"odom\": null when there is no odometry)");

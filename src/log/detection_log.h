@@ -61,9 +61,9 @@ Pose2 ComposeIncrements(const Pose2& first, const Pose2& second);
 inline constexpr size_t kMaxDetectionsPerFrame = 256;
 
 // The largest |t| of a frame, seconds (31,700 years from any epoch; Unix time
-// is 1.8e9). Beyond it a double cannot tell frames 10 ms apart, and near
-// 1e308 adding the convergence hold to a time changed nothing, so every
-// run "converged" at once.
+// is 1.8e9): a double there still resolves 0.1 ms. Larger times are
+// milliseconds or nanoseconds, not seconds, or garbage: near 1e308 adding the
+// convergence hold to a time changed nothing, so every run "converged" at once.
 inline constexpr double kMaxLogTime = 1e12;
 
 struct Detection {

@@ -5,6 +5,7 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <utility>
 
 #include "map/map_index.h"
@@ -59,6 +60,21 @@ double CorridorCell(const Map& m, Vec2 lo, Vec2 hi) {
 }
 
 Vec2 NodePos(const Map& m, size_t i) { return {m.nodes[i].x, m.nodes[i].y}; }
+
+}  // namespace
+
+bool InsideBounds(const Map& m, Vec2 p) {
+  return p.x >= m.min.x - kBoundsTolerance && p.x <= m.max.x + kBoundsTolerance &&
+         p.y >= m.min.y - kBoundsTolerance && p.y <= m.max.y + kBoundsTolerance;
+}
+
+std::string BoundsText(const Map& m) {
+  std::ostringstream o;
+  o << "[" << m.min.x << ", " << m.max.x << "] x [" << m.min.y << ", " << m.max.y << "]";
+  return o.str();
+}
+
+namespace {
 
 // The free space of a map without edges (NaN is outside).
 bool InBounds(const Map& m, Vec2 p) {

@@ -22,8 +22,8 @@ namespace semloc::map {
 namespace {
 
 using nlohmann::json;
+constexpr double kTolerance = 1e-6;  // metres: shorter is zero length
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTolerance = 1e-6;  // metres: "inside the bounds" slack
 
 std::string Quote(const std::string& s) { return '"' + s + '"'; }
 
@@ -282,18 +282,8 @@ SymbolDefinitions ReadSymbols(const Reader& r, const json& j, const std::string&
   return s;
 }
 
-bool Inside(const Map& m, Vec2 p) {
-  return p.x >= m.min.x - kTolerance && p.x <= m.max.x + kTolerance &&
-         p.y >= m.min.y - kTolerance && p.y <= m.max.y + kTolerance;
-}
-
-std::string BoundsText(const Map& m) {
-  return "[" + Fmt(m.min.x) + ", " + Fmt(m.max.x) + "] x [" + Fmt(m.min.y) + ", " + Fmt(m.max.y) +
-         "]";
-}
-
 void CheckInside(const Reader& r, const Map& m, Vec2 p, const std::string& path) {
-  if (!Inside(m, p))
+  if (!InsideBounds(m, p))
     r.Fail(path, "(" + Fmt(p.x) + ", " + Fmt(p.y) + ") lies outside the bounds " + BoundsText(m));
 }
 

@@ -677,12 +677,13 @@ Reply Server::Impl::Reset(const httplib::Request& req) {
   RequireLocalizer();
   // A pose off the map would leave every particle where no frame can weigh
   // it (the map prior only scales them); say so instead of resetting to it.
+  // (The loader's test for nodes and landmarks; a map built in code without
+  // bounds has none to hold a pose to.)
   if (pose && map->max.x > map->min.x && map->max.y > map->min.y &&
-      !(pose->x >= map->min.x && pose->x <= map->max.x && pose->y >= map->min.y &&
-        pose->y <= map->max.y)) {
+      !map::InsideBounds(*map, pose->position())) {
     std::ostringstream what;
-    what << "(" << pose->x << ", " << pose->y << ") lies outside the map's bounds (" << map->min.x
-         << ".." << map->max.x << " x " << map->min.y << ".." << map->max.y << ")";
+    what << "(" << pose->x << ", " << pose->y << ") lies outside the map's bounds "
+         << map::BoundsText(*map);
     ThrowBadField("pose", what.str());
   }
   std::lock_guard lock(session_mu);

@@ -240,7 +240,7 @@ TEST_F(ServerTest, FramesBeliefAndReset) {
   const json global = Json(client_->Get("/belief"));
   auto off = Post("/reset", R"j({"init": "pose", "pose": {"x": 40, "y": 2, "theta": 0}})j");
   EXPECT_EQ(off->status, 400) << off->body;
-  EXPECT_NE(off->body.find("outside the map's bounds (-0.5..5.5 x -5..6.5)"), std::string::npos)
+  EXPECT_NE(off->body.find("outside the map's bounds [-0.5, 5.5] x [-5, 6.5]"), std::string::npos)
       << off->body;
   EXPECT_EQ(Json(off)["path"], "pose") << off->body;
   EXPECT_EQ(Json(client_->Get("/belief")), global);
