@@ -121,6 +121,7 @@ void RegisterQueryCommands(CLI::App& app) {
     rules::EngineOptions options;
     options.max_tuples = args->max_tuples;
     options.timeout_seconds = args->timeout;
+    options.max_iterations_option.clear();  // `semloc query` has none
     kb::Database kb_db;
     kb::Database* db = &kb_db;
     rules::Program program;
@@ -205,6 +206,10 @@ void RegisterQueryCommands(CLI::App& app) {
     diagnostics.ThrowIfErrors(sources);
     rules::EngineOptions options;
     options.provenance = true;
+    // `semloc explain` sets no limit: its messages name no option.
+    options.max_tuples_option.clear();
+    options.max_iterations_option.clear();
+    options.timeout_option.clear();
     rules::Engine engine(analyzed, db, options);
     engine.Run();
     std::cout << rules::ExplainGoal(engine, explain_args->goal, explain_args->depth,

@@ -29,6 +29,15 @@ class Error : public std::runtime_error {
   Kind kind_;
 };
 
+// An input error that may go away by itself: a resource another process holds
+// (a knowledge base locked by another writer). The CLI treats it as any input
+// error (exit 2); the service answers 503 with Retry-After, since the same
+// request may succeed later.
+class BusyError : public Error {
+ public:
+  explicit BusyError(std::string message) : Error(Kind::kInput, std::move(message)) {}
+};
+
 // Shorthands for the common kinds.
 [[noreturn]] void ThrowInput(std::string message);
 [[noreturn]] void ThrowRuntime(std::string message);

@@ -38,9 +38,10 @@ constexpr int kBusyTimeoutMs = 5000;
   // BUSY is another connection's lock (SQLITE_LOCKED, a conflict within one
   // connection, is a bug and stays a runtime failure).
   if (primary == SQLITE_BUSY) {
-    ThrowInput(path + ": the knowledge base is locked by another process (after waiting up to " +
-               std::to_string(kBusyTimeoutMs) + " ms while " + std::string(doing) +
-               "); try again when its write has finished");
+    throw BusyError(path +
+                    ": the knowledge base is locked by another process (after waiting up to " +
+                    std::to_string(kBusyTimeoutMs) + " ms while " + std::string(doing) +
+                    "); try again when its write has finished");
   }
   if (extended == SQLITE_READONLY_DBMOVED) {
     ThrowInput(path + ": the knowledge base file was replaced or moved while open (" + detail +

@@ -9,6 +9,11 @@
 namespace semloc::rules {
 namespace {
 
+// " (--max-tuples)": the option a limit's message names; "" for none.
+std::string OptionNote(const std::string& option) {
+  return option.empty() ? "" : " (" + option + ")";
+}
+
 using kb::ColumnType;
 using kb::Word;
 
@@ -137,8 +142,8 @@ void Engine::Tick() {
 void Engine::CheckTimeAndSymbols() {
   std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   if (elapsed.count() > options_.timeout_seconds) {
-    LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s (" +
-             options_.timeout_option + ")");
+    LimitHit("more than " + FloatToText(options_.timeout_seconds) + " s" +
+             OptionNote(options_.timeout_option));
   }
   if (db_.symbols().text_bytes() > options_.max_symbol_bytes) {
     LimitHit("more than " + std::to_string(options_.max_symbol_bytes >> 20) +
@@ -149,7 +154,8 @@ void Engine::CheckTimeAndSymbols() {
 void Engine::Derived() {
   ++stats_.derived;
   if (++derived_since_reset_ > options_.max_tuples) {
-    LimitHit("more than " + std::to_string(options_.max_tuples) + " tuples derived (--max-tuples)");
+    LimitHit("more than " + std::to_string(options_.max_tuples) + " tuples derived" +
+             OptionNote(options_.max_tuples_option));
   }
 }
 
@@ -182,8 +188,8 @@ void Engine::EvaluateStratum(int stratum, std::span<const size_t> base, bool run
     }
     ++stats_.iterations;
     if (++iterations_since_reset_ > options_.max_iterations) {
-      LimitHit("more than " + std::to_string(options_.max_iterations) +
-               " iterations (--max-iterations)");
+      LimitHit("more than " + std::to_string(options_.max_iterations) + " iterations" +
+               OptionNote(options_.max_iterations_option));
     }
     // Every iteration, not every 4096th tick: an iteration can be slow (a
     // join over millions of rows, or strings growing by one a round).

@@ -61,8 +61,11 @@ struct EngineOptions {
   uint64_t max_tuples = 10'000'000;
   uint64_t max_iterations = 1'000'000;
   double timeout_seconds = 60;
-  // The option that sets timeout_seconds, named by the limit's message
-  // (`semloc serve` calls it --query-timeout).
+  // The options that set the limits, named in a limit's message so that the
+  // user knows what to raise (`semloc serve` calls the time --query-timeout);
+  // empty where the command has no such option: the message names none.
+  std::string max_tuples_option = "--max-tuples";
+  std::string max_iterations_option = "--max-iterations";
   std::string timeout_option = "--timeout";
   // Symbol text the database may hold before evaluation stops: strings that
   // cat/substr/to_string build grow without adding many tuples

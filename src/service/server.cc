@@ -380,6 +380,10 @@ void Server::Impl::Dispatch(const httplib::Request& req, httplib::Response& res)
     reply.status = e.status();
     reply.body = ErrorJson(e.code(), e.what(), e.line(), e.path());
     if (e.status() == 401) res.set_header("WWW-Authenticate", "Bearer");
+  } catch (const BusyError& e) {
+    reply.status = 503;
+    reply.body = ErrorJson("kb_locked", e.what(), std::nullopt);
+    res.set_header("Retry-After", "1");
   } catch (const Error& e) {
     switch (e.kind()) {
       case Error::Kind::kInput:
@@ -530,6 +534,7 @@ rules::EngineOptions Server::Impl::QueryLimits() const {
   rules::EngineOptions engine;
   engine.timeout_seconds = options.query_timeout;
   engine.timeout_option = "--query-timeout";
+  engine.max_iterations_option.clear();  // serve has none
   engine.max_tuples = options.max_tuples;
   return engine;
 }
@@ -580,6 +585,8 @@ Reply Server::Impl::Facts(const httplib::Request& req, bool retract) {
   size_t n = 0;
   try {
     n = retract ? kb->Retract(jsonl) : kb->Assert(jsonl);
+  } catch (const BusyError&) {
+    throw;  // not the facts' fault: 503 (Dispatch)
   } catch (const Error& e) {
     if (e.kind() != Error::Kind::kInput) throw;
     // "<request>:3: ..." names the request's third fact.

@@ -697,6 +697,27 @@ TEST_F(ServerTest, OpenApiDocumentsEveryEndpoint) {
   EXPECT_EQ(operations, 11);
 }
 
+// A write while another process holds the KB file locked (a `kb load` in
+// progress) is a 503 kb_locked with Retry-After, not a bad fact or a 500 with
+// SQLite's text; once the lock is gone the same request succeeds.
+TEST_F(ServerTest, AWriteWhileAnotherProcessHoldsTheKbLockedIsA503) {
+  Start(TestOptions(kb_path_));
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(kb_path_.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const std::string fact = R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j";
+  auto locked = Post("/facts", fact);
+  EXPECT_EQ(locked->status, 503) << locked->body;
+  EXPECT_EQ(Json(locked)["error"], "kb_locked") << locked->body;
+  EXPECT_NE(locked->body.find("locked by another process"), std::string::npos) << locked->body;
+  EXPECT_EQ(locked->get_header_value("Retry-After"), "1");
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  auto written = Post("/facts", fact);
+  EXPECT_EQ(written->status, 200) << written->body;
+  EXPECT_EQ(Json(written)["added"], 1) << written->body;
+}
+
 // A slow query holds a query reader, not the server: /health still answers
 // at once, and two slow queries run side by side.
 TEST_F(ServerTest, SlowQueriesRunInParallelAndDoNotBlockHealth) {
