@@ -44,7 +44,7 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
     } else if (key == "particles") {
       if (!value.is_array())
         Fail(source, "particles", "must be an array, not " + JsonTypeName(value));
-      double total = 0;
+      double total = 0, largest = 0;
       for (size_t i = 0; i < value.size(); ++i) {
         const auto& row = value[i];
         const std::string where = "particles[" + std::to_string(i) + "]";
@@ -66,6 +66,7 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
         }
         if (v[3] < 0) Fail(source, where + "[3]", "weight must be >= 0");
         total += v[3];
+        largest = std::max(largest, v[3]);
         belief.particles.push_back({Pose2{v[0], v[1], v[2]}, v[3]});
       }
       if (belief.particles.empty()) Fail(source, "particles", "must hold at least one particle");
@@ -73,8 +74,6 @@ BeliefFile BeliefFromJson(const nlohmann::json& json, const std::string& source)
       // Weights are relative: divided by the largest when it exceeds 1, they
       // are the same belief, and neither their sum (1e308 each overflowed it)
       // nor a weight times a coordinate (the estimate's mean) can overflow.
-      double largest = 0;
-      for (const Particle& p : belief.particles) largest = std::max(largest, p.weight);
       if (largest > 1)
         for (Particle& p : belief.particles) p.weight /= largest;
     } else if (key != "$schema") {

@@ -200,6 +200,8 @@ bool IsClassLabel(std::string_view label);
 
 // Reads, validates and indexes a map file (see the header comment).
 Map LoadMap(const std::string& path);
+// The same from text already in memory; `path` names it in messages.
+Map ParseMap(const std::string& text, const std::string& path);
 
 // Whether p lies within the map's bounds, give or take kBoundsTolerance
 // (what the loader demands of nodes, landmarks and walls; NaN is outside).
@@ -207,7 +209,5 @@ inline constexpr double kBoundsTolerance = 1e-6;  // metres
 bool InsideBounds(const Map& m, Vec2 p);
 // The bounds for messages: "[min.x, max.x] x [min.y, max.y]".
 std::string BoundsText(const Map& m);
-// The same from text already in memory; `path` names it in messages.
-Map ParseMap(const std::string& text, const std::string& path);
 
 }  // namespace semloc::map

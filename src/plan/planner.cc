@@ -737,11 +737,15 @@ void Planner::LookAhead(std::span<const localize::Particle> particles, std::span
   }
 }
 
+bool TurnsToViewed(const Action& action, ViewedSectors viewed) {
+  return action.kind == Action::Kind::kTurn && (viewed >> action.sector & 1u);
+}
+
 const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked,
                                ViewedSectors viewed) {
   for (const ActionScore& s : ranked) {
     if (blocked && s.action.kind == Action::Kind::kForward) continue;
-    if (s.action.kind == Action::Kind::kTurn && (viewed >> s.action.sector & 1u)) continue;
+    if (TurnsToViewed(s.action, viewed)) continue;
     return &s;
   }
   // Every view of this spot taken and forward blocked: the best turn.

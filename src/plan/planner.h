@@ -219,6 +219,9 @@ using ViewedSectors = unsigned;
 // the best turn; null when there is neither.
 const ActionScore* BestAllowed(std::span<const ActionScore> ranked, bool blocked,
                                ViewedSectors viewed);
+// Whether `action` is a turn to a heading in `viewed` (the view rule of
+// BestAllowed, which RoutePlanner::Choose applies to a route's first action).
+bool TurnsToViewed(const Action& action, ViewedSectors viewed);
 
 // The Action::sector of the turn named `name` among `actions` (nullopt when
 // no turn has that name): how `semloc plan --viewed` and POST /plan's

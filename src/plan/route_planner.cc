@@ -163,8 +163,7 @@ std::optional<RouteChoice> RoutePlanner::Choose(std::span<const localize::Partic
   const Poses b = SampleHypothesis(particles, h1, options_.samples);
   Extend(search, a, b, 0, 0.0, false);
   if (search.best_path.empty()) return std::nullopt;
-  const Action& first = *search.best_path.front();
-  if (first.kind == Action::Kind::kTurn && (viewed >> first.sector & 1u)) return std::nullopt;
+  if (TurnsToViewed(*search.best_path.front(), viewed)) return std::nullopt;
   RouteChoice choice;
   for (const Action* action : search.best_path) choice.route.push_back(*action);
   choice.score = search.best;
