@@ -22,6 +22,7 @@ find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(GTest REQUIRED)
 pkg_check_modules(SERD REQUIRED IMPORTED_TARGET serd-0)
+pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
 
 enable_testing()
 include(GoogleTest)

@@ -9,6 +9,7 @@
 #include "common/text.h"
 #include "rules/functors.h"
 #include "rules/parser.h"
+#include "rules/text_constraint.h"
 
 namespace semloc::rules {
 namespace {
@@ -126,6 +127,7 @@ class ClauseChecker {
     std::set<std::string> bound;
     Ground(clause_.body, bound);
     for (const ExprPtr& a : clause_.head.args) RequireBound(*a, bound, "the rule head");
+    if (!failed_) CheckSubtypes();
     for (const auto& [name, type] : var_types_) {
       if (type != Type::kUnknown) types_.variables[name] = Concrete(type);
     }
@@ -146,6 +148,14 @@ class ClauseChecker {
   const RelationInfo* Relation(const Atom& atom) const {
     int id = program_.RelationId(atom.relation);
     return id < 0 ? nullptr : &program_.relations[id];
+  }
+
+  // The type attribute i of `rel` demands; kUnknown when there is no such
+  // attribute or its declared type did not resolve.
+  static Type AttributeType(const RelationInfo* rel, size_t i) {
+    if (rel == nullptr || i >= rel->types.size()) return Type::kUnknown;
+    if (i < rel->type_resolved.size() && !rel->type_resolved[i]) return Type::kUnknown;
+    return FromColumn(rel->types[i]);
   }
 
   // Unknown relations and arity mismatches, for the head and every body atom.
@@ -220,8 +230,8 @@ class ClauseChecker {
       if (rel == nullptr) continue;
       for (size_t i = 0; i < l.atom.args.size() && i < rel->types.size(); ++i) {
         const Expr& a = *l.atom.args[i];
-        if (a.kind == Expr::Kind::kVariable) {
-          SetVarType(a, FromColumn(rel->types[i]),
+        if (a.kind == Expr::Kind::kVariable && AttributeType(rel, i) != Type::kUnknown) {
+          SetVarType(a, AttributeType(rel, i),
                      "'" + l.atom.relation + "' attribute " + std::to_string(i + 1));
         }
       }
@@ -532,7 +542,7 @@ class ClauseChecker {
     for (bool changed = true; changed;) {
       changed = false;
       for (size_t i = 0; head && i < clause_.head.args.size() && i < head->types.size(); ++i)
-        changed |= Refine(*clause_.head.args[i], FromColumn(head->types[i]));
+        changed |= Refine(*clause_.head.args[i], AttributeType(head, i));
       changed |= RefineBody(clause_.body);
     }
   }
@@ -549,8 +559,7 @@ class ClauseChecker {
       }
       const RelationInfo* rel = Relation(l.atom);
       for (size_t i = 0; i < l.atom.args.size(); ++i) {
-        Type want = rel && i < rel->types.size() ? FromColumn(rel->types[i]) : Type::kUnknown;
-        changed |= Refine(*l.atom.args[i], want);
+        changed |= Refine(*l.atom.args[i], AttributeType(rel, i));
       }
     }
     return changed;
@@ -636,8 +645,7 @@ class ClauseChecker {
       } else {
         const RelationInfo* rel = Relation(l.atom);
         for (size_t i = 0; i < l.atom.args.size(); ++i) {
-          Type want = rel && i < rel->types.size() ? FromColumn(rel->types[i]) : Type::kUnknown;
-          Resolve(*l.atom.args[i], want);
+          Resolve(*l.atom.args[i], AttributeType(rel, i));
         }
       }
     }
@@ -662,8 +670,8 @@ class ClauseChecker {
       }
       Type t = Check(a);
       if (rel == nullptr || i >= rel->types.size() || (is_head && head_inferred_)) continue;
-      Type want = FromColumn(rel->types[i]);
-      if (t != Type::kUnknown && !Unify(t, want)) {
+      Type want = AttributeType(rel, i);
+      if (t != Type::kUnknown && want != Type::kUnknown && !Unify(t, want)) {
         Error(a.location,
               "type mismatch: attribute " + std::to_string(i + 1) + " ('" +
                   rel->attribute_names[i] + "') of '" + atom.relation + "' is a " + TypeName(want) +
@@ -680,9 +688,96 @@ class ClauseChecker {
       if (a->kind != Expr::Kind::kWildcard) {
         const RelationInfo* rel = Relation(clause_.head);
         size_t i = &a - clause_.head.args.data();
-        Type want = rel && i < rel->types.size() && !head_inferred_ ? FromColumn(rel->types[i])
-                                                                    : Type::kUnknown;
+        Type want = head_inferred_ ? Type::kUnknown : AttributeType(rel, i);
         Resolve(*a, want);
+      }
+    }
+  }
+
+  // Soufflé's rule for subtypes (.type A <: number), checked where a plain
+  // variable passes a value on: the variable's type is the most specific of
+  // the attribute types it takes in the body's positive atoms, which must be
+  // comparable (no value is both an A and a sibling B), and a head or negated
+  // atom it appears in must accept that type (a number is not an A). Other
+  // expressions are not checked: arithmetic and functors give a primitive.
+  void CheckSubtypes() {
+    struct Deduced {
+      std::string type, where;
+    };
+    std::map<std::string, Deduced> deduced;
+    auto declared = [](const RelationInfo* rel, size_t i) -> const std::string* {
+      if (rel == nullptr || i >= rel->type_names.size() || !rel->type_resolved[i]) return nullptr;
+      return &rel->type_names[i];
+    };
+    for (const Literal& l : clause_.body) {
+      if (l.kind != Literal::Kind::kAtom) continue;
+      const RelationInfo* rel = Relation(l.atom);
+      for (size_t i = 0; i < l.atom.args.size(); ++i) {
+        const Expr& a = *l.atom.args[i];
+        const std::string* t = declared(rel, i);
+        if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
+        std::string where = "'" + l.atom.relation + "' attribute " + std::to_string(i + 1);
+        auto [it, fresh] = deduced.try_emplace(a.name, Deduced{*t, where});
+        if (fresh || program_.IsSubtype(it->second.type, *t)) continue;
+        if (program_.IsSubtype(*t, it->second.type)) {
+          it->second = {*t, where};
+          continue;
+        }
+        Error(a.location,
+              "type mismatch: variable '" + a.name + "' has type " + *t + " here but type " +
+                  it->second.type + " in " + it->second.where,
+              "no value has both types; declare both attributes with one type, or one type as "
+              "a subtype of the other (.type " +
+                  *t + " <: " + it->second.type + ")");
+      }
+    }
+    auto receives = [&](const Atom& atom) {
+      const RelationInfo* rel = Relation(atom);
+      for (size_t i = 0; i < atom.args.size(); ++i) {
+        const Expr& a = *atom.args[i];
+        const std::string* t = declared(rel, i);
+        if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
+        auto it = deduced.find(a.name);
+        if (it == deduced.end() || program_.IsSubtype(it->second.type, *t)) continue;
+        Error(a.location,
+              "type mismatch: attribute " + std::to_string(i + 1) + " ('" +
+                  rel->attribute_names[i] + "') of '" + atom.relation + "' has type " + *t +
+                  ", given '" + a.name + "' of type " + it->second.type + " (from " +
+                  it->second.where + ")",
+              "a value of type " + it->second.type + " is not of type " + *t +
+                  " (as in Soufflé); declare the attribute as " + it->second.type +
+                  " or a supertype of it");
+      }
+    };
+    if (!head_inferred_) receives(clause_.head);
+    for (const Literal& l : clause_.body) {
+      if (l.kind == Literal::Kind::kNegatedAtom) receives(l.atom);
+    }
+  }
+
+  // match(pattern, text) / contains(part, text): both symbols, and a
+  // constant pattern must compile (text_constraint.h).
+  void CheckTextConstraint(const Literal& l, Type a, Type b) {
+    std::string_view name = l.op;
+    if (name.starts_with('!')) name.remove_prefix(1);
+    const bool is_match = name == "match";
+    const std::pair<const Expr*, Type> sides[] = {{l.lhs.get(), a}, {l.rhs.get(), b}};
+    for (size_t i = 0; i < 2; ++i) {
+      auto [e, t] = sides[i];
+      if (t == Type::kUnknown || t == Type::kSymbol) continue;
+      Error(e->location,
+            "type mismatch: the " +
+                std::string(i == 1     ? "text"
+                            : is_match ? "pattern"
+                                       : "part") +
+                " of '" + std::string(name) + "' is a " + TypeName(t) + ", not a symbol",
+            std::string(name) + " compares symbols; convert numbers with to_string");
+    }
+    if (is_match && l.lhs->kind == Expr::Kind::kString) {
+      if (std::optional<std::string> error = PatternError(l.lhs->name)) {
+        Error(l.lhs->location, "invalid regular expression in 'match': " + *error,
+              "a match pattern is an RE2 regular expression matched against the whole text, "
+              "e.g. \"door_.*\"");
       }
     }
   }
@@ -692,6 +787,10 @@ class ClauseChecker {
       if (l.kind == Literal::Kind::kComparison) {
         Type a = Check(*l.lhs);
         Type b = Check(*l.rhs);
+        if (IsTextConstraint(l.op)) {
+          CheckTextConstraint(l, a, b);
+          continue;
+        }
         if (a != Type::kUnknown && b != Type::kUnknown && !Unify(a, b)) {
           Error(l.location,
                 "type mismatch: comparison '" + l.op + "' between a " + TypeName(a) + " and a " +
@@ -925,7 +1024,22 @@ class Analyzer {
       }
       seen[t.name] = t.location;
       type_bases_[t.name] = t.base;
+      if (t.alias) type_aliases_.insert(t.name);
     }
+    for (const auto& [name, base] : type_bases_) {
+      if (!type_aliases_.count(name)) out_.subtype_bases[name] = CanonicalType(base);
+    }
+  }
+
+  // The type `name` stands for: aliases (.type B = A) followed. A cycle is
+  // reported by ResolveType; here it only ends the walk.
+  std::string CanonicalType(std::string name) const {
+    for (size_t depth = 0; depth <= type_aliases_.size(); ++depth) {
+      auto it = type_bases_.find(name);
+      if (it == type_bases_.end() || !type_aliases_.count(name)) break;
+      name = it->second;
+    }
+    return name;
   }
 
   void Declarations() {
@@ -945,6 +1059,8 @@ class Analyzer {
       for (const Attribute& a : d.attributes) {
         std::optional<ColumnType> t = ResolveType(a.type_name, a.location);
         info.types.push_back(t.value_or(ColumnType::kSymbol));
+        info.type_resolved.push_back(t.has_value());
+        info.type_names.push_back(CanonicalType(a.type_name));
         info.attribute_names.push_back(a.name);
         if (!names.insert(a.name).second) {
           diagnostics_.AddError(a.location,
@@ -1218,9 +1334,20 @@ class Analyzer {
   const AnalyzeOptions& options_;
   AnalyzedProgram out_;
   std::map<std::string, std::string> type_bases_;
+  std::set<std::string> type_aliases_;  // declared with '=', not '<:'
 };
 
 }  // namespace
+
+bool AnalyzedProgram::IsSubtype(std::string_view type, std::string_view of) const {
+  for (size_t depth = 0; depth <= subtype_bases.size(); ++depth) {
+    if (type == of) return true;
+    auto it = subtype_bases.find(type);
+    if (it == subtype_bases.end()) return false;
+    type = it->second;
+  }
+  return false;  // a cycle (reported by the analysis)
+}
 
 std::string AnalyzedProgram::DidYouMeanRelation(std::string_view name) const {
   std::vector<std::string> names;

@@ -31,6 +31,13 @@ namespace semloc::rules {
 struct RelationInfo {
   std::string name;
   std::vector<kb::ColumnType> types;
+  // Per attribute: false when its declared type did not resolve (an error
+  // reported at the .decl); the clause checks then take the attribute as of
+  // any type, so that one bad type name is one error, not one per use.
+  std::vector<bool> type_resolved;
+  // Per attribute: its declared type's name with aliases followed (a .type
+  // subtype's name, or symbol / number / float); for the subtype check.
+  std::vector<std::string> type_names;
   std::vector<std::string> attribute_names;
   SourceLocation location;
   bool input = false;
@@ -75,6 +82,10 @@ struct AnalyzedProgram {
   std::map<std::string, FunctorSignature, std::less<>> functors;  // user-defined (.functor)
   std::vector<ClauseTypes> clause_types;                          // by clause id
   std::vector<int> clause_heads;                                  // relation id by clause id
+  // Each declared subtype (`.type T <: B`, aliases followed) -> its base.
+  std::map<std::string, std::string, std::less<>> subtype_bases;
+  // True when `type` is `of` or a subtype of it (names as in type_names).
+  bool IsSubtype(std::string_view type, std::string_view of) const;
 
   int RelationId(std::string_view name) const {
     auto it = relation_ids.find(name);

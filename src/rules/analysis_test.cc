@@ -72,6 +72,62 @@ TEST(AnalysisTest, UngroundedInNegationAndComparison) {
   EXPECT_EQ(d2.location.column, 15);
 }
 
+TEST(AnalysisTest, MatchAndContainsTakeGroundedSymbolsAndAPatternThatCompiles) {
+  Checked ok = Check(
+      ".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), match(\"a.*\", x), "
+      "!contains(\"b\", x).\n");
+  EXPECT_FALSE(ok.diagnostics.HasErrors()) << ok.rendered;
+  Checked bad = Check(".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), match(\"(a\", x).\n");
+  const Diagnostic& d1 = OnlyError(bad);
+  EXPECT_NE(d1.message.find("invalid regular expression in 'match': missing )"), std::string::npos)
+      << d1.message;
+  EXPECT_EQ(d1.location.line, 3);
+  EXPECT_EQ(d1.location.column, 21);
+  Checked number =
+      Check(".decl n(x: number)\n.decl q(x: number)\nq(x) :- n(x), contains(\"1\", x).\n");
+  const Diagnostic& d2 = OnlyError(number);
+  EXPECT_EQ(d2.message, "type mismatch: the text of 'contains' is a number, not a symbol");
+  EXPECT_EQ(d2.location.column, 29);
+  Checked free = Check(".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), match(p, x).\n");
+  EXPECT_NE(OnlyError(free).message.find("'p' is not grounded"), std::string::npos)
+      << free.rendered;
+}
+
+TEST(AnalysisTest, SubtypesAreCheckedWhereAVariablePassesAValueOnAsSouffleDoes) {
+  const std::string types =
+      ".type A <: number\n.type B <: number\n.type A1 <: A\n.type Same = A\n"
+      ".decl a(x: A)\n.decl b(x: B)\n.decl a1(x: A1)\n.decl n(x: number)\n.decl s(x: Same)\n";
+  // A sibling subtype, and a primitive into a subtype, are refused.
+  Checked sibling = Check(types + "b(X) :- a(X).\n");
+  const Diagnostic& d1 = OnlyError(sibling);
+  EXPECT_EQ(d1.message,
+            "type mismatch: attribute 1 ('x') of 'b' has type B, given 'X' of type A (from 'a' "
+            "attribute 1)");
+  EXPECT_EQ(d1.location.line, 10);
+  EXPECT_EQ(d1.location.column, 3);
+  Checked primitive = Check(types + "a(X) :- n(X).\n");
+  EXPECT_NE(OnlyError(primitive).message.find("has type A, given 'X' of type number"),
+            std::string::npos);
+  Checked both = Check(types + "n(X) :- a(X), b(X).\n");
+  EXPECT_EQ(OnlyError(both).message,
+            "type mismatch: variable 'X' has type B here but type A in 'a' attribute 1");
+  Checked negated = Check(types + "n(X) :- n(X), !a(X).\n");
+  EXPECT_NE(OnlyError(negated).message.find("of 'a' has type A, given 'X' of type number"),
+            std::string::npos);
+  // Widening, narrowing by a join, aliases, constants and arithmetic pass.
+  for (const char* ok :
+       {"n(X) :- a(X).", "a(X) :- a1(X).", "a1(X) :- a(X), a1(X).", "s(X) :- a(X).",
+        "a(X) :- s(X).", "a(1).", "a(X + 1) :- a(X).", "n(X) :- a(X), n(X)."}) {
+    Checked c = Check(types + ok + "\n");
+    EXPECT_FALSE(c.diagnostics.HasErrors()) << ok << "\n" << c.rendered;
+  }
+}
+
+TEST(AnalysisTest, AnUnsupportedTypeIsOneErrorNotOnePerUse) {
+  Checked c = Check(".decl s(x: unsigned)\n.decl r(x: number)\ns(1).\nr(X) :- s(X), X > 0.\n");
+  EXPECT_EQ(OnlyError(c).message, "type 'unsigned' is not supported");
+}
+
 TEST(AnalysisTest, UnstratifiableNegationNamesTheCycle) {
   Checked c = Check(
       ".decl a(x: number)\n.decl b(x: number)\n.decl base(x: number)\n"

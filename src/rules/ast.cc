@@ -89,11 +89,7 @@ std::string ToString(const Expr& e) {
       for (size_t i = 0; i < e.aggregate_body.size(); ++i) {
         const Literal& l = e.aggregate_body[i];
         if (i) out += ", ";
-        if (l.kind == Literal::Kind::kComparison) {
-          out += ToString(*l.lhs) + " " + l.op + " " + ToString(*l.rhs);
-        } else {
-          out += (l.kind == Literal::Kind::kNegatedAtom ? "!" : "") + ToString(l.atom);
-        }
+        out += ToString(l);
       }
       return out + " }";
     }
@@ -102,5 +98,24 @@ std::string ToString(const Expr& e) {
 }
 
 std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
+
+bool IsTextConstraint(std::string_view op) {
+  if (op.starts_with('!')) op.remove_prefix(1);
+  return op == "match" || op == "contains";
+}
+
+std::string ToString(const Literal& l) {
+  switch (l.kind) {
+    case Literal::Kind::kAtom:
+      return ToString(l.atom);
+    case Literal::Kind::kNegatedAtom:
+      return "!" + ToString(l.atom);
+    case Literal::Kind::kComparison:
+      if (IsTextConstraint(l.op))
+        return l.op + "(" + ToString(*l.lhs) + ", " + ToString(*l.rhs) + ")";
+      return ToString(*l.lhs) + " " + l.op + " " + ToString(*l.rhs);
+  }
+  return "?";
+}
 
 }  // namespace semloc::rules

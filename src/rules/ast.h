@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/diagnostic.h"
@@ -60,11 +61,18 @@ struct Atom {
 struct Literal {
   enum class Kind { kAtom, kNegatedAtom, kComparison };
   Kind kind = Kind::kAtom;
-  Atom atom;         // kAtom, kNegatedAtom
-  std::string op;    // kComparison: < <= > >= = !=
+  Atom atom;  // kAtom, kNegatedAtom
+  // kComparison: < <= > >= = !=, or a string constraint written as a call
+  // (IsTextConstraint): match, contains, !match, !contains with lhs the
+  // pattern or part and rhs the text.
+  std::string op;
   ExprPtr lhs, rhs;  // kComparison
   SourceLocation location;
 };
+
+// Soufflé's string constraints match(pattern, text) and contains(part,
+// text), and their negations: kComparison ops written as calls.
+bool IsTextConstraint(std::string_view op);
 
 // Calls fn(expr) for each top-level expression of `l`: a comparison's two
 // sides or an atom's arguments (fn recurses if it needs to).
@@ -100,7 +108,8 @@ struct Declaration {
 
 struct TypeDeclaration {
   std::string name;
-  std::string base;  // type name it is a subtype or alias of
+  std::string base;    // type name it is a subtype or alias of
+  bool alias = false;  // `.type Name = Base` (the same type), not `<:` (a subtype)
   SourceLocation location;
 };
 
@@ -136,5 +145,7 @@ std::string_view AggregateOpName(AggregateOp op);
 // diagnostics).
 std::string ToString(const Expr& expr);
 std::string ToString(const Atom& atom);
+// A body literal: an atom, !atom, `lhs op rhs`, or a text constraint as a call.
+std::string ToString(const Literal& literal);
 
 }  // namespace semloc::rules

@@ -54,6 +54,11 @@ bool CompareValues(CompareOp op, T a, T b) {
       return a > b;
     case CompareOp::kGe:
       return a >= b;
+    case CompareOp::kMatch:
+    case CompareOp::kNotMatch:
+    case CompareOp::kContains:
+    case CompareOp::kNotContains:
+      break;  // symbols only: Engine::TextConstraint
   }
   return false;
 }
@@ -320,7 +325,25 @@ const StaticIndex* Engine::StaticFor(const PlanOp& op, const kb::Relation& rel) 
 
 // Registers and constants are most of the expressions the hot loops
 // evaluate (keys, checks, head arguments): answer them without the switch.
-inline bool Engine::Value(int expr, Word& out) {
+inline bool Engine::TextConstraint(CompareOp op, Word pattern, Word text) {
+  const kb::SymbolTable& symbols = db_.symbols();
+  const std::string_view p = symbols.Text(kb::ToSymbol(pattern));
+  const std::string_view t = symbols.Text(kb::ToSymbol(text));
+  switch (op) {
+    case CompareOp::kMatch:
+      return patterns_.Matches(kb::ToSymbol(pattern), p, t);
+    case CompareOp::kNotMatch:
+      return !patterns_.Matches(kb::ToSymbol(pattern), p, t);
+    case CompareOp::kContains:
+      return TextContains(p, t);
+    case CompareOp::kNotContains:
+      return !TextContains(p, t);
+    default:
+      return false;
+  }
+}
+
+bool Engine::Value(int expr, Word& out) {
   const CompiledExpr& e = plan_->exprs[expr];
   if (e.op == CompiledExpr::Op::kRegister) {
     out = regs_[e.reg];
@@ -421,6 +444,10 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
       Word a, b;
       if (!Value(op.lhs, a) || !Value(op.rhs, b)) return;
       bool pass = false;
+      if (op.compare >= CompareOp::kMatch) {
+        if (TextConstraint(op.compare, a, b)) Exec(ops, i + 1);
+        return;
+      }
       switch (op.compare_type) {
         case ColumnType::kNumber:
           pass = CompareValues(op.compare, kb::ToNumber(a), kb::ToNumber(b));

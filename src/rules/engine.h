@@ -53,6 +53,7 @@
 #include "rules/plan.h"
 #include "rules/provenance.h"
 #include "rules/static_index.h"
+#include "rules/text_constraint.h"
 
 namespace semloc::rules {
 
@@ -130,6 +131,8 @@ class Engine {
   // The static index serving op's lookup, or nullptr.
   const StaticIndex* StaticFor(const PlanOp& op, const kb::Relation& rel) const;
   bool Value(int expr, kb::Word& out);  // Eval with a fast path for registers, constants
+  // match / contains and their negations on two symbol cells.
+  bool TextConstraint(CompareOp op, kb::Word pattern, kb::Word text);
   bool Eval(int expr, kb::Word& out);
   bool EvalBuiltin(const CompiledExpr& e, kb::Word& out);
   void Emit(const PlanOp& op);
@@ -152,6 +155,7 @@ class Engine {
   kb::LargeArray<std::byte> static_storage_;              // the static indexes' tables
   Provenance provenance_;
   EngineStats stats_;
+  TextPatterns patterns_;  // match's compiled patterns, by the pattern's symbol id
 
   // Evaluation state of the running version.
   const ClausePlan* plan_ = nullptr;

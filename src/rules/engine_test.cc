@@ -30,6 +30,26 @@ TEST(EngineTest, TransitiveClosureLinearAndNonLinear) {
   }
 }
 
+TEST(EngineTest, MatchAndContainsFilterSymbolsAsSouffleDoes) {
+  Harness h(
+      ".decl c(x: symbol)\n.decl m(x: symbol)\n.decl nm(x: symbol)\n.decl k(x: symbol)\n"
+      ".decl nk(x: symbol)\n.decl p(x: symbol)\n.decl mp(x: symbol, y: symbol)\n"
+      "m(x) :- c(x), match(\"door.*\", x).\n"
+      "nm(x) :- c(x), !match(\"door.*\", x).\n"
+      "k(x) :- c(x), contains(\"plug\", x).\n"
+      "nk(x) :- c(x), !contains(\"plug\", x).\n"
+      // A pattern computed from data, and one that does not compile (no match).
+      "mp(x, y) :- p(y), c(x), match(cat(y, \"_[a-z]\"), x).\n");
+  h.Facts("c", "doorplate_a\ndoorplate_b\nfire_plug\nfront_door\n");
+  h.Facts("p", "doorplate\nfire\n(\n");
+  h.Run();
+  EXPECT_EQ(h.Rows("m"), (Rows{"doorplate_a", "doorplate_b"}));
+  EXPECT_EQ(h.Rows("nm"), (Rows{"fire_plug", "front_door"}));
+  EXPECT_EQ(h.Rows("k"), (Rows{"fire_plug"}));
+  EXPECT_EQ(h.Rows("nk"), (Rows{"doorplate_a", "doorplate_b", "front_door"}));
+  EXPECT_EQ(h.Rows("mp"), (Rows{"doorplate_a,doorplate", "doorplate_b,doorplate"}));
+}
+
 TEST(EngineTest, SelfRecursionTerminatesAndSetSemantics) {
   Harness h(".decl p(x: number)\np(1). p(1). p(2).\np(x) :- p(x).\n");
   h.Run();

@@ -268,10 +268,12 @@ class Parser : private TokenCursor {
     // As in Soufflé, where these are keywords: `cat(x)` in a body is the
     // functor, so a relation of that name could never be used.
     if (IsBuiltinFunctor(decl.name) || decl.name == "count" || decl.name == "sum" ||
-        decl.name == "mean") {
+        decl.name == "mean" || IsTextConstraint(decl.name)) {
       Fail(name,
            "'" + decl.name + "' is a built-in " +
-               (IsBuiltinFunctor(decl.name) ? "functor" : "aggregate") +
+               (IsBuiltinFunctor(decl.name)   ? "functor"
+                : IsTextConstraint(decl.name) ? "string constraint"
+                                              : "aggregate") +
                " and cannot name a relation",
            "rename the relation, e.g. '" + decl.name + "_of'");
     }
@@ -324,6 +326,11 @@ class Parser : private TokenCursor {
         Fail(base_token, "record types are not supported");
       }
       type.base = ExpectIdentifier("a base type (symbol, number, float)");
+      type.alias = alias;
+      if (alias && IsPunct("{")) {
+        Fail(Peek(), "algebraic data types (.type T = A {...} | B {...}) are not supported",
+             "encode each branch as a relation, e.g. .decl a_branch(id: symbol, x: number)");
+      }
       if (IsPunct("|")) {
         Fail(Peek(), "union types are not supported",
              "declare the type as a subtype of one primitive type: .type T <: symbol");
@@ -406,6 +413,11 @@ class Parser : private TokenCursor {
     while (IsPunct(",")) {
       Take();
       heads.push_back(ParseAtom());
+    }
+    if (IsPunct("<=") && heads.size() == 1) {
+      Fail(Peek(), "subsumptive clauses (head <= head :- body) are not supported",
+           "derive the dominated tuples into a relation of their own and keep the others with "
+           "a negation: best(X, Y) :- r(X, Y), !dominated(X, Y)");
     }
     Disjunction body = {Conjunction{}};
     if (IsPunct(":-")) {
@@ -497,6 +509,7 @@ class Parser : private TokenCursor {
         Fail(Peek(), "negation of a parenthesised formula is not supported",
              "negate single atoms: !a(X), or use != for comparisons");
       }
+      if (IsTextConstraintCall()) return {{TextConstraint(t, "!")}};
       Literal lit;
       lit.kind = Literal::Kind::kNegatedAtom;
       lit.location = Where(t);
@@ -530,6 +543,7 @@ class Parser : private TokenCursor {
       not_a_body_.insert(save);
       Seek(save);
     }
+    if (IsTextConstraintCall()) return {{TextConstraint(t, "")}};
     if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text)) {
       Literal lit;
       lit.kind = Literal::Kind::kAtom;
@@ -554,6 +568,30 @@ class Parser : private TokenCursor {
     lit.op = Take().text;
     lit.rhs = Expression();
     return {{lit}};
+  }
+
+  bool IsTextConstraintCall() const {
+    return Peek().kind == TokenKind::kIdentifier && IsTextConstraint(Peek().text) &&
+           IsPunct("(", 1);
+  }
+
+  // match(pattern, text) or contains(part, text) at the cursor, `negation`
+  // "!" when a '!' (token `first`) came before it.
+  Literal TextConstraint(const Token& first, const std::string& negation) {
+    Literal lit;
+    lit.kind = Literal::Kind::kComparison;
+    lit.location = Where(first);
+    const Token& name = Take();
+    lit.op = negation + name.text;
+    std::vector<ExprPtr> args = Arguments(name.text, "after '" + name.text + "'");
+    if (args.size() != 2) {
+      Fail(name, "'" + name.text + "' takes 2 arguments, given " + std::to_string(args.size()),
+           name.text == "match" ? "write match(pattern, text), e.g. match(\"door.*\", C)"
+                                : "write contains(part, text), e.g. contains(\"plate\", C)");
+    }
+    lit.lhs = std::move(args[0]);
+    lit.rhs = std::move(args[1]);
+    return lit;
   }
 
   static bool IsArithmetic(const Token& t) {

@@ -94,6 +94,55 @@ TEST(ParserTest, NegationComparisonsWildcardsFunctorsAggregates) {
   EXPECT_EQ(body[6].rhs->kind, Expr::Kind::kUserFunctor);
 }
 
+TEST(ParserTest, MatchAndContainsAreConstraintsWrittenAsCalls) {
+  Program p = ParseOk(
+      "r(x) :- c(x), match(\"a.*\", x), !match(cat(x, \"b\"), x), contains(\"p\", x), "
+      "!contains(x, \"q\").");
+  ASSERT_EQ(p.clauses.size(), 1u);
+  const auto& body = p.clauses[0].body;
+  ASSERT_EQ(body.size(), 5u);
+  const char* ops[] = {"match", "!match", "contains", "!contains"};
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(body[i + 1].kind, Literal::Kind::kComparison) << i;
+    EXPECT_EQ(body[i + 1].op, ops[i]);
+  }
+  EXPECT_EQ(body[2].lhs->kind, Expr::Kind::kFunctor);
+  EXPECT_EQ(body[2].location.column, 32);  // the '!'
+  EXPECT_EQ(ToString(body[1]), "match(\"a.*\", x)");
+  EXPECT_EQ(ToString(body[4]), "!contains(x, \"q\")");
+
+  DiagnosticList d;
+  Parse("r(x) :- c(x), match(\"a\").", d);
+  ASSERT_EQ(d.error_count(), 1u);
+  EXPECT_EQ(d.diagnostics()[0].message, "'match' takes 2 arguments, given 1");
+  DiagnosticList d2;
+  Parse(".decl contains(x: symbol, y: symbol)", d2);
+  ASSERT_EQ(d2.error_count(), 1u);
+  EXPECT_EQ(d2.diagnostics()[0].message,
+            "'contains' is a built-in string constraint and cannot name a relation");
+}
+
+TEST(ParserTest, SouffleFeaturesOutsideTheSubsetAreNamedWhereTheyStart) {
+  struct Case {
+    const char* text;
+    const char* message;
+    int column;
+  } cases[] = {
+      {"r(X, Y1) <= r(X, Y2) :- Y1 < Y2.",
+       "subsumptive clauses (head <= head :- body) are not supported", 10},
+      {".type T = A {x: number} | B {}",
+       "algebraic data types (.type T = A {...} | B {...}) are not supported", 13},
+      {".type U = A | B", "union types are not supported", 13},
+  };
+  for (const Case& c : cases) {
+    DiagnosticList d;
+    Parse(c.text, d);
+    ASSERT_EQ(d.error_count(), 1u) << c.text;
+    EXPECT_EQ(d.diagnostics()[0].message, c.message) << c.text;
+    EXPECT_EQ(d.diagnostics()[0].location.column, c.column) << c.text;
+  }
+}
+
 TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
   DiagnosticList d;
   Program p = Parse("p(x) :- q(x)\nr(x) :- s(x).\nt(x :- u(x).\nv(1).\n", d);

@@ -68,6 +68,10 @@ CompareOp ParseCompare(const std::string& op) {
   if (op == "<") return CompareOp::kLt;
   if (op == "<=") return CompareOp::kLe;
   if (op == ">") return CompareOp::kGt;
+  if (op == "match") return CompareOp::kMatch;
+  if (op == "!match") return CompareOp::kNotMatch;
+  if (op == "contains") return CompareOp::kContains;
+  if (op == "!contains") return CompareOp::kNotContains;
   return CompareOp::kGe;
 }
 

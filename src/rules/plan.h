@@ -53,7 +53,20 @@ struct CompiledExpr {
   std::string name;  // functor name, for messages
 };
 
-enum class CompareOp : uint8_t { kEq, kNe, kLt, kLe, kGt, kGe };
+// kMatch .. kNotContains: the string constraints (text_constraint.h), lhs
+// the pattern or part, rhs the text.
+enum class CompareOp : uint8_t {
+  kEq,
+  kNe,
+  kLt,
+  kLe,
+  kGt,
+  kGe,
+  kMatch,
+  kNotMatch,
+  kContains,
+  kNotContains
+};
 
 struct PlanOp {
   enum class Kind : uint8_t {

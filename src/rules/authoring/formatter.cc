@@ -364,19 +364,7 @@ std::string Canonical(const Program& p) {
   }
   for (const Clause& c : p.clauses) {
     out += ToString(c.head) + " :-";
-    for (const Literal& l : c.body) {
-      switch (l.kind) {
-        case Literal::Kind::kAtom:
-          out += " " + ToString(l.atom);
-          break;
-        case Literal::Kind::kNegatedAtom:
-          out += " !" + ToString(l.atom);
-          break;
-        case Literal::Kind::kComparison:
-          out += " " + ToString(*l.lhs) + " " + l.op + " " + ToString(*l.rhs);
-          break;
-      }
-    }
+    for (const Literal& l : c.body) out += " " + ToString(l);
     out += "\n";
   }
   return out;

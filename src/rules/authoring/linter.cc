@@ -54,6 +54,8 @@ class RenamingPrinter {
       case rules::Literal::Kind::kNegatedAtom:
         return "!" + Atom(l.atom);
       case rules::Literal::Kind::kComparison:
+        if (rules::IsTextConstraint(l.op))
+          return l.op + "(" + Expr(*l.lhs) + ", " + Expr(*l.rhs) + ")";
         return Expr(*l.lhs) + " " + l.op + " " + Expr(*l.rhs);
     }
     return "";
