@@ -127,7 +127,7 @@ class ClauseChecker {
     std::set<std::string> bound;
     Ground(clause_.body, bound);
     for (const ExprPtr& a : clause_.head.args) RequireBound(*a, bound, "the rule head");
-    if (!failed_) CheckSubtypes();
+    if (!failed_) CheckSubtypes(clause_.body, {}, head_inferred_ ? nullptr : &clause_.head);
     for (const auto& [name, type] : var_types_) {
       if (type != Type::kUnknown) types_.variables[name] = Concrete(type);
     }
@@ -696,63 +696,101 @@ class ClauseChecker {
 
   // Soufflé's rule for subtypes (.type A <: number), checked where a plain
   // variable passes a value on: the variable's type is the most specific of
-  // the attribute types it takes in the body's positive atoms, which must be
-  // comparable (no value is both an A and a sibling B), and a head or negated
-  // atom it appears in must accept that type (a number is not an A). Other
-  // expressions are not checked: arithmetic and functors give a primitive.
-  void CheckSubtypes() {
-    struct Deduced {
-      std::string type, where;
-    };
-    std::map<std::string, Deduced> deduced;
-    auto declared = [](const RelationInfo* rel, size_t i) -> const std::string* {
-      if (rel == nullptr || i >= rel->type_names.size() || !rel->type_resolved[i]) return nullptr;
-      return &rel->type_names[i];
-    };
-    for (const Literal& l : clause_.body) {
+  // the attribute types it takes in the body's positive atoms and through
+  // X = Y between variables, which must be comparable (no value is both an A
+  // and a sibling B), and a head or negated atom it appears in must accept
+  // that type (a number is not an A). Aggregate bodies are checked the same
+  // way, with the enclosing body's variables. Other expressions are not
+  // checked: arithmetic and functors give a primitive.
+  struct DeducedType {
+    std::string type, where;
+  };
+  using DeducedTypes = std::map<std::string, DeducedType>;
+
+  static const std::string* DeclaredType(const RelationInfo* rel, size_t i) {
+    if (rel == nullptr || i >= rel->type_names.size() || !rel->type_resolved[i]) return nullptr;
+    return &rel->type_names[i];
+  }
+
+  // Narrows `var`'s deduced type by `type` (from `where`); false (reported)
+  // when the two are not comparable.
+  bool Narrow(DeducedTypes& deduced, const Expr& var, const std::string& type,
+              const std::string& where) {
+    auto [it, fresh] = deduced.try_emplace(var.name, DeducedType{type, where});
+    if (fresh || program_.IsSubtype(it->second.type, type)) return true;
+    if (program_.IsSubtype(type, it->second.type)) {
+      it->second = {type, where};
+      return true;
+    }
+    Error(var.location,
+          "type mismatch: variable '" + var.name + "' has type " + type + " here but type " +
+              it->second.type + " in " + it->second.where,
+          "no value has both types; declare both attributes with one type, or one type as a "
+          "subtype of the other (.type " +
+              type + " <: " + it->second.type + ")");
+    return false;
+  }
+
+  void Receives(const DeducedTypes& deduced, const Atom& atom) {
+    const RelationInfo* rel = Relation(atom);
+    for (size_t i = 0; i < atom.args.size(); ++i) {
+      const Expr& a = *atom.args[i];
+      const std::string* t = DeclaredType(rel, i);
+      if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
+      auto it = deduced.find(a.name);
+      if (it == deduced.end() || program_.IsSubtype(it->second.type, *t)) continue;
+      Error(a.location,
+            "type mismatch: attribute " + std::to_string(i + 1) + " ('" + rel->attribute_names[i] +
+                "') of '" + atom.relation + "' has type " + *t + ", given '" + a.name +
+                "' of type " + it->second.type + " (from " + it->second.where + ")",
+            "a value of type " + it->second.type + " is not of type " + *t +
+                " (as in Soufflé); declare the attribute as " + it->second.type +
+                " or a supertype of it");
+    }
+  }
+
+  void CheckSubtypes(const std::vector<Literal>& body, DeducedTypes deduced, const Atom* head) {
+    for (const Literal& l : body) {
       if (l.kind != Literal::Kind::kAtom) continue;
       const RelationInfo* rel = Relation(l.atom);
       for (size_t i = 0; i < l.atom.args.size(); ++i) {
-        const Expr& a = *l.atom.args[i];
-        const std::string* t = declared(rel, i);
-        if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
-        std::string where = "'" + l.atom.relation + "' attribute " + std::to_string(i + 1);
-        auto [it, fresh] = deduced.try_emplace(a.name, Deduced{*t, where});
-        if (fresh || program_.IsSubtype(it->second.type, *t)) continue;
-        if (program_.IsSubtype(*t, it->second.type)) {
-          it->second = {*t, where};
+        const std::string* t = DeclaredType(rel, i);
+        if (l.atom.args[i]->kind != Expr::Kind::kVariable || t == nullptr) continue;
+        if (!Narrow(deduced, *l.atom.args[i], *t,
+                    "'" + l.atom.relation + "' attribute " + std::to_string(i + 1)))
+          return;
+      }
+    }
+    // X = Y: each side takes the other's type (a chain of n needs n rounds).
+    for (size_t round = 0; round <= body.size(); ++round) {
+      bool changed = false;
+      for (const Literal& l : body) {
+        if (l.kind != Literal::Kind::kComparison || l.op != "=" ||
+            l.lhs->kind != Expr::Kind::kVariable || l.rhs->kind != Expr::Kind::kVariable)
           continue;
+        for (const auto& [from, to] :
+             {std::pair{l.lhs.get(), l.rhs.get()}, {l.rhs.get(), l.lhs.get()}}) {
+          auto it = deduced.find(from->name);
+          if (it == deduced.end()) continue;
+          const DeducedType known = it->second;
+          auto before = deduced.find(to->name);
+          const std::string was = before == deduced.end() ? "" : before->second.type;
+          if (!Narrow(deduced, *to, known.type, known.where)) return;
+          changed |= deduced[to->name].type != was;
         }
-        Error(a.location,
-              "type mismatch: variable '" + a.name + "' has type " + *t + " here but type " +
-                  it->second.type + " in " + it->second.where,
-              "no value has both types; declare both attributes with one type, or one type as "
-              "a subtype of the other (.type " +
-                  *t + " <: " + it->second.type + ")");
       }
+      if (!changed) break;
     }
-    auto receives = [&](const Atom& atom) {
-      const RelationInfo* rel = Relation(atom);
-      for (size_t i = 0; i < atom.args.size(); ++i) {
-        const Expr& a = *atom.args[i];
-        const std::string* t = declared(rel, i);
-        if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
-        auto it = deduced.find(a.name);
-        if (it == deduced.end() || program_.IsSubtype(it->second.type, *t)) continue;
-        Error(a.location,
-              "type mismatch: attribute " + std::to_string(i + 1) + " ('" +
-                  rel->attribute_names[i] + "') of '" + atom.relation + "' has type " + *t +
-                  ", given '" + a.name + "' of type " + it->second.type + " (from " +
-                  it->second.where + ")",
-              "a value of type " + it->second.type + " is not of type " + *t +
-                  " (as in Soufflé); declare the attribute as " + it->second.type +
-                  " or a supertype of it");
-      }
-    };
-    if (!head_inferred_) receives(clause_.head);
-    for (const Literal& l : clause_.body) {
-      if (l.kind == Literal::Kind::kNegatedAtom) receives(l.atom);
+    if (head) Receives(deduced, *head);
+    for (const Literal& l : body) {
+      if (l.kind == Literal::Kind::kNegatedAtom) Receives(deduced, l.atom);
+      ForEachTopExpression(l, [&](const Expr& e) { CheckAggregateSubtypes(e, deduced); });
     }
+  }
+
+  void CheckAggregateSubtypes(const Expr& e, const DeducedTypes& deduced) {
+    if (e.kind == Expr::Kind::kAggregate) CheckSubtypes(e.aggregate_body, deduced, nullptr);
+    for (const ExprPtr& a : e.args) CheckAggregateSubtypes(*a, deduced);
   }
 
   // match(pattern, text) / contains(part, text): both symbols, and a
@@ -927,14 +965,18 @@ class ClauseChecker {
             }
           }
           break;
-        case Literal::Kind::kComparison:
+        case Literal::Kind::kComparison: {
+          // match / contains name themselves: "a comparison" would puzzle.
+          std::string what = "a comparison";
+          if (IsTextConstraint(l.op)) what = "'" + l.op.substr(l.op.starts_with('!') ? 1 : 0) + "'";
           if (l.lhs->kind == Expr::Kind::kWildcard || l.rhs->kind == Expr::Kind::kWildcard) {
-            Error(l.location, "'_' in a comparison", "compare variables or constants");
+            Error(l.location, "'_' in " + what, "compare variables or constants");
             break;
           }
-          RequireBound(*l.lhs, bound, "a comparison");
-          RequireBound(*l.rhs, bound, "a comparison");
+          RequireBound(*l.lhs, bound, what);
+          RequireBound(*l.rhs, bound, what);
           break;
+        }
       }
     }
     // Aggregate bodies: correlated variables come from outside. A '_' is an
@@ -981,6 +1023,7 @@ class Analyzer {
   AnalyzedProgram Run() {
     ResolveTypes();
     Declarations();
+    RelationsNamedLikeTextConstraints();
     Functors();
     Directives();
     Clauses();
@@ -1081,6 +1124,32 @@ class Analyzer {
       info.name = options_.inferred_relation;
       out_.relation_ids[info.name] = static_cast<int>(out_.relations.size());
       out_.relations.push_back(std::move(info));
+    }
+  }
+
+  // A relation declared as match or contains (a Soufflé keyword, so only in
+  // programs Soufflé refuses, or a knowledge base's facts: `contains(kitchen,
+  // mug)`) is what those names mean in the program's rule bodies: the parser's
+  // string constraints become atoms of it. Aggregate bodies keep the
+  // constraint.
+  void RelationsNamedLikeTextConstraints() {
+    std::set<std::string, std::less<>> names;
+    for (const Declaration& d : out_.program.declarations) {
+      if (IsTextConstraint(d.name)) names.insert(d.name);
+    }
+    if (names.empty()) return;
+    for (Clause& c : out_.program.clauses) {
+      for (Literal& l : c.body) {
+        if (l.kind != Literal::Kind::kComparison || !IsTextConstraint(l.op)) continue;
+        const bool negated = l.op.starts_with('!');
+        std::string name = negated ? l.op.substr(1) : l.op;
+        if (!names.count(name)) continue;
+        l.kind = negated ? Literal::Kind::kNegatedAtom : Literal::Kind::kAtom;
+        l.atom.relation = std::move(name);
+        l.atom.args = {std::move(l.lhs), std::move(l.rhs)};
+        l.atom.location = l.location;
+        l.op.clear();
+      }
     }
   }
 

@@ -89,8 +89,25 @@ TEST(AnalysisTest, MatchAndContainsTakeGroundedSymbolsAndAPatternThatCompiles) {
   EXPECT_EQ(d2.message, "type mismatch: the text of 'contains' is a number, not a symbol");
   EXPECT_EQ(d2.location.column, 29);
   Checked free = Check(".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), match(p, x).\n");
-  EXPECT_NE(OnlyError(free).message.find("'p' is not grounded"), std::string::npos)
+  EXPECT_NE(OnlyError(free).message.find("'p' is not grounded in 'match'"), std::string::npos)
       << free.rendered;
+  Checked wild = Check(".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), !contains(_, x).\n");
+  EXPECT_EQ(OnlyError(wild).message, "'_' in 'contains'");
+}
+
+TEST(AnalysisTest, ARelationNamedContainsIsThatRelationWhereItIsDeclared) {
+  // A knowledge base's contains(kitchen, mug) facts: the name is the relation's.
+  Checked c = Check(
+      ".decl contains(room: symbol, thing: symbol)\n.decl q(r: symbol)\n"
+      "q(R) :- contains(R, \"mug\"), !contains(R, \"cup\").\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  ASSERT_EQ(c.program.program.clauses.size(), 1u);
+  const auto& body = c.program.program.clauses[0].body;
+  ASSERT_EQ(body.size(), 2u);
+  EXPECT_EQ(body[0].kind, Literal::Kind::kAtom);
+  EXPECT_EQ(body[0].atom.relation, "contains");
+  EXPECT_EQ(body[1].kind, Literal::Kind::kNegatedAtom);
+  EXPECT_EQ(ToString(body[1]), "!contains(R, \"cup\")");
 }
 
 TEST(AnalysisTest, SubtypesAreCheckedWhereAVariablePassesAValueOnAsSouffleDoes) {
@@ -111,13 +128,23 @@ TEST(AnalysisTest, SubtypesAreCheckedWhereAVariablePassesAValueOnAsSouffleDoes) 
   Checked both = Check(types + "n(X) :- a(X), b(X).\n");
   EXPECT_EQ(OnlyError(both).message,
             "type mismatch: variable 'X' has type B here but type A in 'a' attribute 1");
+  // Through X = Y, and inside an aggregate's body.
+  Checked equal = Check(types + "b(X) :- a(Y), X = Y.\n");
+  EXPECT_NE(OnlyError(equal).message.find("of 'b' has type B, given 'X' of type A"),
+            std::string::npos);
+  Checked joined = Check(types + "n(X) :- a(X), b(Y), X = Y.\n");
+  EXPECT_NE(OnlyError(joined).message.find("variable"), std::string::npos) << joined.rendered;
+  Checked counted = Check(types + "n(C) :- n(C), C = count : { a(X), b(X) }.\n");
+  EXPECT_NE(OnlyError(counted).message.find("variable 'X' has type B here but type A"),
+            std::string::npos);
   Checked negated = Check(types + "n(X) :- n(X), !a(X).\n");
   EXPECT_NE(OnlyError(negated).message.find("of 'a' has type A, given 'X' of type number"),
             std::string::npos);
   // Widening, narrowing by a join, aliases, constants and arithmetic pass.
   for (const char* ok :
        {"n(X) :- a(X).", "a(X) :- a1(X).", "a1(X) :- a(X), a1(X).", "s(X) :- a(X).",
-        "a(X) :- s(X).", "a(1).", "a(X + 1) :- a(X).", "n(X) :- a(X), n(X)."}) {
+        "a(X) :- s(X).", "a(1).", "a(X + 1) :- a(X).", "n(X) :- a(X), n(X).",
+        "a(X) :- a1(Y), X = Y.", "n(C) :- n(C), C = count : { a(X), a1(X) }."}) {
     Checked c = Check(types + ok + "\n");
     EXPECT_FALSE(c.diagnostics.HasErrors()) << ok << "\n" << c.rendered;
   }

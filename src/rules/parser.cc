@@ -266,14 +266,14 @@ class Parser : private TokenCursor {
     const Token& name = Peek();
     decl.name = ExpectIdentifier("a relation name after .decl");
     // As in Soufflé, where these are keywords: `cat(x)` in a body is the
-    // functor, so a relation of that name could never be used.
+    // functor, so a relation of that name could never be used. (match and
+    // contains may: where such a relation is declared, the name means it,
+    // analysis.cc RelationsNamedLikeTextConstraints.)
     if (IsBuiltinFunctor(decl.name) || decl.name == "count" || decl.name == "sum" ||
-        decl.name == "mean" || IsTextConstraint(decl.name)) {
+        decl.name == "mean") {
       Fail(name,
            "'" + decl.name + "' is a built-in " +
-               (IsBuiltinFunctor(decl.name)   ? "functor"
-                : IsTextConstraint(decl.name) ? "string constraint"
-                                              : "aggregate") +
+               (IsBuiltinFunctor(decl.name) ? "functor" : "aggregate") +
                " and cannot name a relation",
            "rename the relation, e.g. '" + decl.name + "_of'");
     }

@@ -115,11 +115,6 @@ TEST(ParserTest, MatchAndContainsAreConstraintsWrittenAsCalls) {
   Parse("r(x) :- c(x), match(\"a\").", d);
   ASSERT_EQ(d.error_count(), 1u);
   EXPECT_EQ(d.diagnostics()[0].message, "'match' takes 2 arguments, given 1");
-  DiagnosticList d2;
-  Parse(".decl contains(x: symbol, y: symbol)", d2);
-  ASSERT_EQ(d2.error_count(), 1u);
-  EXPECT_EQ(d2.diagnostics()[0].message,
-            "'contains' is a built-in string constraint and cannot name a relation");
 }
 
 TEST(ParserTest, SouffleFeaturesOutsideTheSubsetAreNamedWhereTheyStart) {

@@ -8,6 +8,10 @@ namespace {
 RE2::Options PatternOptions() {
   RE2::Options options;
   options.set_log_errors(false);  // the caller reports, with the rule's location
+  // Bytes, as Soufflé's std::regex reads a symbol: '.' is one byte of any
+  // text, UTF-8 or not.
+  options.set_encoding(RE2::Options::EncodingLatin1);
+  options.set_max_mem(kMaxPatternBytes);
   return options;
 }
 

@@ -12,6 +12,8 @@
 //  - A pattern that does not compile matches nothing, as in Soufflé; a
 //    pattern written as a constant is checked by the analysis instead
 //    (PatternError), so that mistake is a file:line:col error.
+//  - Texts and patterns are bytes (Latin-1 to RE2), as Soufflé's std::regex
+//    reads them: '.' matches one byte, whether or not the text is UTF-8.
 //  - contains is true when `part` occurs in `text` (the empty part always).
 //  - TextPatterns caches compiled patterns by a caller's key (the engine
 //    uses the pattern's symbol id); it is not thread-safe: one per engine.
@@ -30,6 +32,11 @@ class RE2;
 
 namespace semloc::rules {
 
+// Memory one compiled pattern may take (RE2's max_mem); a larger pattern
+// (e.g. \pL{300}) does not compile. With TextPatterns::kMaxCached this bounds
+// the cache at 256 MiB.
+inline constexpr int64_t kMaxPatternBytes = 1 << 20;
+
 // RE2's message when `pattern` does not compile, else nullopt.
 std::optional<std::string> PatternError(std::string_view pattern);
 
@@ -40,7 +47,7 @@ class TextPatterns {
  public:
   // Compiled patterns kept at most (a program computing patterns from data
   // would otherwise grow the cache without bound); past it the cache starts over.
-  static constexpr size_t kMaxCached = 1024;
+  static constexpr size_t kMaxCached = 256;
 
   TextPatterns();
   ~TextPatterns();

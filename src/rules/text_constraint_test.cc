@@ -47,6 +47,18 @@ TEST(TextConstraintTest, MatchingALongTextNeitherRecursesNorBacktracks) {
   EXPECT_FALSE(patterns.Matches(2, "(a|aa)*b", text));
 }
 
+TEST(TextConstraintTest, PatternsReadBytesAndAHugePatternDoesNotCompile) {
+  TextPatterns patterns;
+  EXPECT_TRUE(patterns.Matches(1, "caf.", "caf\xe9"));       // not UTF-8: still text
+  EXPECT_FALSE(patterns.Matches(1, "caf.", "caf\xc3\xa9"));  // two bytes
+  EXPECT_TRUE(patterns.Matches(2, ".*", "caf\xe9"));
+  std::string huge;  // some 200,000 instructions, past kMaxPatternBytes
+  for (int i = 0; i < 200; ++i) huge += "[a-z]{1000}";
+  ASSERT_TRUE(PatternError(huge).has_value());
+  EXPECT_NE(PatternError(huge)->find("too large"), std::string::npos) << *PatternError(huge);
+  EXPECT_FALSE(patterns.Matches(3, huge, std::string(200000, 'a')));
+}
+
 TEST(TextConstraintTest, ContainsFindsAPart) {
   EXPECT_TRUE(TextContains("plate", "doorplate_a"));
   EXPECT_TRUE(TextContains("", "x"));
