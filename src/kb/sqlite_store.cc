@@ -445,6 +445,20 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
   return store;
 }
 
+int64_t SqliteStore::DataVersion(bool wait) const {
+  if (!wait) sqlite3_busy_timeout(connection_->db, 0);
+  struct RestoreTimeout {
+    sqlite3* db;
+    bool restore;
+    ~RestoreTimeout() {
+      if (restore) sqlite3_busy_timeout(db, kBusyTimeoutMs);
+    }
+  } restore{connection_->db, !wait};
+  Statement s(connection_->db, "PRAGMA data_version", path_);
+  if (!s.Step()) ThrowRuntime(path_ + ": PRAGMA data_version returned no row");
+  return s.Int(0);
+}
+
 int SqliteStore::schema_version() const {
   Statement s(connection_->db, "SELECT value FROM meta WHERE key = 'schema_version'", path_);
   if (!s.Step()) {

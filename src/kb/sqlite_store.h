@@ -67,6 +67,12 @@ class SqliteStore {
   const std::string& path() const { return path_; }
   // Version recorded in the file's meta table.
   int schema_version() const;
+  // A number that changes when another connection (another process, or
+  // another SqliteStore of the file) commits to the file, and stays the same
+  // across this store's own writes: SQLite's PRAGMA data_version. It reads
+  // the file's header, so another process's exclusive lock makes it wait
+  // (up to the busy timeout) or, with !wait, throw BusyError at once.
+  int64_t DataVersion(bool wait = true) const;
 
   void LoadInto(Database& db) const;
   // Returns how many tuples were new to the file. With `since`, only the

@@ -130,6 +130,7 @@ struct KnowledgeBase::State {
   std::string path;
   bool read_only = false;
   std::unique_ptr<kb::SqliteStore> store;
+  int64_t data_version = 0;  // the store's, when facts and programs were read
   std::unique_ptr<kb::Database> facts;
   std::vector<StoredProgram> programs;
   std::unique_ptr<Evaluation> evaluation;
@@ -144,6 +145,22 @@ struct KnowledgeBase::State {
   void Invalidate() {
     evaluation.reset();
     derived_valid = false;
+  }
+
+  // Facts and programs from the file (all or nothing: on error the old ones
+  // stay), the cached evaluation dropped.
+  void ReadFile() {
+    const int64_t version = store->DataVersion();
+    auto fresh = std::make_unique<kb::Database>();
+    store->LoadInto(*fresh);
+    std::vector<StoredProgram> stored;
+    for (kb::RuleProgramRecord& r : store->LoadRulePrograms()) {
+      stored.push_back({std::move(r.origin), std::move(r.text), std::move(r.includes)});
+    }
+    facts = std::move(fresh);
+    programs = std::move(stored);
+    data_version = version;
+    Invalidate();
   }
 
   const std::set<std::string>& Derived() {
@@ -203,12 +220,15 @@ std::unique_ptr<KnowledgeBase> KnowledgeBase::Open(const std::string& path, bool
   s.path = path;
   s.read_only = read_only;
   s.store = std::make_unique<kb::SqliteStore>(kb::SqliteStore::Open(path, read_only));
-  s.facts = std::make_unique<kb::Database>();
-  s.store->LoadInto(*s.facts);
-  for (kb::RuleProgramRecord& r : s.store->LoadRulePrograms()) {
-    s.programs.push_back({std::move(r.origin), std::move(r.text), std::move(r.includes)});
-  }
+  s.ReadFile();
   return kb;
+}
+
+bool KnowledgeBase::ReloadIfChangedElsewhere(bool wait) {
+  State& s = *state_;
+  if (s.store->DataVersion(wait) == s.data_version) return false;
+  s.ReadFile();
+  return true;
 }
 
 const kb::Database& KnowledgeBase::facts() const { return *state_->facts; }

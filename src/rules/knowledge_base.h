@@ -83,6 +83,15 @@ class KnowledgeBase {
   // nothing changes. Returns the loader's report.
   kb::LoadReport LoadFacts(const std::function<kb::LoadReport(kb::Database&)>& load);
 
+  // Another process (or another KnowledgeBase of the file) may write to the
+  // file: when one committed since Open or the last call, the facts and
+  // programs are read again (the cached evaluation dropped) and this returns
+  // true. This object's own writes do not count. One cheap SQLite query when
+  // nothing changed.
+  // With !wait, a file another process holds locked is BusyError at once
+  // instead of after the busy timeout.
+  bool ReloadIfChangedElsewhere(bool wait = true);
+
   // Warnings (rendered, e.g. singleton variables) of the last AddRules.
   const std::string& warnings() const;
   // Renders a value of a Query result (symbols as text, numbers decimal).

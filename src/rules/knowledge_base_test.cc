@@ -69,6 +69,28 @@ class KnowledgeBaseTest : public ::testing::Test {
   std::string path_;
 };
 
+TEST_F(KnowledgeBaseTest, AWriteByAnotherConnectionIsReadAgainAndOwnWritesAreNot) {
+  auto mine = KnowledgeBase::Open(path_);
+  mine->AddRules(dir_ + "/path.dl", kPathProgram);
+  EXPECT_EQ(mine->Assert(EdgeFacts({{1, 2}})), 1u);
+  EXPECT_FALSE(mine->ReloadIfChangedElsewhere());  // its own writes
+  auto reader = KnowledgeBase::Open(path_, /*read_only=*/true);
+  EXPECT_EQ(Rows(*reader, "path(1, X)"), (std::vector<std::string>{"2"}));
+  EXPECT_FALSE(reader->ReloadIfChangedElsewhere());
+  {
+    auto other = KnowledgeBase::Open(path_);  // as `semloc kb load` would
+    EXPECT_EQ(other->Assert(EdgeFacts({{2, 3}})), 1u);
+  }
+  EXPECT_EQ(Rows(*reader, "path(1, X)"), (std::vector<std::string>{"2"}));  // until asked
+  EXPECT_TRUE(reader->ReloadIfChangedElsewhere());
+  EXPECT_EQ(Rows(*reader, "path(1, X)"), (std::vector<std::string>{"2", "3"}));
+  EXPECT_FALSE(reader->ReloadIfChangedElsewhere());
+  EXPECT_TRUE(mine->ReloadIfChangedElsewhere());
+  EXPECT_EQ(mine->Retract(EdgeFacts({{2, 3}})), 1u);  // the other's fact, now known
+  EXPECT_TRUE(reader->ReloadIfChangedElsewhere());
+  EXPECT_EQ(Rows(*reader, "path(1, X)"), (std::vector<std::string>{"2"}));
+}
+
 TEST_F(KnowledgeBaseTest, StoredRulesAnswerQueriesAfterReopening) {
   {
     auto kb = KnowledgeBase::Open(path_);

@@ -711,11 +711,46 @@ TEST_F(ServerTest, AWriteWhileAnotherProcessHoldsTheKbLockedIsA503) {
   EXPECT_EQ(Json(locked)["error"], "kb_locked") << locked->body;
   EXPECT_NE(locked->body.find("locked by another process"), std::string::npos) << locked->body;
   EXPECT_EQ(locked->get_header_value("Retry-After"), "1");
+  // A query meanwhile answers at once, from the facts last read.
+  const auto q0 = std::chrono::steady_clock::now();
+  auto query = Post("/query", json{{"q", "edge(a, Y)"}}.dump());
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - q0).count(), 2.0);
+  EXPECT_EQ(query->status, 200) << query->body;
+  EXPECT_EQ(Json(query)["count"], 1) << query->body;
   sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_close(other);
   auto written = Post("/facts", fact);
   EXPECT_EQ(written->status, 200) << written->body;
   EXPECT_EQ(Json(written)["added"], 1) << written->body;
+}
+
+// `semloc kb load` while the service runs: the next request sees the other
+// process's facts (queries, derived relations, the facts gauge), and the
+// service's own writes apply to the file as it now is.
+TEST_F(ServerTest, FactsAnotherProcessWritesAreSeenByTheNextRequest) {
+  Start(TestOptions(kb_path_));
+  auto facts_gauge = [&] {
+    const std::string metrics = client_->Get("/metrics")->body;
+    const size_t at = metrics.find("\nsemloc_facts ");
+    return at == std::string::npos ? -1L : std::stol(metrics.substr(at + 14));
+  };
+  const long facts_before = facts_gauge();
+  const std::string query = json{{"q", "edge(p, Y)"}}.dump();
+  EXPECT_EQ(Json(Post("/query", query))["count"], 0);
+  {
+    auto other = rules::KnowledgeBase::Open(kb_path_);
+    EXPECT_EQ(other->Assert(R"j({"relation": "edge", "args": ["p", "q"]})j"), 1u);
+  }
+  json seen = Json(Post("/query", query));
+  EXPECT_EQ(seen["count"], 1) << seen.dump();
+  json derived = Json(Post("/query", json{{"q", "path(p, Y)"}}.dump()));
+  EXPECT_EQ(derived["count"], 1) << derived.dump();
+  EXPECT_EQ(facts_gauge(), facts_before + 1);
+  auto retracted =
+      client_->Delete("/facts", kAuth, R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j",
+                      "application/json");
+  EXPECT_EQ(Json(retracted)["removed"], 1) << retracted->body;
+  EXPECT_EQ(Json(Post("/query", query))["count"], 0);
 }
 
 // A slow query holds a query reader, not the server: /health still answers

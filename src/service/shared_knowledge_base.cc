@@ -28,7 +28,21 @@ void SharedKnowledgeBase::CountFacts() {
   facts_ = n;
 }
 
+void SharedKnowledgeBase::NoticeOtherWriters() {
+  std::lock_guard write(write_mu_);
+  try {
+    if (writer_->ReloadIfChangedElsewhere(/*wait=*/false)) {
+      generation_++;
+      CountFacts();
+    }
+  } catch (const BusyError&) {
+    // Another process holds the file locked (it is writing): answer at once
+    // from what was last read, and look again at the next request.
+  }
+}
+
 SharedKnowledgeBase::Reader& SharedKnowledgeBase::Acquire() {
+  NoticeOtherWriters();
   Reader* reader = nullptr;
   {
     std::unique_lock lock(pool_mu_);
@@ -138,6 +152,8 @@ size_t SharedKnowledgeBase::Retract(std::string_view jsonl) {
 size_t SharedKnowledgeBase::Write(const std::function<size_t(rules::KnowledgeBase&)>& change) {
   std::lock_guard write(write_mu_);
   std::unique_lock file(file_mu_);
+  // Another process's commit first: the change applies to the file as it is.
+  if (writer_->ReloadIfChangedElsewhere()) generation_++;
   size_t changed = change(*writer_);
   if (changed > 0) generation_++;
   CountFacts();

@@ -9,6 +9,10 @@
 //    then asks sees its write.
 // Reopening happens under a shared lock that writes take exclusively, so a
 // copy never reads the file in the middle of a write.
+// Another process may write to the file too (`semloc kb load` while the
+// service runs): before each request the writer's copy asks SQLite whether
+// anyone else committed (PRAGMA data_version, one cheap query); if so it is
+// re-read and the generation bumped, so the request sees that write.
 #pragma once
 
 #include <atomic>
@@ -64,6 +68,9 @@ class SharedKnowledgeBase {
   Reader& Acquire();
   void Release(Reader& reader);
   void CountFacts();
+  // Re-reads the writer's copy and bumps the generation when another
+  // connection committed to the file (see the header comment).
+  void NoticeOtherWriters();
   // Runs one write (Assert or Retract) under the writer and file locks; bumps the
   // generation when it changed anything. Returns what `change` returns.
   size_t Write(const std::function<size_t(rules::KnowledgeBase&)>& change);
