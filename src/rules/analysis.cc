@@ -166,6 +166,13 @@ class ClauseChecker {
 
   void CheckAtom(const Atom& atom, bool is_head) {
     const RelationInfo* rel = Relation(atom);
+    if (rel == nullptr && IsTextConstraint(atom.relation)) {
+      Error(atom.location,
+            "'" + atom.relation + "' takes 2 arguments, given " + std::to_string(atom.args.size()),
+            atom.relation == "match" ? "write match(pattern, text), e.g. match(\"door.*\", C)"
+                                     : "write contains(part, text), e.g. contains(\"plate\", C)");
+      return;
+    }
     if (rel == nullptr) {
       Error(atom.location,
             "relation '" + atom.relation + "' is not declared" +
@@ -1127,30 +1134,69 @@ class Analyzer {
     }
   }
 
-  // A relation declared as match or contains (a Soufflé keyword, so only in
-  // programs Soufflé refuses, or a knowledge base's facts: `contains(kitchen,
-  // mug)`) is what those names mean in the program's rule bodies: the parser's
-  // string constraints become atoms of it. Aggregate bodies keep the
-  // constraint.
+  // A relation declared as match or contains is what those names mean in
+  // rule bodies, aggregate bodies included: the parser's string constraints
+  // become atoms of it. Declared in the program (a Soufflé keyword, so only in
+  // programs Soufflé refuses): in every clause. Declared only for a
+  // database's facts (a knowledge base's `contains(kitchen, mug)`): in the
+  // query alone, so that loading such facts does not change what stored
+  // rules mean.
   void RelationsNamedLikeTextConstraints() {
-    std::set<std::string, std::less<>> names;
+    std::set<std::string, std::less<>> in_program, in_database;
     for (const Declaration& d : out_.program.declarations) {
-      if (IsTextConstraint(d.name)) names.insert(d.name);
+      if (IsTextConstraint(d.name)) (d.from_database ? in_database : in_program).insert(d.name);
     }
-    if (names.empty()) return;
+    if (in_program.empty() && in_database.empty()) return;
     for (Clause& c : out_.program.clauses) {
-      for (Literal& l : c.body) {
-        if (l.kind != Literal::Kind::kComparison || !IsTextConstraint(l.op)) continue;
-        const bool negated = l.op.starts_with('!');
-        std::string name = negated ? l.op.substr(1) : l.op;
-        if (!names.count(name)) continue;
+      const bool query =
+          !options_.inferred_relation.empty() && c.head.relation == options_.inferred_relation;
+      std::set<std::string, std::less<>> names = in_program;
+      if (query) names.insert(in_database.begin(), in_database.end());
+      if (names.empty()) continue;
+      for (Literal& l : c.body) AtomsOfDeclaredNames(l, names);
+    }
+  }
+
+  // Rewrites `l` (and the aggregate bodies under it); true if anything changed.
+  static bool AtomsOfDeclaredNames(Literal& l, const std::set<std::string, std::less<>>& names) {
+    bool changed = false;
+    if (l.kind == Literal::Kind::kComparison && IsTextConstraint(l.op)) {
+      const bool negated = l.op.starts_with('!');
+      std::string name = negated ? l.op.substr(1) : l.op;
+      if (names.count(name)) {
         l.kind = negated ? Literal::Kind::kNegatedAtom : Literal::Kind::kAtom;
         l.atom.relation = std::move(name);
         l.atom.args = {std::move(l.lhs), std::move(l.rhs)};
         l.atom.location = l.location;
         l.op.clear();
+        changed = true;
       }
     }
+    auto rewrite = [&](ExprPtr& e) {
+      if (!e) return;
+      ExprPtr n = AtomsOfDeclaredNames(e, names);
+      if (n != e) e = std::move(n), changed = true;
+    };
+    if (l.kind == Literal::Kind::kComparison) {
+      rewrite(l.lhs);
+      rewrite(l.rhs);
+    } else {
+      for (ExprPtr& a : l.atom.args) rewrite(a);
+    }
+    return changed;
+  }
+
+  // `e`, or a copy with the aggregate bodies under it rewritten.
+  static ExprPtr AtomsOfDeclaredNames(const ExprPtr& e,
+                                      const std::set<std::string, std::less<>>& names) {
+    Expr copy = *e;
+    bool changed = false;
+    for (ExprPtr& a : copy.args) {
+      ExprPtr n = AtomsOfDeclaredNames(a, names);
+      if (n != a) a = std::move(n), changed = true;
+    }
+    for (Literal& l : copy.aggregate_body) changed |= AtomsOfDeclaredNames(l, names);
+    return changed ? std::make_shared<const Expr>(std::move(copy)) : e;
   }
 
   void Functors() {

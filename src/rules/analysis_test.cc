@@ -108,6 +108,14 @@ TEST(AnalysisTest, ARelationNamedContainsIsThatRelationWhereItIsDeclared) {
   EXPECT_EQ(body[0].atom.relation, "contains");
   EXPECT_EQ(body[1].kind, Literal::Kind::kNegatedAtom);
   EXPECT_EQ(ToString(body[1]), "!contains(R, \"cup\")");
+  // Inside an aggregate too.
+  Checked counted = Check(
+      ".decl contains(room: symbol, thing: symbol)\n.decl room(r: symbol)\n"
+      ".decl q(r: symbol, n: number)\nq(R, N) :- room(R), N = count : { contains(R, _) }.\n");
+  EXPECT_FALSE(counted.diagnostics.HasErrors()) << counted.rendered;
+  // Another number of arguments, undeclared: what the constraint takes.
+  Checked three = Check(".decl c(x: symbol)\n.decl q(x: symbol)\nq(x) :- c(x), match(x, x, x).\n");
+  EXPECT_EQ(OnlyError(three).message, "'match' takes 2 arguments, given 3");
 }
 
 TEST(AnalysisTest, SubtypesAreCheckedWhereAVariablePassesAValueOnAsSouffleDoes) {

@@ -104,6 +104,9 @@ struct Declaration {
   std::string name;
   std::vector<Attribute> attributes;
   SourceLocation location;
+  // Declared for a database's relation (query.h DeclareDatabaseRelations),
+  // not written in the program.
+  bool from_database = false;
 };
 
 struct TypeDeclaration {

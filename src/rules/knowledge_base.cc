@@ -1,7 +1,11 @@
 #include "rules/knowledge_base.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <optional>
 #include <set>
+#include <utility>
 
 #include "common/error.h"
 #include "common/text.h"
@@ -148,20 +152,36 @@ struct KnowledgeBase::State {
   }
 
   // Facts and programs from the file (all or nothing: on error the old ones
-  // stay), the cached evaluation dropped.
+  // stay), the cached evaluation dropped. Facts and programs are read by
+  // separate statements: read again while another connection committed in
+  // between, so that both are of one version of the file.
   void ReadFile() {
-    const int64_t version = store->DataVersion();
-    auto fresh = std::make_unique<kb::Database>();
-    store->LoadInto(*fresh);
-    std::vector<StoredProgram> stored;
-    for (kb::RuleProgramRecord& r : store->LoadRulePrograms()) {
-      stored.push_back({std::move(r.origin), std::move(r.text), std::move(r.includes)});
+    for (int attempt = 0;; ++attempt) {
+      const int64_t version = store->DataVersion();
+      auto fresh = std::make_unique<kb::Database>();
+      store->LoadInto(*fresh);
+      std::vector<StoredProgram> stored;
+      for (kb::RuleProgramRecord& r : store->LoadRulePrograms()) {
+        stored.push_back({std::move(r.origin), std::move(r.text), std::move(r.includes)});
+      }
+      if (store->DataVersion() != version && attempt < kMaxReadAttempts) continue;
+      facts = std::move(fresh);
+      programs = std::move(stored);
+      data_version = version;  // a commit after the first read is seen next time
+      Invalidate();
+      return;
     }
-    facts = std::move(fresh);
-    programs = std::move(stored);
-    data_version = version;
-    Invalidate();
   }
+  static constexpr int kMaxReadAttempts = 3;
+
+  // Identity of the file at `path` (device, inode); nullopt when it cannot
+  // be read (removed).
+  static std::optional<std::pair<uint64_t, uint64_t>> FileIdentity(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+    return std::pair<uint64_t, uint64_t>(st.st_dev, st.st_ino);
+  }
+  std::optional<std::pair<uint64_t, uint64_t>> identity;  // of the file the store opened
 
   const std::set<std::string>& Derived() {
     if (!derived_valid) {
@@ -219,6 +239,7 @@ std::unique_ptr<KnowledgeBase> KnowledgeBase::Open(const std::string& path, bool
   State& s = *kb->state_;
   s.path = path;
   s.read_only = read_only;
+  s.identity = State::FileIdentity(path);
   s.store = std::make_unique<kb::SqliteStore>(kb::SqliteStore::Open(path, read_only));
   s.ReadFile();
   return kb;
@@ -226,6 +247,21 @@ std::unique_ptr<KnowledgeBase> KnowledgeBase::Open(const std::string& path, bool
 
 bool KnowledgeBase::ReloadIfChangedElsewhere(bool wait) {
   State& s = *state_;
+  // A file replaced under its name (`kb init --force` and a load): open the
+  // new one. A file removed: keep what was read.
+  const auto identity = State::FileIdentity(s.path);
+  if (identity && identity != s.identity) {
+    auto store = std::make_unique<kb::SqliteStore>(kb::SqliteStore::Open(s.path, s.read_only));
+    std::swap(s.store, store);
+    try {
+      s.ReadFile();
+    } catch (...) {
+      std::swap(s.store, store);
+      throw;
+    }
+    s.identity = identity;
+    return true;
+  }
   if (s.store->DataVersion(wait) == s.data_version) return false;
   s.ReadFile();
   return true;

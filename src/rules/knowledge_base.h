@@ -84,10 +84,11 @@ class KnowledgeBase {
   kb::LoadReport LoadFacts(const std::function<kb::LoadReport(kb::Database&)>& load);
 
   // Another process (or another KnowledgeBase of the file) may write to the
-  // file: when one committed since Open or the last call, the facts and
+  // file: when one committed since Open or the last call, or the path now
+  // names another file (replaced, e.g. `kb init --force`), the facts and
   // programs are read again (the cached evaluation dropped) and this returns
-  // true. This object's own writes do not count. One cheap SQLite query when
-  // nothing changed.
+  // true. This object's own writes do not count. A stat and one cheap SQLite
+  // query when nothing changed.
   // With !wait, a file another process holds locked is BusyError at once
   // instead of after the busy timeout.
   bool ReloadIfChangedElsewhere(bool wait = true);

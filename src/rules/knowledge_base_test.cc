@@ -91,6 +91,41 @@ TEST_F(KnowledgeBaseTest, AWriteByAnotherConnectionIsReadAgainAndOwnWritesAreNot
   EXPECT_EQ(Rows(*reader, "path(1, X)"), (std::vector<std::string>{"2"}));
 }
 
+TEST_F(KnowledgeBaseTest, AFileReplacedUnderItsNameIsOpenedAgain) {
+  {
+    auto kb = KnowledgeBase::Open(path_);
+    kb->Assert(EdgeFacts({{1, 2}}));
+  }
+  auto reader = KnowledgeBase::Open(path_, /*read_only=*/true);
+  ASSERT_EQ(reader->facts().Find("edge")->size(), 1u);
+  std::filesystem::remove(path_);  // as kb init --force, then a load
+  kb::SqliteStore::Create(path_);
+  {
+    auto kb = KnowledgeBase::Open(path_);
+    kb->Assert(EdgeFacts({{5, 6}, {6, 7}}));
+  }
+  EXPECT_TRUE(reader->ReloadIfChangedElsewhere());
+  EXPECT_EQ(reader->facts().Find("edge")->size(), 2u);
+  EXPECT_FALSE(reader->ReloadIfChangedElsewhere());
+  std::filesystem::remove(path_);  // removed: what was read stays
+  EXPECT_FALSE(reader->ReloadIfChangedElsewhere());
+  EXPECT_EQ(reader->facts().Find("edge")->size(), 2u);
+}
+
+TEST_F(KnowledgeBaseTest, FactsOfARelationNamedContainsDoNotChangeWhatStoredRulesMean) {
+  auto kb = KnowledgeBase::Open(path_);
+  kb->AddRules(dir_ + "/plates.dl",
+               ".decl obj(c: symbol)\n.decl plate(c: symbol)\n"
+               "plate(C) :- obj(C), contains(\"plate\", C).\n");
+  kb->Assert(R"({"relation": "obj", "args": ["plate_1"]})"
+             "\n"
+             R"({"relation": "obj", "args": ["cup_1"]})");
+  EXPECT_EQ(Rows(*kb, "plate(X)"), (std::vector<std::string>{"plate_1"}));
+  kb->Assert(R"({"relation": "contains", "args": ["kitchen", "mug_1"]})");
+  EXPECT_EQ(Rows(*kb, "plate(X)"), (std::vector<std::string>{"plate_1"}));  // still the test
+  EXPECT_EQ(Rows(*kb, "contains(R, O)"), (std::vector<std::string>{"kitchen,mug_1"}));
+}
+
 TEST_F(KnowledgeBaseTest, StoredRulesAnswerQueriesAfterReopening) {
   {
     auto kb = KnowledgeBase::Open(path_);

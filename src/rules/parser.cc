@@ -585,9 +585,12 @@ class Parser : private TokenCursor {
     lit.op = negation + name.text;
     std::vector<ExprPtr> args = Arguments(name.text, "after '" + name.text + "'");
     if (args.size() != 2) {
-      Fail(name, "'" + name.text + "' takes 2 arguments, given " + std::to_string(args.size()),
-           name.text == "match" ? "write match(pattern, text), e.g. match(\"door.*\", C)"
-                                : "write contains(part, text), e.g. contains(\"plate\", C)");
+      // Not the constraint: an atom of a relation of that name, if one is
+      // declared (the analysis says what is wrong when none is).
+      lit.kind = negation.empty() ? Literal::Kind::kAtom : Literal::Kind::kNegatedAtom;
+      lit.atom = {name.text, std::move(args), Where(name)};
+      lit.op.clear();
+      return lit;
     }
     lit.lhs = std::move(args[0]);
     lit.rhs = std::move(args[1]);

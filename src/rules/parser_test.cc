@@ -111,10 +111,12 @@ TEST(ParserTest, MatchAndContainsAreConstraintsWrittenAsCalls) {
   EXPECT_EQ(ToString(body[1]), "match(\"a.*\", x)");
   EXPECT_EQ(ToString(body[4]), "!contains(x, \"q\")");
 
-  DiagnosticList d;
-  Parse("r(x) :- c(x), match(\"a\").", d);
-  ASSERT_EQ(d.error_count(), 1u);
-  EXPECT_EQ(d.diagnostics()[0].message, "'match' takes 2 arguments, given 1");
+  // Any other number of arguments is an atom (of a relation of that name,
+  // if the analysis finds one declared).
+  Program three = ParseOk("r(x) :- c(x), !match(x, \"a\", \"b\").");
+  EXPECT_EQ(three.clauses[0].body[1].kind, Literal::Kind::kNegatedAtom);
+  EXPECT_EQ(three.clauses[0].body[1].atom.relation, "match");
+  EXPECT_EQ(three.clauses[0].body[1].atom.args.size(), 3u);
 }
 
 TEST(ParserTest, SouffleFeaturesOutsideTheSubsetAreNamedWhereTheyStart) {

@@ -51,6 +51,7 @@ void DeclareDatabaseRelations(const kb::Database& db, Program& program) {
     const kb::Relation* rel = db.Find(name);
     Declaration d;
     d.name = name;
+    d.from_database = true;
     for (size_t i = 0; i < rel->arity(); ++i) {
       d.attributes.push_back(
           {rel->attribute_names()[i], std::string(kb::ColumnTypeName(rel->types()[i])), {}});

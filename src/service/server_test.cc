@@ -706,6 +706,19 @@ TEST_F(ServerTest, AWriteWhileAnotherProcessHoldsTheKbLockedIsA503) {
   ASSERT_EQ(sqlite3_open(kb_path_.c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
   const std::string fact = R"j({"facts": [{"relation": "edge", "args": ["p", "q"]}]})j";
+  // While the write waits for the lock, a query does not wait behind it.
+  auto waiting = std::async(std::launch::async, [&] {
+    httplib::Client c("127.0.0.1", server_->port());
+    c.set_read_timeout(20, 0);
+    auto r = c.Post("/facts", kAuth, fact, "application/json");
+    return r ? r->status : -1;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto w0 = std::chrono::steady_clock::now();
+  auto during = Post("/query", json{{"q", "edge(a, Y)"}}.dump());
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count(), 2.0);
+  EXPECT_EQ(during->status, 200) << during->body;
+  EXPECT_EQ(waiting.get(), 503);
   auto locked = Post("/facts", fact);
   EXPECT_EQ(locked->status, 503) << locked->body;
   EXPECT_EQ(Json(locked)["error"], "kb_locked") << locked->body;
@@ -741,6 +754,10 @@ TEST_F(ServerTest, FactsAnotherProcessWritesAreSeenByTheNextRequest) {
     auto other = rules::KnowledgeBase::Open(kb_path_);
     EXPECT_EQ(other->Assert(R"j({"relation": "edge", "args": ["p", "q"]})j"), 1u);
   }
+  // A write the service refuses still takes the other's facts in.
+  auto bad = Post("/facts", R"j({"facts": [{"relation": "edge", "args": [1, 2]}]})j");
+  EXPECT_EQ(bad->status, 400) << bad->body;
+  EXPECT_EQ(facts_gauge(), facts_before + 1);
   json seen = Json(Post("/query", query));
   EXPECT_EQ(seen["count"], 1) << seen.dump();
   json derived = Json(Post("/query", json{{"q", "path(p, Y)"}}.dump()));

@@ -29,7 +29,11 @@ void SharedKnowledgeBase::CountFacts() {
 }
 
 void SharedKnowledgeBase::NoticeOtherWriters() {
-  std::lock_guard write(write_mu_);
+  // A write under way checks for itself (Write) and bumps the generation if
+  // it changes anything; a query does not queue behind it, which may wait
+  // for another process's lock.
+  std::unique_lock write(write_mu_, std::try_to_lock);
+  if (!write.owns_lock()) return;
   try {
     if (writer_->ReloadIfChangedElsewhere(/*wait=*/false)) {
       generation_++;
@@ -60,9 +64,12 @@ SharedKnowledgeBase::Reader& SharedKnowledgeBase::Acquire() {
     reader->busy = true;
   }
   try {
-    std::shared_lock file(file_mu_);
-    uint64_t now = generation_.load();
-    if (reader->generation != now) {
+    // A current copy answers without the file lock, so a query does not wait
+    // for a write under way (which may itself wait for another process); the
+    // write's generation is bumped before it is acknowledged.
+    if (reader->generation != generation_.load()) {
+      std::shared_lock file(file_mu_);
+      const uint64_t now = generation_.load();
       reader->kb.reset();
       reader->kb = rules::KnowledgeBase::Open(path_, true);
       reader->generation = now;
@@ -153,7 +160,10 @@ size_t SharedKnowledgeBase::Write(const std::function<size_t(rules::KnowledgeBas
   std::lock_guard write(write_mu_);
   std::unique_lock file(file_mu_);
   // Another process's commit first: the change applies to the file as it is.
-  if (writer_->ReloadIfChangedElsewhere()) generation_++;
+  if (writer_->ReloadIfChangedElsewhere()) {
+    generation_++;
+    CountFacts();  // also when `change` then fails
+  }
   size_t changed = change(*writer_);
   if (changed > 0) generation_++;
   CountFacts();
