@@ -803,8 +803,7 @@ class ClauseChecker {
   // match(pattern, text) / contains(part, text): both symbols, and a
   // constant pattern must compile (text_constraint.h).
   void CheckTextConstraint(const Literal& l, Type a, Type b) {
-    std::string_view name = l.op;
-    if (name.starts_with('!')) name.remove_prefix(1);
+    const std::string_view name = TextConstraintName(l.op);
     const bool is_match = name == "match";
     const std::pair<const Expr*, Type> sides[] = {{l.lhs.get(), a}, {l.rhs.get(), b}};
     for (size_t i = 0; i < 2; ++i) {
@@ -975,7 +974,7 @@ class ClauseChecker {
         case Literal::Kind::kComparison: {
           // match / contains name themselves: "a comparison" would puzzle.
           std::string what = "a comparison";
-          if (IsTextConstraint(l.op)) what = "'" + l.op.substr(l.op.starts_with('!') ? 1 : 0) + "'";
+          if (IsTextConstraint(l.op)) what = "'" + std::string(TextConstraintName(l.op)) + "'";
           if (l.lhs->kind == Expr::Kind::kWildcard || l.rhs->kind == Expr::Kind::kWildcard) {
             Error(l.location, "'_' in " + what, "compare variables or constants");
             break;
@@ -1161,11 +1160,10 @@ class Analyzer {
   static bool AtomsOfDeclaredNames(Literal& l, const std::set<std::string, std::less<>>& names) {
     bool changed = false;
     if (l.kind == Literal::Kind::kComparison && IsTextConstraint(l.op)) {
-      const bool negated = l.op.starts_with('!');
-      std::string name = negated ? l.op.substr(1) : l.op;
+      const std::string_view name = TextConstraintName(l.op);
       if (names.count(name)) {
-        l.kind = negated ? Literal::Kind::kNegatedAtom : Literal::Kind::kAtom;
-        l.atom.relation = std::move(name);
+        l.kind = l.op.starts_with('!') ? Literal::Kind::kNegatedAtom : Literal::Kind::kAtom;
+        l.atom.relation = std::string(name);
         l.atom.args = {std::move(l.lhs), std::move(l.rhs)};
         l.atom.location = l.location;
         l.op.clear();

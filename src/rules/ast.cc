@@ -99,9 +99,14 @@ std::string ToString(const Expr& e) {
 
 std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
 
-bool IsTextConstraint(std::string_view op) {
+std::string_view TextConstraintName(std::string_view op) {
   if (op.starts_with('!')) op.remove_prefix(1);
-  return op == "match" || op == "contains";
+  return op == "match" || op == "contains" ? op : std::string_view();
+}
+
+std::string ComparisonText(const std::string& op, const std::string& lhs, const std::string& rhs) {
+  if (IsTextConstraint(op)) return op + "(" + lhs + ", " + rhs + ")";
+  return lhs + " " + op + " " + rhs;
 }
 
 std::string ToString(const Literal& l) {
@@ -111,9 +116,7 @@ std::string ToString(const Literal& l) {
     case Literal::Kind::kNegatedAtom:
       return "!" + ToString(l.atom);
     case Literal::Kind::kComparison:
-      if (IsTextConstraint(l.op))
-        return l.op + "(" + ToString(*l.lhs) + ", " + ToString(*l.rhs) + ")";
-      return ToString(*l.lhs) + " " + l.op + " " + ToString(*l.rhs);
+      return ComparisonText(l.op, ToString(*l.lhs), ToString(*l.rhs));
   }
   return "?";
 }

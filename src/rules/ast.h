@@ -72,7 +72,13 @@ struct Literal {
 
 // Soufflé's string constraints match(pattern, text) and contains(part,
 // text), and their negations: kComparison ops written as calls.
-bool IsTextConstraint(std::string_view op);
+// TextConstraintName is the constraint an op names without its '!'
+// ("match" for "!match"), "" for any other op.
+std::string_view TextConstraintName(std::string_view op);
+inline bool IsTextConstraint(std::string_view op) { return !TextConstraintName(op).empty(); }
+// A comparison in source syntax, from its sides' texts: `lhs op rhs`, or
+// `op(lhs, rhs)` for a text constraint.
+std::string ComparisonText(const std::string& op, const std::string& lhs, const std::string& rhs);
 
 // Calls fn(expr) for each top-level expression of `l`: a comparison's two
 // sides or an atom's arguments (fn recurses if it needs to).

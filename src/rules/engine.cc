@@ -323,17 +323,18 @@ const StaticIndex* Engine::StaticFor(const PlanOp& op, const kb::Relation& rel) 
   return nullptr;
 }
 
-// Registers and constants are most of the expressions the hot loops
-// evaluate (keys, checks, head arguments): answer them without the switch.
-inline bool Engine::TextConstraint(CompareOp op, Word pattern, Word text) {
+// match / contains on the symbols' texts; compiled patterns are cached by
+// the pattern's symbol id.
+bool Engine::TextConstraint(CompareOp op, Word pattern, Word text) {
   const kb::SymbolTable& symbols = db_.symbols();
-  const std::string_view p = symbols.Text(kb::ToSymbol(pattern));
+  const uint32_t pattern_id = kb::ToSymbol(pattern);
+  const std::string_view p = symbols.Text(pattern_id);
   const std::string_view t = symbols.Text(kb::ToSymbol(text));
   switch (op) {
     case CompareOp::kMatch:
-      return patterns_.Matches(kb::ToSymbol(pattern), p, t);
+      return patterns_.Matches(pattern_id, p, t);
     case CompareOp::kNotMatch:
-      return !patterns_.Matches(kb::ToSymbol(pattern), p, t);
+      return !patterns_.Matches(pattern_id, p, t);
     case CompareOp::kContains:
       return TextContains(p, t);
     case CompareOp::kNotContains:
@@ -343,7 +344,9 @@ inline bool Engine::TextConstraint(CompareOp op, Word pattern, Word text) {
   }
 }
 
-bool Engine::Value(int expr, Word& out) {
+// Registers and constants are most of the expressions the hot loops
+// evaluate (keys, checks, head arguments): answer them without the switch.
+inline bool Engine::Value(int expr, Word& out) {
   const CompiledExpr& e = plan_->exprs[expr];
   if (e.op == CompiledExpr::Op::kRegister) {
     out = regs_[e.reg];

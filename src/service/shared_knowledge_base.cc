@@ -35,13 +35,17 @@ void SharedKnowledgeBase::NoticeOtherWriters() {
   std::unique_lock write(write_mu_, std::try_to_lock);
   if (!write.owns_lock()) return;
   try {
-    if (writer_->ReloadIfChangedElsewhere(/*wait=*/false)) {
-      generation_++;
-      CountFacts();
-    }
+    ReloadWriter(/*wait=*/false);
   } catch (const BusyError&) {
     // Another process holds the file locked (it is writing): answer at once
     // from what was last read, and look again at the next request.
+  }
+}
+
+void SharedKnowledgeBase::ReloadWriter(bool wait) {
+  if (writer_->ReloadIfChangedElsewhere(wait)) {
+    generation_++;
+    CountFacts();
   }
 }
 
@@ -159,11 +163,9 @@ size_t SharedKnowledgeBase::Retract(std::string_view jsonl) {
 size_t SharedKnowledgeBase::Write(const std::function<size_t(rules::KnowledgeBase&)>& change) {
   std::lock_guard write(write_mu_);
   std::unique_lock file(file_mu_);
-  // Another process's commit first: the change applies to the file as it is.
-  if (writer_->ReloadIfChangedElsewhere()) {
-    generation_++;
-    CountFacts();  // also when `change` then fails
-  }
+  // Another process's commit first: the change applies to the file as it is
+  // (and the facts gauge follows it also when `change` then fails).
+  ReloadWriter(/*wait=*/true);
   size_t changed = change(*writer_);
   if (changed > 0) generation_++;
   CountFacts();

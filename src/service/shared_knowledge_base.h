@@ -71,6 +71,9 @@ class SharedKnowledgeBase {
   // Re-reads the writer's copy and bumps the generation when another
   // connection committed to the file (see the header comment).
   void NoticeOtherWriters();
+  // Under write_mu_: re-reads the writer's copy if another connection
+  // committed, bumping the generation and recounting the facts.
+  void ReloadWriter(bool wait);
   // Runs one write (Assert or Retract) under the writer and file locks; bumps the
   // generation when it changed anything. Returns what `change` returns.
   size_t Write(const std::function<size_t(rules::KnowledgeBase&)>& change);

@@ -54,9 +54,7 @@ class RenamingPrinter {
       case rules::Literal::Kind::kNegatedAtom:
         return "!" + Atom(l.atom);
       case rules::Literal::Kind::kComparison:
-        if (rules::IsTextConstraint(l.op))
-          return l.op + "(" + Expr(*l.lhs) + ", " + Expr(*l.rhs) + ")";
-        return Expr(*l.lhs) + " " + l.op + " " + Expr(*l.rhs);
+        return rules::ComparisonText(l.op, Expr(*l.lhs), Expr(*l.rhs));
     }
     return "";
   }
