@@ -702,15 +702,19 @@ class ClauseChecker {
   }
 
   // Soufflé's rule for subtypes (.type A <: number), checked where a plain
-  // variable passes a value on: the variable's type is the most specific of
+  // variable passes a value on: the variable's type is the intersection of
   // the attribute types it takes in the body's positive atoms and through
-  // X = Y between variables, which must be comparable (no value is both an A
-  // and a sibling B), and a head or negated atom it appears in must accept
-  // that type (a number is not an A). Aggregate bodies are checked the same
-  // way, with the enclosing body's variables. Other expressions are not
-  // checked: arithmetic and functors give a primitive.
+  // X = Y between variables, which must not be empty (no value is both an A
+  // and a sibling B; two unions meet in the members they share), and a head
+  // or negated atom it appears in must accept that type (a number is not an
+  // A). Aggregate bodies are checked the same way, with the enclosing body's
+  // variables. Other expressions are not checked: arithmetic and functors
+  // give a primitive.
   struct DeducedType {
-    std::string type, where;
+    // The intersection, as the most specific of the types met (no one of
+    // them a subtype of another), and where the first of them came from.
+    std::vector<std::string> types;
+    std::string where;
   };
   using DeducedTypes = std::map<std::string, DeducedType>;
 
@@ -719,23 +723,46 @@ class ClauseChecker {
     return &rel->type_names[i];
   }
 
+  static std::string Join(const std::vector<std::string>& types) {
+    std::string out;
+    for (const std::string& t : types) out += (out.empty() ? "" : " & ") + t;
+    return out;
+  }
+
+  // Whether every value of the intersection `types` is of type `t`.
+  bool Within(const std::vector<std::string>& types, const std::string& t) const {
+    for (const std::string& s : types)
+      if (program_.IsSubtype(s, t)) return true;
+    if (types.size() < 2) return false;
+    std::vector<std::string> common = program_.CommonSubtypes(types);
+    return std::all_of(common.begin(), common.end(),
+                       [&](const std::string& c) { return program_.IsSubtype(c, t); });
+  }
+
   // Narrows `var`'s deduced type by `type` (from `where`); false (reported)
-  // when the two are not comparable.
+  // when no value has both.
   bool Narrow(DeducedTypes& deduced, const Expr& var, const std::string& type,
               const std::string& where) {
-    auto [it, fresh] = deduced.try_emplace(var.name, DeducedType{type, where});
-    if (fresh || program_.IsSubtype(it->second.type, type)) return true;
-    if (program_.IsSubtype(type, it->second.type)) {
-      it->second = {type, where};
-      return true;
+    auto [it, fresh] = deduced.try_emplace(var.name, DeducedType{{type}, where});
+    if (fresh) return true;
+    std::vector<std::string>& types = it->second.types;
+    if (Within(types, type)) return true;
+    std::vector<std::string> narrowed;
+    for (const std::string& t : types)
+      if (!program_.IsSubtype(type, t)) narrowed.push_back(t);
+    narrowed.push_back(type);
+    if (narrowed.size() > 1 && program_.CommonSubtypes(narrowed).empty()) {
+      Error(var.location,
+            "type mismatch: variable '" + var.name + "' has type " + type + " here but type " +
+                Join(types) + " in " + it->second.where,
+            "no value has both types; declare both attributes with one type, or one type as a "
+            "subtype of the other (.type " +
+                type + " <: " + types.front() + ")");
+      return false;
     }
-    Error(var.location,
-          "type mismatch: variable '" + var.name + "' has type " + type + " here but type " +
-              it->second.type + " in " + it->second.where,
-          "no value has both types; declare both attributes with one type, or one type as a "
-          "subtype of the other (.type " +
-              type + " <: " + it->second.type + ")");
-    return false;
+    if (narrowed.size() == 1) it->second.where = where;
+    types = std::move(narrowed);
+    return true;
   }
 
   void Receives(const DeducedTypes& deduced, const Atom& atom) {
@@ -745,14 +772,18 @@ class ClauseChecker {
       const std::string* t = DeclaredType(rel, i);
       if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
       auto it = deduced.find(a.name);
-      if (it == deduced.end() || program_.IsSubtype(it->second.type, *t)) continue;
+      if (it == deduced.end() || Within(it->second.types, *t)) continue;
+      const std::string given = Join(it->second.types);
+      const bool both = it->second.types.size() > 1;
       Error(a.location,
             "type mismatch: attribute " + std::to_string(i + 1) + " ('" + rel->attribute_names[i] +
                 "') of '" + atom.relation + "' has type " + *t + ", given '" + a.name +
-                "' of type " + it->second.type + " (from " + it->second.where + ")",
-            "a value of type " + it->second.type + " is not of type " + *t +
-                " (as in Soufflé); declare the attribute as " + it->second.type +
-                " or a supertype of it");
+                "' of type " + given + " (from " + it->second.where + ")",
+            both ? "not every value of all of " + given + " is of type " + *t +
+                       " (as in Soufflé); declare the attribute with a type those values have"
+                 : "a value of type " + given + " is not of type " + *t +
+                       " (as in Soufflé); declare the attribute as " + given +
+                       " or a supertype of it");
     }
   }
 
@@ -781,9 +812,11 @@ class ClauseChecker {
           if (it == deduced.end()) continue;
           const DeducedType known = it->second;
           auto before = deduced.find(to->name);
-          const std::string was = before == deduced.end() ? "" : before->second.type;
-          if (!Narrow(deduced, *to, known.type, known.where)) return;
-          changed |= deduced[to->name].type != was;
+          const std::vector<std::string> was =
+              before == deduced.end() ? std::vector<std::string>{} : before->second.types;
+          for (const std::string& t : known.types)
+            if (!Narrow(deduced, *to, t, known.where)) return;
+          changed |= deduced[to->name].types != was;
         }
       }
       if (!changed) break;
@@ -1075,8 +1108,42 @@ class Analyzer {
       type_bases_[t.name] = t.base;
       if (t.alias) type_aliases_.insert(t.name);
     }
-    for (const auto& [name, base] : type_bases_) {
-      if (!type_aliases_.count(name)) out_.subtype_bases[name] = CanonicalType(base);
+    for (const TypeDeclaration& t : out_.program.types) {
+      if (t.union_members.empty() && !t.alias)
+        out_.supertypes[t.name].push_back(CanonicalType(t.base));
+    }
+    for (const TypeDeclaration& t : out_.program.types) {
+      if (!t.union_members.empty()) ResolveUnion(t);
+    }
+  }
+
+  // `.type U = A | B`: every member resolves to one primitive, which U is a
+  // subtype of, and each member becomes a subtype of U (Soufflé's union).
+  void ResolveUnion(const TypeDeclaration& u) {
+    std::optional<ColumnType> primitive;
+    std::string first;
+    for (size_t i = 0; i < u.union_members.size(); ++i) {
+      const std::string& member = u.union_members[i];
+      const SourceLocation& where = u.union_member_locations[i];
+      std::optional<ColumnType> t = ResolveType(member, where);
+      if (!t) return;
+      if (primitive && *t != *primitive) {
+        diagnostics_.AddError(where,
+                              "union type '" + u.name + "' mixes " +
+                                  std::string(kb::ColumnTypeName(*primitive)) + " (" + first +
+                                  ") and " + std::string(kb::ColumnTypeName(*t)) + " (" + member +
+                                  ") members",
+                              "every member of a union must be of one primitive type");
+        return;
+      }
+      if (!primitive) first = member;
+      primitive = t;
+    }
+    if (!primitive) return;
+    out_.supertypes[u.name].push_back(std::string(kb::ColumnTypeName(*primitive)));
+    for (const std::string& member : u.union_members) {
+      std::vector<std::string>& up = out_.supertypes[CanonicalType(member)];
+      if (std::find(up.begin(), up.end(), u.name) == up.end()) up.push_back(u.name);
     }
   }
 
@@ -1453,13 +1520,35 @@ class Analyzer {
 }  // namespace
 
 bool AnalyzedProgram::IsSubtype(std::string_view type, std::string_view of) const {
-  for (size_t depth = 0; depth <= subtype_bases.size(); ++depth) {
-    if (type == of) return true;
-    auto it = subtype_bases.find(type);
-    if (it == subtype_bases.end()) return false;
-    type = it->second;
+  // A walk up the supertype graph; `seen` ends a cycle (reported by the analysis).
+  std::vector<std::string_view> pending = {type};
+  std::set<std::string_view> seen;
+  while (!pending.empty()) {
+    std::string_view t = pending.back();
+    pending.pop_back();
+    if (t == of) return true;
+    if (!seen.insert(t).second) continue;
+    auto it = supertypes.find(t);
+    if (it == supertypes.end()) continue;
+    for (const std::string& up : it->second) pending.push_back(up);
   }
-  return false;  // a cycle (reported by the analysis)
+  return false;
+}
+
+std::vector<std::string> AnalyzedProgram::CommonSubtypes(std::span<const std::string> types) const {
+  std::set<std::string> candidates;
+  for (const auto& [name, ups] : supertypes) {
+    candidates.insert(name);
+    candidates.insert(ups.begin(), ups.end());
+  }
+  candidates.insert(types.begin(), types.end());
+  std::vector<std::string> common;
+  for (const std::string& c : candidates) {
+    if (std::all_of(types.begin(), types.end(),
+                    [&](const std::string& t) { return IsSubtype(c, t); }))
+      common.push_back(c);
+  }
+  return common;
 }
 
 std::string AnalyzedProgram::DidYouMeanRelation(std::string_view name) const {

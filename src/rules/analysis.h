@@ -18,6 +18,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -82,10 +83,15 @@ struct AnalyzedProgram {
   std::map<std::string, FunctorSignature, std::less<>> functors;  // user-defined (.functor)
   std::vector<ClauseTypes> clause_types;                          // by clause id
   std::vector<int> clause_heads;                                  // relation id by clause id
-  // Each declared subtype (`.type T <: B`, aliases followed) -> its base.
-  std::map<std::string, std::string, std::less<>> subtype_bases;
+  // Each type -> the types it is a direct subtype of (aliases followed): a
+  // `.type T <: B` has B; a union `.type U = A | B` has its primitive, and
+  // each member has U.
+  std::map<std::string, std::vector<std::string>, std::less<>> supertypes;
   // True when `type` is `of` or a subtype of it (names as in type_names).
   bool IsSubtype(std::string_view type, std::string_view of) const;
+  // Every type (declared, or a primitive a union or subtype names) that is a
+  // subtype of all of `types`: what a value of all of them can be.
+  std::vector<std::string> CommonSubtypes(std::span<const std::string> types) const;
 
   int RelationId(std::string_view name) const {
     auto it = relation_ids.find(name);

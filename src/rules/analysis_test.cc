@@ -158,6 +158,58 @@ TEST(AnalysisTest, SubtypesAreCheckedWhereAVariablePassesAValueOnAsSouffleDoes) 
   }
 }
 
+TEST(AnalysisTest, AUnionIsASupertypeOfEachMemberAsInSouffle) {
+  const std::string types =
+      ".type A <: symbol\n.type B <: symbol\n.type C <: symbol\n.type B1 <: B\n"
+      ".type AB = A | B\n.type BC = B | C\n"
+      ".decl a(x: A)\n.decl b(x: B)\n.decl b1(x: B1)\n.decl c(x: C)\n"
+      ".decl ab(x: AB)\n.decl bc(x: BC)\n.decl s(x: symbol)\n";
+  Checked graph = Check(types);
+  ASSERT_FALSE(graph.diagnostics.HasErrors()) << graph.rendered;
+  const AnalyzedProgram& p = graph.program;
+  EXPECT_TRUE(p.IsSubtype("A", "AB"));
+  EXPECT_TRUE(p.IsSubtype("B1", "AB"));
+  EXPECT_TRUE(p.IsSubtype("B1", "BC"));
+  EXPECT_TRUE(p.IsSubtype("AB", "symbol"));
+  EXPECT_FALSE(p.IsSubtype("AB", "A"));
+  EXPECT_FALSE(p.IsSubtype("C", "AB"));
+  EXPECT_EQ(p.CommonSubtypes(std::vector<std::string>{"AB", "BC"}),
+            (std::vector<std::string>{"B", "B1"}));
+  // A member widens into the union and the union into its primitive; two
+  // unions meet in the members they share.
+  for (const char* ok :
+       {"ab(X) :- a(X).", "ab(X) :- b1(X).", "s(X) :- ab(X).", "b(X) :- ab(X), bc(X).",
+        "ab(X) :- bc(X), b(X).", "a(X) :- ab(X), a(X)."}) {
+    Checked c = Check(types + ok + "\n");
+    EXPECT_FALSE(c.diagnostics.HasErrors()) << ok << "\n" << c.rendered;
+  }
+  // The union is not its member, nor another union's.
+  Checked narrowing = Check(types + "a(X) :- ab(X).\n");
+  EXPECT_NE(OnlyError(narrowing).message.find("of 'a' has type A, given 'X' of type AB"),
+            std::string::npos);
+  Checked other = Check(types + "bc(X) :- ab(X).\n");
+  EXPECT_NE(OnlyError(other).message.find("has type BC, given 'X' of type AB"), std::string::npos);
+  Checked meet = Check(types + "a(X) :- ab(X), bc(X).\n");
+  EXPECT_NE(OnlyError(meet).message.find("given 'X' of type AB & BC"), std::string::npos);
+  Checked disjoint = Check(types + "s(X) :- ab(X), c(X).\n");
+  EXPECT_EQ(OnlyError(disjoint).message,
+            "type mismatch: variable 'X' has type C here but type AB in 'ab' attribute 1");
+}
+
+TEST(AnalysisTest, AUnionsMembersAreOfOnePrimitiveAndDeclared) {
+  Checked mixed = Check(".type A <: symbol\n.type N <: number\n.type U = A | N\n");
+  const Diagnostic& d = OnlyError(mixed);
+  EXPECT_EQ(d.message, "union type 'U' mixes symbol (A) and number (N) members");
+  EXPECT_EQ(d.location.line, 3);
+  EXPECT_EQ(d.location.column, 15);
+  Checked unknown = Check(".type A <: symbol\n.type U = A | Nope\n");
+  EXPECT_EQ(OnlyError(unknown).message, "unknown type 'Nope'");
+  EXPECT_EQ(OnlyError(unknown).location.column, 15);
+  // A primitive may be a member.
+  Checked primitive = Check(".type N <: number\n.type U = N | number\n.decl u(x: U)\nu(1).\n");
+  EXPECT_FALSE(primitive.diagnostics.HasErrors()) << primitive.rendered;
+}
+
 TEST(AnalysisTest, AnUnsupportedTypeIsOneErrorNotOnePerUse) {
   Checked c = Check(".decl s(x: unsigned)\n.decl r(x: number)\ns(1).\nr(X) :- s(X), X > 0.\n");
   EXPECT_EQ(OnlyError(c).message, "type 'unsigned' is not supported");

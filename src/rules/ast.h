@@ -117,8 +117,12 @@ struct Declaration {
 
 struct TypeDeclaration {
   std::string name;
-  std::string base;    // type name it is a subtype or alias of
+  std::string base;    // type name it is a subtype or alias of (a union: its first member)
   bool alias = false;  // `.type Name = Base` (the same type), not `<:` (a subtype)
+  // `.type Name = A | B | ...`: the members, each of which becomes a subtype
+  // of Name (empty for a subtype or an alias; alias is then false).
+  std::vector<std::string> union_members;
+  std::vector<SourceLocation> union_member_locations;  // one per member
   SourceLocation location;
 };
 

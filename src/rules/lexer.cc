@@ -103,7 +103,8 @@ class Lexer {
         return Make(TokenKind::kPunct, std::string(two), line, column);
       }
     }
-    static constexpr std::string_view kOne = "(),.:;!@{}=<>+-*/%^|";
+    // [ ] $: not in the language, lexed so that the parser names records and ADTs.
+    static constexpr std::string_view kOne = "(),.:;!@{}=<>+-*/%^|[]$";
     if (kOne.find(c) != std::string_view::npos) {
       Advance();
       return Make(TokenKind::kPunct, std::string(1, c), line, column);

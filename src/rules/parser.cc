@@ -322,6 +322,7 @@ class Parser : private TokenCursor {
       bool alias = IsPunct("=");
       Take();
       const Token& base_token = Peek();
+      const SourceLocation base_where = Where(base_token);
       if (alias && base_token.kind == TokenKind::kPunct && base_token.text == "[") {
         Fail(base_token, "record types are not supported");
       }
@@ -331,9 +332,19 @@ class Parser : private TokenCursor {
         Fail(Peek(), "algebraic data types (.type T = A {...} | B {...}) are not supported",
              "encode each branch as a relation, e.g. .decl a_branch(id: symbol, x: number)");
       }
-      if (IsPunct("|")) {
-        Fail(Peek(), "union types are not supported",
-             "declare the type as a subtype of one primitive type: .type T <: symbol");
+      if (!alias && IsPunct("|")) {
+        Fail(Peek(), "a union type is declared with '=', not '<:'", "write .type T = A | B");
+      }
+      if (alias && IsPunct("|")) {
+        // A union (Soufflé): every member is a subtype of the new type.
+        type.alias = false;
+        type.union_members.push_back(type.base);
+        type.union_member_locations.push_back(base_where);
+        while (IsPunct("|")) {
+          Take();
+          type.union_member_locations.push_back(Where(Peek()));
+          type.union_members.push_back(ExpectIdentifier("a member type of the union"));
+        }
       }
     } else {
       Fail(Peek(), "expected '<:' or '=' after the type name, found " + Describe(Peek()),
@@ -831,6 +842,9 @@ class Parser : private TokenCursor {
           return Make(std::move(e));
         }
         if (t.text == "$") Fail(t, "ADTs ('$') are not supported");
+        if (t.text == "[")
+          Fail(t, "records ([...]) are not supported",
+               "pass each field as an attribute of its own");
         [[fallthrough]];
       default:
         Fail(t, "expected a term (variable, constant or expression), found " + Describe(t),

@@ -43,6 +43,19 @@ TEST(ParserTest, DeclarationsDirectivesAndTypes) {
   EXPECT_EQ(p.functors[0].parameter_types, (std::vector<std::string>{"float", "float"}));
 }
 
+TEST(ParserTest, AUnionTypeListsItsMembersWhereTheyAre) {
+  Program p = ParseOk(".type U = A | B |\n  C\n.type Same = A\n");
+  ASSERT_EQ(p.types.size(), 2u);
+  EXPECT_FALSE(p.types[0].alias);
+  EXPECT_EQ(p.types[0].base, "A");
+  EXPECT_EQ(p.types[0].union_members, (std::vector<std::string>{"A", "B", "C"}));
+  ASSERT_EQ(p.types[0].union_member_locations.size(), 3u);
+  EXPECT_EQ(p.types[0].union_member_locations[1].column, 15);
+  EXPECT_EQ(p.types[0].union_member_locations[2].line, 2);
+  EXPECT_TRUE(p.types[1].alias);
+  EXPECT_TRUE(p.types[1].union_members.empty());
+}
+
 TEST(ParserTest, ArithmeticPrecedenceFollowsSouffle) {
   EXPECT_EQ(ExprOf("1 + 2 * 3"), "(1 + (2 * 3))");
   EXPECT_EQ(ExprOf("1 - 2 - 3"), "((1 - 2) - 3)");
@@ -129,7 +142,10 @@ TEST(ParserTest, SouffleFeaturesOutsideTheSubsetAreNamedWhereTheyStart) {
        "subsumptive clauses (head <= head :- body) are not supported", 10},
       {".type T = A {x: number} | B {}",
        "algebraic data types (.type T = A {...} | B {...}) are not supported", 13},
-      {".type U = A | B", "union types are not supported", 13},
+      {".type U <: A | B", "a union type is declared with '=', not '<:'", 14},
+      {".type R = [a: number]", "record types are not supported", 11},
+      {"r([1, 2]).", "records ([...]) are not supported", 3},
+      {"r($Node(1)).", "ADTs ('$') are not supported", 3},
   };
   for (const Case& c : cases) {
     DiagnosticList d;
@@ -158,7 +174,7 @@ TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
 
 TEST(ParserTest, RejectsUnsupportedFeaturesClearly) {
   for (const char* text :
-       {".comp C {}", ".decl e(a: number) eqrel", ".type T = A | B", ".pragma \"x\""}) {
+       {".comp C {}", ".decl e(a: number) eqrel", ".type T = [a: number]", ".pragma \"x\""}) {
     DiagnosticList d;
     Parse(text, d);
     ASSERT_TRUE(d.HasErrors()) << text;

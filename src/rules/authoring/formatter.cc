@@ -346,7 +346,11 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
 // A rendering of everything the parser keeps, for the round-trip check.
 std::string Canonical(const Program& p) {
   std::string out;
-  for (const TypeDeclaration& t : p.types) out += ".type " + t.name + " " + t.base + "\n";
+  for (const TypeDeclaration& t : p.types) {
+    out += ".type " + t.name + (t.alias || !t.union_members.empty() ? " = " : " <: ") + t.base;
+    for (size_t i = 1; i < t.union_members.size(); ++i) out += " | " + t.union_members[i];
+    out += "\n";
+  }
   for (const Declaration& d : p.declarations) {
     out += ".decl " + d.name + "(";
     for (const Attribute& a : d.attributes) out += a.name + ":" + a.type_name + ",";
