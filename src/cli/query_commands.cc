@@ -78,10 +78,11 @@ rules::Program LoadSources(const Source& source, kb::Database& db) {
   return program;
 }
 
-Cell ToCell(const kb::Database& db, kb::Word w, kb::ColumnType type) {
+Cell ToCell(const rules::QueryResult& result, const kb::Database& db, kb::Word w,
+            kb::ColumnType type) {
   switch (type) {
     case kb::ColumnType::kSymbol:
-      return std::string(db.symbols().Text(kb::ToSymbol(w)));
+      return std::string(result.SymbolText(db.symbols(), w));
     case kb::ColumnType::kNumber:
       return kb::ToNumber(w);
     case kb::ColumnType::kFloat:
@@ -158,7 +159,7 @@ void RegisterQueryCommands(CLI::App& app) {
         std::vector<Cell> cells;
         for (size_t i = 0; i < row.size(); ++i)
           // stored->facts() holds every symbol of the stored rules' results.
-          cells.push_back(ToCell(stored ? stored->facts() : *db, row[i], result.types[i]));
+          cells.push_back(ToCell(result, stored ? stored->facts() : *db, row[i], result.types[i]));
         table.rows.push_back(std::move(cells));
       }
     }

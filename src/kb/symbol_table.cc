@@ -23,4 +23,12 @@ std::string_view SymbolTable::Text(uint32_t id) const { return *texts_[id]; }
 
 size_t SymbolTable::size() const { return texts_.size(); }
 
+void SymbolTable::Truncate(size_t size) {
+  while (texts_.size() > size) {
+    ids_.erase(std::string_view(*texts_.back()));
+    text_bytes_ -= texts_.back()->size();
+    texts_.pop_back();
+  }
+}
+
 }  // namespace semloc::kb

@@ -29,6 +29,9 @@ class SymbolTable {
   // The text of `id`; id must be < size().
   std::string_view Text(uint32_t id) const;
   size_t size() const;
+  // Forgets every symbol whose id is >= `size` (no-op when size >= size()):
+  // how a read-only query returns what it interned (rules::KnowledgeBase).
+  void Truncate(size_t size);
   // Bytes of symbol text held (the sum of the texts' lengths).
   size_t text_bytes() const { return text_bytes_; }
 

@@ -47,5 +47,21 @@ TEST(SymbolTableTest, TextViewsStayValidWhileTheTableGrows) {
   for (uint32_t id = 0; id < t.size(); ++id) EXPECT_EQ(again.Intern(t.Text(id)), id);
 }
 
+TEST(SymbolTableTest, TruncateForgetsTheNewestSymbolsOnly) {
+  SymbolTable t;
+  t.Intern("kept");
+  t.Intern("gone");
+  t.Intern("also gone");
+  t.Truncate(1);
+  EXPECT_EQ(t.size(), 1u);
+  EXPECT_EQ(t.text_bytes(), 4u);
+  EXPECT_EQ(t.Text(0), "kept");
+  EXPECT_FALSE(t.Find("gone").has_value());
+  EXPECT_EQ(t.Intern("also gone"), 1u);  // the freed id is given again
+  EXPECT_EQ(t.Intern("kept"), 0u);
+  t.Truncate(5);  // beyond the size: nothing happens
+  EXPECT_EQ(t.size(), 2u);
+}
+
 }  // namespace
 }  // namespace semloc::kb

@@ -285,8 +285,25 @@ QueryResult KnowledgeBase::Query(std::string_view query, const EngineOptions& op
   State::Evaluation& e = state_->Evaluate(options);
   // The stored rules are already evaluated: the query runs alone over the
   // materialized relations (RunQuery treats them as input).
+  // What the query interns (its constants, cat(...) results) is forgotten
+  // afterwards, also when it fails: a reader that answers queries for days
+  // keeps only the KB's symbols (docs/service.md). The result keeps the text
+  // of those it holds.
+  kb::SymbolTable& symbols = e.db.symbols();
+  const size_t before = symbols.size();
+  struct Forget {
+    kb::SymbolTable& symbols;
+    size_t size;
+    ~Forget() { symbols.Truncate(size); }
+  } forget{symbols, before};
   QueryResult result = RunQuery(e.db, query, nullptr, options);
-  state_->SyncSymbols(e);
+  for (const auto& row : result.rows) {
+    for (size_t c = 0; c < row.size(); ++c) {
+      const uint32_t id = kb::ToSymbol(row[c]);
+      if (result.types[c] == kb::ColumnType::kSymbol && id >= before)
+        result.query_symbols.try_emplace(id, symbols.Text(id));
+    }
+  }
   return result;
 }
 

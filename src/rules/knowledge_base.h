@@ -25,8 +25,11 @@
 //    included by several programs is read once (the first program's copy).
 //  - Base relations a program declares but no rule derives are declared in
 //    the KB when the program is added, so later facts take their types.
-//  - Query results hold symbol ids of the evaluation; facts().symbols()
-//    (kept a superset of them) or Format() renders them.
+//  - Query results hold symbol ids of the evaluation; those the query made
+//    (its constants, cat(...)) are forgotten when it returns and their text
+//    kept in QueryResult::query_symbols, so QueryResult::SymbolText with
+//    facts().symbols() renders every cell and a reader answering queries
+//    for days does not grow with them.
 //  - Explain evaluates with provenance: stored facts are "[input fact]"
 //    leaves, derived tuples show the stored rule (origin:line and text).
 //  - Not thread-safe: callers serialize writers; concurrent readers need

@@ -46,8 +46,12 @@ class KnowledgeBaseTest : public ::testing::Test {
     std::vector<std::string> out;
     for (const auto& row : r.rows) {
       std::string line;
-      for (size_t i = 0; i < row.size(); ++i)
-        line += (i ? "," : "") + kb.facts().Format(row[i], r.types[i]);
+      for (size_t i = 0; i < row.size(); ++i) {
+        line += i ? "," : "";
+        line += r.types[i] == kb::ColumnType::kSymbol
+                    ? std::string(r.SymbolText(kb.facts().symbols(), row[i]))
+                    : kb.facts().Format(row[i], r.types[i]);
+      }
       out.push_back(line);
     }
     std::sort(out.begin(), out.end());
@@ -124,6 +128,29 @@ TEST_F(KnowledgeBaseTest, FactsOfARelationNamedContainsDoNotChangeWhatStoredRule
   kb->Assert(R"({"relation": "contains", "args": ["kitchen", "mug_1"]})");
   EXPECT_EQ(Rows(*kb, "plate(X)"), (std::vector<std::string>{"plate_1"}));  // still the test
   EXPECT_EQ(Rows(*kb, "contains(R, O)"), (std::vector<std::string>{"kitchen,mug_1"}));
+}
+
+TEST_F(KnowledgeBaseTest, AQueryForgetsTheSymbolsItMadeAndItsResultKeepsTheirText) {
+  auto kb = KnowledgeBase::Open(path_);
+  kb->AddRules(dir_ + "/plates.dl",
+               ".decl obj(c: symbol)\n.decl plate(c: symbol)\n"
+               "plate(C) :- obj(C), contains(\"plate\", C).\n");
+  kb->Assert(R"({"relation": "obj", "args": ["plate_1"]})");
+  EXPECT_EQ(Rows(*kb, "plate(X)"), (std::vector<std::string>{"plate_1"}));
+  const size_t symbols = kb->facts().symbols().size();
+  for (int i = 0; i < 200; ++i) {
+    const std::string n = std::to_string(i);
+    // A symbol the result holds, one it does not, and one of a failed query.
+    EXPECT_EQ(Rows(*kb, "plate(X), Y = cat(X, \"_q" + n + "\")"),
+              (std::vector<std::string>{"plate_1,plate_1_q" + n}));
+    EXPECT_TRUE(Rows(*kb, "obj(\"absent_" + n + "\")").empty());
+    EXPECT_FALSE(InputErrorOf([&] { kb->Query("obj(\"bad_" + n + "\", X)"); }).empty());
+  }
+  EXPECT_EQ(kb->facts().symbols().size(), symbols);
+  // The KB's own symbols still render, and a fact added later gets a fresh id.
+  kb->Assert(R"({"relation": "obj", "args": ["plate_2"]})");
+  EXPECT_EQ(Rows(*kb, "plate(X)"), (std::vector<std::string>{"plate_1", "plate_2"}));
+  EXPECT_EQ(Rows(*kb, "obj(X), X = \"plate_2\""), (std::vector<std::string>{"plate_2"}));
 }
 
 TEST_F(KnowledgeBaseTest, StoredRulesAnswerQueriesAfterReopening) {

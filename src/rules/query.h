@@ -11,6 +11,8 @@
 // holds and no row when it does not.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +27,17 @@ struct QueryResult {
   std::vector<std::string> columns;
   std::vector<kb::ColumnType> types;
   std::vector<std::vector<kb::Word>> rows;
+  // The text of the result's symbols that only the query made (constants,
+  // cat(...)) when the query ran on a KnowledgeBase, which forgets them
+  // afterwards so that a long-running reader does not grow with them.
+  std::map<uint32_t, std::string> query_symbols;
+
+  // The text of symbol cell `w`: query_symbols, else `symbols` (the
+  // database the query ran on, or KnowledgeBase::facts()).
+  std::string_view SymbolText(const kb::SymbolTable& symbols, kb::Word w) const {
+    auto it = query_symbols.find(kb::ToSymbol(w));
+    return it != query_symbols.end() ? std::string_view(it->second) : symbols.Text(kb::ToSymbol(w));
+  }
 };
 
 // `rules` may be null (facts only) or a parsed program whose relations are

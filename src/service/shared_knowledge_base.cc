@@ -121,7 +121,7 @@ json SharedKnowledgeBase::Query(std::string_view query, const rules::EngineOptio
     for (size_t c = 0; c < words.size(); ++c) {
       switch (result.types[c]) {
         case kb::ColumnType::kSymbol:
-          row.push_back(std::string(symbols.Text(kb::ToSymbol(words[c]))));
+          row.push_back(std::string(result.SymbolText(symbols, words[c])));
           break;
         case kb::ColumnType::kNumber:
           row.push_back(kb::ToNumber(words[c]));
