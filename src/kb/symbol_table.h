@@ -1,8 +1,9 @@
 // SymbolTable: interns symbol text to dense 32-bit ids (0, 1, 2, ...).
 //
-// Ids are stable for the table's lifetime and are assigned in first-seen
-// order, so a table rebuilt by interning the same texts in the same order
-// gives the same ids (persistence relies on this). Text is any UTF-8 byte
+// Ids are assigned in first-seen order and stay valid until Truncate()
+// forgets them (after which an id may be given to another text), so a table
+// rebuilt by interning the same texts in the same order gives the same ids
+// (persistence relies on this). Text is any UTF-8 byte
 // string, including the empty string. Not thread-safe for writers.
 #pragma once
 

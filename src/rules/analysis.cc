@@ -304,8 +304,10 @@ class ClauseChecker {
   std::optional<Type> Peek(const Expr& e) {
     if (IsLeaf(e)) return LeafType(e);
     switch (e.kind) {
-      case Expr::Kind::kUnary:
-        return Peek(*e.args[0]);
+      case Expr::Kind::kUnary: {
+        auto a = Peek(*e.args[0]);
+        return a ? IntegralIfModulo(e, *a) : a;
+      }
       case Expr::Kind::kBinary: {
         auto a = Peek(*e.args[0]);
         auto b = Peek(*e.args[1]);
@@ -347,6 +349,15 @@ class ClauseChecker {
     switch (e.kind) {
       case Expr::Kind::kUnary: {
         Type t = Check(*e.args[0]);
+        if (e.name != "-") {
+          if (t == Type::kSymbol || t == Type::kFloat) {
+            Error(e.location, "'" + e.name + "' applied to a " + TypeName(t),
+                  "'" + e.name + "' takes a number; convert with " +
+                      (t == Type::kFloat ? "ftoi(X)" : "to_number(S)"));
+            return Type::kUnknown;
+          }
+          return t == Type::kUnknown ? t : Type::kNumber;
+        }
         if (t == Type::kSymbol) {
           Error(e.location, "unary minus applied to a symbol", "negate numbers or floats only");
           return Type::kUnknown;
@@ -373,6 +384,11 @@ class ClauseChecker {
         }
         if (e.name == "%" && *u == Type::kFloat) {
           Error(e.location, "'%' is not defined on floats", "use numbers, or fmod-like arithmetic");
+          return Type::kUnknown;
+        }
+        if (IsIntegralOperator(e.name) && *u == Type::kFloat) {
+          Error(e.location, "'" + e.name + "' is not defined on floats",
+                "'" + e.name + "' takes numbers; convert a float with ftoi(X)");
           return Type::kUnknown;
         }
         return IntegralIfModulo(e, *u);
@@ -504,9 +520,10 @@ class ClauseChecker {
     return FromColumn(sig.result);
   }
 
-  // '%' is integral (as in Soufflé): of two integer literals, a number.
-  static Type IntegralIfModulo(const Expr& binary, Type unified) {
-    return binary.name == "%" && unified == Type::kPoly ? Type::kNumber : unified;
+  // '%' and the word operators are integral (as in Soufflé): of integer
+  // literals, a number.
+  static Type IntegralIfModulo(const Expr& op, Type unified) {
+    return IsIntegralOperator(op.name) && unified == Type::kPoly ? Type::kNumber : unified;
   }
 
   // The type argument i of a functor call `e` of type `own` must have
@@ -1115,6 +1132,7 @@ class Analyzer {
     for (const TypeDeclaration& t : out_.program.types) {
       if (!t.union_members.empty()) ResolveUnion(t);
     }
+    CheckUnionCycles();
   }
 
   // `.type U = A | B`: every member resolves to one primitive, which U is a
@@ -1122,11 +1140,14 @@ class Analyzer {
   void ResolveUnion(const TypeDeclaration& u) {
     std::optional<ColumnType> primitive;
     std::string first;
+    // Members that resolve are linked even when another does not, so that
+    // one bad member is one error, not one more per rule using the union.
+    std::vector<std::string> linked;
     for (size_t i = 0; i < u.union_members.size(); ++i) {
       const std::string& member = u.union_members[i];
       const SourceLocation& where = u.union_member_locations[i];
       std::optional<ColumnType> t = ResolveType(member, where);
-      if (!t) return;
+      if (!t) continue;
       if (primitive && *t != *primitive) {
         diagnostics_.AddError(where,
                               "union type '" + u.name + "' mixes " +
@@ -1134,16 +1155,37 @@ class Analyzer {
                                   ") and " + std::string(kb::ColumnTypeName(*t)) + " (" + member +
                                   ") members",
                               "every member of a union must be of one primitive type");
-        return;
+        continue;
       }
       if (!primitive) first = member;
       primitive = t;
+      linked.push_back(CanonicalType(member));
     }
     if (!primitive) return;
     out_.supertypes[u.name].push_back(std::string(kb::ColumnTypeName(*primitive)));
-    for (const std::string& member : u.union_members) {
-      std::vector<std::string>& up = out_.supertypes[CanonicalType(member)];
+    for (const std::string& member : linked) {
+      std::vector<std::string>& up = out_.supertypes[member];
       if (std::find(up.begin(), up.end(), u.name) == up.end()) up.push_back(u.name);
+    }
+  }
+
+  // A union that is one of its own members, directly (.type U = A | U) or
+  // through another union (.type U = A | V, .type V = B | U), defines itself
+  // in a cycle.
+  void CheckUnionCycles() {
+    for (const TypeDeclaration& u : out_.program.types) {
+      for (size_t i = 0; i < u.union_members.size(); ++i) {
+        const std::string member = CanonicalType(u.union_members[i]);
+        // A primitive member makes the union that primitive, not a cycle.
+        if (kb::ParseColumnType(member)) continue;
+        if (member == u.name || out_.IsSubtype(u.name, member)) {
+          diagnostics_.AddError(
+              u.union_member_locations[i],
+              "union type '" + u.name + "' contains itself through '" + u.union_members[i] + "'",
+              "a union's members must be types defined without it");
+          break;
+        }
+      }
     }
   }
 

@@ -210,6 +210,35 @@ TEST(AnalysisTest, AUnionsMembersAreOfOnePrimitiveAndDeclared) {
   EXPECT_FALSE(primitive.diagnostics.HasErrors()) << primitive.rendered;
 }
 
+TEST(AnalysisTest, AUnionWithABadMemberIsOneErrorAndACycleIsNamed) {
+  Checked unknown =
+      Check(".type A <: symbol\n.type U = A | Nope\n.decl a(x: A)\n.decl u(x: U)\nu(X) :- a(X).\n");
+  EXPECT_EQ(OnlyError(unknown).message, "unknown type 'Nope'");
+  Checked itself = Check(".type A <: symbol\n.type U = A | U\n");
+  EXPECT_EQ(OnlyError(itself).message, "union type 'U' contains itself through 'U'");
+  EXPECT_EQ(OnlyError(itself).location.column, 15);
+  Checked through =
+      Check(".type A <: symbol\n.type B <: symbol\n.type U = A | V\n.type V = B | U\n");
+  ASSERT_FALSE(through.diagnostics.diagnostics().empty());
+  EXPECT_EQ(through.diagnostics.diagnostics()[0].message,
+            "union type 'U' contains itself through 'V'");
+}
+
+TEST(AnalysisTest, WordOperatorsTakeNumbersOnly) {
+  Checked f = Check(".decl r(x: float)\nr(1.5 band 1.0).\n");
+  EXPECT_EQ(OnlyError(f).message, "'band' is not defined on floats");
+  Checked n = Check(".decl r(x: float)\nr(bnot 2.0).\n");
+  EXPECT_EQ(OnlyError(n).message, "'bnot' applied to a float");
+  Checked s = Check(".decl r(x: number)\nr(lnot \"a\").\n");
+  EXPECT_EQ(OnlyError(s).message, "'lnot' applied to a symbol");
+  // Integer literals under a word operator are numbers, also in a float context.
+  Checked lit = Check(".decl r(x: float)\nr(1 band 3).\n");
+  EXPECT_NE(OnlyError(lit).message.find("type mismatch"), std::string::npos) << lit.rendered;
+  Checked ok =
+      Check(".decl r(x: number)\nr(X bshl 2) :- r(X), lnot (X band 1) = 1, (X bor 1) > 0.\n");
+  EXPECT_FALSE(ok.diagnostics.HasErrors()) << ok.rendered;
+}
+
 TEST(AnalysisTest, AnUnsupportedTypeIsOneErrorNotOnePerUse) {
   Checked c = Check(".decl s(x: unsigned)\n.decl r(x: number)\ns(1).\nr(X) :- s(X), X > 0.\n");
   EXPECT_EQ(OnlyError(c).message, "type 'unsigned' is not supported");

@@ -1,5 +1,6 @@
 #include "rules/ast.h"
 
+#include <algorithm>
 #include <charconv>
 
 namespace semloc::rules {
@@ -75,7 +76,7 @@ std::string ToString(const Expr& e) {
     case Expr::Kind::kString:
       return Quote(e.name);
     case Expr::Kind::kUnary:
-      return "-" + ToString(*e.args[0]);
+      return UnaryPrefix(e) + ToString(*e.args[0]);
     case Expr::Kind::kBinary:
       return "(" + ToString(*e.args[0]) + " " + e.name + " " + ToString(*e.args[1]) + ")";
     case Expr::Kind::kFunctor:
@@ -98,6 +99,12 @@ std::string ToString(const Expr& e) {
 }
 
 std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
+
+bool IsIntegralOperator(std::string_view op) {
+  static constexpr std::string_view kIntegral[] = {"%",     "band", "bor", "bxor", "bshl", "bshr",
+                                                   "bshru", "land", "lor", "lxor", "bnot", "lnot"};
+  return std::find(std::begin(kIntegral), std::end(kIntegral), op) != std::end(kIntegral);
+}
 
 std::string_view TextConstraintName(std::string_view op) {
   if (op.starts_with('!')) op.remove_prefix(1);

@@ -35,8 +35,9 @@ struct Expr {
     kNumber,       // number (int64)
     kFloat,        // real
     kString,       // text (a symbol constant)
-    kUnary,        // op "-", args[0]
-    kBinary,       // op one of + - * / % ^, args[0], args[1]
+    kUnary,        // op "-", "bnot" or "lnot", args[0]
+    kBinary,       // op one of + - * / % ^ and Soufflé's band bor bxor bshl bshr bshru
+                   // land lor lxor, args[0], args[1]
     kFunctor,      // built-in functor: name(args)
     kUserFunctor,  // @name(args)
     kAggregate,    // aggregate_op, target (args[0] if any), aggregate_body
@@ -157,6 +158,13 @@ std::string_view AggregateOpName(AggregateOp op);
 // Renders an expression / atom in source syntax (used by explanations and
 // diagnostics).
 std::string ToString(const Expr& expr);
+// How a kUnary prints before its operand: "-", or "bnot " / "lnot ".
+inline std::string UnaryPrefix(const Expr& unary) {
+  return unary.name == "-" ? "-" : unary.name + " ";
+}
+// Whether binary op `op` takes and gives integers only (%, and the bitwise,
+// shift and logical word operators), as in Soufflé.
+bool IsIntegralOperator(std::string_view op);
 std::string ToString(const Atom& atom);
 // A body literal: an atom, !atom, `lhs op rhs`, or a text constraint as a call.
 std::string ToString(const Literal& literal);

@@ -629,6 +629,58 @@ bool Engine::Eval(int index, Word& out) {
           return false;
       }
     }
+    case Op::kBitNot:
+    case Op::kLogicalNot: {
+      Word a;
+      if (!Eval(e.args[0], a)) return false;
+      out = e.op == Op::kBitNot ? ~a : Word{a == 0};
+      return true;
+    }
+    case Op::kBitAnd:
+    case Op::kBitOr:
+    case Op::kBitXor:
+    case Op::kShiftLeft:
+    case Op::kShiftRight:
+    case Op::kShiftRightUnsigned:
+    case Op::kLogicalAnd:
+    case Op::kLogicalOr:
+    case Op::kLogicalXor: {
+      Word a, b;
+      if (!Eval(e.args[0], a) || !Eval(e.args[1], b)) return false;
+      // A shift count is taken modulo 64, as x86 shifts do (Soufflé leaves
+      // counts outside 0..63 undefined).
+      const unsigned count = static_cast<unsigned>(b & 63);
+      switch (e.op) {
+        case Op::kBitAnd:
+          out = a & b;
+          break;
+        case Op::kBitOr:
+          out = a | b;
+          break;
+        case Op::kBitXor:
+          out = a ^ b;
+          break;
+        case Op::kShiftLeft:
+          out = a << count;
+          break;
+        case Op::kShiftRight:
+          out = kb::FromNumber(kb::ToNumber(a) >> count);
+          break;
+        case Op::kShiftRightUnsigned:
+          out = a >> count;
+          break;
+        case Op::kLogicalAnd:
+          out = Word{a != 0 && b != 0};
+          break;
+        case Op::kLogicalOr:
+          out = Word{a != 0 || b != 0};
+          break;
+        default:  // kLogicalXor
+          out = Word{(a != 0) != (b != 0)};
+          break;
+      }
+      return true;
+    }
     case Op::kBuiltin:
       return EvalBuiltin(e, out);
     case Op::kUser: {

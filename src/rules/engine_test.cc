@@ -90,6 +90,26 @@ TEST(EngineTest, ArithmeticPrecedenceLimitsAndWrapping) {
                                "min,-9223372036854775808", "wrap,-9223372036854775808", "hex,16"}));
 }
 
+TEST(EngineTest, BitwiseShiftAndLogicalOperatorsAsInSouffle) {
+  Harness h(
+      ".decl r(name: symbol, v: number)\n"
+      "r(\"band\", 12 band 10).\nr(\"bor\", 12 bor 3).\nr(\"bxor\", 12 bxor 10).\n"
+      "r(\"bnot\", bnot 0).\nr(\"bshl\", 1 bshl 4).\nr(\"bshr\", -16 bshr 2).\n"
+      "r(\"bshru\", -1 bshru 60).\nr(\"count64\", 1 bshl 65).\n"
+      "r(\"land\", 2 land 3).\nr(\"land0\", 2 land 0).\nr(\"lor\", 0 lor 5).\n"
+      "r(\"lxor\", 1 lxor 1).\nr(\"lnot\", lnot 7).\nr(\"lnot0\", lnot 0).\n"
+      // Looser than + and -: (1 + 2) band 3; band tighter than bor; land than lor.
+      "r(\"p1\", 1 + 2 band 3).\nr(\"p2\", 1 bor 2 band 3).\nr(\"p3\", 1 lor 0 land 0).\n"
+      // Prefix bnot binds like unary minus: (bnot 1) + 1.
+      "r(\"p4\", bnot 1 + 1).\nr(\"p5\", 6 bshl 1 + 1).\n"
+      "r(\"var\", x bxor 1) :- r(\"band\", x).\n");
+  h.Run();
+  EXPECT_EQ(h.Rows("r"),
+            (Rows{"band,8",    "bor,15", "bxor,6",  "bnot,-1", "bshl,16", "bshr,-4", "bshru,15",
+                  "count64,2", "land,1", "land0,0", "lor,1",   "lxor,0",  "lnot,0",  "lnot0,1",
+                  "p1,3",      "p2,3",   "p3,1",    "p4,-1",   "p5,24",   "var,9"}));
+}
+
 TEST(EngineTest, FloatsAndBuiltinFunctors) {
   Harness h(
       ".decl f(x: float)\n.decl out(k: symbol, v: float)\n.decl s(k: symbol, v: symbol)\n"

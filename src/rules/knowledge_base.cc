@@ -271,11 +271,6 @@ const kb::Database& KnowledgeBase::facts() const { return *state_->facts; }
 const std::vector<StoredProgram>& KnowledgeBase::programs() const { return state_->programs; }
 const std::string& KnowledgeBase::warnings() const { return state_->warnings; }
 
-std::string KnowledgeBase::Format(kb::Word w, kb::ColumnType type) const {
-  const kb::Database& db = state_->evaluation ? state_->evaluation->db : *state_->facts;
-  return db.Format(w, type);
-}
-
 std::vector<std::string> KnowledgeBase::DerivedRelations() {
   const std::set<std::string>& names = state_->Derived();
   return {names.begin(), names.end()};

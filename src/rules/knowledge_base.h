@@ -98,8 +98,6 @@ class KnowledgeBase {
 
   // Warnings (rendered, e.g. singleton variables) of the last AddRules.
   const std::string& warnings() const;
-  // Renders a value of a Query result (symbols as text, numbers decimal).
-  std::string Format(kb::Word w, kb::ColumnType type) const;
   // Relation names the stored rules derive (sorted).
   std::vector<std::string> DerivedRelations();
 

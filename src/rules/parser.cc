@@ -555,7 +555,8 @@ class Parser : private TokenCursor {
       Seek(save);
     }
     if (IsTextConstraintCall()) return {{TextConstraint(t, "")}};
-    if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text)) {
+    if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text) &&
+        !AtPrefixWordOperator()) {
       Literal lit;
       lit.kind = Literal::Kind::kAtom;
       lit.location = Where(t);
@@ -609,6 +610,7 @@ class Parser : private TokenCursor {
   }
 
   static bool IsArithmetic(const Token& t) {
+    if (t.kind == TokenKind::kIdentifier) return IsWordOperator(t.text);
     return t.kind == TokenKind::kPunct && (t.text == "+" || t.text == "-" || t.text == "*" ||
                                            t.text == "/" || t.text == "%" || t.text == "^");
   }
@@ -638,7 +640,40 @@ class Parser : private TokenCursor {
     return Make(std::move(e));
   }
 
-  ExprPtr Expression() {
+  // Soufflé's word operators, loosest first, each level binding looser than
+  // the next and all looser than + and - (its parser's precedence table).
+  static constexpr std::string_view kWordOperators[][3] = {
+      {"lor"}, {"lxor"}, {"land"}, {"bor"}, {"bxor"}, {"band"}, {"bshl", "bshr", "bshru"}};
+  static constexpr size_t kWordLevels = std::size(kWordOperators);
+
+  static bool IsWordOperator(std::string_view word) {
+    for (const auto& level : kWordOperators)
+      for (std::string_view op : level)
+        if (!op.empty() && word == op) return true;
+    return false;
+  }
+
+  bool AtWordOperator(size_t level) const {
+    const Token& t = Peek();
+    if (t.kind != TokenKind::kIdentifier) return false;
+    for (std::string_view op : kWordOperators[level])
+      if (!op.empty() && t.text == op) return true;
+    return false;
+  }
+
+  ExprPtr Expression() { return WordOperation(0); }
+
+  ExprPtr WordOperation(size_t level) {
+    if (level == kWordLevels) return Additive();
+    ExprPtr lhs = WordOperation(level + 1);
+    while (AtWordOperator(level)) {
+      const Token& op = Take();
+      lhs = Binary(op, lhs, WordOperation(level + 1));
+    }
+    return lhs;
+  }
+
+  ExprPtr Additive() {
     ExprPtr lhs = Term();
     while (IsPunct("+") || IsPunct("-")) {
       const Token& op = Take();
@@ -656,8 +691,30 @@ class Parser : private TokenCursor {
     return lhs;
   }
 
-  // Unary minus binds less tightly than ^ (Soufflé: -2^2 = -4).
+  // bnot and lnot as prefix operators: followed by something that starts a
+  // term (else the word is a constant, e.g. r(bnot)).
+  bool AtPrefixWordOperator() const {
+    const Token& t = Peek();
+    if (t.kind != TokenKind::kIdentifier || (t.text != "bnot" && t.text != "lnot")) return false;
+    const Token& next = Peek(1);
+    return next.kind == TokenKind::kNumber || next.kind == TokenKind::kFloat ||
+           next.kind == TokenKind::kString || next.kind == TokenKind::kIdentifier ||
+           (next.kind == TokenKind::kPunct &&
+            (next.text == "(" || next.text == "-" || next.text == "@"));
+  }
+
+  // Unary minus, bnot and lnot bind less tightly than ^ (Soufflé: -2^2 = -4).
   ExprPtr Unary() {
+    if (AtPrefixWordOperator()) {
+      const Token& op = Take();
+      Expr e;
+      e.kind = Expr::Kind::kUnary;
+      e.name = op.text;
+      e.location = Where(op);
+      Level level(*this, op);
+      e.args = {Unary()};
+      return Make(std::move(e));
+    }
     if (IsPunct("-")) {
       const Token& minus = Take();
       if (Peek().kind == TokenKind::kNumber && !IsPunct("^", 1)) {

@@ -63,6 +63,12 @@ TEST(ParserTest, ArithmeticPrecedenceFollowsSouffle) {
   EXPECT_EQ(ExprOf("-x ^ 2"), "-(x ^ 2)");
   EXPECT_EQ(ExprOf("8 / 2 % 3"), "((8 / 2) % 3)");
   EXPECT_EQ(ExprOf("(1 + 2) * 3"), "((1 + 2) * 3)");
+  // The word operators, loosest first: lor lxor land bor bxor band shifts.
+  EXPECT_EQ(ExprOf("a lor b lxor c land d bor e bxor f band g bshl h + i"),
+            "(a lor (b lxor (c land (d bor (e bxor (f band (g bshl (h + i))))))))");
+  EXPECT_EQ(ExprOf("a bshl b bshr c bshru d"), "(((a bshl b) bshr c) bshru d)");
+  EXPECT_EQ(ExprOf("bnot x ^ 2 * lnot y"), "(bnot (x ^ 2) * lnot y)");
+  EXPECT_EQ(ExprOf("-bnot x"), "-bnot x");
 }
 
 TEST(ParserTest, NumberLimitsFloatsAndStrings) {

@@ -162,14 +162,22 @@ class Compiler {
         c.value = kb::FromSymbol(symbols_.Intern(e.name));
         break;
       case Expr::Kind::kUnary:
-        c.op = CompiledExpr::Op::kNeg;
+        c.op = e.name == "bnot"   ? CompiledExpr::Op::kBitNot
+               : e.name == "lnot" ? CompiledExpr::Op::kLogicalNot
+                                  : CompiledExpr::Op::kNeg;
         c.args = {Compile(*e.args[0])};
         break;
       case Expr::Kind::kBinary: {
-        static const std::map<std::string, CompiledExpr::Op> kOps = {
-            {"+", CompiledExpr::Op::kAdd}, {"-", CompiledExpr::Op::kSub},
-            {"*", CompiledExpr::Op::kMul}, {"/", CompiledExpr::Op::kDiv},
-            {"%", CompiledExpr::Op::kMod}, {"^", CompiledExpr::Op::kPow}};
+        using Op = CompiledExpr::Op;
+        static const std::map<std::string, Op, std::less<>> kOps = {
+            {"+", Op::kAdd},           {"-", Op::kSub},
+            {"*", Op::kMul},           {"/", Op::kDiv},
+            {"%", Op::kMod},           {"^", Op::kPow},
+            {"band", Op::kBitAnd},     {"bor", Op::kBitOr},
+            {"bxor", Op::kBitXor},     {"bshl", Op::kShiftLeft},
+            {"bshr", Op::kShiftRight}, {"bshru", Op::kShiftRightUnsigned},
+            {"land", Op::kLogicalAnd}, {"lor", Op::kLogicalOr},
+            {"lxor", Op::kLogicalXor}};
         c.op = kOps.at(e.name);
         c.args = {Compile(*e.args[0]), Compile(*e.args[1])};
         break;

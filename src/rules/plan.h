@@ -40,6 +40,18 @@ struct CompiledExpr {
     kDiv,
     kMod,
     kPow,
+    // Soufflé's integer word operators (numbers only; analysis refuses floats).
+    kBitNot,
+    kLogicalNot,
+    kBitAnd,
+    kBitOr,
+    kBitXor,
+    kShiftLeft,
+    kShiftRight,          // arithmetic (the sign kept)
+    kShiftRightUnsigned,  // logical (zeros shifted in)
+    kLogicalAnd,
+    kLogicalOr,
+    kLogicalXor,
     kBuiltin,
     kUser,
   };

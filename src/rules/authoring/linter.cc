@@ -29,7 +29,7 @@ class RenamingPrinter {
         return it->second;
       }
       case K::kUnary:
-        return "-" + Expr(*e.args[0]);
+        return rules::UnaryPrefix(e) + Expr(*e.args[0]);
       case K::kBinary:
         return "(" + Expr(*e.args[0]) + " " + e.name + " " + Expr(*e.args[1]) + ")";
       case K::kFunctor:
