@@ -99,6 +99,9 @@ struct Clause {
   SourceLocation location;    // of the head
   std::string text;           // the source text of the whole rule, for explanations
   int id = 0;                 // index in Program::clauses
+  // One of the closure rules an eqrel declaration adds (parser.cc): its
+  // relation still takes facts (a knowledge base stores them).
+  bool equivalence_closure = false;
 };
 
 struct Attribute {

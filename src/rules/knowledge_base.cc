@@ -86,6 +86,7 @@ AnalyzedProgram AnalyzeStored(const kb::Database& facts, const std::vector<Store
   }
   std::set<int> reported;
   for (const Clause& c : analyzed.program.clauses) {
+    if (c.equivalence_closure) continue;
     const int head = analyzed.clause_heads[c.id];
     const kb::Relation* stored = facts.Find(analyzed.relations[head].name);
     if (stored == nullptr || stored->empty() || !reported.insert(head).second) continue;
@@ -103,7 +104,9 @@ AnalyzedProgram AnalyzeStored(const kb::Database& facts, const std::vector<Store
 // Relation names some clause of `program` derives.
 std::set<std::string> DerivedNames(const AnalyzedProgram& program) {
   std::set<std::string> names;
-  for (int head : program.clause_heads) names.insert(program.relations[head].name);
+  // An eqrel relation's closure rules do not make it derived: its facts are stored.
+  for (const Clause& c : program.program.clauses)
+    if (!c.equivalence_closure) names.insert(program.relations[program.clause_heads[c.id]].name);
   return names;
 }
 

@@ -153,6 +153,20 @@ TEST_F(KnowledgeBaseTest, AQueryForgetsTheSymbolsItMadeAndItsResultKeepsTheirTex
   EXPECT_EQ(Rows(*kb, "obj(X), X = \"plate_2\""), (std::vector<std::string>{"plate_2"}));
 }
 
+TEST_F(KnowledgeBaseTest, AnEqrelRelationStoresFactsAndAnswersWithItsClosure) {
+  auto kb = KnowledgeBase::Open(path_);
+  kb->AddRules(dir_ + "/same.dl", ".decl same(a: symbol, b: symbol) eqrel\n");
+  kb->Assert(R"({"relation": "same", "args": ["hall", "corridor"]})"
+             "\n"
+             R"({"relation": "same", "args": ["corridor", "lobby"]})");
+  EXPECT_EQ(Rows(*kb, "same(lobby, X)"), (std::vector<std::string>{"corridor", "hall", "lobby"}));
+  EXPECT_EQ(kb->facts().Find("same")->size(), 2u);  // the closure is not stored
+  EXPECT_TRUE(kb->DerivedRelations().empty());
+  kb->Retract(R"({"relation": "same", "args": ["corridor", "lobby"]})");
+  EXPECT_EQ(Rows(*kb, "same(lobby, X)"), (std::vector<std::string>{}));
+  EXPECT_EQ(Rows(*kb, "same(hall, X)"), (std::vector<std::string>{"corridor", "hall"}));
+}
+
 TEST_F(KnowledgeBaseTest, StoredRulesAnswerQueriesAfterReopening) {
   {
     auto kb = KnowledgeBase::Open(path_);

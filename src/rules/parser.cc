@@ -295,6 +295,7 @@ class Parser : private TokenCursor {
     }
     Expect(")", "to close the attribute list");
     // Storage qualifiers: btree and brie are accepted as hints and ignored.
+    bool equivalence = false;
     while (Peek().kind == TokenKind::kIdentifier) {
       const Token& q = Peek();
       if (q.text == "btree" || q.text == "brie" || q.text == "inline" || q.text == "magic" ||
@@ -302,14 +303,74 @@ class Parser : private TokenCursor {
         Take();
         continue;
       }
-      if (q.text == "eqrel" || q.text == "btree_delete" || q.text == "choice") {
+      if (q.text == "eqrel") {
+        if (decl.attributes.size() != 2 ||
+            decl.attributes[0].type_name != decl.attributes[1].type_name) {
+          Fail(q, "an eqrel relation has two attributes of one type",
+               "declare it as .decl " + decl.name + "(a: T, b: T) eqrel");
+        }
+        equivalence = true;
+        Take();
+        continue;
+      }
+      if (q.text == "btree_delete" || q.text == "choice") {
         Fail(q, "relation qualifier '" + q.text + "' is not supported",
-             "declare a plain relation and write the closure rules explicitly");
+             "declare a plain relation and write the rules explicitly");
       }
       break;
     }
     (void)where;
+    if (equivalence) AddEquivalenceRules(program, decl);
     program.declarations.push_back(std::move(decl));
+  }
+
+  // `.decl r(a: T, b: T) eqrel` (Soufflé): r is an equivalence relation.
+  // Soufflé stores it as a union-find; here it is the closure four rules
+  // derive, which holds the same pairs: reflexive on the values r holds,
+  // symmetric and transitive. The rules carry the declaration's location
+  // and name the qualifier in their text (explanations show it).
+  static void AddEquivalenceRules(Program& program, const Declaration& decl) {
+    auto term = [&](const char* name) {
+      Expr e;
+      e.kind = name[0] == '_' ? Expr::Kind::kWildcard : Expr::Kind::kVariable;
+      e.name = name;
+      e.location = decl.location;
+      return std::make_shared<const Expr>(std::move(e));
+    };
+    auto atom = [&](const char* a, const char* b) {
+      Atom at;
+      at.relation = decl.name;
+      at.location = decl.location;
+      at.args = {term(a), term(b)};
+      return at;
+    };
+    auto literal = [&](const char* a, const char* b) {
+      Literal l;
+      l.kind = Literal::Kind::kAtom;
+      l.location = decl.location;
+      l.atom = atom(a, b);
+      return l;
+    };
+    struct Rule {
+      const char* head[2];
+      std::vector<std::pair<const char*, const char*>> body;
+    };
+    const Rule rules[] = {{{"X", "X"}, {{"X", "_"}}},
+                          {{"X", "X"}, {{"_", "X"}}},
+                          {{"Y", "X"}, {{"X", "Y"}}},
+                          {{"X", "Z"}, {{"X", "Y"}, {"Y", "Z"}}}};
+    for (const Rule& r : rules) {
+      Clause c;
+      c.head = atom(r.head[0], r.head[1]);
+      for (const auto& [a, b] : r.body) c.body.push_back(literal(a, b));
+      c.location = decl.location;
+      c.text = ToString(c.head) + " :- ";
+      for (size_t i = 0; i < c.body.size(); ++i) c.text += (i ? ", " : "") + ToString(c.body[i]);
+      c.text += ".  (" + decl.name + " is eqrel)";
+      c.id = static_cast<int>(program.clauses.size());
+      c.equivalence_closure = true;
+      program.clauses.push_back(std::move(c));
+    }
   }
 
   void TypeStatement(Program& program, const SourceLocation& where, const std::string& word) {

@@ -56,6 +56,30 @@ TEST(ParserTest, AUnionTypeListsItsMembersWhereTheyAre) {
   EXPECT_TRUE(p.types[1].union_members.empty());
 }
 
+TEST(ParserTest, AnEqrelDeclarationAddsTheEquivalenceClosureRules) {
+  Program p = ParseOk(".decl same(a: symbol, b: symbol) eqrel btree\nsame(\"x\", \"y\").\n");
+  ASSERT_EQ(p.declarations.size(), 1u);
+  std::vector<std::string> rules;
+  for (const Clause& c : p.clauses) {
+    rules.push_back(c.text);
+    EXPECT_EQ(c.id, static_cast<int>(rules.size()) - 1);
+  }
+  EXPECT_EQ(rules,
+            (std::vector<std::string>{"same(X, X) :- same(X, _).  (same is eqrel)",
+                                      "same(X, X) :- same(_, X).  (same is eqrel)",
+                                      "same(Y, X) :- same(X, Y).  (same is eqrel)",
+                                      "same(X, Z) :- same(X, Y), same(Y, Z).  (same is eqrel)",
+                                      "same(\"x\", \"y\")."}));
+  EXPECT_EQ(p.clauses[0].location.line, 1);
+  EXPECT_EQ(p.clauses[0].location.column, 7);
+  for (const char* bad : {".decl e(a: symbol) eqrel", ".decl e(a: symbol, b: number) eqrel"}) {
+    DiagnosticList d;
+    Parse(bad, d);
+    ASSERT_EQ(d.error_count(), 1u) << bad;
+    EXPECT_EQ(d.diagnostics()[0].message, "an eqrel relation has two attributes of one type");
+  }
+}
+
 TEST(ParserTest, ArithmeticPrecedenceFollowsSouffle) {
   EXPECT_EQ(ExprOf("1 + 2 * 3"), "(1 + (2 * 3))");
   EXPECT_EQ(ExprOf("1 - 2 - 3"), "((1 - 2) - 3)");
@@ -179,8 +203,8 @@ TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
 }
 
 TEST(ParserTest, RejectsUnsupportedFeaturesClearly) {
-  for (const char* text :
-       {".comp C {}", ".decl e(a: number) eqrel", ".type T = [a: number]", ".pragma \"x\""}) {
+  for (const char* text : {".comp C {}", ".decl e(a: number) btree_delete", ".type T = [a: number]",
+                           ".pragma \"x\""}) {
     DiagnosticList d;
     Parse(text, d);
     ASSERT_TRUE(d.HasErrors()) << text;
