@@ -59,15 +59,24 @@ std::string Diagnostic::Render(std::string_view source) const {
       text = text.substr(start, kMaxExcerpt);
       if (column > 0) column = column - start + static_cast<int>(prefix.size());
     }
-    out += " " + number + " | " + prefix + std::string(text) + suffix + "\n";
-    if (column > 0) {
-      std::string pad(prefix.size(), ' ');
-      // Keep tabs so that the caret lines up under the same character.
-      const int before = column - 1 - static_cast<int>(prefix.size());  // of text, left of it
-      for (int i = 0; i < before && i < static_cast<int>(text.size()); ++i)
-        pad += text[i] == '\t' ? '\t' : ' ';
-      out += " " + gutter + " | " + pad + "^\n";
+    // Control characters (a NUL, a carriage return, an escape sequence in a
+    // query sent to the service) are shown as \xNN, so that they neither cut
+    // the excerpt nor act on the reader's terminal; the caret line is padded
+    // by what each character shows as. Tabs are kept so the caret lines up.
+    const int before = column - 1 - static_cast<int>(prefix.size());  // of text, left of it
+    std::string shown, pad(prefix.size(), ' ');
+    for (int i = 0; i < static_cast<int>(text.size()); ++i) {
+      const unsigned char c = static_cast<unsigned char>(text[i]);
+      std::string piece(1, static_cast<char>(c));
+      if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        static constexpr char kHex[] = "0123456789ABCDEF";
+        piece = {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+      }
+      shown += piece;
+      if (i < before) pad += c == '\t' ? std::string("\t") : std::string(piece.size(), ' ');
     }
+    out += " " + number + " | " + prefix + shown + suffix + "\n";
+    if (column > 0) out += " " + gutter + " | " + pad + "^\n";
   }
   if (!help.empty()) out += "help: " + help + "\n";
   return out;

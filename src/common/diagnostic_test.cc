@@ -25,6 +25,19 @@ TEST(Diagnostic, RendersCaretUnderColumn) {
             "help: remove it\n");
 }
 
+TEST(Diagnostic, ControlCharactersAreShownEscapedAndTheCaretFollows) {
+  Diagnostic d;
+  d.location = {"<query>", 1, 5};
+  d.message = "unexpected ')'";
+  const std::string source("a\0\x1b\t)\x7f", 6);
+  // a, then 4 + 4 columns for the two escapes, then the tab: 9 spaces and a tab.
+  EXPECT_EQ(d.Render(source),
+            "<query>:1:5: error: unexpected ')'\n"
+            " 1 | a\\x00\\x1B\t)\\x7F\n"
+            "   | " +
+                std::string(9, ' ') + "\t^\n");
+}
+
 TEST(Diagnostic, NoSourceNoCaret) {
   Diagnostic d;
   d.severity = Diagnostic::Severity::kWarning;
