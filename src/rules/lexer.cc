@@ -21,9 +21,10 @@ class Lexer {
       SkipSpaceAndComments(out);
       if (pos_ >= text_.size()) break;
       size_t start = pos_;
-      out.push_back(Next());
+      out.push_back(line_start_ && Peek() == '#' ? PreprocessorLine() : Next());
       out.back().offset = start;
       out.back().end = pos_;
+      line_start_ = false;
     }
     out.push_back(Make(TokenKind::kEnd, "", line_, column_));
     out.back().offset = out.back().end = text_.size();
@@ -39,6 +40,7 @@ class Lexer {
     if (text_[pos_] == '\n') {
       ++line_;
       column_ = 1;
+      line_start_ = true;
     } else {
       ++column_;
     }
@@ -71,6 +73,25 @@ class Lexer {
         return;
       }
     }
+  }
+
+  // '#' to the end of the line, a backslash-newline joining the next one.
+  Token PreprocessorLine() {
+    int line = line_, column = column_;
+    Advance();  // '#'
+    std::string text;
+    while (pos_ < text_.size() && Peek() != '\n') {
+      if (Peek() == '\\' && (Peek(1) == '\n' || (Peek(1) == '\r' && Peek(2) == '\n'))) {
+        while (Peek() != '\n') Advance();
+        Advance();
+        text += ' ';
+        continue;
+      }
+      text += Peek();
+      Advance();
+    }
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    return Make(TokenKind::kPreprocessor, std::move(text), line, column);
   }
 
   Token Next() {
@@ -213,6 +234,7 @@ class Lexer {
   }
 
   std::string_view text_;
+  bool line_start_ = true;  // nothing but blanks since the last newline
   size_t pos_ = 0;
   int line_ = 1;
   int column_ = 1;

@@ -3,7 +3,9 @@
 // Contract: Tokenize() never throws; a character it cannot read becomes a
 // kError token whose text says why, and the parser turns it into a
 // diagnostic. Comments (`// ...` to end of line, `/* ... */`) and white space
-// are skipped. String literals are returned unescaped (\" \\ \n \t \r).
+// are skipped. A line whose first non-blank character is '#' is one
+// kPreprocessor token (a backslash at the end of the line continues it), for
+// preprocessor.h to read. String literals are returned unescaped (\" \\ \n \t \r).
 // Number literals keep their text; the parser converts them (so that
 // -9223372036854775808 can be read through the unary minus).
 //
@@ -29,7 +31,8 @@ enum class TokenKind {
   kString,      // "..." (text unescaped)
   kPunct,       // ( ) , . : ; ! @ { } :- <: = != < <= > >= + - * / % ^ |
   kEnd,
-  kError,  // text is the message
+  kError,         // text is the message
+  kPreprocessor,  // a line starting with '#' (C preprocessor); text is the rest of the line
 };
 
 struct Token {
@@ -46,6 +49,8 @@ std::vector<Token> Tokenize(std::string_view text);
 class TokenCursor {
  public:
   explicit TokenCursor(std::string_view text) : tokens_(Tokenize(text)) {}
+  // Over tokens already made (they must end with one kEnd token).
+  explicit TokenCursor(std::vector<Token> tokens) : tokens_(std::move(tokens)) {}
 
   // The token `ahead` positions after the current one (the kEnd token past
   // the end).

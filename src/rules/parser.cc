@@ -11,6 +11,7 @@
 
 #include "rules/functors.h"
 #include "rules/lexer.h"
+#include "rules/preprocessor.h"
 
 namespace semloc::rules {
 namespace {
@@ -47,7 +48,7 @@ std::string NormalizeSpace(std::string_view text) {
 class Parser : private TokenCursor {
  public:
   Parser(std::string_view text, std::string file, bool query_syntax, DiagnosticList& diagnostics)
-      : TokenCursor(text),
+      : TokenCursor(query_syntax ? Tokenize(text) : Preprocess(Tokenize(text))),
         text_(text),
         file_(std::move(file)),
         query_syntax_(query_syntax),
@@ -179,6 +180,10 @@ class Parser : private TokenCursor {
 
   [[noreturn]] void Fail(const Token& t, std::string message, std::string help = "") const {
     if (t.kind == TokenKind::kError) {
+      // The preprocessor's errors carry their own help after "\nhelp: ".
+      const size_t help_at = t.text.find("\nhelp: ");
+      if (help_at != std::string::npos)
+        throw SyntaxError{Where(t), t.text.substr(0, help_at), t.text.substr(help_at + 7)};
       throw SyntaxError{Where(t), t.text, "remove or fix the character at the caret"};
     }
     throw SyntaxError{Where(t), std::move(message), std::move(help)};
@@ -269,11 +274,15 @@ class Parser : private TokenCursor {
     // functor, so a relation of that name could never be used. (match and
     // contains may: where such a relation is declared, the name means it,
     // analysis.cc RelationsNamedLikeTextConstraints.)
+    // bnot and lnot too: a body atom of that name would read as the operator.
+    const bool prefix_operator = decl.name == "bnot" || decl.name == "lnot";
     if (IsBuiltinFunctor(decl.name) || decl.name == "count" || decl.name == "sum" ||
-        decl.name == "mean") {
+        decl.name == "mean" || prefix_operator) {
       Fail(name,
            "'" + decl.name + "' is a built-in " +
-               (IsBuiltinFunctor(decl.name) ? "functor" : "aggregate") +
+               (prefix_operator               ? "operator"
+                : IsBuiltinFunctor(decl.name) ? "functor"
+                                              : "aggregate") +
                " and cannot name a relation",
            "rename the relation, e.g. '" + decl.name + "_of'");
     }

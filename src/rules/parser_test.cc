@@ -80,6 +80,14 @@ TEST(ParserTest, AnEqrelDeclarationAddsTheEquivalenceClosureRules) {
   }
 }
 
+TEST(ParserTest, APrefixOperatorCannotNameARelation) {
+  DiagnosticList named;
+  Parse(".decl bnot(x: number)", named);
+  ASSERT_EQ(named.error_count(), 1u);
+  EXPECT_EQ(named.diagnostics()[0].message,
+            "'bnot' is a built-in operator and cannot name a relation");
+}
+
 TEST(ParserTest, ArithmeticPrecedenceFollowsSouffle) {
   EXPECT_EQ(ExprOf("1 + 2 * 3"), "(1 + (2 * 3))");
   EXPECT_EQ(ExprOf("1 - 2 - 3"), "((1 - 2) - 3)");

@@ -98,14 +98,20 @@ class StatementPrinter {
       const Token& t = *e.token;
       if (t.kind == TokenKind::kPunct) {
         if (t.text == "-") {
-          unary_[i] = prev == nullptr || (prev->token->kind == TokenKind::kPunct &&
-                                          (prev->token->text != ")" && prev->token->text != "}"));
+          unary_[i] = prev == nullptr || IsWordOperatorToken(*prev->token) ||
+                      (prev->token->kind == TokenKind::kPunct &&
+                       (prev->token->text != ")" && prev->token->text != "}"));
         }
         if (t.text == "(" || t.text == "{") ++depth;
         if ((t.text == ")" || t.text == "}") && depth > 0) --depth;
       }
       prev = &e;
     }
+  }
+
+  // band, lor, bnot, ... (an operator, not a name: `X band -1`, `lnot (X)`).
+  static bool IsWordOperatorToken(const Token& t) {
+    return t.kind == TokenKind::kIdentifier && t.text != "%" && IsIntegralOperator(t.text);
   }
 
   std::string Print() {
@@ -139,7 +145,7 @@ class StatementPrinter {
     if (punct(t, ".") && i + 1 == s_.elements.size()) return false;
     if (punct(p, "(") || punct(p, "!") || punct(p, "@")) return false;
     if (punct(p, "-") && unary_[prev_index]) return false;
-    if (punct(t, "(") && p.kind == TokenKind::kIdentifier) return false;
+    if (punct(t, "(") && p.kind == TokenKind::kIdentifier && !IsWordOperatorToken(p)) return false;
     if (s_.directive && depth_[i] > 0 && (punct(t, "=") || punct(p, "="))) return false;
     if (s_.directive && punct(t, ":")) return false;
     return true;
@@ -400,8 +406,15 @@ Program ParseOrThrow(const std::string& text, const std::string& file_name) {
 }  // namespace
 
 std::string FormatProgram(const std::string& text, const std::string& file_name) {
-  Program before = ParseOrThrow(text, file_name);
   std::vector<Token> tokens = Tokenize(text);
+  for (const Token& t : tokens) {
+    if (t.kind != TokenKind::kPreprocessor) continue;
+    ThrowInput(file_name + ":" + std::to_string(t.line) + ":" + std::to_string(t.column) +
+               ": rules fmt does not format programs with preprocessor lines ('#" + t.text +
+               "'); the file was left as it is\nhelp: use .include instead of #include to "
+               "have it formatted");
+  }
+  Program before = ParseOrThrow(text, file_name);
   std::vector<Comment> final_comments;
   std::vector<Statement> statements = SplitStatements(text, tokens, final_comments);
 

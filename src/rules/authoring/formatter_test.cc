@@ -22,6 +22,25 @@ TEST(FormatterTest, CanonicalSpacingOnOneLine) {
             "c(N) :- N = count : { p(_, _) }, N > -(2).\n");
 }
 
+TEST(FormatterTest, WordOperatorsAreSpacedAsOperators) {
+  EXPECT_EQ(
+      Format(".decl r(x: number)\nr(Y) :- r(X), Y = X band -2 lor(X bshl -1), lnot(X) = 0.\n"),
+      ".decl r(x: number)\nr(Y) :- r(X), Y = X band -2 lor (X bshl -1), lnot (X) = 0.\n");
+}
+
+TEST(FormatterTest, LeavesProgramsWithPreprocessorLinesAsTheyAre) {
+  try {
+    Format("#define N 1\n.decl r(x: number)\nr(N).\n");
+    ADD_FAILURE() << "formatted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find("t.dl:1:1: rules fmt does not format programs with "
+                                         "preprocessor lines ('#define N 1')"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(FormatterTest, LongRulesBreakAfterTheNeckAndFillTheBody) {
   std::string formatted = Format(
       "rejected(D, cat(\"a long reason text that goes on and on \", L, \" and on \", L, "

@@ -139,7 +139,10 @@ LintResult LintPrograms(const std::vector<std::string>& files,
       if (d.kind == IoDirective::Kind::kInput) host_fed = false;
     }
     std::set<std::string> has_clause;
-    for (const Clause& c : p.program.clauses) has_clause.insert(c.head.relation);
+    // An eqrel declaration's closure rules (parser.cc) do not fill it: its
+    // facts still come from the host, an .input or rules of the program's own.
+    for (const Clause& c : p.program.clauses)
+      if (!c.equivalence_closure) has_clause.insert(c.head.relation);
     std::set<std::string> filled;
     for (const RelationInfo& r : p.relations) {
       if (r.input || external_set.count(r.name) || (host_fed && !has_clause.count(r.name)))
@@ -161,6 +164,7 @@ LintResult LintPrograms(const std::vector<std::string>& files,
       }
     }
     for (const Clause& c : p.program.clauses) {
+      if (c.equivalence_closure) continue;
       for (const Literal& l : c.body) {
         if (l.kind != Literal::Kind::kAtom || filled.count(l.atom.relation)) continue;
         bool derived = has_clause.count(l.atom.relation) > 0;

@@ -79,6 +79,25 @@ TEST(LinterTest, HostFedProgramsAndFilesCheckedTogether) {
   EXPECT_FALSE(Has(main_only, "spare"));
 }
 
+TEST(LinterTest, AnEqrelRelationIsFilledByTheHostNotByItsClosureRules) {
+  std::string dir = MakeTempDir("semloc-lint-eqrel");
+  WriteFile(dir + "/same.dl",
+            ".decl place(p: symbol)\n.decl same(a: symbol, b: symbol) eqrel\n"
+            ".decl apart(a: symbol, b: symbol)\n.output apart\n"
+            "apart(A, B) :- place(A), place(B), !same(A, B).\n"
+            ".decl joined(a: symbol, b: symbol)\n.output joined\n"
+            "joined(A, B) :- same(A, B), A != B.\n");
+  std::vector<std::string> m = Messages(LintPrograms({dir + "/same.dl"}));
+  EXPECT_FALSE(Has(m, "never fire")) << ::testing::PrintToString(m);
+  // With an .input elsewhere the host fills nothing: then it is reported.
+  WriteFile(dir + "/fed.dl",
+            ".decl src(a: symbol)\n.input src\n.decl same(a: symbol, b: symbol) eqrel\n"
+            ".decl r(a: symbol)\n.output r\nr(A) :- src(A), same(A, _).\n");
+  std::vector<std::string> fed = Messages(LintPrograms({dir + "/fed.dl"}));
+  EXPECT_TRUE(Has(fed, "fed.dl:6:17: this rule can never fire: nothing fills 'same' (no fact"))
+      << ::testing::PrintToString(fed);
+}
+
 TEST(LinterTest, AProgramThatDoesNotAnalyseIsAnInputError) {
   std::string dir = MakeTempDir("semloc-lint-bad");
   WriteFile(dir + "/bad.dl", ".decl p(x: symbol)\np(X) :- q(X).\n");
