@@ -8,8 +8,11 @@
 //  - `.include "f.dl"` is resolved relative to the including file's folder;
 //    a file is read once (a second include of it is skipped) and an include
 //    cycle is an error naming the chain.
-//  - Soufflé features outside the subset (components, eqrel, unsigned,
-//    union types, ...) are reported as "not supported".
+//  - The C preprocessor lines Soufflé programs use are read first
+//    (preprocessor.h); `.decl r(a: T, b: T) eqrel` adds r's equivalence
+//    closure rules (Clause::equivalence_closure).
+//  - Soufflé features outside the subset (components, unsigned, records,
+//    ADTs, ...) are reported as "not supported".
 //  - An expression is at most kMaxExpressionDepth levels deep: every binary
 //    operator (a chain 1 + 1 + 1 is one level per '+'), parenthesis, unary
 //    minus, functor call and aggregate counts as one, and so do the
