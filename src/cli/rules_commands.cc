@@ -179,6 +179,13 @@ void RegisterFmtCommand(CLI::App* rules) {
     size_t unformatted = 0;
     for (const std::string& file : args->files) {
       std::string text = ReadFile(file);
+      if (auto at = rules::authoring::FirstPreprocessorLine(text)) {
+        // Left as it is; the other files are still formatted (or checked).
+        std::cerr << "semloc: " << file << ":" << at->first << ":" << at->second
+                  << ": not formatted: rules fmt leaves programs with preprocessor lines "
+                     "('#...') as they are\n";
+        continue;
+      }
       std::string formatted = rules::authoring::FormatProgram(text, file);
       if (formatted == text) continue;
       ++unformatted;

@@ -87,6 +87,34 @@ class Lexer {
         text += ' ';
         continue;
       }
+      // Comments end the line (//) or stand for a space (/* */, which may
+      // run over lines), as in the C preprocessor; strings are kept whole.
+      if (Peek() == '/' && Peek(1) == '/') {
+        while (pos_ < text_.size() && Peek() != '\n') Advance();
+        break;
+      }
+      if (Peek() == '/' && Peek(1) == '*') {
+        Advance();
+        Advance();
+        while (pos_ < text_.size() && !(Peek() == '*' && Peek(1) == '/')) Advance();
+        Advance();
+        Advance();
+        text += ' ';
+        continue;
+      }
+      if (Peek() == '"') {
+        text += Peek();
+        Advance();
+        while (pos_ < text_.size() && Peek() != '"' && Peek() != '\n') {
+          if (Peek() == '\\' && Peek(1) == '"') {
+            text += Peek();
+            Advance();
+          }
+          text += Peek();
+          Advance();
+        }
+        if (Peek() != '"') continue;
+      }
       text += Peek();
       Advance();
     }

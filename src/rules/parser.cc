@@ -169,6 +169,8 @@ class Parser : private TokenCursor {
         return "end of input";
       case TokenKind::kDirective:
         return "'." + shown() + "'";
+      case TokenKind::kPreprocessor:
+        return "'#" + shown() + "'";
       case TokenKind::kString:
         return "string \"" + shown() + "\"";
       case TokenKind::kError:

@@ -12,6 +12,10 @@ namespace {
 // Tokens macros may expand to in one program: past it a chain such as
 // #define A B B / #define B C C ... would grow exponentially.
 constexpr size_t kMaxExpandedTokens = 1'000'000;
+// Macros inside macros, at most (Emit recurses once per level).
+constexpr size_t kMaxExpansionDepth = 256;
+// Bytes of a directive's word an error message quotes, at most.
+constexpr size_t kMaxQuoted = 60;
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
@@ -77,7 +81,8 @@ class Preprocessor {
       Condition c{t, word, Active()};
       if (word == "if") {
         if (rest != "0" && rest != "1") {
-          Error(t, "#if with an expression is not supported", "use #ifdef NAME or #ifndef NAME");
+          if (c.enclosing_active)
+            Error(t, "#if with an expression is not supported", "use #ifdef NAME or #ifndef NAME");
           c.taking = false;
         } else {
           c.taking = rest == "1";
@@ -94,7 +99,8 @@ class Preprocessor {
         return;
       }
       if (word == "elif") {
-        Error(t, "#elif is not supported", "nest #ifdef NAME ... #else ... #endif");
+        if (conditions_.back().enclosing_active)
+          Error(t, "#elif is not supported", "nest #ifdef NAME ... #else ... #endif");
         conditions_.back().taking = false;
       } else if (word == "else") {
         Condition& c = conditions_.back();
@@ -149,7 +155,8 @@ class Preprocessor {
       return;
     }
     if (word == "pragma") return;
-    Error(t, "preprocessor directive '#" + word + "' is not supported",
+    const std::string quoted = word.size() > kMaxQuoted ? word.substr(0, kMaxQuoted) + "..." : word;
+    Error(t, "preprocessor directive '#" + quoted + "' is not supported",
           "the supported ones are #include, #define, #undef, #ifdef, #ifndef, #if 0/1, #else, "
           "#endif");
   }
@@ -167,6 +174,13 @@ class Preprocessor {
       auto it = macros_.find(t.text);
       if (it != macros_.end() &&
           std::find(expanding.begin(), expanding.end(), t.text) == expanding.end()) {
+        if (expanding.size() >= kMaxExpansionDepth) {
+          if (!overflowed_)
+            Error(t, "macro expansion nested deeper than 256 macros",
+                  "define the value directly instead of through a chain of macros");
+          overflowed_ = true;
+          return;
+        }
         expanded_ += it->second.size();
         if (expanded_ > kMaxExpandedTokens) {
           if (!overflowed_)

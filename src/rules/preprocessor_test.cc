@@ -71,6 +71,23 @@ TEST(PreprocessorTest, WhatIsNotSupportedIsAnErrorAtTheDirective) {
   EXPECT_EQ(t[0].column, 3);
 }
 
+TEST(PreprocessorTest, CommentsInDirectiveLinesAreRemovedAndSkippedBlocksReportNothing) {
+  EXPECT_EQ(Expanded("#if 0 // off\na.\n#endif /* done */\n#define N /* a\nb */ 2 // two\nN\n"),
+            (Tokens{"2"}));
+  EXPECT_EQ(Expanded("#include \"a//b.dl\" // the file\n"), (Tokens{"include", "a//b.dl"}));
+  EXPECT_EQ(Expanded("#if 0\n#if X > 1\n#elif Y\n#endif\n#endif\nok"), (Tokens{"ok"}));
+}
+
+TEST(PreprocessorTest, AMacroChainDeeperThanTheLimitIsAnErrorNotACrash) {
+  std::string text;
+  for (int i = 0; i < 50000; ++i)
+    text += "#define M" + std::to_string(i) + " M" + std::to_string(i + 1) + "\n";
+  text += "M0\n";
+  Tokens out = Expanded(text);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].starts_with("error:macro expansion nested deeper than 256 macros")) << out[0];
+}
+
 TEST(PreprocessorTest, AMacroChainThatDoublesStopsAtTheLimit) {
   std::string text;
   for (int i = 0; i < 30; ++i)

@@ -94,11 +94,13 @@ class StatementPrinter {
       const Element& e = s.elements[i];
       depth_.push_back(depth);
       unary_.push_back(false);
+      word_operator_.push_back(false);
       if (e.token == nullptr) continue;
       const Token& t = *e.token;
+      word_operator_[i] = IsWordOperatorToken(t, prev ? prev->token : nullptr);
       if (t.kind == TokenKind::kPunct) {
         if (t.text == "-") {
-          unary_[i] = prev == nullptr || IsWordOperatorToken(*prev->token) ||
+          unary_[i] = prev == nullptr || word_operator_[prev - s.elements.data()] ||
                       (prev->token->kind == TokenKind::kPunct &&
                        (prev->token->text != ")" && prev->token->text != "}"));
         }
@@ -109,9 +111,20 @@ class StatementPrinter {
     }
   }
 
-  // band, lor, bnot, ... (an operator, not a name: `X band -1`, `lnot (X)`).
-  static bool IsWordOperatorToken(const Token& t) {
-    return t.kind == TokenKind::kIdentifier && t.text != "%" && IsIntegralOperator(t.text);
+  // band, lor, bnot, ... used as an operator (`X band -1`, `lnot (X)`), not
+  // as a name (`.decl land(...)`, `land(1).`): bnot and lnot are always
+  // operators (they cannot name a relation), the binary ones only after an
+  // operand.
+  static bool IsWordOperatorToken(const Token& t, const Token* before) {
+    if (t.kind != TokenKind::kIdentifier || t.text == "%" || !IsIntegralOperator(t.text))
+      return false;
+    if (t.text == "bnot" || t.text == "lnot") return true;
+    if (before == nullptr) return false;
+    const Token& b = *before;
+    return b.kind == TokenKind::kNumber || b.kind == TokenKind::kFloat ||
+           b.kind == TokenKind::kString ||
+           (b.kind == TokenKind::kIdentifier && !IsIntegralOperator(b.text)) ||
+           (b.kind == TokenKind::kPunct && (b.text == ")" || b.text == "}"));
   }
 
   std::string Print() {
@@ -145,7 +158,8 @@ class StatementPrinter {
     if (punct(t, ".") && i + 1 == s_.elements.size()) return false;
     if (punct(p, "(") || punct(p, "!") || punct(p, "@")) return false;
     if (punct(p, "-") && unary_[prev_index]) return false;
-    if (punct(t, "(") && p.kind == TokenKind::kIdentifier && !IsWordOperatorToken(p)) return false;
+    if (punct(t, "(") && p.kind == TokenKind::kIdentifier && !word_operator_[prev_index])
+      return false;
     if (s_.directive && depth_[i] > 0 && (punct(t, "=") || punct(p, "="))) return false;
     if (s_.directive && punct(t, ":")) return false;
     return true;
@@ -261,6 +275,7 @@ class StatementPrinter {
   const Statement& s_;
   std::vector<int> depth_;
   std::vector<bool> unary_;
+  std::vector<bool> word_operator_;  // IsWordOperatorToken, by element
   std::vector<int> open_columns_;
   std::string out_;
   int column_ = 0;
@@ -405,16 +420,20 @@ Program ParseOrThrow(const std::string& text, const std::string& file_name) {
 
 }  // namespace
 
+std::optional<std::pair<int, int>> FirstPreprocessorLine(const std::string& text) {
+  for (const Token& t : Tokenize(text))
+    if (t.kind == TokenKind::kPreprocessor) return std::pair{t.line, t.column};
+  return std::nullopt;
+}
+
 std::string FormatProgram(const std::string& text, const std::string& file_name) {
-  std::vector<Token> tokens = Tokenize(text);
-  for (const Token& t : tokens) {
-    if (t.kind != TokenKind::kPreprocessor) continue;
-    ThrowInput(file_name + ":" + std::to_string(t.line) + ":" + std::to_string(t.column) +
-               ": rules fmt does not format programs with preprocessor lines ('#" + t.text +
-               "'); the file was left as it is\nhelp: use .include instead of #include to "
-               "have it formatted");
+  if (std::optional<std::pair<int, int>> at = FirstPreprocessorLine(text)) {
+    ThrowInput(file_name + ":" + std::to_string(at->first) + ":" + std::to_string(at->second) +
+               ": rules fmt does not format programs with preprocessor lines ('#...'); the file "
+               "was left as it is\nhelp: use .include instead of #include to have it formatted");
   }
   Program before = ParseOrThrow(text, file_name);
+  std::vector<Token> tokens = Tokenize(text);
   std::vector<Comment> final_comments;
   std::vector<Statement> statements = SplitStatements(text, tokens, final_comments);
 

@@ -19,9 +19,17 @@
 // Formatting is idempotent: FormatProgram(FormatProgram(t)) == FormatProgram(t).
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace semloc::rules::authoring {
+
+// Where the first preprocessor line ('#define ...', preprocessor.h) of
+// `text` starts, if it has one: FormatProgram refuses such programs (a
+// macro's use and its value read alike to the round-trip check), and
+// `semloc rules fmt` leaves them as they are.
+std::optional<std::pair<int, int>> FirstPreprocessorLine(const std::string& text);
 
 // Formats program `text`; `file_name` names it in diagnostics and resolves
 // its `.include`s (which are parsed but not formatted).

@@ -26,6 +26,9 @@ TEST(FormatterTest, WordOperatorsAreSpacedAsOperators) {
   EXPECT_EQ(
       Format(".decl r(x: number)\nr(Y) :- r(X), Y = X band -2 lor(X bshl -1), lnot(X) = 0.\n"),
       ".decl r(x: number)\nr(Y) :- r(X), Y = X band -2 lor (X bshl -1), lnot (X) = 0.\n");
+  // A relation may be named like a binary word operator.
+  EXPECT_EQ(Format(".decl land(x: number)\nland(1).\nland(X band 1) :- land(X).\n"),
+            ".decl land(x: number)\nland(1).\nland(X band 1) :- land(X).\n");
 }
 
 TEST(FormatterTest, LeavesProgramsWithPreprocessorLinesAsTheyAre) {
@@ -35,7 +38,7 @@ TEST(FormatterTest, LeavesProgramsWithPreprocessorLinesAsTheyAre) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kInput);
     EXPECT_NE(std::string(e.what()).find("t.dl:1:1: rules fmt does not format programs with "
-                                         "preprocessor lines ('#define N 1')"),
+                                         "preprocessor lines ('#...')"),
               std::string::npos)
         << e.what();
   }
