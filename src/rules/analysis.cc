@@ -306,14 +306,14 @@ class ClauseChecker {
     switch (e.kind) {
       case Expr::Kind::kUnary: {
         auto a = Peek(*e.args[0]);
-        return a ? IntegralIfModulo(e, *a) : a;
+        return a ? IntegralIfIntegerOperator(e, *a) : a;
       }
       case Expr::Kind::kBinary: {
         auto a = Peek(*e.args[0]);
         auto b = Peek(*e.args[1]);
         if (!a || !b) return std::nullopt;
         auto u = Unify(*a, *b);
-        return u ? IntegralIfModulo(e, *u) : Type::kUnknown;
+        return u ? IntegralIfIntegerOperator(e, *u) : Type::kUnknown;
       }
       case Expr::Kind::kFunctor: {
         const BuiltinInfo* info = FindBuiltin(e.name);
@@ -382,16 +382,13 @@ class ClauseChecker {
               "convert one side with itof(X) or ftoi(X)");
           return Type::kUnknown;
         }
-        if (e.name == "%" && *u == Type::kFloat) {
-          Error(e.location, "'%' is not defined on floats", "use numbers, or fmod-like arithmetic");
-          return Type::kUnknown;
-        }
         if (IsIntegralOperator(e.name) && *u == Type::kFloat) {
           Error(e.location, "'" + e.name + "' is not defined on floats",
-                "'" + e.name + "' takes numbers; convert a float with ftoi(X)");
+                e.name == "%" ? "use numbers, or fmod-like arithmetic"
+                              : "'" + e.name + "' takes numbers; convert a float with ftoi(X)");
           return Type::kUnknown;
         }
-        return IntegralIfModulo(e, *u);
+        return IntegralIfIntegerOperator(e, *u);
       }
       case Expr::Kind::kFunctor:
         return CheckBuiltin(e);
@@ -522,7 +519,7 @@ class ClauseChecker {
 
   // '%' and the word operators are integral (as in Soufflé): of integer
   // literals, a number.
-  static Type IntegralIfModulo(const Expr& op, Type unified) {
+  static Type IntegralIfIntegerOperator(const Expr& op, Type unified) {
     return IsIntegralOperator(op.name) && unified == Type::kPoly ? Type::kNumber : unified;
   }
 

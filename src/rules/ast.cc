@@ -100,10 +100,10 @@ std::string ToString(const Expr& e) {
 
 std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
 
-bool IsIntegralOperator(std::string_view op) {
-  static constexpr std::string_view kIntegral[] = {"%",     "band", "bor", "bxor", "bshl", "bshr",
-                                                   "bshru", "land", "lor", "lxor", "bnot", "lnot"};
-  return std::find(std::begin(kIntegral), std::end(kIntegral), op) != std::end(kIntegral);
+bool IsWordOperator(std::string_view word) {
+  static constexpr std::string_view kWords[] = {"band", "bor", "bxor", "bshl", "bshr", "bshru",
+                                                "land", "lor", "lxor", "bnot", "lnot"};
+  return std::find(std::begin(kWords), std::end(kWords), word) != std::end(kWords);
 }
 
 std::string_view TextConstraintName(std::string_view op) {

@@ -165,9 +165,12 @@ std::string ToString(const Expr& expr);
 inline std::string UnaryPrefix(const Expr& unary) {
   return unary.name == "-" ? "-" : unary.name + " ";
 }
-// Whether binary op `op` takes and gives integers only (%, and the bitwise,
-// shift and logical word operators), as in Soufflé.
-bool IsIntegralOperator(std::string_view op);
+// Soufflé's word operators: band bor bxor bshl bshr bshru land lor lxor
+// (binary) and bnot lnot (prefix).
+bool IsWordOperator(std::string_view word);
+// Whether op `op` takes and gives integers only (% and the word operators),
+// as in Soufflé.
+inline bool IsIntegralOperator(std::string_view op) { return op == "%" || IsWordOperator(op); }
 std::string ToString(const Atom& atom);
 // A body literal: an atom, !atom, `lhs op rhs`, or a text constraint as a call.
 std::string ToString(const Literal& literal);

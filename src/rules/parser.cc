@@ -682,7 +682,7 @@ class Parser : private TokenCursor {
   }
 
   static bool IsArithmetic(const Token& t) {
-    if (t.kind == TokenKind::kIdentifier) return IsWordOperator(t.text);
+    if (t.kind == TokenKind::kIdentifier) return IsBinaryWordOperator(t.text);
     return t.kind == TokenKind::kPunct && (t.text == "+" || t.text == "-" || t.text == "*" ||
                                            t.text == "/" || t.text == "%" || t.text == "^");
   }
@@ -718,19 +718,20 @@ class Parser : private TokenCursor {
       {"lor"}, {"lxor"}, {"land"}, {"bor"}, {"bxor"}, {"band"}, {"bshl", "bshr", "bshru"}};
   static constexpr size_t kWordLevels = std::size(kWordOperators);
 
-  static bool IsWordOperator(std::string_view word) {
-    for (const auto& level : kWordOperators)
-      for (std::string_view op : level)
-        if (!op.empty() && word == op) return true;
+  static bool OnLevel(size_t level, std::string_view word) {
+    for (std::string_view op : kWordOperators[level])
+      if (!op.empty() && word == op) return true;
+    return false;
+  }
+
+  static bool IsBinaryWordOperator(std::string_view word) {
+    for (size_t level = 0; level < kWordLevels; ++level)
+      if (OnLevel(level, word)) return true;
     return false;
   }
 
   bool AtWordOperator(size_t level) const {
-    const Token& t = Peek();
-    if (t.kind != TokenKind::kIdentifier) return false;
-    for (std::string_view op : kWordOperators[level])
-      if (!op.empty() && t.text == op) return true;
-    return false;
+    return Peek().kind == TokenKind::kIdentifier && OnLevel(level, Peek().text);
   }
 
   ExprPtr Expression() { return WordOperation(0); }

@@ -72,10 +72,8 @@ class Preprocessor {
     std::string_view line = Trim(t.text);
     // `# 12 "file"` (a line marker) or a lone '#': nothing to do.
     if (line.empty() || std::isdigit(static_cast<unsigned char>(line.front()))) return;
-    size_t n = 0;
-    while (n < line.size() && IsNameChar(line[n])) ++n;
-    const std::string word(line.substr(0, n));
-    const std::string_view rest = Trim(line.substr(n));
+    const std::string word(Name(line));
+    const std::string_view rest = Trim(line.substr(word.size()));
     // Conditionals are read also where tokens are dropped (their nesting).
     if (word == "ifdef" || word == "ifndef" || word == "if") {
       Condition c{t, word, Active()};

@@ -116,14 +116,13 @@ class StatementPrinter {
   // operators (they cannot name a relation), the binary ones only after an
   // operand.
   static bool IsWordOperatorToken(const Token& t, const Token* before) {
-    if (t.kind != TokenKind::kIdentifier || t.text == "%" || !IsIntegralOperator(t.text))
-      return false;
+    if (t.kind != TokenKind::kIdentifier || !IsWordOperator(t.text)) return false;
     if (t.text == "bnot" || t.text == "lnot") return true;
     if (before == nullptr) return false;
     const Token& b = *before;
     return b.kind == TokenKind::kNumber || b.kind == TokenKind::kFloat ||
            b.kind == TokenKind::kString ||
-           (b.kind == TokenKind::kIdentifier && !IsIntegralOperator(b.text)) ||
+           (b.kind == TokenKind::kIdentifier && !IsWordOperator(b.text)) ||
            (b.kind == TokenKind::kPunct && (b.text == ")" || b.text == "}"));
   }
 
