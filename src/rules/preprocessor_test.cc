@@ -5,8 +5,8 @@
 namespace semloc::rules {
 namespace {
 
-// The tokens of `text` after preprocessing, as "kind:text" strings without
-// the final kEnd (errors as "error:message").
+// The texts of the tokens of `text` after preprocessing, without the final
+// kEnd (an error as "error:message").
 std::vector<std::string> Expanded(const std::string& text) {
   std::vector<std::string> out;
   for (const Token& t : Preprocess(Tokenize(text))) {

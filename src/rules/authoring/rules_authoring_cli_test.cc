@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "support/process.h"
 
@@ -84,6 +86,25 @@ TEST(RulesFmtCliTest, CheckShowsTheDiffAndRewritingFixesIt) {
   EXPECT_EQ(fs::status(file).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
   EXPECT_TRUE(testing::LeftoverTemporaries(dir).empty());
+}
+
+TEST(RulesFmtCliTest, AFileWithPreprocessorLinesIsLeftAsItIsAndTheOthersAreFormatted) {
+  std::string dir = MakeTempDir("semloc-rules-fmt-pp");
+  const std::string macro_text = "#define N 1\n.decl q( x:number)\nq(N).\n";
+  WriteFile(dir + "/a.dl", macro_text);
+  WriteFile(dir + "/b.dl", ".decl p( x:symbol)\n");
+  testing::ProcessResult r = RunSemloc({"rules", "fmt", dir + "/a.dl", dir + "/b.dl"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("a.dl:1:1: not formatted: rules fmt leaves programs with preprocessor "
+                       "lines ('#...') as they are"),
+            std::string::npos)
+      << r.err;
+  testing::ProcessResult check =
+      RunSemloc({"rules", "fmt", "--check", dir + "/a.dl", dir + "/b.dl"});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;  // b.dl was formatted, a.dl is skipped
+  EXPECT_EQ(check.out, "");
+  std::ifstream a(dir + "/a.dl");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), macro_text);
 }
 
 TEST(RulesLintCliTest, WarningsExitOne) {
