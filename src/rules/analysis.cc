@@ -332,6 +332,8 @@ class ClauseChecker {
         if (it == program_.functors.end()) return Type::kUnknown;
         return FromColumn(it->second.result);
       }
+      case Expr::Kind::kCast:
+        return CastType(e);
       case Expr::Kind::kAggregate: {
         if (e.aggregate_op == AggregateOp::kCount) return Type::kNumber;
         if (e.aggregate_op == AggregateOp::kMean) return Type::kFloat;
@@ -394,6 +396,8 @@ class ClauseChecker {
         return CheckBuiltin(e);
       case Expr::Kind::kUserFunctor:
         return CheckUserFunctor(e);
+      case Expr::Kind::kCast:
+        return CheckCast(e);
       case Expr::Kind::kAggregate: {
         CheckBody(e.aggregate_body);
         if (e.aggregate_op == AggregateOp::kCount) return Type::kNumber;
@@ -422,9 +426,10 @@ class ClauseChecker {
     }
     int n = static_cast<int>(e.args.size());
     if (n < info->min_args || (info->max_args >= 0 && n > info->max_args)) {
-      std::string expected = info->min_args == info->max_args
-                                 ? std::to_string(info->min_args)
-                                 : "at least " + std::to_string(info->min_args);
+      std::string expected = info->min_args == info->max_args ? std::to_string(info->min_args)
+                             : info->max_args < 0 ? "at least " + std::to_string(info->min_args)
+                                                  : std::to_string(info->min_args) + " to " +
+                                                        std::to_string(info->max_args);
       Error(e.location,
             "functor '" + e.name + "' takes " + expected + " argument" +
                 (expected == "1" ? "" : "s") + ", given " + std::to_string(n),
@@ -445,12 +450,10 @@ class ClauseChecker {
     switch (info->args) {
       case BuiltinArgs::kSymbols:
         for (size_t i = 0; i < args.size(); ++i) {
-          if (args[i] == Type::kSymbol) continue;
-          // Soufflé's to_number also takes a number (itself) or a float
-          // (truncated, as ftoi).
-          if (info->id == BuiltinFunctor::kToNumber && Numeric(args[i])) continue;
-          mismatch(i, "symbol", "convert with to_string(X)");
+          if (args[i] != Type::kSymbol) mismatch(i, "symbol", "convert with to_string(X)");
         }
+        break;
+      case BuiltinArgs::kAny:
         break;
       case BuiltinArgs::kFloats:
         for (size_t i = 0; i < args.size(); ++i) {
@@ -469,13 +472,17 @@ class ClauseChecker {
           }
         }
         break;
-      case BuiltinArgs::kNumeric: {
+      case BuiltinArgs::kNumeric:
+      case BuiltinArgs::kOrdered: {
+        // min and max also order symbols (Soufflé's SMIN / SMAX), all of them.
+        bool symbols = info->args == BuiltinArgs::kOrdered && args[0] == Type::kSymbol;
         Type t = args[0];
         for (size_t i = 0; i < args.size(); ++i) {
-          std::optional<Type> u = Numeric(args[i]) ? Unify(t, args[i]) : std::nullopt;
+          std::optional<Type> u = Numeric(args[i]) || symbols ? Unify(t, args[i]) : std::nullopt;
           if (!u) {
-            mismatch(i, TypeName(t == Type::kSymbol ? Type::kNumber : t),
-                     "give every argument the same numeric type");
+            mismatch(i, TypeName(t == Type::kSymbol && !symbols ? Type::kNumber : t),
+                     symbols ? "give every argument the same type"
+                             : "give every argument the same numeric type");
             return Type::kUnknown;
           }
           t = *u;
@@ -484,6 +491,63 @@ class ClauseChecker {
       }
     }
     return FromColumn(*info->result);
+  }
+
+  // The type as(value, T) names, aliases followed.
+  std::string CastTarget(const Expr& e) const {
+    auto it = program_.aliases.find(e.name);
+    return it == program_.aliases.end() ? e.name : it->second;
+  }
+
+  // The primitive of as(value, T)'s type T; kUnknown when T is no type.
+  Type CastType(const Expr& e) const {
+    const std::string target = CastTarget(e);
+    for (ColumnType p : {ColumnType::kSymbol, ColumnType::kNumber, ColumnType::kFloat}) {
+      if (program_.IsSubtype(target, kb::ColumnTypeName(p))) return FromColumn(p);
+    }
+    return Type::kUnknown;
+  }
+
+  // An atom's argument as(value, T) must be of the attribute's type, as a
+  // variable must (Soufflé checks every argument's type so).
+  bool CastFits(const Expr& arg, const std::string* attribute_type, const Atom& atom, size_t i) {
+    if (arg.kind != Expr::Kind::kCast || attribute_type == nullptr ||
+        CastType(arg) == Type::kUnknown || program_.IsSubtype(CastTarget(arg), *attribute_type))
+      return true;
+    Error(arg.location,
+          "type mismatch: attribute " + std::to_string(i + 1) + " of '" + atom.relation +
+              "' has type " + *attribute_type + ", given as(..., " + arg.name + ")",
+          "a value of type " + arg.name + " is not of type " + *attribute_type + "; cast to " +
+              *attribute_type + " or a subtype of it");
+    return false;
+  }
+
+  // as(value, T) changes a value's type within its primitive (a symbol into
+  // a subtype of symbol, a subtype back to its base). Soufflé also lets it
+  // reinterpret a value's bits as another primitive; that is refused here,
+  // with the conversion functor that does what is usually meant.
+  Type CheckCast(const Expr& e) {
+    Type value = Check(*e.args[0]);
+    Type target = CastType(e);
+    if (target == Type::kUnknown) {
+      std::vector<std::string> names = {"symbol", "number", "float"};
+      for (const auto& [name, bases] : program_.supertypes) names.push_back(name);
+      for (const auto& [name, target] : program_.aliases) names.push_back(name);
+      Error(e.location, "unknown type '" + e.name + "' in as(...)" + DidYouMean(e.name, names),
+            "name a declared type or symbol, number or float");
+      return Type::kUnknown;
+    }
+    if (value != Type::kUnknown && !Unify(value, target)) {
+      Error(e.location,
+            "as(...) cannot turn a " + TypeName(value) + " into '" + e.name + "' (a " +
+                TypeName(target) + " type)",
+            "as changes the type within one primitive; convert between primitives with " +
+                std::string(target == Type::kSymbol  ? "to_string(X)"
+                            : target == Type::kFloat ? "to_float(X)"
+                                                     : "to_number(X)"));
+      return Type::kUnknown;
+    }
+    return target;
   }
 
   Type CheckUserFunctor(const Expr& e) {
@@ -544,9 +608,12 @@ class ClauseChecker {
         // the extra ones have no type to resolve against.
         return i < info->fixed.size() ? FromColumn(info->fixed[i]) : Type::kUnknown;
       case BuiltinArgs::kNumeric:
+      case BuiltinArgs::kOrdered:
         return own;
       case BuiltinArgs::kAnyNumeric:
         return Type::kNumber;
+      case BuiltinArgs::kAny:
+        return Type::kUnknown;
     }
     return Type::kUnknown;
   }
@@ -610,6 +677,9 @@ class ClauseChecker {
         for (size_t i = 0; i < e.args.size(); ++i)
           changed |= Refine(*e.args[i], ArgumentContext(e, i, own));
         break;
+      case Expr::Kind::kCast:
+        changed |= Refine(*e.args[0], CastType(e));
+        break;
       case Expr::Kind::kAggregate:
         if (!e.args.empty() &&
             (e.aggregate_op == AggregateOp::kSum || e.aggregate_op == AggregateOp::kMin ||
@@ -640,6 +710,9 @@ class ClauseChecker {
       case Expr::Kind::kFunctor:
       case Expr::Kind::kUserFunctor:
         for (size_t i = 0; i < e.args.size(); ++i) Resolve(*e.args[i], ArgumentContext(e, i, own));
+        break;
+      case Expr::Kind::kCast:
+        Resolve(*e.args[0], own);
         break;
       case Expr::Kind::kAggregate:
         if (!e.args.empty()) {
@@ -784,6 +857,7 @@ class ClauseChecker {
     for (size_t i = 0; i < atom.args.size(); ++i) {
       const Expr& a = *atom.args[i];
       const std::string* t = DeclaredType(rel, i);
+      if (!CastFits(a, t, atom, i)) continue;
       if (a.kind != Expr::Kind::kVariable || t == nullptr) continue;
       auto it = deduced.find(a.name);
       if (it == deduced.end() || Within(it->second.types, *t)) continue;
@@ -793,11 +867,12 @@ class ClauseChecker {
             "type mismatch: attribute " + std::to_string(i + 1) + " ('" + rel->attribute_names[i] +
                 "') of '" + atom.relation + "' has type " + *t + ", given '" + a.name +
                 "' of type " + given + " (from " + it->second.where + ")",
-            both ? "not every value of all of " + given + " is of type " + *t +
-                       " (as in Soufflé); declare the attribute with a type those values have"
-                 : "a value of type " + given + " is not of type " + *t +
-                       " (as in Soufflé); declare the attribute as " + given +
-                       " or a supertype of it");
+            (both ? "not every value of all of " + given + " is of type " + *t +
+                        " (as in Soufflé); declare the attribute with a type those values have"
+                  : "a value of type " + given + " is not of type " + *t +
+                        " (as in Soufflé); declare the attribute as " + given +
+                        " or a supertype of it") +
+                ", or cast with as(" + a.name + ", " + *t + ")");
     }
   }
 
@@ -807,9 +882,21 @@ class ClauseChecker {
       const RelationInfo* rel = Relation(l.atom);
       for (size_t i = 0; i < l.atom.args.size(); ++i) {
         const std::string* t = DeclaredType(rel, i);
+        if (!CastFits(*l.atom.args[i], t, l.atom, i)) return;
         if (l.atom.args[i]->kind != Expr::Kind::kVariable || t == nullptr) continue;
         if (!Narrow(deduced, *l.atom.args[i], *t,
                     "'" + l.atom.relation + "' attribute " + std::to_string(i + 1)))
+          return;
+      }
+    }
+    // V = as(E, T): V is a T.
+    for (const Literal& l : body) {
+      if (l.kind != Literal::Kind::kComparison || l.op != "=") continue;
+      for (const auto& [var, cast] :
+           {std::pair{l.lhs.get(), l.rhs.get()}, {l.rhs.get(), l.lhs.get()}}) {
+        if (var->kind == Expr::Kind::kVariable && cast->kind == Expr::Kind::kCast &&
+            CastType(*cast) != Type::kUnknown &&
+            !Narrow(deduced, *var, CastTarget(*cast), "as(..., " + cast->name + ")"))
           return;
       }
     }
@@ -955,6 +1042,7 @@ class ClauseChecker {
 
   void RequireBound(const Expr& e, const std::set<std::string>& bound, const std::string& where) {
     if (e.kind == Expr::Kind::kVariable) {
+      if (IsRangeVariable(e.name)) return;
       if (!bound.count(e.name) && !reported_.count(e.name)) {
         reported_.insert(e.name);
         ungrounded_.insert(e.location.ToString() + " " + e.name);
@@ -1022,6 +1110,8 @@ class ClauseChecker {
           // match / contains name themselves: "a comparison" would puzzle.
           std::string what = "a comparison";
           if (IsTextConstraint(l.op)) what = "'" + std::string(TextConstraintName(l.op)) + "'";
+          for (const Expr* side : {l.lhs.get(), l.rhs.get()})
+            if (side->kind == Expr::Kind::kFunctor && side->name == "range") what = "'range'";
           if (l.lhs->kind == Expr::Kind::kWildcard || l.rhs->kind == Expr::Kind::kWildcard) {
             Error(l.location, "'_' in " + what, "compare variables or constants");
             break;
@@ -1125,6 +1215,7 @@ class Analyzer {
     for (const TypeDeclaration& t : out_.program.types) {
       if (t.union_members.empty() && !t.alias)
         out_.supertypes[t.name].push_back(CanonicalType(t.base));
+      if (t.alias) out_.aliases[t.name] = CanonicalType(t.name);
     }
     for (const TypeDeclaration& t : out_.program.types) {
       if (!t.union_members.empty()) ResolveUnion(t);
@@ -1401,7 +1492,8 @@ class Analyzer {
     for (const SingletonVariable& v : FindSingletonVariables(out_.program.clauses)) {
       if (ungrounded.count(v.location.ToString() + " " + v.name)) continue;
       diagnostics_.AddWarning(v.location, "variable '" + v.name + "' occurs only once in this rule",
-                              "replace it with '_' if any value will do, or check its spelling");
+                              "replace it with '_' if any value will do (in an atom; a "
+                              "comparison nothing reads can go), or check its spelling");
     }
   }
 
@@ -1509,13 +1601,46 @@ class Analyzer {
       if (head < 0) continue;
       Stratum& s = out_.strata[component[head]];
       s.clauses.push_back(c.id);
+      bool recursive = false;
       for (const Literal& l : c.body) {
         int to = out_.RelationId(l.atom.relation);
         if (l.kind == Literal::Kind::kAtom && to >= 0 && component[to] == component[head]) {
-          s.recursive = true;
+          recursive = true;
         }
       }
+      s.recursive |= recursive;
+      if (const Expr* call = recursive ? FindCall(c, "autoinc") : nullptr) {
+        // As Soufflé: semi-naive evaluation runs such a rule again on every
+        // new tuple, and fresh numbers would keep the fixpoint from ending.
+        diagnostics_.AddError(call->location, "autoinc() in a recursive rule",
+                              "number the tuples in a rule that does not read its own head "
+                              "relation (directly or through others)");
+      }
     }
+  }
+
+  // The first call of built-in functor `name` in the clause, or nullptr.
+  static const Expr* FindCall(const Clause& c, std::string_view name) {
+    std::function<const Expr*(const Expr&)> in_expr;
+    auto in_literals = [&](const std::vector<Literal>& body) -> const Expr* {
+      for (const Literal& l : body) {
+        const Expr* found = nullptr;
+        ForEachTopExpression(l, [&](const Expr& e) {
+          if (found == nullptr) found = in_expr(e);
+        });
+        if (found) return found;
+      }
+      return nullptr;
+    };
+    in_expr = [&](const Expr& e) -> const Expr* {
+      if (e.kind == Expr::Kind::kFunctor && e.name == name) return &e;
+      for (const ExprPtr& a : e.args)
+        if (const Expr* found = in_expr(*a)) return found;
+      return in_literals(e.aggregate_body);
+    };
+    for (const ExprPtr& a : c.head.args)
+      if (const Expr* found = in_expr(*a)) return found;
+    return in_literals(c.body);
   }
 
   // "a -> !b -> c -> a": from v over edge e back to v inside the SCC.

@@ -87,6 +87,8 @@ struct AnalyzedProgram {
   // `.type T <: B` has B; a union `.type U = A | B` has its primitive, and
   // each member has U.
   std::map<std::string, std::vector<std::string>, std::less<>> supertypes;
+  // Each alias (.type A = B) -> the type it names, aliases followed.
+  std::map<std::string, std::string, std::less<>> aliases;
   // True when `type` is `of` or a subtype of it (names as in type_names).
   bool IsSubtype(std::string_view type, std::string_view of) const;
   // Every type (declared, or a primitive a union or subtype names) that is a

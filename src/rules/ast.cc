@@ -83,6 +83,8 @@ std::string ToString(const Expr& e) {
       return e.name + "(" + Join(e.args) + ")";
     case Expr::Kind::kUserFunctor:
       return "@" + e.name + "(" + Join(e.args) + ")";
+    case Expr::Kind::kCast:
+      return "as(" + ToString(*e.args[0]) + ", " + e.name + ")";
     case Expr::Kind::kAggregate: {
       std::string out(AggregateOpName(e.aggregate_op));
       if (!e.args.empty()) out += " " + ToString(*e.args[0]);

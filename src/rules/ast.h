@@ -40,11 +40,12 @@ struct Expr {
                    // land lor lxor, args[0], args[1]
     kFunctor,      // built-in functor: name(args)
     kUserFunctor,  // @name(args)
+    kCast,         // as(args[0], name): the value of args[0] as type `name` (one primitive)
     kAggregate,    // aggregate_op, target (args[0] if any), aggregate_body
   };
   Kind kind = Kind::kVariable;
   SourceLocation location;
-  std::string name;  // variable name, functor name, string text, or operator
+  std::string name;  // variable name, functor name, string text, operator, or cast type
   int64_t number = 0;
   double real = 0;
   std::vector<ExprPtr> args;
@@ -80,6 +81,11 @@ inline bool IsTextConstraint(std::string_view op) { return !TextConstraintName(o
 // A comparison in source syntax, from its sides' texts: `lhs op rhs`, or
 // `op(lhs, rhs)` for a text constraint.
 std::string ComparisonText(const std::string& op, const std::string& lhs, const std::string& rhs);
+
+// The variable the parser binds a range(...) call to (parser.cc
+// RangeHoister): "range#N", a name no program can write. Not a query's
+// column, and never reported as ungrounded (its call's arguments are).
+inline bool IsRangeVariable(std::string_view name) { return name.starts_with("range#"); }
 
 // Calls fn(expr) for each top-level expression of `l`: a comparison's two
 // sides or an atom's arguments (fn recurses if it needs to).

@@ -31,6 +31,8 @@
 //    to_string(float) is std::to_string (six decimals). Where Soufflé aborts
 //    the run (division or modulo by zero, to_number of a string without
 //    digits) the rule does not fire for that binding.
+//  - autoinc() counts 0, 1, 2, ... over the engine's life (frames included),
+//    in evaluation order; a tuple derived twice keeps its first number.
 //  - With provenance on, each derived tuple records its clause and premise
 //    rows (rules/provenance.h).
 //  - FreezeStatic() lets lookups into relations that no longer change read
@@ -175,6 +177,7 @@ class Engine {
   std::vector<uint32_t> pending_rows_;
   bool pending_new_[kBatch] = {};
   uint64_t ticks_ = 0;
+  int64_t autoinc_ = 0;  // the next autoinc() value (never reset: ids stay unique)
   uint64_t derived_since_reset_ = 0;
   uint64_t iterations_since_reset_ = 0;
   std::chrono::steady_clock::time_point start_;

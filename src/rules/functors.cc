@@ -18,12 +18,15 @@ const BuiltinInfo* FindBuiltin(std::string_view name) {
        {ColumnType::kSymbol, ColumnType::kNumber, ColumnType::kNumber},
        ColumnType::kSymbol},
       {B::kToString, "to_string", 1, 1, A::kAnyNumeric, {}, ColumnType::kSymbol},
-      {B::kToNumber, "to_number", 1, 1, A::kSymbols, {}, ColumnType::kNumber},
-      {B::kToFloat, "to_float", 1, 1, A::kSymbols, {}, ColumnType::kFloat},
+      // As Soufflé's overloads: a symbol is parsed, a number or float converted.
+      {B::kToNumber, "to_number", 1, 1, A::kAny, {}, ColumnType::kNumber},
+      {B::kToFloat, "to_float", 1, 1, A::kAny, {}, ColumnType::kFloat},
+      // Soufflé's ord: the value's internal word (a symbol's table id).
+      {B::kOrd, "ord", 1, 1, A::kAny, {}, ColumnType::kNumber},
       {B::kItof, "itof", 1, 1, A::kFixed, {ColumnType::kNumber}, ColumnType::kFloat},
       {B::kFtoi, "ftoi", 1, 1, A::kFixed, {ColumnType::kFloat}, ColumnType::kNumber},
-      {B::kMin, "min", 1, -1, A::kNumeric, {}, std::nullopt},
-      {B::kMax, "max", 1, -1, A::kNumeric, {}, std::nullopt},
+      {B::kMin, "min", 1, -1, A::kOrdered, {}, std::nullopt},
+      {B::kMax, "max", 1, -1, A::kOrdered, {}, std::nullopt},
       {B::kAbs, "abs", 1, 1, A::kNumeric, {}, std::nullopt},
       {B::kSqrt, "sqrt", 1, 1, A::kFloats, {}, ColumnType::kFloat},
       {B::kSin, "sin", 1, 1, A::kFloats, {}, ColumnType::kFloat},
@@ -38,6 +41,8 @@ const BuiltinInfo* FindBuiltin(std::string_view name) {
       {B::kFloor, "floor", 1, 1, A::kFloats, {}, ColumnType::kFloat},
       {B::kCeil, "ceil", 1, 1, A::kFloats, {}, ColumnType::kFloat},
       {B::kRound, "round", 1, 1, A::kFloats, {}, ColumnType::kFloat},
+      {B::kRange, "range", 2, 3, A::kNumeric, {}, std::nullopt},
+      {B::kAutoinc, "autoinc", 0, 0, A::kFixed, {}, ColumnType::kNumber},
   };
   for (const BuiltinInfo& info : kTable) {
     if (info.name == name) return &info;

@@ -1,5 +1,6 @@
 // Functors: the built-in ones (cat, strlen, substr, to_string, to_number,
-// min, max, abs, sqrt, sin, cos, atan2, floor, ceil, ...) and the registry
+// to_float, ord, min, max, abs, sqrt, sin, cos, atan2, floor, ceil, ...) and
+// the registry
 // of user-defined ones that a program declares with `.functor` and calls as
 // `@name(...)`.
 //
@@ -39,6 +40,7 @@ enum class BuiltinFunctor {
   kToString,
   kToNumber,
   kToFloat,
+  kOrd,
   kItof,
   kFtoi,
   kMin,
@@ -57,12 +59,21 @@ enum class BuiltinFunctor {
   kFloor,
   kCeil,
   kRound,
+  // range(from, to[, step]): many results, so never evaluated as a value;
+  // the parser binds each call to a variable and the plan generates it
+  // (PlanOp::kRange).
+  kRange,
+  // autoinc(): 0, 1, 2, ... one per call in the engine's run (Soufflé's
+  // counter); not pure, so analysis refuses it in recursive rules.
+  kAutoinc,
 };
 
 // How a built-in's arguments are typed.
 enum class BuiltinArgs {
   kSymbols,     // every argument a symbol
   kNumeric,     // every argument the same numeric type (number or float); result that type
+  kOrdered,     // every argument the same type, symbols too (min, max); result that type
+  kAny,         // one argument of any type (to_number, to_float, ord)
   kAnyNumeric,  // one argument, number or float
   kFloats,      // every argument a float
   kFixed,       // `fixed` lists the argument types

@@ -30,6 +30,88 @@ struct SyntaxError {
 using Conjunction = std::vector<Literal>;
 using Disjunction = std::vector<Conjunction>;
 
+bool IsRangeCall(const Expr& e) { return e.kind == Expr::Kind::kFunctor && e.name == "range"; }
+
+// Soufflé's range(from, to[, step]) has one result per value. Each call that
+// is not already one side of `V = range(...)` becomes a fresh variable
+// ("range#N", a name no program can write) bound by such an equality added
+// to the conjunction the call is in: analysis then grounds and types it like
+// any assignment, and the plan places a generator for it (PlanOp::kRange).
+class RangeHoister {
+ public:
+  void Rewrite(Clause& c) {
+    Conjunction extra;
+    for (ExprPtr& a : c.head.args) a = Hoist(a, extra);
+    Body(c.body);
+    c.body.insert(c.body.end(), extra.begin(), extra.end());
+  }
+  void RewriteQuery(Conjunction& body) { Body(body); }
+
+ private:
+  void Body(Conjunction& body) {
+    Conjunction extra;
+    for (Literal& l : body) {
+      if (l.kind != Literal::Kind::kComparison) {
+        for (ExprPtr& a : l.atom.args) a = Hoist(a, extra);
+        continue;
+      }
+      const bool assignment =
+          l.op == "=" && ((l.lhs->kind == Expr::Kind::kVariable && IsRangeCall(*l.rhs)) ||
+                          (l.rhs->kind == Expr::Kind::kVariable && IsRangeCall(*l.lhs)));
+      l.lhs = assignment ? HoistArguments(l.lhs, extra) : Hoist(l.lhs, extra);
+      l.rhs = assignment ? HoistArguments(l.rhs, extra) : Hoist(l.rhs, extra);
+    }
+    body.insert(body.end(), extra.begin(), extra.end());
+  }
+
+  // `e` with every range call in it replaced by its variable.
+  ExprPtr Hoist(const ExprPtr& e, Conjunction& extra) {
+    ExprPtr out = HoistArguments(e, extra);
+    if (!IsRangeCall(*out)) return out;
+    auto var = std::make_shared<Expr>();
+    var->kind = Expr::Kind::kVariable;
+    var->location = out->location;
+    var->name = "range#" + std::to_string(++count_);  // IsRangeVariable
+    Literal bind;
+    bind.kind = Literal::Kind::kComparison;
+    bind.op = "=";
+    bind.lhs = std::make_shared<Expr>(*var);  // a node of its own: two occurrences
+    bind.rhs = out;
+    bind.location = out->location;
+    extra.push_back(std::move(bind));
+    return var;
+  }
+
+  // `e` with the range calls below it hoisted (an aggregate's into its body).
+  ExprPtr HoistArguments(const ExprPtr& e, Conjunction& extra) {
+    if (!ContainsRange(*e)) return e;
+    auto copy = std::make_shared<Expr>(*e);
+    if (copy->kind == Expr::Kind::kAggregate) {
+      Conjunction inner;
+      for (ExprPtr& a : copy->args) a = Hoist(a, inner);
+      copy->aggregate_body.insert(copy->aggregate_body.end(), inner.begin(), inner.end());
+      Body(copy->aggregate_body);
+      return copy;
+    }
+    for (ExprPtr& a : copy->args) a = Hoist(a, extra);
+    return copy;
+  }
+
+  static bool ContainsRange(const Expr& e) {
+    if (IsRangeCall(e)) return true;
+    for (const ExprPtr& a : e.args)
+      if (ContainsRange(*a)) return true;
+    for (const Literal& l : e.aggregate_body) {
+      bool found = false;
+      ForEachTopExpression(l, [&](const Expr& x) { found = found || ContainsRange(x); });
+      if (found) return true;
+    }
+    return false;
+  }
+
+  int count_ = 0;
+};
+
 std::string NormalizeSpace(std::string_view text) {
   std::string out;
   bool space = false;
@@ -76,6 +158,7 @@ class Parser : private TokenCursor {
         Fail(Peek(), "unexpected " + Describe(Peek()) + " after the query",
              "separate literals with ',' (and) or ';' (or)");
       }
+      for (Conjunction& c : body) RangeHoister().RewriteQuery(c);
       return body;
     } catch (const SyntaxError& e) {
       diagnostics_.AddError(e.location, e.message, e.help);
@@ -260,10 +343,29 @@ class Parser : private TokenCursor {
       include(path, where);
     } else if (word == "functor") {
       FunctorStatement(program, where);
+    } else if (word == "pragma") {
+      // Soufflé's command-line options written in the program: none of them
+      // changes what a program means, and semloc has its own options.
+      std::string options;
+      while (Peek().kind == TokenKind::kString) options += " \"" + Take().text + "\"";
+      if (options.empty()) {
+        Fail(Peek(), "expected a quoted option after .pragma, found " + Describe(Peek()),
+             "write .pragma \"key\" \"value\"");
+      }
+      diagnostics_.AddWarning(where, ".pragma" + options + " is ignored",
+                              "semloc takes its options on the command line (semloc rules run "
+                              "--help)");
+    } else if (word == "plan") {
+      // A query plan for the clause before it (.plan 0:(1,2), 1:(2,1)): an
+      // optimisation hint only; semloc orders joins itself.
+      while (Peek().kind == TokenKind::kNumber ||
+             (Peek().kind == TokenKind::kPunct && (Peek().text == ":" || Peek().text == "(" ||
+                                                   Peek().text == ")" || Peek().text == ",")))
+        Take();
     } else {
       throw SyntaxError{where, "directive '." + word + "' is not supported",
-                        "semloc supports .decl, .type, .input, .output, .printsize, .include "
-                        "and .functor"};
+                        "semloc supports .decl, .type, .input, .output, .printsize, .include, "
+                        ".functor, .pragma and .plan (both read and ignored)"};
     }
   }
 
@@ -278,13 +380,14 @@ class Parser : private TokenCursor {
     // analysis.cc RelationsNamedLikeTextConstraints.)
     // bnot and lnot too: a body atom of that name would read as the operator.
     const bool prefix_operator = decl.name == "bnot" || decl.name == "lnot";
+    const bool cast = decl.name == "as";  // as(value, type)
     if (IsBuiltinFunctor(decl.name) || decl.name == "count" || decl.name == "sum" ||
-        decl.name == "mean" || prefix_operator) {
+        decl.name == "mean" || prefix_operator || cast) {
       Fail(name,
            "'" + decl.name + "' is a built-in " +
-               (prefix_operator               ? "operator"
-                : IsBuiltinFunctor(decl.name) ? "functor"
-                                              : "aggregate") +
+               (prefix_operator                       ? "operator"
+                : IsBuiltinFunctor(decl.name) || cast ? "functor"
+                                                      : "aggregate") +
                " and cannot name a relation",
            "rename the relation, e.g. '" + decl.name + "_of'");
     }
@@ -517,6 +620,7 @@ class Parser : private TokenCursor {
         c.location = head.location;
         c.text = text;
         c.id = static_cast<int>(program.clauses.size());
+        RangeHoister().Rewrite(c);
         program.clauses.push_back(std::move(c));
       }
     }
@@ -628,16 +732,27 @@ class Parser : private TokenCursor {
     }
     if (IsTextConstraintCall()) return {{TextConstraint(t, "")}};
     if (t.kind == TokenKind::kIdentifier && IsPunct("(", 1) && !IsBuiltinFunctor(t.text) &&
-        !AtPrefixWordOperator()) {
+        t.text != "as" && !AtPrefixWordOperator()) {
       Literal lit;
       lit.kind = Literal::Kind::kAtom;
       lit.location = Where(t);
       lit.atom = ParseAtom();
       return {{lit}};
     }
-    if (IsIdent("true") || IsIdent("false")) {
-      Fail(t, "'" + t.text + "' is not supported as a literal",
-           "use a comparison such as 1 = 1 or 0 = 1");
+    if ((IsIdent("true") || IsIdent("false")) && !IsComparison(Peek(1)) && !IsArithmetic(Peek(1))) {
+      // Soufflé's boolean constraints, as the comparisons 0 = 0 and 0 = 1.
+      Literal lit;
+      lit.kind = Literal::Kind::kComparison;
+      lit.location = Where(t);
+      lit.op = "=";
+      Expr zero;
+      zero.kind = Expr::Kind::kNumber;
+      zero.location = lit.location;
+      Expr other = zero;
+      other.number = Take().text == "true" ? 0 : 1;
+      lit.lhs = Make(std::move(zero));
+      lit.rhs = Make(std::move(other));
+      return {{lit}};
     }
     Literal lit;
     lit.kind = Literal::Kind::kComparison;
@@ -933,6 +1048,21 @@ class Parser : private TokenCursor {
     return Make(std::move(e));
   }
 
+  // Soufflé's type cast as(value, Type): the value unchanged, typed as Type.
+  ExprPtr Cast() {
+    const Token& t = Take();
+    Level level(*this, t);
+    Expr e;
+    e.kind = Expr::Kind::kCast;
+    e.location = Where(t);
+    Expect("(", "after 'as'");
+    e.args.push_back(Expression());
+    Expect(",", "between the value and the type of as(value, type)");
+    e.name = ExpectIdentifier("a type name in as(value, type)");
+    Expect(")", "to close as(value, type)");
+    return Make(std::move(e));
+  }
+
   ExprPtr Primary() {
     const Token& t = Peek();
     switch (t.kind) {
@@ -981,6 +1111,7 @@ class Parser : private TokenCursor {
              "arguments are variables, \"strings\", numbers, functors or arithmetic");
     }
     if (AtAggregate()) return Aggregate();
+    if (t.text == "as" && IsPunct("(", 1)) return Cast();
     if (IsPunct("(", 1)) {
       if (!IsBuiltinFunctor(t.text)) {
         Fail(t, "unknown functor '" + t.text + "'",

@@ -11,6 +11,11 @@
 //  - The C preprocessor lines Soufflé programs use are read first
 //    (preprocessor.h); `.decl r(a: T, b: T) eqrel` adds r's equivalence
 //    closure rules (Clause::equivalence_closure).
+//  - Each range(...) call that is not one side of `V = range(...)` is
+//    replaced by a fresh variable (IsRangeVariable) bound by such an
+//    equality added to its conjunction (an aggregate's call to the
+//    aggregate's body), in rules and queries alike; `as(value, Type)` is an
+//    Expr::Kind::kCast.
 //  - Soufflé features outside the subset (components, unsigned, records,
 //    ADTs, ...) are reported as "not supported".
 //  - An expression is at most kMaxExpressionDepth levels deep: every binary

@@ -212,7 +212,7 @@ TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
 
 TEST(ParserTest, RejectsUnsupportedFeaturesClearly) {
   for (const char* text : {".comp C {}", ".decl e(a: number) btree_delete", ".type T = [a: number]",
-                           ".pragma \"x\""}) {
+                           ".limitsize r(n = 5)"}) {
     DiagnosticList d;
     Parse(text, d);
     ASSERT_TRUE(d.HasErrors()) << text;
@@ -329,6 +329,62 @@ TEST(ParserTest, AHugeUnexpectedTokenIsQuotedInPart) {
   EXPECT_NE(message.find("'" + std::string(60, 'z') + "... (100000 bytes)'"), std::string::npos)
       << message.substr(0, 200);
   EXPECT_LT(message.size(), 400u);
+}
+
+TEST(ParserTest, RangeCallsBecomeVariablesBoundAtTheEndOfTheirConjunction) {
+  Program p = ParseOk(
+      "r(range(0, 3) * 2) :- a(X), X = range(1, 4).\n"
+      "c(N) :- N = count : { a(range(0, X)), b(X) }.\n");
+  ASSERT_EQ(p.clauses.size(), 2u);
+  const Clause& r = p.clauses[0];
+  EXPECT_EQ(ToString(*r.head.args[0]), "(range#1 * 2)");
+  ASSERT_EQ(r.body.size(), 3u);
+  // `X = range(...)` is left as it is written; the head's call is bound last.
+  EXPECT_EQ(ToString(r.body[1]), "X = range(1, 4)");
+  EXPECT_EQ(ToString(r.body[2]), "range#1 = range(0, 3)");
+  EXPECT_TRUE(IsRangeVariable("range#1"));
+  EXPECT_FALSE(IsRangeVariable("range"));
+  // An aggregate's call is bound inside the aggregate's body.
+  const Clause& c = p.clauses[1];
+  ASSERT_EQ(c.body.size(), 1u);
+  EXPECT_EQ(ToString(c.body[0]), "N = count : { a(range#1), b(X), range#1 = range(0, X) }");
+  // Queries too.
+  DiagnosticList q;
+  auto alternatives = ParseQuery("a(range(0, 2))", "<query>", q);
+  ASSERT_EQ(alternatives.size(), 1u);
+  ASSERT_EQ(alternatives[0].size(), 2u);
+  EXPECT_EQ(ToString(alternatives[0][1]), "range#1 = range(0, 2)");
+}
+
+TEST(ParserTest, PragmaIsIgnoredWithAWarningAndPlanSilently) {
+  DiagnosticList d;
+  Program p = Parse(".pragma \"magic-transform\" \"*\"\nr(1).\n.plan 0:(1,2), 1:(2,1)\nr(2).\n", d);
+  EXPECT_FALSE(d.HasErrors()) << d.Render(p.sources);
+  ASSERT_EQ(d.diagnostics().size(), 1u);
+  EXPECT_EQ(d.diagnostics()[0].message, ".pragma \"magic-transform\" \"*\" is ignored");
+  EXPECT_EQ(p.clauses.size(), 2u);
+}
+
+TEST(ParserTest, TrueAndFalseAreBodyLiterals) {
+  Program p = ParseOk("r(1) :- true.\nr(2) :- false, s(2).\n");
+  ASSERT_EQ(p.clauses.size(), 2u);
+  EXPECT_EQ(ToString(p.clauses[0].body[0]), "0 = 0");
+  EXPECT_EQ(ToString(p.clauses[1].body[0]), "0 = 1");
+}
+
+TEST(ParserTest, AsIsACastOfOneValueToANamedType) {
+  EXPECT_EQ(ExprOf("as(X + 1, Weight)"), "as((X + 1), Weight)");
+  // A cast may start a body literal (it is no atom).
+  Program p = ParseOk("r(X) :- s(X), as(X, Weight) > 3.");
+  ASSERT_EQ(p.clauses[0].body.size(), 2u);
+  EXPECT_EQ(p.clauses[0].body[1].kind, Literal::Kind::kComparison);
+  DiagnosticList d;
+  Parse("r(as(1 number)).\nr(as(1, \"number\")).\n", d);
+  ASSERT_EQ(d.error_count(), 2u);
+  EXPECT_NE(d.diagnostics()[0].message.find("expected ',' between the value and the type"),
+            std::string::npos);
+  EXPECT_NE(d.diagnostics()[1].message.find("expected a type name in as(value, type)"),
+            std::string::npos);
 }
 
 TEST(ParserTest, TooDeepExpressionReportsAndParsingGoesOn) {

@@ -198,6 +198,8 @@ class Compiler {
         for (const ExprPtr& a : e.args) c.args.push_back(Compile(*a));
         break;
       }
+      case Expr::Kind::kCast:  // the value itself: as changes no bits
+        return Compile(*e.args[0]);
       case Expr::Kind::kAggregate: {
         auto it = placed_aggregates_.find(&e);
         if (it == placed_aggregates_.end()) ThrowRuntime("internal error: aggregate not placed");
@@ -310,6 +312,38 @@ class Compiler {
       return true;
     }
     // Comparison: an assignment X = expr when X is free, else a filter.
+    // X = range(...) (the parser leaves no other range call): a generator,
+    // and when X is bound already, a generator of a fresh register and the
+    // filter X = it.
+    for (int side = 0; side < 2 && l.op == "="; ++side) {
+      const Expr& var = side == 0 ? *l.lhs : *l.rhs;
+      const Expr& value = side == 0 ? *l.rhs : *l.lhs;
+      if (var.kind != Expr::Kind::kVariable || value.kind != Expr::Kind::kFunctor ||
+          value.name != "range" || !Bound(value, bound, true))
+        continue;
+      PlaceAggregates(value, bound, ops);
+      PlanOp op;
+      op.kind = PlanOp::Kind::kRange;
+      op.compare_type = TypeOf(value);
+      for (const ExprPtr& a : value.args) op.args.push_back(Compile(*a));
+      const bool check = bound.count(var.name) > 0;
+      op.reg = check ? next_reg_++ : Register(var.name);
+      bound.insert(var.name);
+      ops.push_back(std::move(op));
+      if (check) {
+        CompiledExpr generated;
+        generated.op = CompiledExpr::Op::kRegister;
+        generated.reg = ops.back().reg;
+        generated.type = ops.back().compare_type;
+        PlanOp filter;
+        filter.kind = PlanOp::Kind::kFilter;
+        filter.compare_type = generated.type;
+        filter.lhs = Compile(var);
+        filter.rhs = Add(std::move(generated));
+        ops.push_back(std::move(filter));
+      }
+      return true;
+    }
     for (int side = 0; side < 2 && l.op == "="; ++side) {
       const Expr& var = side == 0 ? *l.lhs : *l.rhs;
       const Expr& value = side == 0 ? *l.rhs : *l.lhs;

@@ -88,7 +88,8 @@ struct PlanOp {
     kAssign,
     kAggregate,
     kInsert,
-    kAccumulate
+    kAccumulate,
+    kRange  // reg takes each value of range(args...) in turn (Soufflé's order)
   };
   Kind kind = Kind::kScan;
 
@@ -101,13 +102,13 @@ struct PlanOp {
   std::vector<std::pair<int, int>> checks;  // (column, expr) compared after binding
   int row_slot = -1;                        // kScan: premise slot of the matched row
   std::vector<int> copy_slots;              // kScan: slots of repeated copies of this atom
-  std::vector<int> args;                    // kInsert: expr per head column
+  std::vector<int> args;  // kInsert: expr per head column; kRange: from, to[, step]
 
-  // kFilter / kAssign
+  // kFilter / kAssign (kRange: compare_type is the values' type)
   CompareOp compare = CompareOp::kEq;
   kb::ColumnType compare_type = kb::ColumnType::kNumber;
   int lhs = -1, rhs = -1;  // exprs; kAssign: rhs into register `reg`
-  int reg = -1;            // kAssign target, kAggregate result
+  int reg = -1;            // kAssign / kRange target, kAggregate result
 
   // kAggregate / kAccumulate
   AggregateOp aggregate = AggregateOp::kCount;

@@ -34,7 +34,7 @@ void CollectBody(const std::vector<Literal>& body, std::vector<ExprPtr>& out,
 void CollectVariables(const Expr& e, std::vector<ExprPtr>& out, std::set<std::string>& seen,
                       const ExprPtr& self) {
   if (e.kind == Expr::Kind::kVariable) {
-    if (seen.insert(e.name).second) out.push_back(self);
+    if (!IsRangeVariable(e.name) && seen.insert(e.name).second) out.push_back(self);
     return;
   }
   if (e.kind == Expr::Kind::kAggregate) return;

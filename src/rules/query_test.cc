@@ -73,6 +73,15 @@ TEST_F(QueryTest, AnyRuleBodyWithNegationDisjunctionAndAggregates) {
   EXPECT_TRUE(RunQuery(db_, "near(X, nowhere)").rows.empty());
 }
 
+TEST_F(QueryTest, RangeGeneratesOrTestsAndItsVariableIsNoColumn) {
+  QueryResult bound = RunQuery(db_, "dist(X, D), D = range(0, 3)");
+  EXPECT_EQ(bound.columns, (std::vector<std::string>{"X", "D"}));
+  EXPECT_EQ(Texts(bound), (std::vector<std::string>{"o1,2"}));
+  QueryResult inline_call = RunQuery(db_, "dist(X, range(4, 7))");
+  EXPECT_EQ(inline_call.columns, (std::vector<std::string>{"X"}));
+  EXPECT_EQ(Texts(inline_call), (std::vector<std::string>{"o2"}));
+}
+
 TEST_F(QueryTest, QueryUsesProgramRules) {
   DiagnosticList d;
   Program rules = ParseProgramText(

@@ -12,12 +12,12 @@ namespace {
 constexpr const char* kRules = R"(
 .decl near(o: symbol, r: symbol)
 .decl class(o: symbol, c: symbol)
-.decl range(o: symbol, m: float)
+.decl distance(o: symbol, m: float)
 .decl seen(o: symbol, n: number)
 .decl pair(a: symbol, b: symbol)
 near("d1", "robot"). near("d2", "robot").
 class("d1", "doorplate_a"). class("d2", "fire_plug"). class("d3", "doorplate_a").
-range("d1", 1.5). range("d2", 7.25). range("d3", 3.0).
+distance("d1", 1.5). distance("d2", 7.25). distance("d3", 3.0).
 seen("d1", 3). seen("d2", -1). seen("d3", 9223372036854775807).
 pair(A, B) :- class(A, C), class(B, C), A != B.
 )";

@@ -35,6 +35,8 @@ class RenamingPrinter {
       case K::kFunctor:
       case K::kUserFunctor:
         return (e.kind == K::kUserFunctor ? "@" : "") + e.name + "(" + Args(e.args) + ")";
+      case K::kCast:
+        return "as(" + Expr(*e.args[0]) + ", " + e.name + ")";
       case K::kAggregate: {
         std::string out(AggregateOpName(e.aggregate_op));
         if (!e.args.empty()) out += " " + Expr(*e.args[0]);
