@@ -1,9 +1,10 @@
--- semloc knowledge base: the fixed tables of schema version 2.
+-- semloc knowledge base: the fixed tables of schema version 3.
 --
 -- Version history: 1 = facts only; 2 adds semloc_rules (stored rule
--- programs). A version-1 file opened for writing is upgraded in place (the
--- table is created and schema_version set to 2); read-only it is read as a
--- KB without rules.
+-- programs); 3 lets relation_columns.type be 'unsigned'. An older file
+-- opened for writing is upgraded in place (semloc_rules created,
+-- relation_columns rebuilt with the new CHECK, schema_version set to 3);
+-- read-only it is read as it is (a version-1 file as a KB without rules).
 --
 -- A knowledge base is one SQLite file. Besides these tables, every declared
 -- relation R is stored in its own table named "rel_R" (see kb/README.md;
@@ -11,7 +12,8 @@
 -- there already, as for relations "edge" and "Edge"; relations.table_name
 -- says which): one column per attribute, named after it (attribute names of
 -- one relation must differ in more than case), typed INTEGER for symbol and
--- number columns and REAL for float columns, with UNIQUE over all columns
+-- number columns (unsigned ones hold their bits as a signed integer) and
+-- REAL for float columns, with UNIQUE over all columns
 -- (set semantics) and rowid order = insertion order. semloc_kb embeds this
 -- file when it is built; `semloc kb init` runs it in one transaction.
 
@@ -21,7 +23,7 @@ CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
 );
-INSERT INTO meta (key, value) VALUES ('schema_version', '2');
+INSERT INTO meta (key, value) VALUES ('schema_version', '3');
 INSERT INTO meta (key, value) VALUES ('application', 'semloc');
 
 -- Relation declarations, in declaration order (position).
@@ -37,7 +39,7 @@ CREATE TABLE relation_columns (
   relation TEXT NOT NULL REFERENCES relations (name) ON DELETE CASCADE,
   position INTEGER NOT NULL,
   name     TEXT NOT NULL,
-  type     TEXT NOT NULL CHECK (type IN ('symbol', 'number', 'float')),
+  type     TEXT NOT NULL CHECK (type IN ('symbol', 'number', 'float', 'unsigned')),
   PRIMARY KEY (relation, position)
 );
 

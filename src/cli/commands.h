@@ -7,17 +7,17 @@
 
 namespace semloc::cli {
 
-void RegisterKbCommands(CLI::App& app);        // kb init | load | dump
-void RegisterQueryCommands(CLI::App& app);     // query, explain
-void RegisterRulesCommands(CLI::App& app);     // rules run | check | explain
-void RegisterMapCommands(CLI::App& app);       // map check, filter
-void RegisterImportCommands(CLI::App& app);    // import mrclam
-void RegisterVisionCommands(CLI::App& app);    // models train, detect
-void RegisterLocalizeCommands(CLI::App& app);  // localize, context
+void RegisterKbCommands(CLI::App& app);         // kb init | load | dump
+void RegisterQueryCommands(CLI::App& app);      // query, explain
+void RegisterRulesCommands(CLI::App& app);      // rules run | check | explain
+void RegisterMapCommands(CLI::App& app);        // map check, filter
+void RegisterImportCommands(CLI::App& app);     // import mrclam
+void RegisterVisionCommands(CLI::App& app);     // models train, detect
+void RegisterLocalizeCommands(CLI::App& app);   // localize, context
 void RegisterCalibrateCommands(CLI::App& app);  // calibrate
-void RegisterPlanCommands(CLI::App& app);      // plan
-void RegisterSimCommands(CLI::App& app);       // sim
-void RegisterServeCommands(CLI::App& app);     // serve
-void RegisterDemoCommands(CLI::App& app);      // demo
+void RegisterPlanCommands(CLI::App& app);       // plan
+void RegisterSimCommands(CLI::App& app);        // sim
+void RegisterServeCommands(CLI::App& app);      // serve
+void RegisterDemoCommands(CLI::App& app);       // demo
 
 }  // namespace semloc::cli

@@ -26,6 +26,8 @@ Cell CellOf(const kb::Database& db, kb::Word w, kb::ColumnType type) {
       return db.Format(w, type);
     case kb::ColumnType::kNumber:
       return kb::ToNumber(w);
+    case kb::ColumnType::kUnsigned:
+      return kb::ToUnsigned(w);
     case kb::ColumnType::kFloat:
       return kb::ToFloat(w);
   }

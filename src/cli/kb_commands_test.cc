@@ -34,7 +34,7 @@ class KbCommandsTest : public ::testing::Test {
 TEST_F(KbCommandsTest, InitLoadDumpRoundTrip) {
   auto r = RunSemloc({"kb", "init", "--kb", kb_});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("schema version 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("schema version 3"), std::string::npos) << r.out;
   WriteFile(dir_ + "/facts.jsonl",
             "{\"relation\": \"near\", \"args\": [\"o2\", \"robot\"]}\n"
             "{\"relation\": \"near\", \"args\": [\"o3\", \"robot\"]}\n"
@@ -176,13 +176,13 @@ TEST_F(KbCommandsTest, MissingForeignAndNewerFilesAreRefused) {
   // A file from a future semloc.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(kb_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value = '3' WHERE key = 'schema_version'", nullptr,
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value = '4' WHERE key = 'schema_version'", nullptr,
                          nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
   r = RunSemloc({"kb", "dump", "--kb", kb_});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("was written by semloc schema version 3; this semloc reads up to 2; "
+  EXPECT_NE(r.err.find("was written by semloc schema version 4; this semloc reads up to 3; "
                        "upgrade semloc"),
             std::string::npos)
       << r.err;

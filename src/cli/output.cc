@@ -19,6 +19,7 @@ std::string CellText(const Cell& cell) {
   struct Visitor {
     std::string operator()(const std::string& s) const { return s; }
     std::string operator()(int64_t v) const { return std::to_string(v); }
+    std::string operator()(uint64_t v) const { return std::to_string(v); }
     std::string operator()(bool v) const { return v ? "true" : "false"; }
     std::string operator()(double v) const {
       char buffer[64];

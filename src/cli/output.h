@@ -16,7 +16,7 @@ namespace semloc::cli {
 enum class OutputFormat { kTable, kJson, kCsv };
 
 // A cell keeps its type so that JSON output writes numbers as numbers.
-using Cell = std::variant<std::string, int64_t, double, bool>;
+using Cell = std::variant<std::string, int64_t, uint64_t, double, bool>;
 
 struct Table {
   std::vector<std::string> columns;

@@ -85,6 +85,8 @@ Cell ToCell(const rules::QueryResult& result, const kb::Database& db, kb::Word w
       return std::string(result.SymbolText(db.symbols(), w));
     case kb::ColumnType::kNumber:
       return kb::ToNumber(w);
+    case kb::ColumnType::kUnsigned:
+      return kb::ToUnsigned(w);
     case kb::ColumnType::kFloat:
       return kb::ToFloat(w);
   }

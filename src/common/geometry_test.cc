@@ -21,7 +21,7 @@ TEST(Geometry, BearingIsLeftPositive) {
 TEST(Geometry, SegmentsIntersect) {
   EXPECT_TRUE(SegmentsIntersect({0, 0}, {2, 2}, {0, 2}, {2, 0}));
   EXPECT_FALSE(SegmentsIntersect({0, 0}, {1, 1}, {2, 0}, {3, -1}));
-  EXPECT_TRUE(SegmentsIntersect({0, 0}, {2, 0}, {1, 0}, {1, 5}));  // touching
+  EXPECT_TRUE(SegmentsIntersect({0, 0}, {2, 0}, {1, 0}, {1, 5}));   // touching
   EXPECT_FALSE(SegmentsIntersect({0, 0}, {1, 0}, {2, 0}, {3, 0}));  // collinear apart
 }
 

@@ -106,6 +106,8 @@ std::string Database::Format(Word w, ColumnType type) const {
     }
     case ColumnType::kNumber:
       return std::to_string(ToNumber(w));
+    case ColumnType::kUnsigned:
+      return std::to_string(ToUnsigned(w));
     case ColumnType::kFloat: {
       char buf[64];
       auto [end, ec] = std::to_chars(buf, buf + sizeof buf, ToFloat(w));

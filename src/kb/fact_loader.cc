@@ -20,7 +20,9 @@ namespace fs = std::filesystem;
 
 // One value as read, before it is checked against a column type.
 struct RawValue {
-  enum class Kind { kString, kInteger, kReal, kText };  // kText: a facts-file field
+  // kText: a facts-file field; kBigInteger: a JSON integer from 2^63 up (its
+  // bits in `integer`), which only an unsigned column holds.
+  enum class Kind { kString, kInteger, kBigInteger, kReal, kText };
   Kind kind = Kind::kText;
   std::string text;  // kString, kText
   int64_t integer = 0;
@@ -61,6 +63,13 @@ std::optional<int64_t> ParseInteger(std::string_view text) {
   return v;
 }
 
+std::optional<uint64_t> ParseUnsigned(std::string_view text) {
+  uint64_t v = 0;
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return v;
+}
+
 // Any decimal float from_chars accepts, including inf and nan.
 std::optional<double> ParseReal(std::string_view text) {
   double v = 0;
@@ -83,6 +92,8 @@ std::string Describe(const RawValue& v) {
       return "the string \"" + v.text + "\"";
     case RawValue::Kind::kInteger:
       return "the integer " + std::to_string(v.integer);
+    case RawValue::Kind::kBigInteger:
+      return "the integer " + std::to_string(static_cast<uint64_t>(v.integer));
     case RawValue::Kind::kReal:
       return "the number " + nlohmann::json(v.real).dump();
     case RawValue::Kind::kText:
@@ -116,9 +127,18 @@ Word ToWord(Database& db, const Relation& r, size_t i, const RawValue& v, const 
         if (auto n = ParseInteger(v.text)) return FromNumber(*n);
       }
       return clash("a number (a 64-bit integer)");
+    case ColumnType::kUnsigned:
+      if (v.kind == RawValue::Kind::kInteger && v.integer >= 0) return FromUnsigned(v.integer);
+      if (v.kind == RawValue::Kind::kBigInteger) return FromNumber(v.integer);  // the bits
+      if (v.kind == RawValue::Kind::kText) {
+        if (auto n = ParseUnsigned(v.text)) return FromUnsigned(*n);
+      }
+      return clash("an unsigned (a 64-bit integer >= 0)");
     case ColumnType::kFloat:
       if (v.kind == RawValue::Kind::kReal) return FromFloat(v.real);
       if (v.kind == RawValue::Kind::kInteger) return FromFloat(static_cast<double>(v.integer));
+      if (v.kind == RawValue::Kind::kBigInteger)
+        return FromFloat(static_cast<double>(static_cast<uint64_t>(v.integer)));
       if (v.kind == RawValue::Kind::kText) {
         if (auto d = ParseReal(v.text)) return FromFloat(*d);
       }
@@ -147,6 +167,11 @@ std::vector<ColumnType> InferTypes(const std::vector<const RawFact*>& facts,
           }
           any_string = true;
           break;
+        case RawValue::Kind::kBigInteger:
+          Fail(file, f->line, v.column,
+               "argument " + std::to_string(c + 1) + " (" + Describe(v).substr(12) +
+                   ") is out of range for a number (64-bit signed integer)\nhelp: declare '" +
+                   f->relation + "' with an unsigned or float attribute for it");
         case RawValue::Kind::kInteger:
         case RawValue::Kind::kReal:
           if (any_string) {
@@ -273,12 +298,9 @@ std::vector<RawFact> ParseJsonLines(const std::string& file, std::string_view te
         v.text = a.get<std::string>();
       } else if (a.is_number_unsigned()) {
         const auto u = a.get<uint64_t>();
-        if (u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
-          Fail(file, number, 0,
-               "argument " + std::to_string(i + 1) + " (" + std::to_string(u) +
-                   ") is out of range for a number (64-bit signed integer)");
-        }
-        v.kind = RawValue::Kind::kInteger;
+        v.kind = u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
+                     ? RawValue::Kind::kBigInteger
+                     : RawValue::Kind::kInteger;
         v.integer = static_cast<int64_t>(u);
       } else if (a.is_number_integer()) {
         v.kind = RawValue::Kind::kInteger;

@@ -201,6 +201,7 @@ void BindTuple(Statement& statement, const Relation& relation, uint32_t row,
         break;
       }
       case ColumnType::kNumber:
+      case ColumnType::kUnsigned:  // its bits, as SQLite's integers are signed
         statement.Bind(param, ToNumber(words[i]));
         break;
       case ColumnType::kFloat:
@@ -433,10 +434,24 @@ SqliteStore SqliteStore::Open(const std::string& path, bool read_only) {
                "; this semloc reads up to " + std::to_string(kSchemaVersion) + "; upgrade semloc");
   }
   if (version < kSchemaVersion && !read_only) {
-    // Version 1 -> 2: the only change is the semloc_rules table.
+    // Version 1 -> 2 adds the semloc_rules table; 2 -> 3 widens
+    // relation_columns' type CHECK to 'unsigned' (SQLite cannot alter a
+    // CHECK: the table is rebuilt under the new statement, rows kept).
     Connection& conn = *store.connection_;
     Transaction tx(conn.db, path, "BEGIN IMMEDIATE");
     if (!conn.HasTable("semloc_rules")) conn.Exec(SchemaStatement("semloc_rules"), "upgrading");
+    if (version < 3) {
+      std::string create = SchemaStatement("relation_columns");
+      create.replace(0, std::string_view("CREATE TABLE relation_columns").size(),
+                     "CREATE TABLE relation_columns_v3");
+      conn.Exec(create, "upgrading");
+      conn.Exec(
+          "INSERT INTO relation_columns_v3 SELECT relation, position, name, type FROM "
+          "relation_columns",
+          "upgrading");
+      conn.Exec("DROP TABLE relation_columns", "upgrading");
+      conn.Exec("ALTER TABLE relation_columns_v3 RENAME TO relation_columns", "upgrading");
+    }
     conn.Exec("UPDATE meta SET value = '" + std::to_string(kSchemaVersion) +
                   "' WHERE key = 'schema_version'",
               "upgrading");
@@ -522,6 +537,7 @@ void SqliteStore::LoadInto(Database& db) const {
               break;
             }
             case ColumnType::kNumber:
+            case ColumnType::kUnsigned:
               if (type != SQLITE_INTEGER) bad("an integer");
               tuple[i] = FromNumber(rows.Int(col));
               break;

@@ -55,7 +55,7 @@ struct RuleProgramRecord {
 class SqliteStore {
  public:
   // The schema version this build writes and the newest it reads.
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   static SqliteStore Create(const std::string& path, bool overwrite = false);
   static SqliteStore Open(const std::string& path, bool read_only = false);

@@ -286,8 +286,10 @@ TEST_F(SqliteStoreTest, AKnowledgeBaseLockedByAnotherWriterIsAnInputErrorThatSay
   ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
   const std::string m = ExpectInputError([&] { SqliteStore::Open(path); });
-  EXPECT_NE(m.find(path + ": the knowledge base is locked by another process (after waiting up to 5000 ms"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find(path +
+             ": the knowledge base is locked by another process (after waiting up to 5000 ms"),
+      std::string::npos)
       << m;
   EXPECT_NE(m.find("try again"), std::string::npos) << m;
   sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -312,12 +314,39 @@ TEST_F(SqliteStoreTest, OpenRefusesMissingEmptyAndForeignFiles) {
   ExpectInputError([&] { SqliteStore::Open(dir_); });
 }
 
+TEST_F(SqliteStoreTest, UnsignedColumnsRoundTripAndAVersion2FileIsUpgradedForThem) {
+  const std::string path = Path("kb.sqlite");
+  SqliteStore::Create(path);
+  // A version-2 file: relation_columns' CHECK knows three types.
+  RawExec(path,
+          "CREATE TABLE old_columns (relation TEXT NOT NULL REFERENCES relations (name) ON DELETE "
+          "CASCADE, position INTEGER NOT NULL, name TEXT NOT NULL, type TEXT NOT NULL CHECK (type "
+          "IN ('symbol', 'number', 'float')), PRIMARY KEY (relation, position)); DROP TABLE "
+          "relation_columns; ALTER TABLE old_columns RENAME TO relation_columns; UPDATE meta SET "
+          "value = '2' WHERE key = 'schema_version'");
+  Database db;
+  Relation& u = db.Declare("u", {ColumnType::kUnsigned, ColumnType::kNumber}, {"id", "n"});
+  const uint64_t values[] = {0, 1, uint64_t{1} << 63, std::numeric_limits<uint64_t>::max()};
+  for (uint64_t v : values) u.Insert(std::vector<Word>{FromUnsigned(v), FromNumber(-1)});
+  {
+    SqliteStore store = SqliteStore::Open(path);
+    EXPECT_EQ(store.schema_version(), 3);
+    EXPECT_EQ(store.Save(db), std::size(values));
+  }
+  Database back;
+  SqliteStore::Open(path, /*read_only=*/true).LoadInto(back);
+  const Relation& b = *back.Find("u");
+  EXPECT_EQ(b.types(), (std::vector<ColumnType>{ColumnType::kUnsigned, ColumnType::kNumber}));
+  ASSERT_EQ(b.size(), std::size(values));
+  for (uint32_t r = 0; r < b.size(); ++r) EXPECT_EQ(ToUnsigned(b.Row(r)[0]), values[r]);
+}
+
 TEST_F(SqliteStoreTest, OpenRefusesANewerSchemaVersion) {
   const std::string path = Path("kb.sqlite");
   SqliteStore::Create(path);
   RawExec(path, "UPDATE meta SET value = '7' WHERE key = 'schema_version'");
   const std::string m = ExpectInputError([&] { SqliteStore::Open(path); });
-  EXPECT_NE(m.find("was written by semloc schema version 7; this semloc reads up to 2; upgrade "
+  EXPECT_NE(m.find("was written by semloc schema version 7; this semloc reads up to 3; upgrade "
                    "semloc"),
             std::string::npos)
       << m;

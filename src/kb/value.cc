@@ -10,6 +10,8 @@ std::string_view ColumnTypeName(ColumnType type) {
       return "number";
     case ColumnType::kFloat:
       return "float";
+    case ColumnType::kUnsigned:
+      return "unsigned";
   }
   return "unknown";
 }
@@ -24,6 +26,7 @@ std::optional<ColumnType> ParseColumnType(std::string_view name) {
   if (name == "symbol") return ColumnType::kSymbol;
   if (name == "number") return ColumnType::kNumber;
   if (name == "float") return ColumnType::kFloat;
+  if (name == "unsigned") return ColumnType::kUnsigned;
   return std::nullopt;
 }
 

@@ -18,7 +18,10 @@ using kb::ColumnType;
 
 // A type during inference: the three column types, an integer literal that
 // may still become a float, or "unknown" (an error was already reported).
-enum class Type { kSymbol, kNumber, kFloat, kPoly, kUnknown };
+// kPoly: integer literals alone (they fit number, unsigned and float);
+// kIntPoly: integer literals under an integral operator (1 band 3, 7 % 2),
+// which fit number and unsigned but not float.
+enum class Type { kSymbol, kNumber, kFloat, kUnsigned, kPoly, kIntPoly, kUnknown };
 
 Type FromColumn(ColumnType t) {
   switch (t) {
@@ -26,6 +29,8 @@ Type FromColumn(ColumnType t) {
       return Type::kSymbol;
     case ColumnType::kNumber:
       return Type::kNumber;
+    case ColumnType::kUnsigned:
+      return Type::kUnsigned;
     case ColumnType::kFloat:
       return Type::kFloat;
   }
@@ -40,7 +45,10 @@ std::string TypeName(Type t) {
       return "number";
     case Type::kFloat:
       return "float";
+    case Type::kUnsigned:
+      return "unsigned";
     case Type::kPoly:
+    case Type::kIntPoly:
       return "number";
     case Type::kUnknown:
       return "unknown";
@@ -48,14 +56,23 @@ std::string TypeName(Type t) {
   return "?";
 }
 
-bool Numeric(Type t) { return t == Type::kNumber || t == Type::kFloat || t == Type::kPoly; }
+// "a number", "an unsigned": a type name for a message.
+std::string ATypeName(Type t) { return (t == Type::kUnsigned ? "an " : "a ") + TypeName(t); }
+
+bool Numeric(Type t) {
+  return t == Type::kNumber || t == Type::kFloat || t == Type::kUnsigned || t == Type::kPoly ||
+         t == Type::kIntPoly;
+}
 
 // Unifies two types for an operator or comparison; kUnknown if incompatible.
 std::optional<Type> Unify(Type a, Type b) {
   if (a == Type::kUnknown || b == Type::kUnknown) return Type::kUnknown;
   if (a == b) return a;
-  if (a == Type::kPoly && (b == Type::kNumber || b == Type::kFloat)) return b;
-  if (b == Type::kPoly && (a == Type::kNumber || a == Type::kFloat)) return a;
+  if (a == Type::kPoly && Numeric(b)) return b;
+  if (b == Type::kPoly && Numeric(a)) return a;
+  const auto integral = [](Type t) { return t == Type::kNumber || t == Type::kUnsigned; };
+  if (a == Type::kIntPoly && integral(b)) return b;
+  if (b == Type::kIntPoly && integral(a)) return a;
   return std::nullopt;
 }
 
@@ -65,6 +82,8 @@ ColumnType Concrete(Type t) {
       return ColumnType::kSymbol;
     case Type::kFloat:
       return ColumnType::kFloat;
+    case Type::kUnsigned:
+      return ColumnType::kUnsigned;
     default:
       return ColumnType::kNumber;
   }
@@ -219,9 +238,10 @@ class ClauseChecker {
     std::optional<Type> u = Unify(it->second, t);
     if (!u) {
       Error(var.location,
-            "type mismatch: variable '" + var.name + "' is a " + TypeName(t) + " here but a " +
-                TypeName(it->second) + " in " + var_type_origin_[var.name],
-            "use one type for a variable; convert with to_string, to_number, itof or ftoi");
+            "type mismatch: variable '" + var.name + "' is " + ATypeName(t) + " here but " +
+                ATypeName(it->second) + " in " + var_type_origin_[var.name],
+            "use one type for a variable; convert with to_string, to_number, to_unsigned, itof or "
+            "ftoi");
       it->second = Type::kUnknown;
       return;
     }
@@ -290,7 +310,7 @@ class ClauseChecker {
         return it->second;
       }
       case Expr::Kind::kNumber:
-        return Type::kPoly;
+        return e.unsigned_literal ? Type::kUnsigned : Type::kPoly;
       case Expr::Kind::kFloat:
         return Type::kFloat;
       case Expr::Kind::kString:
@@ -353,15 +373,19 @@ class ClauseChecker {
         Type t = Check(*e.args[0]);
         if (e.name != "-") {
           if (t == Type::kSymbol || t == Type::kFloat) {
-            Error(e.location, "'" + e.name + "' applied to a " + TypeName(t),
+            Error(e.location, "'" + e.name + "' applied to " + ATypeName(t),
                   "'" + e.name + "' takes a number; convert with " +
                       (t == Type::kFloat ? "ftoi(X)" : "to_number(S)"));
             return Type::kUnknown;
           }
-          return t == Type::kUnknown ? t : Type::kNumber;
+          return t == Type::kUnknown || t == Type::kUnsigned ? t
+                 : t == Type::kPoly || t == Type::kIntPoly   ? Type::kIntPoly
+                                                             : Type::kNumber;
         }
-        if (t == Type::kSymbol) {
-          Error(e.location, "unary minus applied to a symbol", "negate numbers or floats only");
+        if (t == Type::kSymbol || t == Type::kUnsigned) {
+          Error(e.location, "unary minus applied to " + ATypeName(t),
+                t == Type::kSymbol ? "negate numbers or floats only"
+                                   : "negate numbers or floats only; convert with to_number(X)");
           return Type::kUnknown;
         }
         return t;
@@ -378,10 +402,11 @@ class ClauseChecker {
         }
         std::optional<Type> u = Unify(a, b);
         if (!u) {
-          Error(
-              e.location,
-              "type mismatch: '" + e.name + "' between a " + TypeName(a) + " and a " + TypeName(b),
-              "convert one side with itof(X) or ftoi(X)");
+          Error(e.location,
+                "type mismatch: '" + e.name + "' between " + ATypeName(a) + " and " + ATypeName(b),
+                a == Type::kUnsigned || b == Type::kUnsigned
+                    ? "convert one side with to_unsigned(X) or to_number(X)"
+                    : "convert one side with itof(X) or ftoi(X)");
           return Type::kUnknown;
         }
         if (IsIntegralOperator(e.name) && *u == Type::kFloat) {
@@ -443,8 +468,8 @@ class ClauseChecker {
     }
     auto mismatch = [&](size_t i, const std::string& want, const std::string& help) {
       Error(e.args[i]->location,
-            "functor '" + e.name + "' expects a " + want + " as argument " + std::to_string(i + 1) +
-                ", given a " + TypeName(args[i]),
+            "functor '" + e.name + "' expects " + (want == "unsigned" ? "an " : "a ") + want +
+                " as argument " + std::to_string(i + 1) + ", given " + ATypeName(args[i]),
             help);
     };
     switch (info->args) {
@@ -502,7 +527,8 @@ class ClauseChecker {
   // The primitive of as(value, T)'s type T; kUnknown when T is no type.
   Type CastType(const Expr& e) const {
     const std::string target = CastTarget(e);
-    for (ColumnType p : {ColumnType::kSymbol, ColumnType::kNumber, ColumnType::kFloat}) {
+    for (ColumnType p :
+         {ColumnType::kSymbol, ColumnType::kNumber, ColumnType::kFloat, ColumnType::kUnsigned}) {
       if (program_.IsSubtype(target, kb::ColumnTypeName(p))) return FromColumn(p);
     }
     return Type::kUnknown;
@@ -530,21 +556,22 @@ class ClauseChecker {
     Type value = Check(*e.args[0]);
     Type target = CastType(e);
     if (target == Type::kUnknown) {
-      std::vector<std::string> names = {"symbol", "number", "float"};
+      std::vector<std::string> names = {"symbol", "number", "float", "unsigned"};
       for (const auto& [name, bases] : program_.supertypes) names.push_back(name);
       for (const auto& [name, target] : program_.aliases) names.push_back(name);
       Error(e.location, "unknown type '" + e.name + "' in as(...)" + DidYouMean(e.name, names),
-            "name a declared type or symbol, number or float");
+            "name a declared type or symbol, number, unsigned or float");
       return Type::kUnknown;
     }
     if (value != Type::kUnknown && !Unify(value, target)) {
       Error(e.location,
-            "as(...) cannot turn a " + TypeName(value) + " into '" + e.name + "' (a " +
-                TypeName(target) + " type)",
+            "as(...) cannot turn " + ATypeName(value) + " into '" + e.name + "' (" +
+                ATypeName(target) + " type)",
             "as changes the type within one primitive; convert between primitives with " +
-                std::string(target == Type::kSymbol  ? "to_string(X)"
-                            : target == Type::kFloat ? "to_float(X)"
-                                                     : "to_number(X)"));
+                std::string(target == Type::kSymbol     ? "to_string(X)"
+                            : target == Type::kFloat    ? "to_float(X)"
+                            : target == Type::kUnsigned ? "to_unsigned(X)"
+                                                        : "to_number(X)"));
       return Type::kUnknown;
     }
     return target;
@@ -572,9 +599,8 @@ class ClauseChecker {
       Type t = Check(*e.args[i]);
       if (t != Type::kUnknown && !Unify(t, FromColumn(sig.parameters[i]))) {
         Error(e.args[i]->location,
-              "functor '@" + e.name + "' expects a " +
-                  std::string(kb::ColumnTypeName(sig.parameters[i])) + " as argument " +
-                  std::to_string(i + 1) + ", given a " + TypeName(t),
+              "functor '@" + e.name + "' expects " + ATypeName(FromColumn(sig.parameters[i])) +
+                  " as argument " + std::to_string(i + 1) + ", given " + ATypeName(t),
               "convert the argument or change the .functor declaration");
       }
     }
@@ -582,9 +608,9 @@ class ClauseChecker {
   }
 
   // '%' and the word operators are integral (as in Soufflé): of integer
-  // literals, a number.
+  // literals, a number or an unsigned (kIntPoly), never a float.
   static Type IntegralIfIntegerOperator(const Expr& op, Type unified) {
-    return IsIntegralOperator(op.name) && unified == Type::kPoly ? Type::kNumber : unified;
+    return IsIntegralOperator(op.name) && unified == Type::kPoly ? Type::kIntPoly : unified;
   }
 
   // The type argument i of a functor call `e` of type `own` must have
@@ -657,12 +683,15 @@ class ClauseChecker {
   // the one e's own operands fix); true if one changed.
   bool Refine(const Expr& e, Type context) {
     Type own = Peek(e).value_or(Type::kUnknown);
-    if (own == Type::kPoly && (context == Type::kNumber || context == Type::kFloat)) own = context;
+    if (own == Type::kPoly && Numeric(context) && context != Type::kPoly) own = context;
+    if (own == Type::kIntPoly && (context == Type::kNumber || context == Type::kUnsigned))
+      own = context;
     bool changed = false;
     switch (e.kind) {
       case Expr::Kind::kVariable: {
         auto it = var_types_.find(e.name);
-        if (it != var_types_.end() && it->second == Type::kPoly && own != Type::kPoly) {
+        if (it != var_types_.end() && (it->second == Type::kPoly || it->second == Type::kIntPoly) &&
+            own != it->second && Unify(it->second, own) == own) {
           it->second = own;
           changed = true;
         }
@@ -698,7 +727,20 @@ class ClauseChecker {
   void Resolve(const Expr& e, Type context) {
     Type own = Peek(e).value_or(Type::kUnknown);
     if (own == Type::kUnknown) own = context;
-    if (own == Type::kPoly) own = (context == Type::kFloat) ? Type::kFloat : Type::kNumber;
+    if (own == Type::kPoly)
+      own = context == Type::kFloat || context == Type::kUnsigned ? context : Type::kNumber;
+    if (own == Type::kIntPoly) own = context == Type::kUnsigned ? context : Type::kNumber;
+    if (e.kind == Expr::Kind::kNumber && own == Type::kUnsigned && e.number < 0 &&
+        !e.unsigned_literal) {
+      Error(e.location, "negative constant " + std::to_string(e.number) + " for an unsigned",
+            "an unsigned holds 0 .. 2^64 - 1; convert a number with to_unsigned(X)");
+    }
+    // -(1), -(2 band 1): literals that Check could not tell from numbers.
+    if (e.kind == Expr::Kind::kUnary && e.name == "-" && own == Type::kUnsigned &&
+        (Peek(*e.args[0]) == Type::kPoly || Peek(*e.args[0]) == Type::kIntPoly)) {
+      Error(e.location, "unary minus applied to an unsigned",
+            "negate numbers or floats only; convert with to_number(X)");
+    }
     if (e.kind != Expr::Kind::kWildcard && own != Type::kUnknown) {
       types_.expressions[&e] = Concrete(own);
     }
@@ -718,7 +760,9 @@ class ClauseChecker {
         if (!e.args.empty()) {
           Type t = Peek(*e.args[0]).value_or(Type::kUnknown);
           Resolve(*e.args[0],
-                  e.aggregate_op == AggregateOp::kMean && t == Type::kPoly ? Type::kNumber : own);
+                  e.aggregate_op == AggregateOp::kMean && (t == Type::kPoly || t == Type::kIntPoly)
+                      ? Type::kNumber
+                      : own);
         }
         ResolveBody(e.aggregate_body);
         break;
@@ -768,8 +812,8 @@ class ClauseChecker {
       if (t != Type::kUnknown && want != Type::kUnknown && !Unify(t, want)) {
         Error(a.location,
               "type mismatch: attribute " + std::to_string(i + 1) + " ('" +
-                  rel->attribute_names[i] + "') of '" + atom.relation + "' is a " + TypeName(want) +
-                  ", given a " + TypeName(t),
+                  rel->attribute_names[i] + "') of '" + atom.relation + "' is " + ATypeName(want) +
+                  ", given " + ATypeName(t),
               want == Type::kSymbol ? "symbol constants are written in quotes: \"text\""
                                     : "convert the value, e.g. with to_number or itof");
       }
@@ -948,7 +992,7 @@ class ClauseChecker {
                 std::string(i == 1     ? "text"
                             : is_match ? "pattern"
                                        : "part") +
-                " of '" + std::string(name) + "' is a " + TypeName(t) + ", not a symbol",
+                " of '" + std::string(name) + "' is " + ATypeName(t) + ", not a symbol",
             std::string(name) + " compares symbols; convert numbers with to_string");
     }
     if (is_match && l.lhs->kind == Expr::Kind::kString) {
@@ -970,10 +1014,12 @@ class ClauseChecker {
           continue;
         }
         if (a != Type::kUnknown && b != Type::kUnknown && !Unify(a, b)) {
-          Error(l.location,
-                "type mismatch: comparison '" + l.op + "' between a " + TypeName(a) + " and a " +
-                    TypeName(b),
-                "compare values of one type; convert with to_string, to_number, itof or ftoi");
+          Error(
+              l.location,
+              "type mismatch: comparison '" + l.op + "' between " + ATypeName(a) + " and " +
+                  ATypeName(b),
+              "compare values of one type; convert with to_string, to_number, to_unsigned, itof or "
+              "ftoi");
         }
         if (a == Type::kSymbol && b == Type::kSymbol && l.op != "=" && l.op != "!=") {
           // Allowed: symbols compare by their text.
@@ -1179,24 +1225,19 @@ class Analyzer {
     std::string current = name;
     for (int depth = 0; depth < 64; ++depth) {
       if (auto t = kb::ParseColumnType(current)) return t;
-      if (current == "unsigned") {
-        diagnostics_.AddError(where, "type 'unsigned' is not supported",
-                              "use number (64-bit signed)");
-        return std::nullopt;
-      }
       auto it = type_bases_.find(current);
       if (it == type_bases_.end()) {
-        std::vector<std::string> names = {"symbol", "number", "float"};
+        std::vector<std::string> names = {"symbol", "number", "float", "unsigned"};
         for (const auto& [n, b] : type_bases_) names.push_back(n);
         diagnostics_.AddError(
             where, "unknown type '" + current + "'" + DidYouMean(current, names),
-            "use symbol, number or float, or declare .type " + current + " <: symbol");
+            "use symbol, number, unsigned or float, or declare .type " + current + " <: symbol");
         return std::nullopt;
       }
       current = it->second;
     }
     diagnostics_.AddError(where, "type '" + name + "' is defined in a cycle",
-                          "make every .type a subtype of symbol, number or float");
+                          "make every .type a subtype of symbol, number, unsigned or float");
     return std::nullopt;
   }
 

@@ -239,9 +239,20 @@ TEST(AnalysisTest, WordOperatorsTakeNumbersOnly) {
   EXPECT_FALSE(ok.diagnostics.HasErrors()) << ok.rendered;
 }
 
-TEST(AnalysisTest, AnUnsupportedTypeIsOneErrorNotOnePerUse) {
-  Checked c = Check(".decl s(x: unsigned)\n.decl r(x: number)\ns(1).\nr(X) :- s(X), X > 0.\n");
-  EXPECT_EQ(OnlyError(c).message, "type 'unsigned' is not supported");
+TEST(AnalysisTest, UnsignedIsAPrimitiveOfItsOwn) {
+  Checked ok = Check(
+      ".decl s(x: unsigned)\n.type Id <: unsigned\n.decl i(x: Id)\ns(1). s(2 band 3). s(bnot 0).\n"
+      "s(X % 2 + 1) :- s(X), X > 0.\ni(as(X, Id)) :- s(X).\n");
+  EXPECT_FALSE(ok.diagnostics.HasErrors()) << ok.rendered;
+  Checked mixed = Check(".decl s(x: unsigned)\n.decl r(x: number)\nr(X) :- s(X).\n");
+  EXPECT_EQ(OnlyError(mixed).message,
+            "type mismatch: attribute 1 ('x') of 'r' is a number, given an unsigned");
+  Checked negative = Check(".decl s(x: unsigned)\ns(-1).\n");
+  EXPECT_EQ(OnlyError(negative).message, "negative constant -1 for an unsigned");
+  Checked minus = Check(".decl s(x: unsigned)\ns(-X) :- s(X).\n");
+  EXPECT_EQ(OnlyError(minus).message, "unary minus applied to an unsigned");
+  Checked sum = Check(".decl s(x: unsigned)\n.decl n(x: number)\ns(X + Y) :- s(X), n(Y).\n");
+  EXPECT_EQ(OnlyError(sum).help, "convert one side with to_unsigned(X) or to_number(X)");
 }
 
 TEST(AnalysisTest, UnstratifiableNegationNamesTheCycle) {

@@ -70,7 +70,8 @@ std::string ToString(const Expr& e) {
     case Expr::Kind::kWildcard:
       return e.name;
     case Expr::Kind::kNumber:
-      return std::to_string(e.number);
+      return e.unsigned_literal ? std::to_string(static_cast<uint64_t>(e.number))
+                                : std::to_string(e.number);
     case Expr::Kind::kFloat:
       return FloatText(e.real);
     case Expr::Kind::kString:

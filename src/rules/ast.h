@@ -47,6 +47,8 @@ struct Expr {
   SourceLocation location;
   std::string name;  // variable name, functor name, string text, operator, or cast type
   int64_t number = 0;
+  // kNumber from 2^63 up (`number` holds its bits): only an unsigned holds it.
+  bool unsigned_literal = false;
   double real = 0;
   std::vector<ExprPtr> args;
   AggregateOp aggregate_op = AggregateOp::kCount;

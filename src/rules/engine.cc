@@ -21,18 +21,35 @@ using kb::Word;
 
 int64_t Wrap(uint64_t v) { return static_cast<int64_t>(v); }
 
+// base^exp modulo 2^64 (unsigned arithmetic wraps by definition).
+uint64_t UnsignedPow(uint64_t base, uint64_t exp) {
+  uint64_t result = 1;
+  for (; exp > 0; exp >>= 1) {
+    if (exp & 1) result *= base;
+    base *= base;
+  }
+  return result;
+}
+
 int64_t IntPow(int64_t base, int64_t exp) {
   if (exp < 0) {
     if (base == 1) return 1;
     if (base == -1) return (exp % 2 == 0) ? 1 : -1;
     return 0;
   }
-  uint64_t result = 1, b = static_cast<uint64_t>(base);
-  for (uint64_t e = static_cast<uint64_t>(exp); e > 0; e >>= 1) {
-    if (e & 1) result *= b;
-    b *= b;
+  return Wrap(UnsignedPow(static_cast<uint64_t>(base), static_cast<uint64_t>(exp)));
+}
+
+// a < b for min / max / comparisons of cells of one numeric type.
+bool NumericLess(ColumnType type, Word a, Word b) {
+  switch (type) {
+    case ColumnType::kFloat:
+      return kb::ToFloat(a) < kb::ToFloat(b);
+    case ColumnType::kUnsigned:
+      return a < b;
+    default:
+      return kb::ToNumber(a) < kb::ToNumber(b);
   }
-  return Wrap(result);
 }
 
 std::string FloatToText(double v) {
@@ -68,24 +85,27 @@ bool CompareValues(CompareOp op, T a, T b) {
 template <typename T, typename Fn>
 void EachInRange(T from, T to, std::optional<T> given_step, Fn&& fn) {
   // Soufflé's order: up from `from` by `step` while below `to`, down while
-  // above it; no step: 1 or -1, towards `to`; step 0: `from` once unless
-  // from = to. Integer steps stop before they would pass `to`, so no value
-  // wraps around.
-  const T step = given_step ? *given_step : (from <= to ? T{1} : T{-1});
-  if (step == T{0}) {
+  // above it; no step: towards `to` by 1 (an unsigned range too: it counts
+  // down when from > to); step 0: `from` once unless from = to. Integer
+  // steps stop before they would pass `to`, so no value wraps around.
+  if (given_step && *given_step == T{0}) {
     if (from != to) fn(from);
     return;
   }
-  for (T x = from; step > T{0} ? x < to : x > to;) {
-    fn(x);
-    if constexpr (std::is_integral_v<T>) {
-      const uint64_t gap = step > 0 ? static_cast<uint64_t>(to) - static_cast<uint64_t>(x)
-                                    : static_cast<uint64_t>(x) - static_cast<uint64_t>(to);
-      const uint64_t stride =
-          step > 0 ? static_cast<uint64_t>(step) : uint64_t{0} - static_cast<uint64_t>(step);
-      if (gap <= stride) return;
+  const bool up = given_step ? *given_step > T{0} : from <= to;
+  if constexpr (std::is_integral_v<T>) {
+    const auto bits = [](T v) { return static_cast<uint64_t>(v); };
+    const uint64_t stride = !given_step ? 1
+                            : up        ? bits(*given_step)
+                                        : uint64_t{0} - bits(*given_step);
+    for (T x = from; up ? x < to : x > to;) {
+      fn(x);
+      if ((up ? bits(to) - bits(x) : bits(x) - bits(to)) <= stride) return;
+      x = static_cast<T>(up ? bits(x) + stride : bits(x) - stride);
     }
-    x += step;
+  } else {
+    const T step = given_step ? *given_step : (up ? T{1} : T{-1});
+    for (T x = from; up ? x < to : x > to; x += step) fn(x);
   }
 }
 
@@ -481,6 +501,9 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
         case ColumnType::kNumber:
           pass = CompareValues(op.compare, kb::ToNumber(a), kb::ToNumber(b));
           break;
+        case ColumnType::kUnsigned:
+          pass = CompareValues(op.compare, kb::ToUnsigned(a), kb::ToUnsigned(b));
+          break;
         case ColumnType::kFloat:
           pass = CompareValues(op.compare, kb::ToFloat(a), kb::ToFloat(b));
           break;
@@ -513,7 +536,11 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
         regs_[op.reg] = v;
         Exec(ops, i + 1);
       };
-      if (op.compare_type == ColumnType::kFloat) {
+      if (op.compare_type == ColumnType::kUnsigned) {
+        EachInRange(kb::ToUnsigned(from), kb::ToUnsigned(to),
+                    stepped ? std::optional(kb::ToUnsigned(step)) : std::nullopt,
+                    [&](uint64_t v) { each(kb::FromUnsigned(v)); });
+      } else if (op.compare_type == ColumnType::kFloat) {
         EachInRange(kb::ToFloat(from), kb::ToFloat(to),
                     stepped ? std::optional(kb::ToFloat(step)) : std::nullopt,
                     [&](double v) { each(kb::FromFloat(v)); });
@@ -570,21 +597,16 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
             acc.float_sum += kb::ToFloat(v);
           } else {
             acc.int_sum = Wrap(static_cast<uint64_t>(acc.int_sum) + v);
-            acc.float_sum += static_cast<double>(kb::ToNumber(v));
+            acc.float_sum += op.aggregate_type == ColumnType::kUnsigned
+                                 ? static_cast<double>(kb::ToUnsigned(v))
+                                 : static_cast<double>(kb::ToNumber(v));
           }
           break;
         case AggregateOp::kMin:
         case AggregateOp::kMax: {
-          bool better;
-          if (!acc.any) {
-            better = true;
-          } else if (is_float) {
-            better = op.aggregate == AggregateOp::kMin ? kb::ToFloat(v) < kb::ToFloat(acc.best)
-                                                       : kb::ToFloat(v) > kb::ToFloat(acc.best);
-          } else {
-            better = op.aggregate == AggregateOp::kMin ? kb::ToNumber(v) < kb::ToNumber(acc.best)
-                                                       : kb::ToNumber(v) > kb::ToNumber(acc.best);
-          }
+          const bool better = !acc.any || (op.aggregate == AggregateOp::kMin
+                                               ? NumericLess(op.aggregate_type, v, acc.best)
+                                               : NumericLess(op.aggregate_type, acc.best, v));
           if (better) acc.best = v;
           acc.any = true;
           break;
@@ -645,6 +667,20 @@ bool Engine::Eval(int index, Word& out) {
         }
         out = kb::FromFloat(r);
         return true;
+      }
+      if (e.type == ColumnType::kUnsigned) {
+        switch (e.op) {
+          case Op::kDiv:
+          case Op::kMod:
+            if (b == 0) return false;
+            out = e.op == Op::kDiv ? a / b : a % b;
+            return true;
+          case Op::kPow:
+            out = UnsignedPow(a, b);
+            return true;
+          default:  // + - *: the same bits as on numbers
+            break;
+        }
       }
       int64_t x = kb::ToNumber(a), y = kb::ToNumber(b);
       switch (e.op) {
@@ -710,8 +746,9 @@ bool Engine::Eval(int index, Word& out) {
         case Op::kShiftLeft:
           out = a << count;
           break;
-        case Op::kShiftRight:
-          out = kb::FromNumber(kb::ToNumber(a) >> count);
+        case Op::kShiftRight:  // arithmetic on numbers, logical on unsigned (Soufflé's)
+          out = e.type == ColumnType::kUnsigned ? a >> count
+                                                : kb::FromNumber(kb::ToNumber(a) >> count);
           break;
         case Op::kShiftRightUnsigned:
           out = a >> count;
@@ -756,6 +793,30 @@ bool FloatToNumber(double v, Word& out) {
   return true;
 }
 
+// Truncated; nothing for a float below 0 or from 2^64 up (C++ leaves those
+// casts undefined, Soufflé with them).
+bool FloatToUnsigned(double v, Word& out) {
+  if (!(v > -1.0 && v < 1.8446744073709552e19)) return false;
+  out = kb::FromUnsigned(static_cast<uint64_t>(v));
+  return true;
+}
+
+// As Soufflé's std::stoll / std::stoull: leading white space and a sign,
+// then the longest run of digits (the rest ignored). No digits, out of
+// range, or (unsigned) a minus: nothing, and the rule does not fire where
+// Soufflé aborts the run.
+template <typename T>
+std::optional<T> LeadingInteger(std::string_view s) {
+  size_t at = s.find_first_not_of(" \t\n\v\f\r");
+  if (at == std::string_view::npos) return std::nullopt;
+  s.remove_prefix(at);
+  if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);
+  T v = 0;
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc()) return std::nullopt;
+  return v;
+}
+
 }  // namespace
 
 bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
@@ -798,29 +859,34 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
     case BuiltinFunctor::kToString: {
       // Soufflé's to_string is std::to_string: a float with six decimals.
       std::string s = arg_type(0) == ColumnType::kFloat ? std::to_string(f(0))
-                                                        : std::to_string(kb::ToNumber(args[0]));
+                      : arg_type(0) == ColumnType::kUnsigned
+                          ? std::to_string(kb::ToUnsigned(args[0]))
+                          : std::to_string(kb::ToNumber(args[0]));
       out = kb::FromSymbol(symbols.Intern(s));
       return true;
     }
-    case BuiltinFunctor::kToNumber: {
-      if (arg_type(0) == ColumnType::kNumber) {
-        out = args[0];
-        return true;
+    case BuiltinFunctor::kToNumber:
+    case BuiltinFunctor::kToUnsigned: {
+      // Between number and unsigned the bits stay (Soufflé's casts).
+      const bool to_unsigned = e.builtin == BuiltinFunctor::kToUnsigned;
+      switch (arg_type(0)) {
+        case ColumnType::kNumber:
+        case ColumnType::kUnsigned:
+          out = args[0];
+          return true;
+        case ColumnType::kFloat:
+          return to_unsigned ? FloatToUnsigned(f(0), out) : FloatToNumber(f(0), out);
+        case ColumnType::kSymbol:
+          break;
       }
-      if (arg_type(0) == ColumnType::kFloat) return FloatToNumber(f(0), out);
-      // As Soufflé's std::stoll: leading white space and a sign, then the
-      // longest run of digits (the rest ignored); no digits at all, or out
-      // of range, and the rule does not fire (Soufflé aborts the run).
-      std::string_view s = text(0);
-      size_t at = s.find_first_not_of(" \t\n\v\f\r");
-      if (at == std::string_view::npos) return false;
-      s.remove_prefix(at);
-      if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);
-      int64_t v = 0;
-      auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (ec != std::errc()) return false;
-      out = kb::FromNumber(v);
-      return true;
+      if (to_unsigned) {
+        auto v = LeadingInteger<uint64_t>(text(0));
+        if (v) out = kb::FromUnsigned(*v);
+        return v.has_value();
+      }
+      auto v = LeadingInteger<int64_t>(text(0));
+      if (v) out = kb::FromNumber(*v);
+      return v.has_value();
     }
     case BuiltinFunctor::kToFloat: {
       if (arg_type(0) == ColumnType::kFloat) {
@@ -829,6 +895,8 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
       }
       if (arg_type(0) == ColumnType::kNumber)
         return set_float(static_cast<double>(kb::ToNumber(args[0])));
+      if (arg_type(0) == ColumnType::kUnsigned)
+        return set_float(static_cast<double>(kb::ToUnsigned(args[0])));
       std::string s(text(0));
       if (s.empty()) return false;
       char* end = nullptr;
@@ -852,19 +920,11 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
       Word best = args[0];
       for (size_t i = 1; i < n; ++i) {
         bool better = false;
-        switch (e.type) {
-          case ColumnType::kFloat:
-            better = is_min ? f(i) < kb::ToFloat(best) : f(i) > kb::ToFloat(best);
-            break;
-          case ColumnType::kNumber:
-            better = is_min ? kb::ToNumber(args[i]) < kb::ToNumber(best)
-                            : kb::ToNumber(args[i]) > kb::ToNumber(best);
-            break;
-          case ColumnType::kSymbol: {
-            std::string_view a = text(i), b = symbols.Text(kb::ToSymbol(best));
-            better = is_min ? a < b : a > b;
-            break;
-          }
+        if (e.type == ColumnType::kSymbol) {
+          std::string_view a = text(i), b = symbols.Text(kb::ToSymbol(best));
+          better = is_min ? a < b : a > b;
+        } else {
+          better = is_min ? NumericLess(e.type, args[i], best) : NumericLess(e.type, best, args[i]);
         }
         if (better) best = args[i];
       }
@@ -873,7 +933,8 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
     }
     case BuiltinFunctor::kAbs:
       if (e.type == ColumnType::kFloat) return set_float(std::fabs(f(0)));
-      out = kb::ToNumber(args[0]) < 0 ? Word{0} - args[0] : args[0];
+      out =
+          e.type == ColumnType::kNumber && kb::ToNumber(args[0]) < 0 ? Word{0} - args[0] : args[0];
       return true;
     case BuiltinFunctor::kSqrt:
       return set_float(std::sqrt(f(0)));

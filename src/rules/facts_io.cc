@@ -35,6 +35,20 @@ size_t ParseFacts(std::string_view text, const std::string& file_name, kb::Relat
       auto where = [&] {
         return file_name + ":" + std::to_string(line) + ":" + std::to_string(start + 1);
       };
+      // A decimal integer cell of column c (a '+' allowed), named `what`.
+      auto integer = [&]<typename T>(std::string_view cell, const char* what,
+                                     const char* range) -> T {
+        T v = 0;
+        std::string_view digits = cell;
+        if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);
+        auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+        if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size()) {
+          ThrowInput(where() + ": '" + std::string(cell) + "' is not " + what + " (attribute " +
+                     std::to_string(c + 1) + " of '" + relation.name() + "' is " + what +
+                     ")\nhelp: write a decimal integer in the " + range + " range");
+        }
+        return v;
+      };
       if (stop == std::string_view::npos) {
         ThrowInput(
             where() + ": line has " + std::to_string(c + 1) + " column" + (c == 0 ? "" : "s") +
@@ -57,19 +71,13 @@ size_t ParseFacts(std::string_view text, const std::string& file_name, kb::Relat
           pending_symbols.push_back({tuples.size(), std::string(cell)});
           tuples.push_back(0);
           break;
-        case ColumnType::kNumber: {
-          int64_t v = 0;
-          std::string_view digits = cell;
-          if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);
-          auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-          if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size()) {
-            ThrowInput(where() + ": '" + std::string(cell) + "' is not a number (attribute " +
-                       std::to_string(c + 1) + " of '" + relation.name() +
-                       "' is a number)\nhelp: write a decimal integer in the int64 range");
-          }
-          tuples.push_back(kb::FromNumber(v));
+        case ColumnType::kNumber:
+          tuples.push_back(kb::FromNumber(integer.operator()<int64_t>(cell, "a number", "int64")));
           break;
-        }
+        case ColumnType::kUnsigned:
+          tuples.push_back(
+              kb::FromUnsigned(integer.operator()<uint64_t>(cell, "an unsigned", "0 .. 2^64 - 1")));
+          break;
         case ColumnType::kFloat: {
           std::string s(cell);
           char* stop_ptr = nullptr;
@@ -115,6 +123,11 @@ void FormatCell(Word cell, ColumnType type, const kb::SymbolTable& symbols, std:
       out.append(buffer, ptr);
       return;
     }
+    case ColumnType::kUnsigned: {
+      auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, kb::ToUnsigned(cell));
+      out.append(buffer, ptr);
+      return;
+    }
     case ColumnType::kFloat: {
       // As Soufflé's writer: stream default format, max_digits10 digits.
       int n = std::snprintf(buffer, sizeof buffer, "%.17g", kb::ToFloat(cell));
@@ -137,6 +150,29 @@ void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, s
     }
     out += '\n';
   }
+}
+
+std::optional<Word> NumericLiteralCell(const Expr& literal, ColumnType type) {
+  if (literal.kind == Expr::Kind::kFloat) {
+    if (type == ColumnType::kFloat) return kb::FromFloat(literal.real);
+    return std::nullopt;
+  }
+  if (literal.kind != Expr::Kind::kNumber) return std::nullopt;
+  const uint64_t bits = static_cast<uint64_t>(literal.number);
+  switch (type) {
+    case ColumnType::kNumber:
+      if (literal.unsigned_literal) return std::nullopt;
+      return kb::FromNumber(literal.number);
+    case ColumnType::kUnsigned:
+      if (literal.number < 0 && !literal.unsigned_literal) return std::nullopt;
+      return kb::FromUnsigned(bits);
+    case ColumnType::kFloat:
+      return kb::FromFloat(literal.unsigned_literal ? static_cast<double>(bits)
+                                                    : static_cast<double>(literal.number));
+    case ColumnType::kSymbol:
+      return std::nullopt;
+  }
+  return std::nullopt;
 }
 
 }  // namespace semloc::rules

@@ -13,10 +13,12 @@
 #pragma once
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "kb/relation.h"
 #include "kb/symbol_table.h"
+#include "rules/ast.h"
 
 namespace semloc::rules {
 
@@ -34,5 +36,11 @@ void FormatFacts(const kb::Relation& relation, const kb::SymbolTable& symbols, s
 // Appends one cell.
 void FormatCell(kb::Word cell, kb::ColumnType type, const kb::SymbolTable& symbols,
                 std::string& out);
+
+// The cell a numeric literal (Expr kNumber or kFloat) gives a column of
+// `type`: an integer in a number column (not one from 2^63 up), an unsigned
+// column (not a negative one) or a float column; a float in a float column.
+// nullopt otherwise (a symbol column, a literal the column cannot hold).
+std::optional<kb::Word> NumericLiteralCell(const Expr& literal, kb::ColumnType type);
 
 }  // namespace semloc::rules

@@ -21,6 +21,7 @@ const BuiltinInfo* FindBuiltin(std::string_view name) {
       // As Soufflé's overloads: a symbol is parsed, a number or float converted.
       {B::kToNumber, "to_number", 1, 1, A::kAny, {}, ColumnType::kNumber},
       {B::kToFloat, "to_float", 1, 1, A::kAny, {}, ColumnType::kFloat},
+      {B::kToUnsigned, "to_unsigned", 1, 1, A::kAny, {}, ColumnType::kUnsigned},
       // Soufflé's ord: the value's internal word (a symbol's table id).
       {B::kOrd, "ord", 1, 1, A::kAny, {}, ColumnType::kNumber},
       {B::kItof, "itof", 1, 1, A::kFixed, {ColumnType::kNumber}, ColumnType::kFloat},

@@ -40,6 +40,7 @@ enum class BuiltinFunctor {
   kToString,
   kToNumber,
   kToFloat,
+  kToUnsigned,
   kOrd,
   kItof,
   kFtoi,

@@ -317,7 +317,7 @@ TEST_F(KnowledgeBaseTest, OpensAVersionOneFileAndUpgradesItForWriting) {
     auto kb = KnowledgeBase::Open(path_);
     kb->AddRules("path.dl", kPathProgram);
   }
-  EXPECT_EQ(kb::SqliteStore::Open(path_, true).schema_version(), 2);
+  EXPECT_EQ(kb::SqliteStore::Open(path_, true).schema_version(), kb::SqliteStore::kSchemaVersion);
   EXPECT_EQ(KnowledgeBase::Open(path_, true)->programs().size(), 1u);
 }
 

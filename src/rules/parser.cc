@@ -953,13 +953,18 @@ class Parser : private TokenCursor {
       digits.remove_prefix(2);
     }
     auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value, base);
+    if (ec == std::errc::result_out_of_range && ptr == digits.data() + digits.size()) {
+      Fail(t, "number " + std::string(negative ? "-" : "") + t.text + " is out of range",
+           "integers are 64 bits: a number -9223372036854775808 to 9223372036854775807, an "
+           "unsigned up to 18446744073709551615; use a float for larger values");
+    }
     if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size()) {
       Fail(t, "'" + t.text + "' is not a valid number",
            "numbers are decimal, 0x hexadecimal or 0b binary, within the range of int64");
     }
     constexpr uint64_t kMaxPositive = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
-    if (value > kMaxPositive + (negative ? 1 : 0)) {
-      Fail(t, "number " + std::string(negative ? "-" : "") + t.text + " is out of range",
+    if (negative && value > kMaxPositive + 1) {
+      Fail(t, "number -" + t.text + " is out of range",
            "numbers are 64-bit signed integers, -9223372036854775808 to 9223372036854775807; "
            "use a float for larger values");
     }
@@ -967,6 +972,7 @@ class Parser : private TokenCursor {
     e.kind = Expr::Kind::kNumber;
     e.location = std::move(where);
     e.number = negative ? static_cast<int64_t>(0 - value) : static_cast<int64_t>(value);
+    e.unsigned_literal = !negative && value > kMaxPositive;  // up to 2^64 - 1: an unsigned
     return Make(std::move(e));
   }
 

@@ -16,7 +16,7 @@
 //    equality added to its conjunction (an aggregate's call to the
 //    aggregate's body), in rules and queries alike; `as(value, Type)` is an
 //    Expr::Kind::kCast.
-//  - Soufflé features outside the subset (components, unsigned, records,
+//  - Soufflé features outside the subset (components, records,
 //    ADTs, ...) are reported as "not supported".
 //  - An expression is at most kMaxExpressionDepth levels deep: every binary
 //    operator (a chain 1 + 1 + 1 is one level per '+'), parenthesis, unary

@@ -110,11 +110,19 @@ TEST(ParserTest, NumberLimitsFloatsAndStrings) {
   EXPECT_EQ(p.clauses[1].head.args[0]->number, std::numeric_limits<int64_t>::min());
   EXPECT_DOUBLE_EQ(p.clauses[2].head.args[0]->real, 0.25);
   EXPECT_EQ(p.clauses[3].head.args[0]->name, "a\tb");
-  DiagnosticList d;
-  Parse("r(9223372036854775808).", d);
-  ASSERT_TRUE(d.HasErrors());
-  EXPECT_NE(d.diagnostics()[0].message.find("out of range"), std::string::npos);
-  EXPECT_EQ(d.diagnostics()[0].location.column, 3);
+  // From 2^63 up a literal is an unsigned's, to 2^64 - 1.
+  Program u = ParseOk("r(9223372036854775808). r(18446744073709551615).");
+  EXPECT_TRUE(u.clauses[0].head.args[0]->unsigned_literal);
+  EXPECT_EQ(ToString(*u.clauses[1].head.args[0]), "18446744073709551615");
+  // The error is at the digits (after a minus).
+  for (auto [text, column] :
+       {std::pair{"r(18446744073709551616).", 3}, std::pair{"r(-9223372036854775809).", 4}}) {
+    DiagnosticList d;
+    Parse(text, d);
+    ASSERT_TRUE(d.HasErrors()) << text;
+    EXPECT_NE(d.diagnostics()[0].message.find("out of range"), std::string::npos) << text;
+    EXPECT_EQ(d.diagnostics()[0].location.column, column) << text;
+  }
 }
 
 TEST(ParserTest, MultipleHeadsAndDisjunctionBecomeSeparateClauses) {

@@ -134,8 +134,8 @@ std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::str
     auto mismatch = [&](const char* given) {
       diagnostics.AddError(a.location,
                            "attribute " + std::to_string(c + 1) + " of '" + goal.relation +
-                               "' is a " + std::string(kb::ColumnTypeName(type)) +
-                               ", the goal gives a " + given,
+                               "' is " + (type == kb::ColumnType::kUnsigned ? "an " : "a ") +
+                               std::string(kb::ColumnTypeName(type)) + ", the goal gives " + given,
                            "give a value of the attribute's type, or _");
     };
     switch (a.kind) {
@@ -147,22 +147,18 @@ std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::str
         break;
       }
       case Expr::Kind::kNumber:
-        if (type == kb::ColumnType::kNumber)
-          bound.push_back({c, kb::FromNumber(a.number)});
-        else if (type == kb::ColumnType::kFloat)
-          bound.push_back({c, kb::FromFloat(static_cast<double>(a.number))});
-        else
-          mismatch("number");
-        break;
       case Expr::Kind::kFloat:
-        if (type == kb::ColumnType::kFloat)
-          bound.push_back({c, kb::FromFloat(a.real)});
+        if (auto cell = NumericLiteralCell(a, type))
+          bound.push_back({c, *cell});
         else
-          mismatch("float");
+          mismatch(a.kind == Expr::Kind::kFloat ? "a float"
+                   : a.unsigned_literal         ? "a number beyond int64"
+                   : a.number < 0               ? "a negative number"
+                                                : "a number");
         break;
       case Expr::Kind::kString:
         if (type != kb::ColumnType::kSymbol) {
-          mismatch("symbol");
+          mismatch("a symbol");
         } else if (auto sym = engine.database().symbols().Find(a.name)) {
           bound.push_back({c, kb::FromSymbol(*sym)});
         } else {

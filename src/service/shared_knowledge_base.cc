@@ -126,6 +126,9 @@ json SharedKnowledgeBase::Query(std::string_view query, const rules::EngineOptio
         case kb::ColumnType::kNumber:
           row.push_back(kb::ToNumber(words[c]));
           break;
+        case kb::ColumnType::kUnsigned:
+          row.push_back(kb::ToUnsigned(words[c]));
+          break;
         case kb::ColumnType::kFloat:
           row.push_back(kb::ToFloat(words[c]));
           break;

@@ -85,24 +85,22 @@ void InsertFact(Engine& engine, const Atom& fact, const std::string& file_text) 
     if (type == kb::ColumnType::kSymbol) {
       ok = a.kind == Expr::Kind::kString;
       if (ok) row[c] = kb::FromSymbol(engine.database().symbols().Intern(a.name));
-    } else if (type == kb::ColumnType::kNumber) {
-      ok = a.kind == Expr::Kind::kNumber;
-      if (ok) row[c] = kb::FromNumber(a.number);
+    } else if (auto cell = NumericLiteralCell(a, type)) {
+      row[c] = *cell;
     } else {
-      ok = a.kind == Expr::Kind::kFloat || a.kind == Expr::Kind::kNumber;
-      if (ok)
-        row[c] =
-            kb::FromFloat(a.kind == Expr::Kind::kFloat ? a.real : static_cast<double>(a.number));
+      ok = false;
     }
     if (!ok) {
       std::string attribute =
           c < info.attribute_names.size() ? " (" + info.attribute_names[c] + ")" : "";
       diagnostics.AddError(
           a.location,
-          "attribute " + std::to_string(c + 1) + attribute + " of '" + fact.relation + "' is a " +
+          "attribute " + std::to_string(c + 1) + attribute + " of '" + fact.relation + "' is " +
+              (type == kb::ColumnType::kUnsigned ? "an " : "a ") +
               std::string(kb::ColumnTypeName(type)) + ", the fact gives " + ToString(a),
           type == kb::ColumnType::kSymbol ? "write a symbol as a bare lowercase word or \"quoted\""
-                                          : "write a number such as 2 or a float such as 0.5");
+          : type == kb::ColumnType::kUnsigned ? "write an integer from 0 to 2^64 - 1"
+                                              : "write a number such as 2 or a float such as 0.5");
     }
   }
   diagnostics.ThrowIfErrors(sources);
