@@ -16,6 +16,10 @@ std::string_view ColumnTypeName(ColumnType type) {
   return "unknown";
 }
 
+std::string ColumnTypeWithArticle(ColumnType type) {
+  return (type == ColumnType::kUnsigned ? "an " : "a ") + std::string(ColumnTypeName(type));
+}
+
 std::string ColumnTypeNames(const std::vector<ColumnType>& types) {
   std::string text;
   for (ColumnType t : types) text += (text.empty() ? "" : ", ") + std::string(ColumnTypeName(t));

@@ -23,6 +23,8 @@ enum class ColumnType : uint8_t { kSymbol, kNumber, kFloat, kUnsigned };
 
 // "symbol", "number", "float", "unsigned": the names used by the rule language and schema.
 std::string_view ColumnTypeName(ColumnType type);
+// The name with its article, for messages: "a symbol", "an unsigned".
+std::string ColumnTypeWithArticle(ColumnType type);
 // The names of `types` joined by ", " ("symbol, float"), as signatures are written.
 std::string ColumnTypeNames(const std::vector<ColumnType>& types);
 std::optional<ColumnType> ParseColumnType(std::string_view name);

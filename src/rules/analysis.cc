@@ -37,28 +37,6 @@ Type FromColumn(ColumnType t) {
   return Type::kUnknown;
 }
 
-std::string TypeName(Type t) {
-  switch (t) {
-    case Type::kSymbol:
-      return "symbol";
-    case Type::kNumber:
-      return "number";
-    case Type::kFloat:
-      return "float";
-    case Type::kUnsigned:
-      return "unsigned";
-    case Type::kPoly:
-    case Type::kIntPoly:
-      return "number";
-    case Type::kUnknown:
-      return "unknown";
-  }
-  return "?";
-}
-
-// "a number", "an unsigned": a type name for a message.
-std::string ATypeName(Type t) { return (t == Type::kUnsigned ? "an " : "a ") + TypeName(t); }
-
 bool Numeric(Type t) {
   return t == Type::kNumber || t == Type::kFloat || t == Type::kUnsigned || t == Type::kPoly ||
          t == Type::kIntPoly;
@@ -87,6 +65,11 @@ ColumnType Concrete(Type t) {
     default:
       return ColumnType::kNumber;
   }
+}
+
+// "a number", "an unsigned": a type name for a message.
+std::string ATypeName(Type t) {
+  return t == Type::kUnknown ? "an unknown" : kb::ColumnTypeWithArticle(Concrete(t));
 }
 
 // Calls fn(expr) for every variable occurrence in `e`, including aggregates.
@@ -466,16 +449,17 @@ class ClauseChecker {
     for (Type t : args) {
       if (t == Type::kUnknown) return info->result ? FromColumn(*info->result) : Type::kUnknown;
     }
+    // `want` with its article: "a symbol", "an unsigned".
     auto mismatch = [&](size_t i, const std::string& want, const std::string& help) {
       Error(e.args[i]->location,
-            "functor '" + e.name + "' expects " + (want == "unsigned" ? "an " : "a ") + want +
-                " as argument " + std::to_string(i + 1) + ", given " + ATypeName(args[i]),
+            "functor '" + e.name + "' expects " + want + " as argument " + std::to_string(i + 1) +
+                ", given " + ATypeName(args[i]),
             help);
     };
     switch (info->args) {
       case BuiltinArgs::kSymbols:
         for (size_t i = 0; i < args.size(); ++i) {
-          if (args[i] != Type::kSymbol) mismatch(i, "symbol", "convert with to_string(X)");
+          if (args[i] != Type::kSymbol) mismatch(i, "a symbol", "convert with to_string(X)");
         }
         break;
       case BuiltinArgs::kAny:
@@ -483,17 +467,17 @@ class ClauseChecker {
       case BuiltinArgs::kFloats:
         for (size_t i = 0; i < args.size(); ++i) {
           if (args[i] != Type::kFloat && args[i] != Type::kPoly) {
-            mismatch(i, "float", "convert numbers with itof(X)");
+            mismatch(i, "a float", "convert numbers with itof(X)");
           }
         }
         break;
       case BuiltinArgs::kAnyNumeric:
-        if (!Numeric(args[0])) mismatch(0, "number or float", "");
+        if (!Numeric(args[0])) mismatch(0, "a number, an unsigned or a float", "");
         break;
       case BuiltinArgs::kFixed:
         for (size_t i = 0; i < args.size(); ++i) {
           if (!Unify(args[i], FromColumn(info->fixed[i]))) {
-            mismatch(i, std::string(kb::ColumnTypeName(info->fixed[i])), "");
+            mismatch(i, ATypeName(FromColumn(info->fixed[i])), "");
           }
         }
         break;
@@ -505,7 +489,7 @@ class ClauseChecker {
         for (size_t i = 0; i < args.size(); ++i) {
           std::optional<Type> u = Numeric(args[i]) || symbols ? Unify(t, args[i]) : std::nullopt;
           if (!u) {
-            mismatch(i, TypeName(t == Type::kSymbol && !symbols ? Type::kNumber : t),
+            mismatch(i, ATypeName(t == Type::kSymbol && !symbols ? Type::kNumber : t),
                      symbols ? "give every argument the same type"
                              : "give every argument the same numeric type");
             return Type::kUnknown;
@@ -679,13 +663,19 @@ class ClauseChecker {
     return changed;
   }
 
+  // The type a literal-typed `own` (kPoly, kIntPoly) takes where `context`
+  // is demanded; `own` itself when the context does not decide it.
+  static Type InContext(Type own, Type context) {
+    if (own == Type::kPoly && Numeric(context) && context != Type::kPoly) return context;
+    if (own == Type::kIntPoly && (context == Type::kNumber || context == Type::kUnsigned))
+      return context;
+    return own;
+  }
+
   // Gives kPoly variables under `e` the numeric type `context` demands (or
   // the one e's own operands fix); true if one changed.
   bool Refine(const Expr& e, Type context) {
-    Type own = Peek(e).value_or(Type::kUnknown);
-    if (own == Type::kPoly && Numeric(context) && context != Type::kPoly) own = context;
-    if (own == Type::kIntPoly && (context == Type::kNumber || context == Type::kUnsigned))
-      own = context;
+    const Type own = InContext(Peek(e).value_or(Type::kUnknown), context);
     bool changed = false;
     switch (e.kind) {
       case Expr::Kind::kVariable: {
@@ -727,9 +717,8 @@ class ClauseChecker {
   void Resolve(const Expr& e, Type context) {
     Type own = Peek(e).value_or(Type::kUnknown);
     if (own == Type::kUnknown) own = context;
-    if (own == Type::kPoly)
-      own = context == Type::kFloat || context == Type::kUnsigned ? context : Type::kNumber;
-    if (own == Type::kIntPoly) own = context == Type::kUnsigned ? context : Type::kNumber;
+    own = InContext(own, context);
+    if (own == Type::kPoly || own == Type::kIntPoly) own = Type::kNumber;  // nothing decided
     if (e.kind == Expr::Kind::kNumber && own == Type::kUnsigned && e.number < 0 &&
         !e.unsigned_literal) {
       Error(e.location, "negative constant " + std::to_string(e.number) + " for an unsigned",
@@ -1156,8 +1145,7 @@ class ClauseChecker {
           // match / contains name themselves: "a comparison" would puzzle.
           std::string what = "a comparison";
           if (IsTextConstraint(l.op)) what = "'" + std::string(TextConstraintName(l.op)) + "'";
-          for (const Expr* side : {l.lhs.get(), l.rhs.get()})
-            if (side->kind == Expr::Kind::kFunctor && side->name == "range") what = "'range'";
+          if (IsRangeCall(*l.lhs) || IsRangeCall(*l.rhs)) what = "'range'";
           if (l.lhs->kind == Expr::Kind::kWildcard || l.rhs->kind == Expr::Kind::kWildcard) {
             Error(l.location, "'_' in " + what, "compare variables or constants");
             break;
@@ -1662,26 +1650,13 @@ class Analyzer {
 
   // The first call of built-in functor `name` in the clause, or nullptr.
   static const Expr* FindCall(const Clause& c, std::string_view name) {
-    std::function<const Expr*(const Expr&)> in_expr;
-    auto in_literals = [&](const std::vector<Literal>& body) -> const Expr* {
-      for (const Literal& l : body) {
-        const Expr* found = nullptr;
-        ForEachTopExpression(l, [&](const Expr& e) {
-          if (found == nullptr) found = in_expr(e);
-        });
-        if (found) return found;
-      }
-      return nullptr;
+    const Expr* found = nullptr;
+    auto look = [&](const Expr& e) {
+      if (found == nullptr) found = FindFunctorCall(e, name);
     };
-    in_expr = [&](const Expr& e) -> const Expr* {
-      if (e.kind == Expr::Kind::kFunctor && e.name == name) return &e;
-      for (const ExprPtr& a : e.args)
-        if (const Expr* found = in_expr(*a)) return found;
-      return in_literals(e.aggregate_body);
-    };
-    for (const ExprPtr& a : c.head.args)
-      if (const Expr* found = in_expr(*a)) return found;
-    return in_literals(c.body);
+    for (const ExprPtr& a : c.head.args) look(*a);
+    for (const Literal& l : c.body) ForEachTopExpression(l, look);
+    return found;
   }
 
   // "a -> !b -> c -> a": from v over edge e back to v inside the SCC.

@@ -103,6 +103,20 @@ std::string ToString(const Expr& e) {
 
 std::string ToString(const Atom& atom) { return atom.relation + "(" + Join(atom.args) + ")"; }
 
+const Expr* FindFunctorCall(const Expr& e, std::string_view name) {
+  if (e.kind == Expr::Kind::kFunctor && e.name == name) return &e;
+  for (const ExprPtr& a : e.args)
+    if (const Expr* found = FindFunctorCall(*a, name)) return found;
+  for (const Literal& l : e.aggregate_body) {
+    const Expr* found = nullptr;
+    ForEachTopExpression(l, [&](const Expr& x) {
+      if (found == nullptr) found = FindFunctorCall(x, name);
+    });
+    if (found) return found;
+  }
+  return nullptr;
+}
+
 bool IsWordOperator(std::string_view word) {
   static constexpr std::string_view kWords[] = {"band", "bor", "bxor", "bshl", "bshr", "bshru",
                                                 "land", "lor", "lxor", "bnot", "lnot"};

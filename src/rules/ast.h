@@ -84,6 +84,13 @@ inline bool IsTextConstraint(std::string_view op) { return !TextConstraintName(o
 // `op(lhs, rhs)` for a text constraint.
 std::string ComparisonText(const std::string& op, const std::string& lhs, const std::string& rhs);
 
+// The first call of built-in functor `name` in `e` (e itself, its arguments
+// or an aggregate's body), or nullptr.
+const Expr* FindFunctorCall(const Expr& e, std::string_view name);
+inline bool IsRangeCall(const Expr& e) {
+  return e.kind == Expr::Kind::kFunctor && e.name == "range";
+}
+
 // The variable the parser binds a range(...) call to (parser.cc
 // RangeHoister): "range#N", a name no program can write. Not a query's
 // column, and never reported as ungrounded (its call's arguments are).

@@ -536,18 +536,17 @@ void Engine::Exec(const std::vector<PlanOp>& ops, size_t i) {
         regs_[op.reg] = v;
         Exec(ops, i + 1);
       };
+      // The range in the values' own type (decode), each value back to a cell (encode).
+      auto run = [&](auto decode, auto encode) {
+        EachInRange(decode(from), decode(to), stepped ? std::optional(decode(step)) : std::nullopt,
+                    [&](auto v) { each(encode(v)); });
+      };
       if (op.compare_type == ColumnType::kUnsigned) {
-        EachInRange(kb::ToUnsigned(from), kb::ToUnsigned(to),
-                    stepped ? std::optional(kb::ToUnsigned(step)) : std::nullopt,
-                    [&](uint64_t v) { each(kb::FromUnsigned(v)); });
+        run(kb::ToUnsigned, kb::FromUnsigned);
       } else if (op.compare_type == ColumnType::kFloat) {
-        EachInRange(kb::ToFloat(from), kb::ToFloat(to),
-                    stepped ? std::optional(kb::ToFloat(step)) : std::nullopt,
-                    [&](double v) { each(kb::FromFloat(v)); });
+        run(kb::ToFloat, kb::FromFloat);
       } else {
-        EachInRange(kb::ToNumber(from), kb::ToNumber(to),
-                    stepped ? std::optional(kb::ToNumber(step)) : std::nullopt,
-                    [&](int64_t v) { each(kb::FromNumber(v)); });
+        run(kb::ToNumber, kb::FromNumber);
       }
       return;
     }

@@ -1,8 +1,7 @@
 // Functors: the built-in ones (cat, strlen, substr, to_string, to_number,
 // to_float, ord, min, max, abs, sqrt, sin, cos, atan2, floor, ceil, ...) and
-// the registry
-// of user-defined ones that a program declares with `.functor` and calls as
-// `@name(...)`.
+// the registry of user-defined ones that a program declares with `.functor`
+// and calls as `@name(...)`.
 //
 // Contract:
 //  - FunctorRegistry is a plain object the caller fills and hands to the
@@ -72,10 +71,10 @@ enum class BuiltinFunctor {
 // How a built-in's arguments are typed.
 enum class BuiltinArgs {
   kSymbols,     // every argument a symbol
-  kNumeric,     // every argument the same numeric type (number or float); result that type
+  kNumeric,     // every argument the same numeric type (number, unsigned, float); result that type
   kOrdered,     // every argument the same type, symbols too (min, max); result that type
   kAny,         // one argument of any type (to_number, to_float, ord)
-  kAnyNumeric,  // one argument, number or float
+  kAnyNumeric,  // one argument, number, unsigned or float
   kFloats,      // every argument a float
   kFixed,       // `fixed` lists the argument types
 };

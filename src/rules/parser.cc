@@ -30,8 +30,6 @@ struct SyntaxError {
 using Conjunction = std::vector<Literal>;
 using Disjunction = std::vector<Conjunction>;
 
-bool IsRangeCall(const Expr& e) { return e.kind == Expr::Kind::kFunctor && e.name == "range"; }
-
 // Soufflé's range(from, to[, step]) has one result per value. Each call that
 // is not already one side of `V = range(...)` becomes a fresh variable
 // ("range#N", a name no program can write) bound by such an equality added
@@ -84,7 +82,7 @@ class RangeHoister {
 
   // `e` with the range calls below it hoisted (an aggregate's into its body).
   ExprPtr HoistArguments(const ExprPtr& e, Conjunction& extra) {
-    if (!ContainsRange(*e)) return e;
+    if (FindFunctorCall(*e, "range") == nullptr) return e;
     auto copy = std::make_shared<Expr>(*e);
     if (copy->kind == Expr::Kind::kAggregate) {
       Conjunction inner;
@@ -95,18 +93,6 @@ class RangeHoister {
     }
     for (ExprPtr& a : copy->args) a = Hoist(a, extra);
     return copy;
-  }
-
-  static bool ContainsRange(const Expr& e) {
-    if (IsRangeCall(e)) return true;
-    for (const ExprPtr& a : e.args)
-      if (ContainsRange(*a)) return true;
-    for (const Literal& l : e.aggregate_body) {
-      bool found = false;
-      ForEachTopExpression(l, [&](const Expr& x) { found = found || ContainsRange(x); });
-      if (found) return true;
-    }
-    return false;
   }
 
   int count_ = 0;

@@ -318,8 +318,7 @@ class Compiler {
     for (int side = 0; side < 2 && l.op == "="; ++side) {
       const Expr& var = side == 0 ? *l.lhs : *l.rhs;
       const Expr& value = side == 0 ? *l.rhs : *l.lhs;
-      if (var.kind != Expr::Kind::kVariable || value.kind != Expr::Kind::kFunctor ||
-          value.name != "range" || !Bound(value, bound, true))
+      if (var.kind != Expr::Kind::kVariable || !IsRangeCall(value) || !Bound(value, bound, true))
         continue;
       PlaceAggregates(value, bound, ops);
       PlanOp op;
@@ -329,19 +328,10 @@ class Compiler {
       const bool check = bound.count(var.name) > 0;
       op.reg = check ? next_reg_++ : Register(var.name);
       bound.insert(var.name);
+      const int reg = op.reg;
+      const ColumnType type = op.compare_type;
       ops.push_back(std::move(op));
-      if (check) {
-        CompiledExpr generated;
-        generated.op = CompiledExpr::Op::kRegister;
-        generated.reg = ops.back().reg;
-        generated.type = ops.back().compare_type;
-        PlanOp filter;
-        filter.kind = PlanOp::Kind::kFilter;
-        filter.compare_type = generated.type;
-        filter.lhs = Compile(var);
-        filter.rhs = Add(std::move(generated));
-        ops.push_back(std::move(filter));
-      }
+      if (check) ops.push_back(RegisterEquals(reg, type, Compile(var)));
       return true;
     }
     for (int side = 0; side < 2 && l.op == "="; ++side) {
@@ -442,18 +432,23 @@ class Compiler {
                         std::vector<PlanOp>& ops) {
     if (!Bound(*d.expr, bound, true)) return false;
     PlaceAggregates(*d.expr, bound, ops);
-    CompiledExpr column;
-    column.op = CompiledExpr::Op::kRegister;
-    column.reg = d.reg;
-    column.type = TypeOf(*d.expr);
+    ops.push_back(RegisterEquals(d.reg, TypeOf(*d.expr), Compile(*d.expr)));
+    return true;
+  }
+
+  // The filter register `reg` (of `type`) = expression `expr`.
+  PlanOp RegisterEquals(int reg, ColumnType type, int expr) {
+    CompiledExpr read;
+    read.op = CompiledExpr::Op::kRegister;
+    read.reg = reg;
+    read.type = type;
     PlanOp op;
     op.kind = PlanOp::Kind::kFilter;
     op.compare = CompareOp::kEq;
-    op.compare_type = column.type;
-    op.lhs = Add(std::move(column));
-    op.rhs = Compile(*d.expr);
-    ops.push_back(std::move(op));
-    return true;
+    op.compare_type = type;
+    op.lhs = Add(std::move(read));
+    op.rhs = expr;
+    return op;
   }
 
   void PlanBody(const std::vector<Literal>& body, std::set<std::string>& bound, int delta_position,

@@ -134,8 +134,8 @@ std::vector<uint32_t> MatchGoal(Engine& engine, const Atom& goal, const std::str
     auto mismatch = [&](const char* given) {
       diagnostics.AddError(a.location,
                            "attribute " + std::to_string(c + 1) + " of '" + goal.relation +
-                               "' is " + (type == kb::ColumnType::kUnsigned ? "an " : "a ") +
-                               std::string(kb::ColumnTypeName(type)) + ", the goal gives " + given,
+                               "' is " + kb::ColumnTypeWithArticle(type) + ", the goal gives " +
+                               given,
                            "give a value of the attribute's type, or _");
     };
     switch (a.kind) {

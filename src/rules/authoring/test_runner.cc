@@ -96,8 +96,7 @@ void InsertFact(Engine& engine, const Atom& fact, const std::string& file_text) 
       diagnostics.AddError(
           a.location,
           "attribute " + std::to_string(c + 1) + attribute + " of '" + fact.relation + "' is " +
-              (type == kb::ColumnType::kUnsigned ? "an " : "a ") +
-              std::string(kb::ColumnTypeName(type)) + ", the fact gives " + ToString(a),
+              kb::ColumnTypeWithArticle(type) + ", the fact gives " + ToString(a),
           type == kb::ColumnType::kSymbol ? "write a symbol as a bare lowercase word or \"quoted\""
           : type == kb::ColumnType::kUnsigned ? "write an integer from 0 to 2^64 - 1"
                                               : "write a number such as 2 or a float such as 0.5");
