@@ -47,12 +47,23 @@ bool IsIdentifier(std::string_view name) {
   });
 }
 
+// A plain name, or a qualified one (`g.path`: relation path of component
+// instance g): identifiers joined by single dots.
+bool IsRelationName(std::string_view name) {
+  while (true) {
+    const size_t dot = name.find('.');
+    if (!IsIdentifier(name.substr(0, dot))) return false;
+    if (dot == std::string_view::npos) return true;
+    name.remove_prefix(dot + 1);
+  }
+}
+
 void CheckRelationName(const std::string& name, const std::string& file, int line) {
-  if (!IsIdentifier(name)) {
+  if (!IsRelationName(name)) {
     Fail(file, line, 0,
          "'" + name +
              "' is not a valid relation name (letters, digits and _, not starting with "
-             "a digit)");
+             "a digit; a component instance's relation as instance.name)");
   }
 }
 

@@ -62,6 +62,13 @@ TEST(FactLoaderTest, JsonLinesDeclareFromTheWholeFile) {
   EXPECT_EQ(report.duplicates(), 1u);
 }
 
+TEST(FactLoaderTest, AComponentInstancesRelationTakesItsQualifiedName) {
+  Database db;
+  LoadJsonLines(db, "f.jsonl", "{\"relation\": \"g.sub.edge\", \"args\": [1, 2]}\n");
+  ASSERT_NE(db.Find("g.sub.edge"), nullptr);
+  EXPECT_EQ(Cell(db, "g.sub.edge", 0, 1), "2");
+}
+
 TEST(FactLoaderTest, JsonIsCheckedAgainstAnExistingDeclaration) {
   Database db;
   db.Declare("pose", {ColumnType::kSymbol, ColumnType::kFloat}, {"id", "x"});
@@ -98,6 +105,10 @@ TEST(FactLoaderTest, BadJsonLinesLoadNothingAndNameTheLine) {
       {"{\"relation\": \"near\", \"args\": [\"o3\", 3]}", "f.jsonl:2: ", "held symbols"},
       {"{\"relation\": \"near\", \"args\": [\"o3\"]}", "f.jsonl:2: ", "2 values on line 1 but 1"},
       {"{\"relation\": \"n ear\", \"args\": [\"o3\"]}", "f.jsonl:2: ", "not a valid relation name"},
+      {"{\"relation\": \"g..near\", \"args\": [\"o3\"]}",
+       "f.jsonl:2: ", "not a valid relation name"},
+      {"{\"relation\": \"g.\", \"args\": [\"o3\"]}", "f.jsonl:2: ", "not a valid relation name"},
+      {"{\"relation\": \".near\", \"args\": [\"o3\"]}", "f.jsonl:2: ", "not a valid relation name"},
       {"{\"relation\": \"big\", \"args\": [18446744073709551615]}", "f.jsonl:2: ", "out of range"},
   };
   for (const Case& c : cases) {

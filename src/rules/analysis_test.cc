@@ -343,6 +343,19 @@ TEST(AnalysisTest, SingletonVariableIsAWarning) {
   EXPECT_EQ(w.location.column, 14);
 }
 
+// Every instance of a component is analysed, but a problem of the body they
+// share is one diagnostic; one that names the instance's relation is its own.
+TEST(AnalysisTest, AComponentBodysProblemIsReportedOncePerPlace) {
+  Checked c = Check(
+      ".comp C {\n  .decl s(x: number)\n  .decl r(x: number)\n  s(1).\n  r(1) :- s(y).\n}\n"
+      ".init a = C\n.init b = C\n");
+  EXPECT_FALSE(c.diagnostics.HasErrors()) << c.rendered;
+  ASSERT_EQ(c.diagnostics.diagnostics().size(), 1u) << c.rendered;
+  EXPECT_EQ(c.diagnostics.diagnostics()[0].location.line, 5);
+  EXPECT_GE(c.program.RelationId("a.r"), 0);
+  EXPECT_GE(c.program.RelationId("b.r"), 0);
+}
+
 // The clauses a `;` rule becomes each hold only some of its occurrences;
 // singletons are counted over the rule as written (plausibility.dl's
 // sight_blocked and outranks rules warned falsely when counted per clause).

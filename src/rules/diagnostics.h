@@ -1,9 +1,12 @@
 // DiagnosticList: the errors and warnings one run of the parser and the
 // analysis collects, so that a file reports all its problems at once rather
 // than stopping at the first (each is a common/diagnostic.h Diagnostic).
+// A diagnostic equal to one already added (severity, place and message) is
+// dropped: the instances of a component share their body's locations.
 #pragma once
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,7 +30,12 @@ class DiagnosticList {
   void ThrowIfErrors(const std::map<std::string, std::string>& sources) const;
 
  private:
+  // Whether the diagnostic is new (and then remembers it).
+  bool Fresh(Diagnostic::Severity severity, const SourceLocation& where,
+             const std::string& message);
+
   std::vector<Diagnostic> diagnostics_;
+  std::set<std::string> seen_;  // of Fresh
   size_t errors_ = 0;
 };
 

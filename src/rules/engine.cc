@@ -913,6 +913,14 @@ bool Engine::EvalBuiltin(const CompiledExpr& e, Word& out) {
       return set_float(static_cast<double>(kb::ToNumber(args[0])));
     case BuiltinFunctor::kFtoi:
       return FloatToNumber(f(0), out);
+    case BuiltinFunctor::kItou:
+    case BuiltinFunctor::kUtoi:
+      out = args[0];  // the 64 bits stay
+      return true;
+    case BuiltinFunctor::kFtou:
+      return FloatToUnsigned(f(0), out);
+    case BuiltinFunctor::kUtof:
+      return set_float(static_cast<double>(kb::ToUnsigned(args[0])));
     case BuiltinFunctor::kMin:
     case BuiltinFunctor::kMax: {
       bool is_min = e.builtin == BuiltinFunctor::kMin;

@@ -43,6 +43,12 @@ enum class BuiltinFunctor {
   kOrd,
   kItof,
   kFtoi,
+  // Soufflé's conversions with unsigned: itou/utoi keep the bits, ftou
+  // truncates (no value when out of range), utof rounds to nearest.
+  kItou,
+  kUtoi,
+  kFtou,
+  kUtof,
   kMin,
   kMax,
   kAbs,

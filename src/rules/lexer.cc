@@ -136,8 +136,15 @@ class Lexer {
     }
     if (IsIdentStart(c)) {
       std::string word;
-      while (IsIdentChar(Peek())) {
-        word += Peek();
+      while (true) {
+        while (IsIdentChar(Peek())) {
+          word += Peek();
+          Advance();
+        }
+        // A qualified name (Soufflé): `a.b` with no space around the dot
+        // names relation b of component instance a.
+        if (Peek() != '.' || !IsIdentStart(Peek(1))) break;
+        word += '.';
         Advance();
       }
       return Make(TokenKind::kIdentifier, word, line, column);

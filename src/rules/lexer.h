@@ -24,7 +24,8 @@
 namespace semloc::rules {
 
 enum class TokenKind {
-  kIdentifier,  // letters, digits, _ and ? (not starting with a digit); also `_`
+  kIdentifier,  // letters, digits, _ and ? (not starting with a digit); also `_`;
+                // qualified: a.b (no space around the dot)
   kDirective,   // `.decl` etc.; text is the word after the dot
   kNumber,      // decimal, 0x hex or 0b binary integer
   kFloat,       // 1.5, 1e3, 2.5e-3

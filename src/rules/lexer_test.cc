@@ -64,6 +64,20 @@ TEST(LexerTest, ReportsBadCharactersAndUnterminatedTexts) {
   EXPECT_EQ(Tokenize("\"a\\qb\"")[0].kind, TokenKind::kError);
 }
 
+TEST(LexerTest, QualifiedNamesAreOneIdentifier) {
+  // a.b (component instance a's relation b) is one name; a dot with space
+  // around it, or before a digit or the end, ends a statement.
+  std::vector<Token> t = Tokenize("g.sub.path(x) :- e(x). f(y).\nr(1).");
+  ASSERT_GE(t.size(), 4u);
+  EXPECT_EQ(t[0].kind, TokenKind::kIdentifier);
+  EXPECT_EQ(t[0].text, "g.sub.path");
+  std::vector<std::string> texts;
+  for (const Token& x : t) texts.push_back(x.text);
+  EXPECT_EQ(texts, (std::vector<std::string>{"g.sub.path", "(", "x", ")", ":-", "e", "(",
+                                             "x",          ")", ".", "f", "(",  "y", ")",
+                                             ".",          "r", "(", "1", ")",  ".", ""}));
+}
+
 TEST(TokenCursorTest, PeeksTakesAndStopsAtTheEnd) {
   TokenCursor c("p(x) :- q.");
   EXPECT_TRUE(c.IsIdent("p"));

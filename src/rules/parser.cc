@@ -1,5 +1,6 @@
 #include "rules/parser.h"
 
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -113,14 +114,154 @@ std::string NormalizeSpace(std::string_view text) {
   return out;
 }
 
+// ---- components (Soufflé's .comp / .init) --------------------------------
+// A component is kept as the tokens of its body; each `.init` reads them
+// again in an InstanceScope that qualifies the names the body declares
+// (relation r of instance a is `a.r`) and binds the type parameters, so an
+// instance is ordinary declarations and clauses by the time analysis sees it.
+
+struct ComponentBaseRef {
+  std::string name;
+  std::vector<std::string> args;  // type names, as written
+  SourceLocation location;
+};
+
+struct ComponentDefinition {
+  std::string name;
+  std::vector<std::string> params;
+  std::vector<ComponentBaseRef> bases;
+  std::vector<Token> body;  // between the braces, then one kEnd token
+  std::string_view text;    // the source the tokens' offsets index
+  std::string file;
+  SourceLocation location;
+  bool instantiated = false;
+};
+
+// The names a body declares at its own level (not inside a nested .comp).
+struct BodyNames {
+  std::set<std::string> relations, types, instances, overrides;
+  void Add(const BodyNames& o) {
+    relations.insert(o.relations.begin(), o.relations.end());
+    types.insert(o.types.begin(), o.types.end());
+    instances.insert(o.instances.begin(), o.instances.end());
+  }
+};
+
+BodyNames ScanBody(const std::vector<Token>& body) {
+  BodyNames names;
+  int depth = 0;
+  for (size_t i = 0; i + 1 < body.size(); ++i) {
+    const Token& t = body[i];
+    if (t.kind == TokenKind::kPunct && t.text == "{") ++depth;
+    if (t.kind == TokenKind::kPunct && t.text == "}") --depth;
+    if (depth != 0 || t.kind != TokenKind::kDirective || body[i + 1].kind != TokenKind::kIdentifier)
+      continue;
+    const std::string& name = body[i + 1].text;
+    if (t.text == "decl") names.relations.insert(name);
+    if (t.text == "type" || t.text == "symbol_type" || t.text == "number_type")
+      names.types.insert(name);
+    if (t.text == "init") names.instances.insert(name);
+    if (t.text == "override") names.overrides.insert(name);
+  }
+  return names;
+}
+
+// Where a body is read: one instance (or, for a base component's body, the
+// derived instance it is part of).
+struct InstanceScope {
+  std::string prefix;                            // "a." (nested: "a.b.")
+  BodyNames names;                               // of the component and all its bases
+  std::map<std::string, std::string> type_args;  // this body's parameters
+  std::set<std::string> skip_heads;              // qualified: rules left to a derived .override
+  const InstanceScope* outer = nullptr;
+};
+
+// Shared by every file of one program, so that a component defined in an
+// included file can be instantiated in the includer.
+struct PendingInit {
+  std::string name, component;
+  std::vector<std::string> args;
+  SourceLocation location;
+};
+
+struct ComponentRegistry {
+  explicit ComponentRegistry(DiagnosticList& out) : diagnostics(out) {}
+  DiagnosticList& diagnostics;  // the program's
+  std::map<std::string, ComponentDefinition> components;
+  std::vector<PendingInit> pending;  // the top-level .init's, expanded once every file is read
+  std::vector<std::string> active;   // the instantiations being read, outermost first
+  size_t tokens_read = 0;            // by every instance so far (kMaxInstanceTokens)
+  size_t bodies_read = 0;            // kMaxInstances
+};
+
+// The relation (type) `name` means in `scope`: a name the enclosing bodies
+// declare is qualified by the innermost instance that declares it (a type
+// parameter is its argument), any other is the program's own. `a.b` is
+// qualified when `a` is an instance the body declares.
+std::string QualifyRelation(const InstanceScope* scope, const std::string& name) {
+  const size_t dot = name.find('.');
+  const std::string head = name.substr(0, dot);
+  for (const InstanceScope* s = scope; s != nullptr; s = s->outer) {
+    if (dot == std::string::npos ? s->names.relations.count(head) > 0
+                                 : s->names.instances.count(head) > 0)
+      return s->prefix + name;
+  }
+  return name;
+}
+
+std::string QualifyType(const InstanceScope* scope, const std::string& name) {
+  const size_t dot = name.find('.');
+  for (const InstanceScope* s = scope; s != nullptr; s = s->outer) {
+    if (dot == std::string::npos) {
+      auto it = s->type_args.find(name);
+      if (it != s->type_args.end()) return it->second;
+      if (s->names.types.count(name) > 0) return s->prefix + name;
+    } else if (s->names.instances.count(name.substr(0, dot)) > 0) {
+      return s->prefix + name;
+    }
+  }
+  return name;
+}
+
+// The component `name` means in `scope`: a type parameter's argument may be
+// a component (`.init x = Selector` in `.comp Case<Selector>`).
+std::string ComponentName(const InstanceScope* scope, const std::string& name) {
+  for (const InstanceScope* s = scope; s != nullptr; s = s->outer) {
+    auto it = s->type_args.find(name);
+    if (it != s->type_args.end()) return it->second;
+  }
+  return name;
+}
+
+// Reads instance `name` of component `component` (type arguments `args`,
+// already qualified) into `program`, inside `outer` (null: at the top).
+// Throws SyntaxError at `at` for an unknown component, a wrong number of
+// type arguments, an instance of a component inside itself, an inheritance
+// cycle or a bad .override.
+void Instantiate(Program& program, ComponentRegistry& registry, const InstanceScope* outer,
+                 const std::string& name, const std::string& component,
+                 const std::vector<std::string>& args, const SourceLocation& at);
+
 class Parser : private TokenCursor {
  public:
-  Parser(std::string_view text, std::string file, bool query_syntax, DiagnosticList& diagnostics)
+  Parser(std::string_view text, std::string file, bool query_syntax, DiagnosticList& diagnostics,
+         ComponentRegistry* components = nullptr)
       : TokenCursor(query_syntax ? Tokenize(text) : Preprocess(Tokenize(text))),
         text_(text),
         file_(std::move(file)),
         query_syntax_(query_syntax),
-        diagnostics_(diagnostics) {}
+        diagnostics_(diagnostics),
+        components_(components) {}
+  // A component body (program syntax), read in `scope`.
+  Parser(const ComponentDefinition& component, DiagnosticList& diagnostics,
+         ComponentRegistry& components, const InstanceScope& scope)
+      : TokenCursor(component.body),
+        text_(component.text),
+        file_(component.file),
+        query_syntax_(false),
+        diagnostics_(diagnostics),
+        components_(&components),
+        scope_(&scope) {}
 
   // Program mode: parses statements into `program`; includes are handled
   // through `include` (path, location) callbacks.
@@ -321,6 +462,10 @@ class Parser : private TokenCursor {
                                                   : IoDirective::Kind::kPrintSize;
       IoStatement(program, where, kind);
     } else if (word == "include") {
+      if (scope_ != nullptr) {
+        throw SyntaxError{where, "'.include' inside a component body is not supported",
+                          "include the file at the top level, before the component"};
+      }
       if (Peek().kind != TokenKind::kString) {
         Fail(Peek(), "expected a quoted file name after .include, found " + Describe(Peek()),
              "write .include \"other.dl\"");
@@ -348,18 +493,129 @@ class Parser : private TokenCursor {
              (Peek().kind == TokenKind::kPunct && (Peek().text == ":" || Peek().text == "(" ||
                                                    Peek().text == ")" || Peek().text == ",")))
         Take();
+    } else if (components_ != nullptr && word == "comp") {
+      ComponentStatement();
+    } else if (components_ != nullptr && word == "init") {
+      InitStatement(program);
+    } else if (components_ != nullptr && word == "override") {
+      if (scope_ == nullptr) {
+        throw SyntaxError{where, "'.override' belongs in the body of a component",
+                          "write it in the component that inherits the relation's rules: "
+                          ".comp B : A { .override r ... }"};
+      }
+      PlainIdentifier("a relation name after .override");  // ScanBody read it
     } else {
       throw SyntaxError{where, "directive '." + word + "' is not supported",
                         "semloc supports .decl, .type, .input, .output, .printsize, .include, "
-                        ".functor, .pragma and .plan (both read and ignored)"};
+                        ".functor, .comp, .init, .override, .pragma and .plan (both read and "
+                        "ignored)"};
     }
+  }
+
+  // ---- components ----------------------------------------------------------
+  std::string PlainIdentifier(std::string_view what) {
+    const Token& t = Peek();
+    std::string name = ExpectIdentifier(what);
+    if (name.find('.') != std::string::npos) {
+      Fail(t, "expected " + std::string(what) + " without a '.', found '" + name + "'",
+           "'a.b' names b of component instance a; a declaration takes a plain name");
+    }
+    return name;
+  }
+
+  // The name a declaration of this body gets (qualified in an instance).
+  std::string DeclaredName(std::string_view what) {
+    std::string name = PlainIdentifier(what);
+    return scope_ != nullptr ? scope_->prefix + name : name;
+  }
+
+  // `<T1, T2>` after a component name (none: empty), each qualified when
+  // `qualify` (type arguments; parameters are plain names).
+  std::vector<std::string> TypeList(bool qualify) {
+    std::vector<std::string> out;
+    if (!IsPunct("<")) return out;
+    Take();
+    while (true) {
+      if (qualify)
+        out.push_back(QualifyType(scope_, ExpectIdentifier("a type argument")));
+      else
+        out.push_back(PlainIdentifier("a type parameter"));
+      if (!IsPunct(",")) break;
+      Take();
+    }
+    Expect(">", "to close the type list");
+    return out;
+  }
+
+  // .comp Name<T...> : Base<...>, ... { body }: kept as the body's tokens.
+  void ComponentStatement() {
+    ComponentDefinition def;
+    const Token& name_token = Peek();
+    def.location = Where(name_token);
+    def.name = PlainIdentifier("a component name after .comp");
+    def.params = TypeList(false);
+    if (IsPunct(":")) {
+      Take();
+      while (true) {
+        ComponentBaseRef base;
+        base.location = Where(Peek());
+        base.name = PlainIdentifier("a base component name");
+        base.args = TypeList(false);
+        def.bases.push_back(std::move(base));
+        if (!IsPunct(",")) break;
+        Take();
+      }
+    }
+    const Token& open = Expect("{", "to open the component body");
+    int depth = 1;
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kEnd) {
+        Fail(open, "the body of component '" + def.name + "' is not closed",
+             "end the body with '}'");
+      }
+      if (t.kind == TokenKind::kPunct && t.text == "{") ++depth;
+      if (t.kind == TokenKind::kPunct && t.text == "}" && --depth == 0) {
+        Token end = Take();
+        end.kind = TokenKind::kEnd;
+        def.body.push_back(std::move(end));
+        break;
+      }
+      def.body.push_back(Take());
+    }
+    def.text = text_;
+    def.file = file_;
+    auto [it, added] = components_->components.try_emplace(def.name, def);
+    const SourceLocation& first = it->second.location;
+    // A nested definition is met again in every instance of its component.
+    if (!added && (first.file != def.location.file || first.line != def.location.line ||
+                   first.column != def.location.column)) {
+      Fail(name_token, "component '" + def.name + "' is defined twice",
+           "the first definition is at " + first.ToString() + "; rename one of them");
+    }
+  }
+
+  // .init name = Component<Args>: expanded at once inside a body (every
+  // component is known by then), at the end of the program at the top.
+  void InitStatement(Program& program) {
+    PendingInit init;
+    init.name = PlainIdentifier("an instance name after .init");
+    Expect("=", "after the instance name");
+    init.location = Where(Peek());
+    init.component = ComponentName(scope_, PlainIdentifier("a component name"));
+    init.args = TypeList(true);
+    if (scope_ == nullptr) {
+      components_->pending.push_back(std::move(init));
+      return;
+    }
+    Instantiate(program, *components_, scope_, init.name, init.component, init.args, init.location);
   }
 
   void DeclStatement(Program& program, const SourceLocation& where) {
     Declaration decl;
     decl.location = Where(Peek());
     const Token& name = Peek();
-    decl.name = ExpectIdentifier("a relation name after .decl");
+    decl.name = DeclaredName("a relation name after .decl");
     // As in Soufflé, where these are keywords: `cat(x)` in a body is the
     // functor, so a relation of that name could never be used. (match and
     // contains may: where such a relation is declared, the name means it,
@@ -382,9 +638,10 @@ class Parser : private TokenCursor {
       while (true) {
         Attribute attr;
         attr.location = Where(Peek());
-        attr.name = ExpectIdentifier("an attribute name");
+        attr.name = PlainIdentifier("an attribute name");
         Expect(":", "between attribute name and type");
-        attr.type_name = ExpectIdentifier("an attribute type (symbol, number, float)");
+        attr.type_name =
+            QualifyType(scope_, ExpectIdentifier("an attribute type (symbol, number, float)"));
         decl.attributes.push_back(std::move(attr));
         if (IsPunct(",")) {
           Take();
@@ -476,7 +733,7 @@ class Parser : private TokenCursor {
   void TypeStatement(Program& program, const SourceLocation& where, const std::string& word) {
     TypeDeclaration type;
     type.location = Where(Peek());
-    type.name = ExpectIdentifier("a type name");
+    type.name = DeclaredName("a type name");
     if (word == "symbol_type" || word == "number_type") {
       type.base = word == "symbol_type" ? "symbol" : "number";
     } else if (IsPunct("<:") || IsPunct("=")) {
@@ -487,7 +744,7 @@ class Parser : private TokenCursor {
       if (alias && base_token.kind == TokenKind::kPunct && base_token.text == "[") {
         Fail(base_token, "record types are not supported");
       }
-      type.base = ExpectIdentifier("a base type (symbol, number, float)");
+      type.base = QualifyType(scope_, ExpectIdentifier("a base type (symbol, number, float)"));
       type.alias = alias;
       if (alias && IsPunct("{")) {
         Fail(Peek(), "algebraic data types (.type T = A {...} | B {...}) are not supported",
@@ -504,7 +761,8 @@ class Parser : private TokenCursor {
         while (IsPunct("|")) {
           Take();
           type.union_member_locations.push_back(Where(Peek()));
-          type.union_members.push_back(ExpectIdentifier("a member type of the union"));
+          type.union_members.push_back(
+              QualifyType(scope_, ExpectIdentifier("a member type of the union")));
         }
       }
     } else {
@@ -520,7 +778,7 @@ class Parser : private TokenCursor {
       IoDirective io;
       io.kind = kind;
       io.location = Where(Peek());
-      io.relation = ExpectIdentifier("a relation name");
+      io.relation = QualifyRelation(scope_, ExpectIdentifier("a relation name"));
       if (IsPunct("(")) {
         Take();
         while (!IsPunct(")")) {
@@ -598,7 +856,10 @@ class Parser : private TokenCursor {
     }
     const Token& dot = Expect(".", "at the end of the rule");
     std::string text = NormalizeSpace(text_.substr(first.offset, dot.end - first.offset));
+    if (scope_ != nullptr)
+      text += "  (in instance " + scope_->prefix.substr(0, scope_->prefix.size() - 1) + ")";
     for (Atom& head : heads) {
+      if (scope_ != nullptr && scope_->skip_heads.count(head.relation) > 0) continue;
       for (Conjunction& conj : body) {
         Clause c;
         c.head = head;
@@ -618,7 +879,7 @@ class Parser : private TokenCursor {
     if (Peek().kind != TokenKind::kIdentifier || Peek().text == "_") {
       Fail(Peek(), "expected a relation name, found " + Describe(Peek()));
     }
-    atom.relation = Take().text;
+    atom.relation = QualifyRelation(scope_, Take().text);
     atom.args = Arguments(atom.relation, "after the relation name '" + atom.relation + "'");
     return atom;
   }
@@ -1050,7 +1311,7 @@ class Parser : private TokenCursor {
     Expect("(", "after 'as'");
     e.args.push_back(Expression());
     Expect(",", "between the value and the type of as(value, type)");
-    e.name = ExpectIdentifier("a type name in as(value, type)");
+    e.name = QualifyType(scope_, ExpectIdentifier("a type name in as(value, type)"));
     Expect(")", "to close as(value, type)");
     return Make(std::move(e));
   }
@@ -1128,6 +1389,13 @@ class Parser : private TokenCursor {
       e.kind = Expr::Kind::kString;
       e.name = t.text;
     } else {
+      if (t.text.find('.') != std::string::npos && !query_syntax_) {
+        Fail(t,
+             "'" + t.text +
+                 "' is not a variable name (a name with '.' is a relation of a "
+                 "component instance)",
+             "name variables with letters, digits and _");
+      }
       e.kind = Expr::Kind::kVariable;
       e.name = t.text;
     }
@@ -1138,15 +1406,188 @@ class Parser : private TokenCursor {
   std::string file_;
   bool query_syntax_;
   DiagnosticList& diagnostics_;
+  ComponentRegistry* components_ = nullptr;      // null: components are refused
+  const InstanceScope* scope_ = nullptr;         // set while reading a component body
   int nesting_ = 0;                              // Level objects alive
   std::unordered_map<const Expr*, int> levels_;  // tree depth by node, see Make
   std::unordered_set<size_t> not_a_body_;        // '(' positions that are no parenthesised body
 };
 
+// ---- component instances -------------------------------------------------
+constexpr size_t kMaxComponentNesting = 64;
+// Instances of instances multiply (two of a component holding two of
+// another, 40 levels deep, are 2^40 bodies): the bodies every instance reads
+// are bounded in all, far above what a program written by hand expands to.
+constexpr size_t kMaxInstanceTokens = 10'000'000;
+constexpr size_t kMaxInstances = 10'000;
+
+ComponentDefinition& FindComponent(ComponentRegistry& registry, const std::string& name,
+                                   size_t arg_count, const SourceLocation& at) {
+  auto it = registry.components.find(name);
+  if (it == registry.components.end()) {
+    throw SyntaxError{at, "no component named '" + name + "'",
+                      "define it with .comp " + name + " { ... }"};
+  }
+  if (it->second.params.size() != arg_count) {
+    throw SyntaxError{at,
+                      "component '" + name + "' takes " + std::to_string(it->second.params.size()) +
+                          " type argument(s), given " + std::to_string(arg_count),
+                      "write .init x = " + name + (it->second.params.empty() ? "" : "<type, ...>") +
+                          " as defined at " + it->second.location.ToString()};
+  }
+  return it->second;
+}
+
+struct BoundComponent {
+  ComponentDefinition& definition;
+  std::map<std::string, std::string> type_args;  // its parameters' arguments
+};
+
+// Base `base` of a body read in `scope`: its arguments qualified there, and
+// a type parameter may stand for the base component itself (`.comp A<T> : T`).
+BoundComponent BindBase(ComponentRegistry& registry, const ComponentBaseRef& base,
+                        const InstanceScope& scope) {
+  ComponentDefinition& def =
+      FindComponent(registry, ComponentName(&scope, base.name), base.args.size(), base.location);
+  BoundComponent bound{def, {}};
+  for (size_t i = 0; i < base.args.size(); ++i)
+    bound.type_args[def.params[i]] = QualifyType(&scope, base.args[i]);
+  return bound;
+}
+
+// The names `component` (its parameters bound in `scope`) and its bases
+// declare, into `names`; `lineage` holds the components being collected (a
+// base that is among them is a cycle).
+void CollectNames(ComponentRegistry& registry, const ComponentDefinition& component,
+                  const InstanceScope& scope, BodyNames& names, std::vector<std::string>& lineage) {
+  lineage.push_back(component.name);
+  names.Add(ScanBody(component.body));
+  for (const ComponentBaseRef& base : component.bases) {
+    BoundComponent bound = BindBase(registry, base, scope);
+    if (std::find(lineage.begin(), lineage.end(), bound.definition.name) != lineage.end()) {
+      std::string chain;
+      for (const std::string& c : lineage) chain += c + " : ";
+      throw SyntaxError{base.location,
+                        "component inheritance cycle: " + chain + bound.definition.name,
+                        "a component cannot inherit from itself"};
+    }
+    InstanceScope base_scope;
+    base_scope.type_args = std::move(bound.type_args);
+    base_scope.outer = scope.outer;
+    CollectNames(registry, bound.definition, base_scope, names, lineage);
+  }
+  lineage.pop_back();
+}
+
+// Reads `component`'s bases, then its body, as part of `instance`: with
+// `type_args` for its parameters, leaving out the rules of `skip_heads`.
+void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefinition& component,
+                std::map<std::string, std::string> type_args, std::set<std::string> skip_heads,
+                const InstanceScope& instance) {
+  InstanceScope body = instance;
+  body.type_args = std::move(type_args);
+  body.skip_heads = skip_heads;
+  const BodyNames own = ScanBody(component.body);
+  // A derived component's .override r: its bases' rules for r are left out.
+  BodyNames inherited;
+  for (const ComponentBaseRef& base : component.bases) {
+    BoundComponent bound = BindBase(registry, base, body);
+    InstanceScope base_scope;
+    base_scope.type_args = std::move(bound.type_args);
+    base_scope.outer = body.outer;
+    std::vector<std::string> lineage{component.name};
+    CollectNames(registry, bound.definition, base_scope, inherited, lineage);
+  }
+  for (const std::string& r : own.overrides) {
+    if (inherited.relations.count(r) == 0) {
+      throw SyntaxError{component.location,
+                        "component '" + component.name + "' overrides '" + r +
+                            "', which none of its bases declares",
+                        "remove the .override or declare " + r + " in a base component"};
+    }
+    skip_heads.insert(instance.prefix + r);
+  }
+  for (const ComponentBaseRef& base : component.bases) {
+    BoundComponent bound = BindBase(registry, base, body);
+    ExpandBody(program, registry, bound.definition, std::move(bound.type_args), skip_heads,
+               instance);
+  }
+  component.instantiated = true;
+  registry.tokens_read += component.body.size();
+  if (registry.tokens_read > kMaxInstanceTokens || ++registry.bodies_read > kMaxInstances) {
+    throw SyntaxError{component.location,
+                      "the component instances expand to more than " +
+                          std::to_string(kMaxInstances) + " bodies or " +
+                          std::to_string(kMaxInstanceTokens) + " tokens",
+                      "instances of components that hold instances multiply; instantiate fewer"};
+  }
+  Parser parser(component, registry.diagnostics, registry, body);
+  parser.ParseProgram(program, [](const std::string&, const SourceLocation&) {});
+}
+
+void Instantiate(Program& program, ComponentRegistry& registry, const InstanceScope* outer,
+                 const std::string& name, const std::string& component,
+                 const std::vector<std::string>& args, const SourceLocation& at) {
+  ComponentDefinition& def = FindComponent(registry, component, args.size(), at);
+  std::vector<std::string>& active = registry.active;
+  if (std::find(active.begin(), active.end(), component) != active.end()) {
+    std::string chain;
+    for (const std::string& c : active) chain += c + " -> ";
+    throw SyntaxError{
+        at,
+        "component '" + component + "' is instantiated inside itself (" + chain + component + ")",
+        "an instance cannot hold an instance of its own component"};
+  }
+  if (active.size() >= kMaxComponentNesting) {
+    throw SyntaxError{at,
+                      "component instances nested too deeply (more than " +
+                          std::to_string(kMaxComponentNesting) + " levels)",
+                      "flatten the components"};
+  }
+  InstanceScope instance;
+  instance.prefix = (outer != nullptr ? outer->prefix : "") + name + ".";
+  instance.outer = outer;
+  std::map<std::string, std::string> type_args;
+  for (size_t i = 0; i < args.size(); ++i) type_args[def.params[i]] = args[i];
+  InstanceScope bound;
+  bound.type_args = type_args;
+  bound.outer = outer;
+  std::vector<std::string> lineage;
+  CollectNames(registry, def, bound, instance.names, lineage);
+  active.push_back(component);
+  struct Pop {
+    std::vector<std::string>& stack;
+    ~Pop() { stack.pop_back(); }
+  } pop{active};
+  ExpandBody(program, registry, def, std::move(type_args), {}, instance);
+}
+
 class ProgramReader {
  public:
   ProgramReader(Program& program, DiagnosticList& diagnostics)
-      : program_(program), diagnostics_(diagnostics) {}
+      : program_(program), diagnostics_(diagnostics), components_(diagnostics) {}
+
+  // After every file is read: the top-level .init's, then a syntax check of
+  // the components no instance read (their errors would go unseen).
+  void Finish() {
+    for (const PendingInit& init : components_.pending) {
+      try {
+        Instantiate(program_, components_, nullptr, init.name, init.component, init.args,
+                    init.location);
+      } catch (const SyntaxError& e) {
+        diagnostics_.AddError(e.location, e.message, e.help);
+      }
+    }
+    for (auto& [name, def] : components_.components) {
+      if (def.instantiated) continue;
+      Program unused;
+      InstanceScope scope;
+      scope.names = ScanBody(def.body);
+      for (const std::string& p : def.params) scope.type_args[p] = p;
+      Parser parser(def, diagnostics_, components_, scope);
+      parser.ParseProgram(unused, [](const std::string&, const SourceLocation&) {});
+    }
+  }
 
   void ReadText(std::string_view text, const std::string& file) {
     std::error_code ec;
@@ -1155,7 +1596,7 @@ class ProgramReader {
     seen_.insert(key);
     stack_.push_back(key);
     program_.sources[file] = std::string(text);
-    Parser parser(program_.sources[file], file, false, diagnostics_);
+    Parser parser(program_.sources[file], file, false, diagnostics_, &components_);
     parser.ParseProgram(program_, [&](const std::string& path, const SourceLocation& where) {
       Include(file, path, where);
     });
@@ -1220,6 +1661,7 @@ class ProgramReader {
 
   Program& program_;
   DiagnosticList& diagnostics_;
+  ComponentRegistry components_;
   const std::map<std::string, std::string>* files_ = nullptr;
   std::set<std::string> seen_;
   std::vector<std::string> stack_;
@@ -1233,6 +1675,7 @@ Program ParseProgramFile(const std::string& path, DiagnosticList& diagnostics) {
   Program program;
   ProgramReader reader(program, diagnostics);
   reader.ReadFile(path, SourceLocation{path, 0, 0});
+  reader.Finish();
   return program;
 }
 
@@ -1243,6 +1686,7 @@ Program ParseProgramText(std::string_view text, const std::string& file_name,
   ProgramReader reader(program, diagnostics);
   reader.UseIncludeFiles(include_files);
   reader.ReadText(text, file_name);
+  reader.Finish();
   return program;
 }
 

@@ -16,8 +16,14 @@
 //    equality added to its conjunction (an aggregate's call to the
 //    aggregate's body), in rules and queries alike; `as(value, Type)` is an
 //    Expr::Kind::kCast.
-//  - Soufflé features outside the subset (components, records,
-//    ADTs, ...) are reported as "not supported".
+//  - Components (`.comp`, `.init`, `.override`) are expanded here: every
+//    instance becomes ordinary declarations and clauses whose relations
+//    and types are qualified by the instance name (`g.path`), so later
+//    passes never see a component. Top-level `.init`s are expanded after
+//    every file is read; a component no instance reads is still checked
+//    for syntax errors.
+//  - Soufflé features outside the subset (records, ADTs, ...) are reported
+//    as "not supported".
 //  - An expression is at most kMaxExpressionDepth levels deep: every binary
 //    operator (a chain 1 + 1 + 1 is one level per '+'), parenthesis, unary
 //    minus, functor call and aggregate counts as one, and so do the

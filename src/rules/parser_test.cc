@@ -219,13 +219,185 @@ TEST(ParserTest, ReportsEverySyntaxErrorWithLocation) {
 }
 
 TEST(ParserTest, RejectsUnsupportedFeaturesClearly) {
-  for (const char* text : {".comp C {}", ".decl e(a: number) btree_delete", ".type T = [a: number]",
-                           ".limitsize r(n = 5)"}) {
+  for (const char* text :
+       {".decl e(a: number) btree_delete", ".type T = [a: number]", ".limitsize r(n = 5)"}) {
     DiagnosticList d;
     Parse(text, d);
     ASSERT_TRUE(d.HasErrors()) << text;
     EXPECT_NE(d.diagnostics()[0].message.find("not supported"), std::string::npos) << text;
   }
+}
+
+// The clauses of `p` deriving `relation`, as source renderings of their bodies.
+std::vector<std::string> BodiesOf(const Program& p, const std::string& relation) {
+  std::vector<std::string> out;
+  for (const Clause& c : p.clauses) {
+    if (c.head.relation != relation) continue;
+    std::string body;
+    for (const Literal& l : c.body) body += (body.empty() ? "" : ", ") + ToString(l);
+    out.push_back(body);
+  }
+  return out;
+}
+
+const Declaration* FindDecl(const Program& p, const std::string& name) {
+  for (const Declaration& d : p.declarations)
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+TEST(ParserTest, ComponentInstancesQualifyTheirRelationsAndBindTypeParameters) {
+  // The instance comes before the definition: .init's are read at the end.
+  Program p = ParseOk(
+      ".init g = Graph<number>\n"
+      ".comp Graph<N> {\n"
+      "  .decl edge(a: N, b: N)\n"
+      "  .decl path(a: N, b: N)\n"
+      "  path(x, y) :- edge(x, y).\n"
+      "  path(x, z) :- path(x, y), edge(y, z).\n"
+      "  .output path\n"
+      "}\n"
+      ".init h = Graph<symbol>\n"
+      "g.edge(1, 2).\n"
+      ".decl all(a: number)\n"
+      "all(x) :- g.path(x, _), !h.path(\"a\", _).\n");
+  ASSERT_NE(FindDecl(p, "g.edge"), nullptr);
+  ASSERT_NE(FindDecl(p, "h.path"), nullptr);
+  EXPECT_EQ(FindDecl(p, "g.edge"), FindDecl(p, "g.edge"));
+  EXPECT_EQ(FindDecl(p, "g.edge")->attributes[1].type_name, "number");
+  EXPECT_EQ(FindDecl(p, "h.edge")->attributes[0].type_name, "symbol");
+  EXPECT_EQ(FindDecl(p, "edge"), nullptr);
+  EXPECT_EQ(BodiesOf(p, "g.path"),
+            (std::vector<std::string>{"g.edge(x, y)", "g.path(x, y), g.edge(y, z)"}));
+  EXPECT_EQ(BodiesOf(p, "all"), (std::vector<std::string>{"g.path(x, _), !h.path(\"a\", _)"}));
+  ASSERT_EQ(p.directives.size(), 2u);
+  EXPECT_EQ(p.directives[0].relation, "g.path");
+  EXPECT_EQ(p.directives[1].relation, "h.path");
+  // Explanations show which instance a rule is of.
+  for (const Clause& c : p.clauses) {
+    if (c.head.relation == "h.path") {
+      EXPECT_NE(c.text.find("(in instance h)"), std::string::npos);
+    }
+  }
+}
+
+TEST(ParserTest, ComponentsInheritAndOverrideAndNest) {
+  Program p = ParseOk(
+      ".comp Base<T> {\n"
+      "  .type Key <: T\n"
+      "  .decl item(x: Key)\n"
+      "  .decl best(x: Key) overridable\n"
+      "  best(x) :- item(x).\n"
+      "}\n"
+      ".comp Derived<U> : Base<U> {\n"
+      "  .override best\n"
+      "  best(x) :- item(x), x != \"skip\".\n"
+      "  .comp Counter { .decl n(x: number) n(c) :- c = count : { item(_) }. }\n"
+      "  .init counter = Counter\n"
+      "  .decl uses(x: number)\n"
+      "  uses(x) :- counter.n(x).\n"
+      "}\n"
+      ".decl item(x: symbol)\n"
+      ".init d = Derived<symbol>\n");
+  // Base's rule for best is left out; Derived's is kept.
+  EXPECT_EQ(BodiesOf(p, "d.best"), (std::vector<std::string>{"d.item(x), x != \"skip\""}));
+  // A type the body declares is the instance's; the parameter is its base.
+  std::string key_base;
+  for (const TypeDeclaration& t : p.types)
+    if (t.name == "d.Key") key_base = t.base;
+  EXPECT_EQ(key_base, "symbol");
+  EXPECT_EQ(FindDecl(p, "d.item")->attributes[0].type_name, "d.Key");
+  // The nested instance reads the enclosing instance's relation, not the
+  // program's `item`.
+  EXPECT_EQ(BodiesOf(p, "d.counter.n"), (std::vector<std::string>{"c = count : { d.item(_) }"}));
+  EXPECT_EQ(BodiesOf(p, "d.uses"), (std::vector<std::string>{"d.counter.n(x)"}));
+}
+
+TEST(ParserTest, ATypeParameterCanNameTheComponentToInstantiateOrInherit) {
+  Program p = ParseOk(
+      ".decl out(x: number)\n"
+      ".comp Choose<Which> {\n"
+      "  .comp One { out(1). }\n"
+      "  .comp Two { out(2). }\n"
+      "  .init chosen = Which\n"
+      "}\n"
+      ".init c = Choose<Two>\n"
+      ".comp Store<T> { .decl item(x: T) }\n"
+      ".comp Numbers : Store<number> { }\n"
+      ".comp Counted<S> : S { .decl n(x: number) n(k) :- k = count : { item(_) }. }\n"
+      ".init s = Counted<Numbers>\n");
+  EXPECT_EQ(BodiesOf(p, "out"), (std::vector<std::string>{""}));
+  ASSERT_EQ(p.clauses.size(), 2u);
+  EXPECT_EQ(ToString(p.clauses[0].head), "out(2)");
+  ASSERT_NE(FindDecl(p, "s.item"), nullptr);
+  EXPECT_EQ(FindDecl(p, "s.item")->attributes[0].type_name, "number");
+  EXPECT_EQ(BodiesOf(p, "s.n"), (std::vector<std::string>{"k = count : { s.item(_) }"}));
+}
+
+TEST(ParserTest, ComponentErrorsNameThePlaceAndTheCause) {
+  struct Case {
+    const char* text;
+    const char* message;
+    int line, column;
+  };
+  const Case cases[] = {
+      {".init x = Missing", "no component named 'Missing'", 1, 11},
+      {".comp A {}\n.init x = A<number>", "takes 0 type argument(s), given 1", 2, 11},
+      {".comp C<T> { .init c = C<T> }\n.init x = C<number>", "instantiated inside itself", 1, 24},
+      {".comp A : B {}\n.comp B : A {}\n.init x = A", "inheritance cycle", 2, 11},
+      {".comp A {}\n.comp A {}", "component 'A' is defined twice", 2, 7},
+      {".override r", "belongs in the body of a component", 1, 1},
+      {".comp A {}\n.comp B : A { .override r }\n.init x = B", "none of its bases declares", 2, 7},
+      {".comp A { .decl r(x: number)", "the body of component 'A' is not closed", 1, 9},
+      {".comp A { .include \"x.dl\" }\n.init x = A", "'.include' inside a component body", 1, 11},
+      {".decl a.b(x: number)", "without a '.', found 'a.b'", 1, 7},
+      {".decl v(x: number)\nv(a.b) :- v(1).", "'a.b' is not a variable name", 2, 3},
+  };
+  for (const Case& c : cases) {
+    DiagnosticList d;
+    Program p = Parse(c.text, d);
+    ASSERT_TRUE(d.HasErrors()) << c.text;
+    const Diagnostic& first = d.diagnostics()[0];
+    EXPECT_NE(first.message.find(c.message), std::string::npos) << c.text << "\n" << first.message;
+    EXPECT_EQ(first.location.line, c.line) << c.text;
+    EXPECT_EQ(first.location.column, c.column) << c.text;
+  }
+}
+
+TEST(ParserTest, ASyntaxErrorInAComponentIsReportedOnceWhetherOrNotItIsInstantiated) {
+  for (const char* inits : {"", ".init a = A\n.init b = A\n"}) {
+    DiagnosticList d;
+    Parse(std::string(".comp A {\n  .decl r(x: number)\n  r(1) :- .\n}\n") + inits, d);
+    ASSERT_EQ(d.diagnostics().size(), 1u) << inits << d.Render({});
+    EXPECT_EQ(d.diagnostics()[0].location.line, 3);
+    EXPECT_EQ(d.diagnostics()[0].location.column, 11);
+  }
+}
+
+TEST(ParserTest, InstancesThatMultiplyAreStopped) {
+  // 2^40 bodies: refused with an error instead of read.
+  std::string text = ".comp C0 { .decl r(x: number) r(1). }\n";
+  for (int i = 1; i <= 40; ++i) {
+    text += ".comp C" + std::to_string(i) + " { .init a = C" + std::to_string(i - 1) +
+            " .init b = C" + std::to_string(i - 1) + " }\n";
+  }
+  text += ".init top = C40\n";
+  DiagnosticList d;
+  Parse(text, d);
+  ASSERT_TRUE(d.HasErrors());
+  EXPECT_NE(d.Render({}).find("expand to more than"), std::string::npos) << d.Render({});
+}
+
+TEST(ParserTest, AComponentOfAnIncludedFileCanBeInstantiated) {
+  const std::map<std::string, std::string> files = {
+      {"lib.dl", ".comp Set<T> { .decl member(x: T) }\n"}};
+  DiagnosticList d;
+  Program p = ParseProgramText(".include \"lib.dl\"\n.init s = Set<number>\ns.member(3).\n",
+                               "main.dl", d, &files);
+  ASSERT_FALSE(d.HasErrors()) << d.Render(p.sources);
+  ASSERT_NE(FindDecl(p, "s.member"), nullptr);
+  EXPECT_EQ(FindDecl(p, "s.member")->location.file, "lib.dl");
+  EXPECT_EQ(BodiesOf(p, "s.member").size(), 1u);
 }
 
 TEST(ParserTest, QuerySyntaxTreatsLowercaseIdentifiersAsSymbols) {

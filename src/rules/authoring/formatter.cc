@@ -35,6 +35,7 @@ struct Statement {
   int newlines_before_token = 0;    // between the last of them (or the code before) and it
   std::optional<Comment> trailing;  // a comment after its last token, same line
   bool directive = false;
+  int level = 0;  // component bodies it is inside (each indents by 2)
 };
 
 int CountNewlines(std::string_view s) {
@@ -86,7 +87,10 @@ bool IsPunct(const Element* e, std::string_view p) {
 
 class StatementPrinter {
  public:
-  explicit StatementPrinter(const Statement& s) : s_(s) {
+  explicit StatementPrinter(const Statement& s) : s_(s), width_(kWidth - kBodyIndent * s.level) {
+    // .comp / .init: type lists print as Graph<T>, a base list as ` : `.
+    type_list_ = s.directive && !s.elements.empty() && s.elements[0].token != nullptr &&
+                 (s.elements[0].token->text == "comp" || s.elements[0].token->text == "init");
     // Token indices, the bracket depth before each, and whether a '-' is unary.
     int depth = 0;
     const Element* prev = nullptr;
@@ -131,7 +135,7 @@ class StatementPrinter {
     std::string flat = Flat(0, s_.elements.size());
     bool has_comment = std::any_of(s_.elements.begin(), s_.elements.end(),
                                    [](const Element& e) { return e.comment.has_value(); });
-    if (!has_comment && static_cast<int>(flat.size()) <= kWidth) return flat;
+    if (!has_comment && static_cast<int>(flat.size()) <= width_) return flat;
     return Broken();
   }
 
@@ -160,7 +164,8 @@ class StatementPrinter {
     if (punct(t, "(") && p.kind == TokenKind::kIdentifier && !word_operator_[prev_index])
       return false;
     if (s_.directive && depth_[i] > 0 && (punct(t, "=") || punct(p, "="))) return false;
-    if (s_.directive && punct(t, ":")) return false;
+    if (type_list_ && (punct(t, "<") || punct(p, "<") || punct(t, ">"))) return false;
+    if (s_.directive && punct(t, ":") && !type_list_) return false;
     return true;
   }
 
@@ -205,9 +210,9 @@ class StatementPrinter {
     int indent = ContextIndent();
     if (column_ <= indent) return false;
     int segment = SegmentWidth(i);
-    if (column_ + 1 + segment <= kWidth) return false;
-    if (indent + segment <= kWidth) return true;
-    return column_ + 1 + SegmentWidth(i, true) > kWidth;
+    if (column_ + 1 + segment <= width_) return false;
+    if (indent + segment <= width_) return true;
+    return column_ + 1 + SegmentWidth(i, true) > width_;
   }
 
   int ContextIndent() const {
@@ -272,6 +277,8 @@ class StatementPrinter {
   }
 
   const Statement& s_;
+  int width_;
+  bool type_list_ = false;
   std::vector<int> depth_;
   std::vector<bool> unary_;
   std::vector<bool> word_operator_;  // IsWordOperatorToken, by element
@@ -294,6 +301,7 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
   Statement current;
   bool open = false;
   int depth = 0;
+  int level = 0;  // component bodies open
   size_t previous_end = 0;
   const Token* previous = nullptr;
   // A line break after one of these, or before one of these or a ')', does
@@ -309,6 +317,13 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
     open = false;
     depth = 0;
   };
+  auto punct = [](const Token& t, std::string_view p) {
+    return t.kind == TokenKind::kPunct && t.text == p;
+  };
+  // The '}' that ends a component body (not one of an aggregate).
+  auto ends_body = [&](const Token& t) {
+    return level > 0 && punct(t, "}") && (!open || (current.directive && depth == 0));
+  };
   auto starts_clause = [&](size_t i) {
     const Token& t = tokens[i];
     if (t.kind != TokenKind::kIdentifier || previous == nullptr || i + 1 >= tokens.size()) {
@@ -323,10 +338,13 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
     std::string_view gap(text.data() + previous_end, t.offset - previous_end);
     bool new_line = previous != nullptr && CountNewlines(gap) > 0;
     if (open && current.directive && depth == 0 && t.kind != TokenKind::kEnd &&
-        (t.kind == TokenKind::kDirective || starts_clause(i) ||
-         (new_line && !continues(t) && !closes(t) && !continues(*previous)))) {
+        (t.kind == TokenKind::kDirective || starts_clause(i) || ends_body(t) ||
+         (new_line && !continues(t) && !closes(t) && !continues(*previous) &&
+          !(punct(t, "{") && current.elements[0].token->text == "comp")))) {
       close();
     }
+    const bool body_end = ends_body(t);
+    if (body_end) --level;
     int newlines_after = 0;
     std::vector<Comment> comments = CommentsIn(gap, previous != nullptr, &newlines_after);
     if (t.kind == TokenKind::kEnd) {
@@ -347,11 +365,22 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
       current.before = comments;
       current.newlines_before_token = newlines_after;
       current.directive = t.kind == TokenKind::kDirective;
+      current.level = level;
       open = true;
     } else {
       for (Comment& c : comments) current.elements.push_back({nullptr, c, ""});
     }
     current.elements.push_back({&t, std::nullopt, text.substr(t.offset, t.end - t.offset)});
+    const bool header = current.directive && depth == 0 && punct(t, "{") &&
+                        current.elements[0].token->text == "comp";
+    if (body_end || header) {
+      // `.comp C {` and `}` are statements of their own; the body's indent.
+      if (header) ++level;
+      previous_end = t.end;
+      previous = &t;
+      close();
+      continue;
+    }
     if (t.kind == TokenKind::kPunct) {
       if (t.text == "(" || t.text == "{") ++depth;
       if ((t.text == ")" || t.text == "}") && depth > 0) --depth;
@@ -445,9 +474,19 @@ std::string FormatProgram(const std::string& text, const std::string& file_name)
     }
   };
   for (const Statement& st : statements) {
-    comment_block(st.before);
+    const std::string indent(static_cast<size_t>(kBodyIndent * st.level), ' ');
+    for (const Comment& c : st.before) {
+      if (!out.empty() && c.newlines_before > 1) out += "\n";
+      out += indent + c.text + "\n";
+    }
     if (!out.empty() && st.newlines_before_token > 1) out += "\n";
-    out += StatementPrinter(st).Print();
+    // Every line of the statement indented by its component level.
+    const std::string printed = StatementPrinter(st).Print();
+    out += indent;
+    for (char c : printed) {
+      out += c;
+      if (c == '\n' && !indent.empty()) out += indent;
+    }
     if (st.trailing) out += "  " + st.trailing->text;
     out += "\n";
   }

@@ -110,6 +110,37 @@ TEST(FormatterTest, AClauseOnADirectivesLineGetsALineOfItsOwn) {
   EXPECT_EQ(Format(formatted), formatted);
 }
 
+TEST(FormatterTest, ComponentBodiesAreIndentedAndTypeListsTight) {
+  const std::string formatted = Format(
+      ".comp Graph < N > {  .decl edge(a: N, b: N)\n"
+      "  // closure\n"
+      "path(x,y):-edge(x,y). .decl path(a: N, b: N)\n"
+      ".comp Inner { .decl q(x: number) q(1). }\n"
+      "}\n"
+      ".comp R<N>:Graph<N>\n{ .override path path(x, y) :- edge(y, x). }\n"
+      ".init g = Graph < number >\n");
+  EXPECT_EQ(formatted,
+            ".comp Graph<N> {\n"
+            "  .decl edge(a: N, b: N)\n"
+            "  // closure\n"
+            "  path(x, y) :- edge(x, y).\n"
+            "  .decl path(a: N, b: N)\n"
+            "  .comp Inner {\n"
+            "    .decl q(x: number)\n"
+            "    q(1).\n"
+            "  }\n"
+            "}\n"
+            ".comp R<N> : Graph<N> {\n"
+            "  .override path\n"
+            "  path(x, y) :- edge(y, x).\n"
+            "}\n"
+            ".init g = Graph<number>\n");
+  EXPECT_EQ(Format(formatted), formatted);
+  // An aggregate's braces are not a component's.
+  EXPECT_EQ(Format(".comp C { .decl n(x: number) n(c) :- c = count : { n(_) }. }\n"),
+            ".comp C {\n  .decl n(x: number)\n  n(c) :- c = count : { n(_) }.\n}\n");
+}
+
 TEST(FormatterTest, TokensKeepTheirSpelling) {
   EXPECT_EQ(Format(".decl p(x: symbol, n: number)\np(\"a\\\"b\\n\", 0x1F).\n"),
             ".decl p(x: symbol, n: number)\np(\"a\\\"b\\n\", 0x1F).\n");
