@@ -176,12 +176,20 @@ class ClauseChecker {
       return;
     }
     if (rel == nullptr) {
+      const size_t dot = atom.relation.rfind('.');
+      // A qualified name is a component instance's relation (parser.h).
+      const std::string help = dot != std::string::npos
+                                   ? "declare " + atom.relation.substr(dot + 1) +
+                                         " in the component that '" + atom.relation.substr(0, dot) +
+                                         "' is an instance of (.init " +
+                                         atom.relation.substr(0, dot) + " = ...), or fix the name"
+                                   : "declare it, e.g. .decl " + atom.relation + "(" +
+                                         std::string(atom.args.empty() ? "" : "x: symbol") + ")" +
+                                         (is_head ? "" : ", or fix the name");
       Error(atom.location,
             "relation '" + atom.relation + "' is not declared" +
                 program_.DidYouMeanRelation(atom.relation),
-            "declare it, e.g. .decl " + atom.relation + "(" +
-                std::string(atom.args.empty() ? "" : "x: symbol") + ")" +
-                (is_head ? "" : ", or fix the name"));
+            help);
       return;
     }
     if (rel->types.size() != atom.args.size() && !(is_head && head_inferred_)) {

@@ -120,6 +120,9 @@ std::string NormalizeSpace(std::string_view text) {
 // (relation r of instance a is `a.r`) and binds the type parameters, so an
 // instance is ordinary declarations and clauses by the time analysis sees it.
 
+// Levels of components in components (definitions, instances, inheritance).
+constexpr size_t kMaxComponentNesting = 64;
+
 struct ComponentBaseRef {
   std::string name;
   std::vector<std::string> args;  // type names, as written
@@ -128,6 +131,11 @@ struct ComponentBaseRef {
 
 struct ComponentDefinition {
   std::string name;
+  // Where the registry keeps it: the name, or for a definition inside a
+  // component body the enclosing definition's key + "/" + name (nested
+  // definitions are their component's, as in Soufflé).
+  std::string key;
+  size_t depth = 0;  // definitions it is inside
   std::vector<std::string> params;
   std::vector<ComponentBaseRef> bases;
   std::vector<Token> body;  // between the braces, then one kEnd token
@@ -140,10 +148,14 @@ struct ComponentDefinition {
 // The names a body declares at its own level (not inside a nested .comp).
 struct BodyNames {
   std::set<std::string> relations, types, instances, overrides;
+  // Keys of the components whose bodies these are (where nested component
+  // definitions are looked up); filled by CollectNames.
+  std::vector<std::string> components;
   void Add(const BodyNames& o) {
     relations.insert(o.relations.begin(), o.relations.end());
     types.insert(o.types.begin(), o.types.end());
     instances.insert(o.instances.begin(), o.instances.end());
+    components.insert(components.end(), o.components.begin(), o.components.end());
   }
 };
 
@@ -174,6 +186,7 @@ struct InstanceScope {
   std::map<std::string, std::string> type_args;  // this body's parameters
   std::set<std::string> skip_heads;              // qualified: rules left to a derived .override
   const InstanceScope* outer = nullptr;
+  bool syntax_only = false;  // a body no instance reads: checked, nothing instantiated
 };
 
 // Shared by every file of one program, so that a component defined in an
@@ -189,9 +202,11 @@ struct ComponentRegistry {
   DiagnosticList& diagnostics;  // the program's
   std::map<std::string, ComponentDefinition> components;
   std::vector<PendingInit> pending;  // the top-level .init's, expanded once every file is read
-  std::vector<std::string> active;   // the instantiations being read, outermost first
-  size_t tokens_read = 0;            // by every instance so far (kMaxInstanceTokens)
-  size_t bodies_read = 0;            // kMaxInstances
+  std::vector<std::string> active;   // keys of the instantiations being read, outermost first
+  bool exhausted = false;            // a limit was hit (and reported): expand no more
+  std::map<std::string, SourceLocation> instances;  // by prefix ("a.b."): where each was made
+  size_t tokens_read = 0;                           // by every instance so far (kMaxInstanceTokens)
+  size_t bodies_read = 0;                           // kMaxInstances
 };
 
 // The relation (type) `name` means in `scope`: a name the enclosing bodies
@@ -376,7 +391,8 @@ class Parser : private TokenCursor {
     };
     switch (t.kind) {
       case TokenKind::kEnd:
-        return "end of input";
+        // A component body's tokens end with its closing brace as kEnd.
+        return t.text == "}" ? "'}' (the end of the component body)" : "end of input";
       case TokenKind::kDirective:
         return "'." + shown() + "'";
       case TokenKind::kPreprocessor:
@@ -472,6 +488,9 @@ class Parser : private TokenCursor {
       }
       std::string path = Take().text;
       include(path, where);
+    } else if (word == "functor" && scope_ != nullptr) {
+      throw SyntaxError{where, "'.functor' inside a component body is not supported",
+                        "declare the functor at the top level; every instance can call it"};
     } else if (word == "functor") {
       FunctorStatement(program, where);
     } else if (word == "pragma") {
@@ -494,7 +513,9 @@ class Parser : private TokenCursor {
                                                    Peek().text == ")" || Peek().text == ",")))
         Take();
     } else if (components_ != nullptr && word == "comp") {
-      ComponentStatement();
+      // At the top a definition is registered; in a body it was, with its
+      // enclosing definition (RegisterNested), and is only skipped here.
+      ComponentStatement("", scope_ == nullptr);
     } else if (components_ != nullptr && word == "init") {
       InitStatement(program);
     } else if (components_ != nullptr && word == "override") {
@@ -548,12 +569,22 @@ class Parser : private TokenCursor {
   }
 
   // .comp Name<T...> : Base<...>, ... { body }: kept as the body's tokens.
-  void ComponentStatement() {
+  void ComponentStatement(const std::string& key_prefix, bool define, size_t nesting = 0) {
     ComponentDefinition def;
+    def.depth = nesting;
     const Token& name_token = Peek();
     def.location = Where(name_token);
     def.name = PlainIdentifier("a component name after .comp");
+    const Token& params_at = Peek();
     def.params = TypeList(false);
+    for (size_t i = 0; i < def.params.size(); ++i) {
+      if (std::find(def.params.begin(), def.params.begin() + i, def.params[i]) !=
+          def.params.begin() + i) {
+        Fail(params_at,
+             "component '" + def.name + "' names type parameter '" + def.params[i] + "' twice",
+             "give each parameter its own name");
+      }
+    }
     if (IsPunct(":")) {
       Take();
       while (true) {
@@ -581,17 +612,47 @@ class Parser : private TokenCursor {
         def.body.push_back(std::move(end));
         break;
       }
-      def.body.push_back(Take());
+      if (define)
+        def.body.push_back(Take());
+      else
+        Take();  // registered with its enclosing definition: only skipped
     }
+    if (!define) return;
     def.text = text_;
     def.file = file_;
-    auto [it, added] = components_->components.try_emplace(def.name, def);
-    const SourceLocation& first = it->second.location;
-    // A nested definition is met again in every instance of its component.
-    if (!added && (first.file != def.location.file || first.line != def.location.line ||
-                   first.column != def.location.column)) {
+    def.key = key_prefix + def.name;
+    auto [it, added] = components_->components.try_emplace(def.key, def);
+    if (!added) {
       Fail(name_token, "component '" + def.name + "' is defined twice",
-           "the first definition is at " + first.ToString() + "; rename one of them");
+           "the first definition is at " + it->second.location.ToString() + "; rename one of them");
+    }
+    RegisterNested(it->second);
+  }
+
+  // The definitions at the top level of `outer`'s body, under its key
+  // (whatever their order in the body: an .init may come first).
+  void RegisterNested(const ComponentDefinition& outer) {
+    int depth = 0;
+    for (size_t i = 0; i + 1 < outer.body.size(); ++i) {
+      const Token& t = outer.body[i];
+      if (t.kind == TokenKind::kPunct && t.text == "{") ++depth;
+      if (t.kind == TokenKind::kPunct && t.text == "}") --depth;
+      if (depth != 0 || t.kind != TokenKind::kDirective || t.text != "comp") continue;
+      if (outer.depth + 1 >= kMaxComponentNesting) {
+        throw SyntaxError{Where(t),
+                          "component definitions nested deeper than " +
+                              std::to_string(kMaxComponentNesting) + " levels",
+                          "define the inner components at the top level"};
+      }
+      InstanceScope none;
+      none.syntax_only = true;
+      Parser nested(outer, diagnostics_, *components_, none);
+      nested.Seek(i + 1);
+      try {
+        nested.ComponentStatement(outer.key + "/", true, outer.depth + 1);
+      } catch (const SyntaxError& e) {
+        diagnostics_.AddError(e.location, e.message, e.help);
+      }
     }
   }
 
@@ -608,6 +669,7 @@ class Parser : private TokenCursor {
       components_->pending.push_back(std::move(init));
       return;
     }
+    if (scope_->syntax_only) return;  // its parameters are not bound
     Instantiate(program, *components_, scope_, init.name, init.component, init.args, init.location);
   }
 
@@ -1414,16 +1476,27 @@ class Parser : private TokenCursor {
 };
 
 // ---- component instances -------------------------------------------------
-constexpr size_t kMaxComponentNesting = 64;
 // Instances of instances multiply (two of a component holding two of
 // another, 40 levels deep, are 2^40 bodies): the bodies every instance reads
 // are bounded in all, far above what a program written by hand expands to.
 constexpr size_t kMaxInstanceTokens = 10'000'000;
 constexpr size_t kMaxInstances = 10'000;
 
-ComponentDefinition& FindComponent(ComponentRegistry& registry, const std::string& name,
-                                   size_t arg_count, const SourceLocation& at) {
-  auto it = registry.components.find(name);
+// Component `name` as seen from `scope`: a definition nested in one of the
+// components being read (innermost instance first, a component before its
+// bases), else the program's own.
+ComponentDefinition& FindComponent(ComponentRegistry& registry, const InstanceScope* scope,
+                                   const std::string& name, size_t arg_count,
+                                   const SourceLocation& at) {
+  auto it = registry.components.end();
+  for (const InstanceScope* s = scope; s != nullptr && it == registry.components.end();
+       s = s->outer) {
+    for (const std::string& key : s->names.components) {
+      it = registry.components.find(key + "/" + name);
+      if (it != registry.components.end()) break;
+    }
+  }
+  if (it == registry.components.end()) it = registry.components.find(name);
   if (it == registry.components.end()) {
     throw SyntaxError{at, "no component named '" + name + "'",
                       "define it with .comp " + name + " { ... }"};
@@ -1447,34 +1520,67 @@ struct BoundComponent {
 // a type parameter may stand for the base component itself (`.comp A<T> : T`).
 BoundComponent BindBase(ComponentRegistry& registry, const ComponentBaseRef& base,
                         const InstanceScope& scope) {
-  ComponentDefinition& def =
-      FindComponent(registry, ComponentName(&scope, base.name), base.args.size(), base.location);
+  ComponentDefinition& def = FindComponent(registry, scope.outer, ComponentName(&scope, base.name),
+                                           base.args.size(), base.location);
   BoundComponent bound{def, {}};
   for (size_t i = 0; i < base.args.size(); ++i)
     bound.type_args[def.params[i]] = QualifyType(&scope, base.args[i]);
   return bound;
 }
 
+// One walk of CollectNames over a component and its bases.
+struct NameWalk {
+  std::vector<std::string> lineage;  // the components being collected (a base among them: a cycle)
+  size_t bodies = 0;                 // visited (a base inherited twice is visited twice)
+  SourceLocation at;                 // the .init (or definition) it is for
+  std::set<std::string> seen;        // components visited
+};
+
 // The names `component` (its parameters bound in `scope`) and its bases
-// declare, into `names`; `lineage` holds the components being collected (a
-// base that is among them is a cycle).
+// declare, into `names`.
 void CollectNames(ComponentRegistry& registry, const ComponentDefinition& component,
-                  const InstanceScope& scope, BodyNames& names, std::vector<std::string>& lineage) {
-  lineage.push_back(component.name);
-  names.Add(ScanBody(component.body));
+                  const InstanceScope& scope, BodyNames& names, NameWalk& walk) {
+  std::vector<std::string>& lineage = walk.lineage;
+  if (++walk.bodies > kMaxInstances) {
+    registry.exhausted = true;
+    throw SyntaxError{
+        walk.at,
+        "component inheritance expands to more than " + std::to_string(kMaxInstances) + " bodies",
+        "a component that inherits one base twice (or two that share one) reads "
+        "it twice; inherit each once"};
+  }
+  lineage.push_back(component.key);
+  BodyNames own = ScanBody(component.body);
+  // Inherited along two paths (D : B, C with B : A and C : A, or D : A, A),
+  // a base would make its declarations twice.
+  if (!walk.seen.insert(component.key).second && (!own.relations.empty() || !own.types.empty())) {
+    throw SyntaxError{walk.at,
+                      "component '" + component.name +
+                          "' is inherited twice by this instance, so its declarations would be "
+                          "made twice",
+                      "inherit it along one path only"};
+  }
+  names.Add(own);
+  names.components.push_back(component.key);
   for (const ComponentBaseRef& base : component.bases) {
     BoundComponent bound = BindBase(registry, base, scope);
-    if (std::find(lineage.begin(), lineage.end(), bound.definition.name) != lineage.end()) {
+    if (std::find(lineage.begin(), lineage.end(), bound.definition.key) != lineage.end()) {
       std::string chain;
       for (const std::string& c : lineage) chain += c + " : ";
       throw SyntaxError{base.location,
-                        "component inheritance cycle: " + chain + bound.definition.name,
+                        "component inheritance cycle: " + chain + bound.definition.key,
                         "a component cannot inherit from itself"};
+    }
+    if (lineage.size() >= kMaxComponentNesting) {
+      throw SyntaxError{
+          base.location,
+          "component inheritance deeper than " + std::to_string(kMaxComponentNesting) + " levels",
+          "flatten the components"};
     }
     InstanceScope base_scope;
     base_scope.type_args = std::move(bound.type_args);
     base_scope.outer = scope.outer;
-    CollectNames(registry, bound.definition, base_scope, names, lineage);
+    CollectNames(registry, bound.definition, base_scope, names, walk);
   }
   lineage.pop_back();
 }
@@ -1483,7 +1589,7 @@ void CollectNames(ComponentRegistry& registry, const ComponentDefinition& compon
 // `type_args` for its parameters, leaving out the rules of `skip_heads`.
 void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefinition& component,
                 std::map<std::string, std::string> type_args, std::set<std::string> skip_heads,
-                const InstanceScope& instance) {
+                const InstanceScope& instance, const SourceLocation& init_at) {
   InstanceScope body = instance;
   body.type_args = std::move(type_args);
   body.skip_heads = skip_heads;
@@ -1495,8 +1601,8 @@ void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefiniti
     InstanceScope base_scope;
     base_scope.type_args = std::move(bound.type_args);
     base_scope.outer = body.outer;
-    std::vector<std::string> lineage{component.name};
-    CollectNames(registry, bound.definition, base_scope, inherited, lineage);
+    NameWalk walk{{component.key}, 0, init_at, {}};
+    CollectNames(registry, bound.definition, base_scope, inherited, walk);
   }
   for (const std::string& r : own.overrides) {
     if (inherited.relations.count(r) == 0) {
@@ -1510,16 +1616,18 @@ void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefiniti
   for (const ComponentBaseRef& base : component.bases) {
     BoundComponent bound = BindBase(registry, base, body);
     ExpandBody(program, registry, bound.definition, std::move(bound.type_args), skip_heads,
-               instance);
+               instance, init_at);
   }
   component.instantiated = true;
   registry.tokens_read += component.body.size();
   if (registry.tokens_read > kMaxInstanceTokens || ++registry.bodies_read > kMaxInstances) {
-    throw SyntaxError{component.location,
+    registry.exhausted = true;
+    throw SyntaxError{init_at,
                       "the component instances expand to more than " +
                           std::to_string(kMaxInstances) + " bodies or " +
-                          std::to_string(kMaxInstanceTokens) + " tokens",
-                      "instances of components that hold instances multiply; instantiate fewer"};
+                          std::to_string(kMaxInstanceTokens) + " tokens in all",
+                      "instantiate fewer components (an instance of a component that holds "
+                      "instances reads all of them)"};
   }
   Parser parser(component, registry.diagnostics, registry, body);
   parser.ParseProgram(program, [](const std::string&, const SourceLocation&) {});
@@ -1528,9 +1636,10 @@ void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefiniti
 void Instantiate(Program& program, ComponentRegistry& registry, const InstanceScope* outer,
                  const std::string& name, const std::string& component,
                  const std::vector<std::string>& args, const SourceLocation& at) {
-  ComponentDefinition& def = FindComponent(registry, component, args.size(), at);
+  if (registry.exhausted) return;  // the limit's error was given once
+  ComponentDefinition& def = FindComponent(registry, outer, component, args.size(), at);
   std::vector<std::string>& active = registry.active;
-  if (std::find(active.begin(), active.end(), component) != active.end()) {
+  if (std::find(active.begin(), active.end(), def.key) != active.end()) {
     std::string chain;
     for (const std::string& c : active) chain += c + " -> ";
     throw SyntaxError{
@@ -1546,20 +1655,27 @@ void Instantiate(Program& program, ComponentRegistry& registry, const InstanceSc
   }
   InstanceScope instance;
   instance.prefix = (outer != nullptr ? outer->prefix : "") + name + ".";
+  auto [made, fresh] = registry.instances.try_emplace(instance.prefix, at);
+  if (!fresh) {
+    throw SyntaxError{at,
+                      "instance '" + instance.prefix.substr(0, instance.prefix.size() - 1) +
+                          "' is made twice (first at " + made->second.ToString() + ")",
+                      "give each .init its own name"};
+  }
   instance.outer = outer;
   std::map<std::string, std::string> type_args;
   for (size_t i = 0; i < args.size(); ++i) type_args[def.params[i]] = args[i];
   InstanceScope bound;
   bound.type_args = type_args;
   bound.outer = outer;
-  std::vector<std::string> lineage;
-  CollectNames(registry, def, bound, instance.names, lineage);
-  active.push_back(component);
+  NameWalk walk{{}, 0, at, {}};
+  CollectNames(registry, def, bound, instance.names, walk);
+  active.push_back(def.key);
   struct Pop {
     std::vector<std::string>& stack;
     ~Pop() { stack.pop_back(); }
   } pop{active};
-  ExpandBody(program, registry, def, std::move(type_args), {}, instance);
+  ExpandBody(program, registry, def, std::move(type_args), {}, instance, at);
 }
 
 class ProgramReader {
@@ -1583,7 +1699,8 @@ class ProgramReader {
       Program unused;
       InstanceScope scope;
       scope.names = ScanBody(def.body);
-      for (const std::string& p : def.params) scope.type_args[p] = p;
+      scope.names.components.push_back(def.key);
+      scope.syntax_only = true;
       Parser parser(def, diagnostics_, components_, scope);
       parser.ParseProgram(unused, [](const std::string&, const SourceLocation&) {});
     }

@@ -334,6 +334,62 @@ TEST(ParserTest, ATypeParameterCanNameTheComponentToInstantiateOrInherit) {
   EXPECT_EQ(BodiesOf(p, "s.n"), (std::vector<std::string>{"k = count : { s.item(_) }"}));
 }
 
+TEST(ParserTest, NestedComponentDefinitionsAreTheirComponentsWhateverTheOrder) {
+  // Two components define their own Helper; each instance reads its own,
+  // and a body may instantiate one it defines further down.
+  Program p = ParseOk(
+      ".decl h(x: number)\n"
+      ".comp X1 { .init hh = Helper .comp Helper { h(1). } }\n"
+      ".comp X2 { .comp Helper { h(2). } .init hh = Helper }\n"
+      ".comp X3 : X2 { .init again = Helper }\n"
+      ".init a = X1\n.init b = X2\n.init c = X3\n");
+  std::vector<std::string> heads;
+  for (const Clause& c : p.clauses) heads.push_back(ToString(c.head));
+  EXPECT_EQ(heads, (std::vector<std::string>{"h(1)", "h(2)", "h(2)", "h(2)"}));
+}
+
+TEST(ParserTest, AGenericComponentNoInstanceReadsIsCheckedForSyntaxOnly) {
+  // Its parameter names a component only an instance would bind.
+  DiagnosticList d;
+  Program p = Parse(".comp Case<Sel> { .init s = Sel .decl w(x: number) w(X) :- s.v(X). }\n", d);
+  EXPECT_FALSE(d.HasErrors()) << d.Render(p.sources);
+  EXPECT_TRUE(p.declarations.empty());
+  DiagnosticList bad;
+  Parse(".comp Case<Sel> { .init s = Sel w(X) :- . }\n", bad);
+  ASSERT_TRUE(bad.HasErrors());
+  EXPECT_EQ(bad.diagnostics()[0].location.column, 41);
+}
+
+TEST(ParserTest, LongOrBranchingInheritanceIsAnErrorNotACrash) {
+  std::string chain = ".comp C0 { .decl r(x: number) }\n";
+  for (int i = 1; i < 2000; ++i)
+    chain += ".comp C" + std::to_string(i) + " : C" + std::to_string(i - 1) + " { }\n";
+  chain += ".init a = C1999\n";
+  DiagnosticList d;
+  Parse(chain, d);
+  ASSERT_TRUE(d.HasErrors());
+  EXPECT_NE(d.diagnostics()[0].message.find("deeper than 64 levels"), std::string::npos);
+  std::string diamond = ".comp C0 { }\n";
+  for (int i = 1; i < 40; ++i) {
+    const std::string base = "C" + std::to_string(i - 1);
+    diamond += ".comp C" + std::to_string(i) + " : " + base + ", " + base + " { }\n";
+  }
+  diamond += ".init a = C39\n";
+  DiagnosticList e;
+  Parse(diamond, e);
+  ASSERT_TRUE(e.HasErrors());
+  EXPECT_NE(e.diagnostics()[0].message.find("expands to more than 10000 bodies"),
+            std::string::npos);
+  EXPECT_EQ(e.diagnostics()[0].location.line, 41);
+  std::string nested;
+  for (int i = 0; i < 100; ++i) nested += ".comp N" + std::to_string(i) + " {\n";
+  nested += std::string(100, '}');
+  DiagnosticList f;
+  Parse(nested, f);
+  ASSERT_TRUE(f.HasErrors());
+  EXPECT_NE(f.diagnostics()[0].message.find("nested deeper than 64 levels"), std::string::npos);
+}
+
 TEST(ParserTest, ComponentErrorsNameThePlaceAndTheCause) {
   struct Case {
     const char* text;
@@ -351,6 +407,17 @@ TEST(ParserTest, ComponentErrorsNameThePlaceAndTheCause) {
       {".comp A { .decl r(x: number)", "the body of component 'A' is not closed", 1, 9},
       {".comp A { .include \"x.dl\" }\n.init x = A", "'.include' inside a component body", 1, 11},
       {".decl a.b(x: number)", "without a '.', found 'a.b'", 1, 7},
+      {".comp C {.decl r(x: number)}\n.init c = C\n.init c = C", "instance 'c' is made twice", 3,
+       11},
+      {".comp A {.decl r(x: number)}\n.comp B : A {}\n.comp C : A {}\n.comp D : B, C {}\n"
+       ".init d = D",
+       "component 'A' is inherited twice", 5, 11},
+      {".comp C { .functor f(x: number): number }\n.init c = C", "'.functor' inside a component", 1,
+       11},
+      {".comp C<T, T> {}", "names type parameter 'T' twice", 1, 8},
+      {".comp C { r(1) }", "found '}' (the end of the component body)", 1, 16},
+      {".comp X { .comp Helper {} }\n.init a = X\n.init h = Helper", "no component named 'Helper'",
+       3, 11},
       {".decl v(x: number)\nv(a.b) :- v(1).", "'a.b' is not a variable name", 2, 3},
   };
   for (const Case& c : cases) {

@@ -168,6 +168,11 @@ class Preprocessor {
   // `t`, or, for a macro's name, its tokens (expanded again), each located
   // where the name stood; a macro is not expanded inside itself.
   void Emit(const Token& t, std::vector<std::string>& expanding) {
+    if (t.kind == TokenKind::kIdentifier && t.text.find('.') != std::string::npos) {
+      out_.push_back(t);
+      out_.back().text = ExpandQualified(t.text);
+      return;
+    }
     if (t.kind == TokenKind::kIdentifier) {
       auto it = macros_.find(t.text);
       if (it != macros_.end() &&
@@ -200,6 +205,29 @@ class Preprocessor {
       }
     }
     out_.push_back(t);
+  }
+
+  // A qualified name `a.b` is one token to the lexer but names to cpp: each
+  // part that is a macro standing for one name is replaced (followed to at
+  // most kMaxExpansionDepth macros).
+  std::string ExpandQualified(const std::string& name) const {
+    std::string out;
+    size_t start = 0;
+    while (start <= name.size()) {
+      size_t dot = name.find('.', start);
+      if (dot == std::string::npos) dot = name.size();
+      std::string part = name.substr(start, dot - start);
+      for (size_t depth = 0; depth < kMaxExpansionDepth; ++depth) {
+        auto it = macros_.find(part);
+        if (it == macros_.end() || it->second.size() != 1 ||
+            it->second[0].kind != TokenKind::kIdentifier || it->second[0].text == part)
+          break;
+        part = it->second[0].text;
+      }
+      out += (out.empty() && start == 0 ? "" : ".") + part;
+      start = dot + 1;
+    }
+    return out;
   }
 
   std::map<std::string, std::vector<Token>, std::less<>> macros_;

@@ -33,6 +33,17 @@ TEST(PreprocessorTest, ObjectMacrosAreReplacedWhereTheyAreUsed) {
   EXPECT_EQ(t[7].line, 5);
 }
 
+// cpp sees `c.REL` as three tokens: each part of a qualified name that is a
+// macro for one name is replaced; other macros leave the part as written.
+TEST(PreprocessorTest, MacrosForNamesAreReplacedInsideQualifiedNames) {
+  EXPECT_EQ(Expanded("#define REL edge\n#define INST g\n#define TWO a b\n"
+                     "INST.REL(1). INST.sub.TWO(2). REL(3).\n"),
+            (Tokens{"g.edge", "(", "1", ")", ".", "g.sub.TWO", "(", "2", ")", ".", "edge", "(", "3",
+                    ")", "."}));
+  // A macro standing for itself through another ends the chase.
+  EXPECT_EQ(Expanded("#define A B\n#define B A\nx.A\n"), (Tokens{"x.A"}));
+}
+
 TEST(PreprocessorTest, ConditionalsKeepOrDropTheirLinesAndNest) {
   EXPECT_EQ(
       Expanded("#define A\n#ifdef A\na.\n#ifndef A\nb.\n#else\nc.\n#endif\n#else\nd.\n#endif\n"
