@@ -35,7 +35,8 @@ struct Statement {
   int newlines_before_token = 0;    // between the last of them (or the code before) and it
   std::optional<Comment> trailing;  // a comment after its last token, same line
   bool directive = false;
-  int level = 0;  // component bodies it is inside (each indents by 2)
+  int level = 0;           // component bodies it is inside (each indents by 2)
+  bool ends_body = false;  // the '}' of a component body: its comments are the body's
 };
 
 int CountNewlines(std::string_view s) {
@@ -348,13 +349,14 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
     int newlines_after = 0;
     std::vector<Comment> comments = CommentsIn(gap, previous != nullptr, &newlines_after);
     if (t.kind == TokenKind::kEnd) {
-      // Comments after the last statement: a trailing one stays on its line.
-      if (!statements.empty() && !comments.empty() && comments[0].trailing && !open) {
+      // Comments after the last statement: a trailing one stays on its line
+      // (after a directive, which only the end closes, too).
+      if (open) close();
+      if (!statements.empty() && !comments.empty() && comments[0].trailing) {
         statements.back().trailing = comments[0];
         comments.erase(comments.begin());
       }
       final_comments = comments;
-      if (open) close();
       break;
     }
     if (!open) {
@@ -376,6 +378,7 @@ std::vector<Statement> SplitStatements(const std::string& text, const std::vecto
     if (body_end || header) {
       // `.comp C {` and `}` are statements of their own; the body's indent.
       if (header) ++level;
+      current.ends_body = body_end;
       previous_end = t.end;
       previous = &t;
       close();
@@ -475,9 +478,11 @@ std::string FormatProgram(const std::string& text, const std::string& file_name)
   };
   for (const Statement& st : statements) {
     const std::string indent(static_cast<size_t>(kBodyIndent * st.level), ' ');
+    const std::string comment_indent =
+        st.ends_body ? indent + std::string(kBodyIndent, ' ') : indent;
     for (const Comment& c : st.before) {
       if (!out.empty() && c.newlines_before > 1) out += "\n";
-      out += indent + c.text + "\n";
+      out += comment_indent + c.text + "\n";
     }
     if (!out.empty() && st.newlines_before_token > 1) out += "\n";
     // Every line of the statement indented by its component level.

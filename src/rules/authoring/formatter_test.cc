@@ -136,6 +136,10 @@ TEST(FormatterTest, ComponentBodiesAreIndentedAndTypeListsTight) {
             "}\n"
             ".init g = Graph<number>\n");
   EXPECT_EQ(Format(formatted), formatted);
+  // A comment before a body's '}' is the body's; a trailing comment after the
+  // last directive stays on its line.
+  EXPECT_EQ(Format(".comp C {\n.decl r(x: number)\n// last\n}\n.init c = C\n.output c.r // out\n"),
+            ".comp C {\n  .decl r(x: number)\n  // last\n}\n.init c = C\n.output c.r  // out\n");
   // An aggregate's braces are not a component's.
   EXPECT_EQ(Format(".comp C { .decl n(x: number) n(c) :- c = count : { n(_) }. }\n"),
             ".comp C {\n  .decl n(x: number)\n  n(c) :- c = count : { n(_) }.\n}\n");
