@@ -151,6 +151,7 @@ struct BodyNames {
   // Keys of the components whose bodies these are (where nested component
   // definitions are looked up); filled by CollectNames.
   std::vector<std::string> components;
+  std::vector<size_t> definitions;  // token index of each `.comp` (ScanBody; not merged)
   void Add(const BodyNames& o) {
     relations.insert(o.relations.begin(), o.relations.end());
     types.insert(o.types.begin(), o.types.end());
@@ -169,6 +170,7 @@ BodyNames ScanBody(const std::vector<Token>& body) {
     if (depth != 0 || t.kind != TokenKind::kDirective || body[i + 1].kind != TokenKind::kIdentifier)
       continue;
     const std::string& name = body[i + 1].text;
+    if (t.text == "comp") names.definitions.push_back(i);
     if (t.text == "decl") names.relations.insert(name);
     if (t.text == "type" || t.text == "symbol_type" || t.text == "number_type")
       names.types.insert(name);
@@ -189,14 +191,15 @@ struct InstanceScope {
   bool syntax_only = false;  // a body no instance reads: checked, nothing instantiated
 };
 
-// Shared by every file of one program, so that a component defined in an
-// included file can be instantiated in the includer.
+// A top-level .init, expanded once every file is read.
 struct PendingInit {
   std::string name, component;
   std::vector<std::string> args;
   SourceLocation location;
 };
 
+// Shared by every file of one program, so that a component defined in an
+// included file can be instantiated in the includer.
 struct ComponentRegistry {
   explicit ComponentRegistry(DiagnosticList& out) : diagnostics(out) {}
   DiagnosticList& diagnostics;  // the program's
@@ -632,12 +635,8 @@ class Parser : private TokenCursor {
   // The definitions at the top level of `outer`'s body, under its key
   // (whatever their order in the body: an .init may come first).
   void RegisterNested(const ComponentDefinition& outer) {
-    int depth = 0;
-    for (size_t i = 0; i + 1 < outer.body.size(); ++i) {
+    for (size_t i : ScanBody(outer.body).definitions) {
       const Token& t = outer.body[i];
-      if (t.kind == TokenKind::kPunct && t.text == "{") ++depth;
-      if (t.kind == TokenKind::kPunct && t.text == "}") --depth;
-      if (depth != 0 || t.kind != TokenKind::kDirective || t.text != "comp") continue;
       if (outer.depth + 1 >= kMaxComponentNesting) {
         throw SyntaxError{Where(t),
                           "component definitions nested deeper than " +
@@ -1528,6 +1527,15 @@ BoundComponent BindBase(ComponentRegistry& registry, const ComponentBaseRef& bas
   return bound;
 }
 
+// The scope `bound`'s parameters are read in, inside `outer` (for lookups
+// only: no instance prefix or names of its own).
+InstanceScope ScopeOf(const BoundComponent& bound, const InstanceScope* outer) {
+  InstanceScope scope;
+  scope.type_args = bound.type_args;
+  scope.outer = outer;
+  return scope;
+}
+
 // One walk of CollectNames over a component and its bases.
 struct NameWalk {
   std::vector<std::string> lineage;  // the components being collected (a base among them: a cycle)
@@ -1577,10 +1585,7 @@ void CollectNames(ComponentRegistry& registry, const ComponentDefinition& compon
           "component inheritance deeper than " + std::to_string(kMaxComponentNesting) + " levels",
           "flatten the components"};
     }
-    InstanceScope base_scope;
-    base_scope.type_args = std::move(bound.type_args);
-    base_scope.outer = scope.outer;
-    CollectNames(registry, bound.definition, base_scope, names, walk);
+    CollectNames(registry, bound.definition, ScopeOf(bound, scope.outer), names, walk);
   }
   lineage.pop_back();
 }
@@ -1594,15 +1599,16 @@ void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefiniti
   body.type_args = std::move(type_args);
   body.skip_heads = skip_heads;
   const BodyNames own = ScanBody(component.body);
+  std::vector<BoundComponent> bases;
+  for (const ComponentBaseRef& base : component.bases)
+    bases.push_back(BindBase(registry, base, body));
   // A derived component's .override r: its bases' rules for r are left out.
   BodyNames inherited;
-  for (const ComponentBaseRef& base : component.bases) {
-    BoundComponent bound = BindBase(registry, base, body);
-    InstanceScope base_scope;
-    base_scope.type_args = std::move(bound.type_args);
-    base_scope.outer = body.outer;
-    NameWalk walk{{component.key}, 0, init_at, {}};
-    CollectNames(registry, bound.definition, base_scope, inherited, walk);
+  if (!own.overrides.empty()) {
+    for (const BoundComponent& bound : bases) {
+      NameWalk walk{{component.key}, 0, init_at, {}};
+      CollectNames(registry, bound.definition, ScopeOf(bound, body.outer), inherited, walk);
+    }
   }
   for (const std::string& r : own.overrides) {
     if (inherited.relations.count(r) == 0) {
@@ -1613,8 +1619,7 @@ void ExpandBody(Program& program, ComponentRegistry& registry, ComponentDefiniti
     }
     skip_heads.insert(instance.prefix + r);
   }
-  for (const ComponentBaseRef& base : component.bases) {
-    BoundComponent bound = BindBase(registry, base, body);
+  for (BoundComponent& bound : bases) {
     ExpandBody(program, registry, bound.definition, std::move(bound.type_args), skip_heads,
                instance, init_at);
   }
